@@ -1,0 +1,27 @@
+"""Physics core: parameters, reel laws, the compiled integrator, states and simulation.
+
+Imports only numpy, numba and scipy (and ``tether_env.errors``).
+"""
+
+from .equilibrium import SlackStartWarning, equilibrium_state, steady_spin_unstretched_l30
+from .kernel import advance, advance_batch, new_stats
+from .orbit import anomaly_from_time, anomaly_rate, tidal_factor, time_from_anomaly
+from .params import FormationParams
+from .reel import ConstantLengths, CosineLaw, QuinticLaw, ReelLaw, ReelRateOffset, SineLaw
+from .simulate import (
+    SubstepStats, Trajectory, default_steps_per_orbit, fastest_frequency, simulate, state_after,
+)
+from .state import (
+    FormationState, angular_momentum, energy, jacobi_integral, paper_coordinates, state_from_paper,
+    strains,
+)
+
+__all__ = [
+    "ConstantLengths", "CosineLaw", "FormationParams", "FormationState", "QuinticLaw", "ReelLaw",
+    "ReelRateOffset", "SineLaw", "SlackStartWarning", "SubstepStats", "Trajectory", "advance",
+    "advance_batch", "angular_momentum", "anomaly_from_time", "anomaly_rate",
+    "default_steps_per_orbit", "energy", "equilibrium_state", "fastest_frequency",
+    "jacobi_integral", "new_stats", "paper_coordinates", "simulate", "state_after",
+    "state_from_paper", "steady_spin_unstretched_l30", "strains", "tidal_factor",
+    "time_from_anomaly",
+]

@@ -1,0 +1,160 @@
+"""Steady-spin initial conditions (paper Eqs 35-43), computed by a direct force balance.
+
+This is an independent route to the paper's closed forms (``tether_env.analysis`` implements those):
+for a formation spinning rigidly at inertial rate w with satellite 1 on the local vertical
+(beta_1 = 0), force balance on satellite i in the orbital frame (x along the vertical, y along-track,
+in-plane) is
+
+    sum_j k_ij (rho_j - rho_i) = -mu_i diag(w^2 + 2 n3, w^2 - n3) rho_i,
+
+with k_ij = tension / (m Omega^2 l_ij) (the paper's lambda_j / l_j) and n3 = (a/R)^3. The torque
+balance forces the principal axes onto the local vertical, hence tether 2 (2-3) is horizontal and
+Eq 42 constrains the stretched lengths. Strains follow from eps_j = k_j l_j / C.
+"""
+
+from __future__ import annotations
+
+import math
+import warnings
+
+import numpy as np
+
+from . import _validation as check
+from ..errors import InfeasibleConfigurationError
+from .orbit import anomaly_rate, tidal_factor
+from .params import FormationParams
+from .state import FormationState, from_orbital_frame, make_state
+
+_FIXED_POINT_ITER = 100
+_FIXED_POINT_TOL = 1e-15
+EQ43_RELATIVE_TOL = 1e-6
+
+
+class SlackStartWarning(UserWarning):
+    """The requested steady spin needs a compressed tether: the formation starts slack."""
+
+
+def steady_spin_geometry(mu: np.ndarray, stretched_12: tuple[float, float]) -> np.ndarray:
+    """In-plane positions (3, 2) [m] (vertical, along-track) with satellite 1 on the vertical.
+
+    ``stretched_12`` are the stretched lengths of tethers 1 and 2; tether 3 follows (Eq 42).
+    """
+    l1, l2 = stretched_12
+    s23 = mu[1] + mu[2]
+    y2 = mu[2] * l2 / s23
+    y3 = -mu[1] * l2 / s23
+    h2 = l1 * l1 - y2 * y2
+    if h2 <= 0.0:
+        raise InfeasibleConfigurationError(
+            f"no steady-spin triangle: tether 1 ({l1!r} m) is too short for tether 2 ({l2!r} m) "
+            f"with mass_ratios={tuple(mu)!r} (need l1 > mu3 l2 / (mu2 + mu3))"
+        )
+    h = math.sqrt(h2)
+    return np.array([[s23 * h, 0.0], [-mu[0] * h, y2], [-mu[0] * h, y3]])
+
+
+def steady_spin_tension_coefficients(
+    mu: np.ndarray, positions: np.ndarray, inertial_spin: float, n3: float
+) -> np.ndarray:
+    """Normalised tensions k_j (3,) that hold ``positions`` (3, 2) in rigid spin (least squares)."""
+    demand = -mu[:, None] * positions * np.array([inertial_spin**2 + 2 * n3, inertial_spin**2 - n3])
+    pairs = ((0, 1), (1, 2), (2, 0))
+    matrix = np.zeros((6, 3))
+    for j, (a, b) in enumerate(pairs):
+        d = positions[b] - positions[a]
+        matrix[2 * a : 2 * a + 2, j] += d
+        matrix[2 * b : 2 * b + 2, j] -= d
+    k, *_ = np.linalg.lstsq(matrix, demand.reshape(-1), rcond=None)
+    return k
+
+
+def _solve_equilibrium(params, spin_rate, lengths, inertial_spin, n3):
+    """Fixed point for stretched lengths, positions and k given the unstretched lengths."""
+    mu, c = params.mu, params.stiffness_m
+    stretched = lengths.copy()
+    k = np.zeros(3)
+    for _ in range(_FIXED_POINT_ITER):
+        positions = steady_spin_geometry(mu, (stretched[0], stretched[1]))
+        k = steady_spin_tension_coefficients(mu, positions, inertial_spin, n3)
+        denom = 1.0 - k[:2] * lengths[:2] / c
+        if np.any(denom <= 0.0):
+            raise InfeasibleConfigurationError(
+                f"stiffness_m={c!r} is below the critical stiffness for spin_rate={spin_rate!r} "
+                f"(paper Eqs 34/55): the tethers would stretch without bound"
+            )
+        new = lengths[:2] / denom
+        done = np.max(np.abs(new - stretched[:2]) / lengths[:2]) < _FIXED_POINT_TOL
+        stretched[:2] = new
+        if done:
+            break
+    positions = steady_spin_geometry(mu, (stretched[0], stretched[1]))
+    stretched[2] = float(np.linalg.norm(positions[0] - positions[2]))
+    return positions, k, stretched
+
+
+def equilibrium_state(
+    params: FormationParams,
+    spin_rate: float,
+    unstretched_lengths_m,
+    anomaly_rad: float = 0.0,
+    *,
+    orbit_consistent: bool = False,
+) -> FormationState:
+    """The paper's steady-spin initial condition (Eqs 35-43): beta_1 = 0, r' = 0, rigid rotation.
+
+    Args:
+        params: formation parameters.
+        spin_rate: beta' = d beta / d theta of every satellite (relative to the orbital frame).
+        unstretched_lengths_m: l_j0 [m] (3,). For mu_2 != mu_3, l_30 must satisfy Eq 43 (see
+            ``tether_env.analysis.third_tether_length``); otherwise InfeasibleConfigurationError.
+        anomaly_rad: true anomaly of the start [rad].
+        orbit_consistent: if False (the paper), strains and geometry are those of the circular-orbit
+            equilibrium (inertial spin 1 + beta', tidal factor 1). If True they match the
+            instantaneous equilibrium at ``anomaly_rad``: inertial spin theta_dot (1 + beta') and
+            tidal factor (a/R)^3 there. The rates are beta' in d/dtheta in both cases.
+
+    Below the critical spin (Eq 54) the balance needs a compressive tether 2; the state is then
+    built from the same formulas (tether 2 shorter than its unstretched length, i.e. slack) and a
+    ``SlackStartWarning`` is issued, as in the paper's Fig 2 case beta' = 0.5.
+    """
+    spin = check.finite_float("spin_rate", spin_rate)
+    lengths = check.triple("unstretched_lengths_m", unstretched_lengths_m)
+    theta = check.finite_float("anomaly_rad", anomaly_rad)
+    e = params.eccentricity
+    rate = anomaly_rate(theta, e)
+    if orbit_consistent:
+        inertial_spin, n3 = rate * (1.0 + spin), tidal_factor(theta, e)
+    else:
+        inertial_spin, n3 = 1.0 + spin, 1.0
+    positions, k, stretched = _solve_equilibrium(params, spin, lengths, inertial_spin, n3)
+    implied_l30 = stretched[2] / (1.0 + k[2] * stretched[2] / params.stiffness_m)
+    if abs(implied_l30 - lengths[2]) > EQ43_RELATIVE_TOL * lengths[2]:
+        raise InfeasibleConfigurationError(
+            f"unstretched_lengths_m={tuple(lengths)!r} violate the steady-spin length condition "
+            f"(paper Eq 43, corrected) for mass_ratios={params.mass_ratios!r}: with l10, l20 as "
+            f"given, l30 must be {implied_l30!r} m"
+        )
+    if np.any(k <= 0.0):
+        warnings.warn(
+            f"spin_rate={spin!r} is below the critical spin for steady rotation (paper Eq 54): "
+            f"tether(s) {[j + 1 for j in np.flatnonzero(k <= 0)]} start slack",
+            SlackStartWarning,
+            stacklevel=2,
+        )
+    # paper axes (x0 normal, y0 vertical, z0 along-track); rigid rotation at beta' (d/dtheta)
+    pos = np.column_stack([np.zeros(3), positions[:, 0], positions[:, 1]])
+    vel = rate * spin * np.column_stack([np.zeros(3), -positions[:, 1], positions[:, 0]])
+    pos_in, vel_in = from_orbital_frame(pos, vel, theta, e)
+    return make_state(params, pos_in, vel_in, theta, lengths)
+
+
+def steady_spin_unstretched_l30(
+    params: FormationParams, spin_rate: float, l10_m: float, l20_m: float
+) -> float:
+    """Unstretched l30 [m] that makes (l10, l20, l30) a steady-spin triangle (Eq 43, by force balance)."""
+    spin = check.finite_float("spin_rate", spin_rate)
+    lengths = np.array(
+        [check.positive_float("l10_m", l10_m), check.positive_float("l20_m", l20_m), 1.0]
+    )
+    _, k, stretched = _solve_equilibrium(params, spin, lengths, 1.0 + spin, 1.0)
+    return float(stretched[2] / (1.0 + k[2] * stretched[2] / params.stiffness_m))

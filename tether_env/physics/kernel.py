@@ -1,0 +1,255 @@
+"""The compiled integrator: the one kernel behind ``simulate``, the single env, the vector env and the
+paper scripts.
+
+Formulation. Satellite positions ``pos[i]`` [m] and velocities ``vel[i]`` [m per 1/Omega] relative to
+the centre of mass, in non-rotating (inertial) axes: X toward perigee, Y in the orbital plane 90 deg
+ahead, Z along the orbit normal. The independent variable is time t [1/Omega] since perigee. The
+acceleration of satellite i (per unit of Omega^2) is
+
+    a_i = n3(theta) (3 (rho_i . R) R - rho_i) + sum_j (C / mu_i) T(eps_j) u_ij,
+
+with R = (cos theta, sin theta, 0) the local vertical, n3 = (a/R)^3 the O(1/R^3) tidal factor,
+eps_j = |rho_b - rho_a| / l_j0(theta) - 1 the strain of tether j, T(eps) = eps (+ damping * d eps/dt)
+when eps > 0 and 0 when slack, and u_ij the unit vector from i along the tether. The forces depend
+on position and time only (no Coriolis terms), so an explicit symplectic Runge-Kutta-Nystrom
+splitting applies: Blanes & Moan (2002) SRKN6b, order 4, six force evaluations per step, no
+numerical damping of the tethers' breathing mode.
+
+theta(t) comes from Kepler's equation once per step; inside a step it is a cubic Hermite
+interpolant in (theta, dtheta/dt) at both ends, whose error (~h^4 theta''''/384) is below 1e-15 rad
+for the step sizes used. With damping > 0 the kick uses the velocity at the stage (an explicit
+treatment of a dissipative term; the scheme is then no longer symplectic).
+
+Running statistics (``stats``, see ``STAT_*``) are accumulated at every force evaluation, so no slack
+event between output samples is missed.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit, prange
+
+from .orbit import anomaly_from_time, anomaly_rate
+from .reel import law_shape
+
+# Blanes & Moan (2002), J. Comput. Appl. Math. 142, 313-330, Table 3: SRKN6b (order 4).
+# Drift coefficients a_1..a_7 (symmetric) and kick coefficients b_1..b_6 (symmetric).
+_A1, _A2, _A3 = 0.0792036964311957, 0.353172906049774, -0.0420650803577195
+_A4 = 1.0 - 2.0 * (_A1 + _A2 + _A3)
+_B1, _B2 = 0.209515106613362, -0.143851773179818
+_B3 = 0.5 - _B1 - _B2
+DRIFT = np.array([_A1, _A2, _A3, _A4, _A3, _A2, _A1])
+KICK = np.array([_B1, _B2, _B3, _B3, _B2, _B1])
+FORCE_EVALS_PER_STEP = 6
+
+# Layout of the running-statistics vector.
+STAT_MIN_STRAIN = 0  # 0..2: minimum strain of tethers 1..3
+STAT_MAX_STRAIN = 3  # 3..5: maximum strain of tethers 1..3
+STAT_EVALS = 6  # number of force evaluations (substeps)
+STAT_SLACK_EVALS = 7  # evaluations with at least one slack tether (eps <= 0)
+STAT_COLLAPSE_ANOMALY = 8  # first theta with a tether shorter than half its length (inf: never)
+STAT_NONFINITE = 9  # 1.0 if the state became non-finite
+N_STATS = 10
+
+COLLAPSE_STRAIN = -0.5
+STATUS_OK = 0
+STATUS_NONFINITE = 1
+
+# Tether j joins satellites TETHER_A[j] and TETHER_B[j] (paper Eqs 1-3: 1-2, 2-3, 3-1).
+TETHER_A = np.array([0, 1, 2])
+TETHER_B = np.array([1, 2, 0])
+
+
+def new_stats() -> np.ndarray:
+    """A fresh statistics vector (min strain +inf, max -inf, counters 0, no collapse)."""
+    stats = np.zeros(N_STATS)
+    stats[STAT_MIN_STRAIN : STAT_MIN_STRAIN + 3] = np.inf
+    stats[STAT_MAX_STRAIN : STAT_MAX_STRAIN + 3] = -np.inf
+    stats[STAT_COLLAPSE_ANOMALY] = np.inf
+    return stats
+
+
+@njit(cache=True, inline="always")
+def _unstretched(theta, law_kind, law_start, law_span, li, lf, off0, off_u, off_s, off_th, j):
+    """Unstretched length of tether j and d/dtheta at anomaly theta."""
+    g, dg = law_shape(law_kind, (theta - law_start) / law_span)
+    d = theta - off_th
+    delta = lf[j] - li[j]
+    length = li[j] + g * delta + off0[j] + d * (off_u[j] + 0.5 * off_s[j] * d)
+    rate = dg / law_span * delta + off_u[j] + off_s[j] * d
+    return length, rate
+
+
+@njit(cache=True)
+def accelerations(
+    pos, vel, theta, theta_dot, e, mu, stiffness, damping, tidal, law_kind, law_start, law_span,
+    li, lf, off0, off_u, off_s, off_th, acc, strain,
+):
+    """Fill ``acc`` (3, 3) and ``strain`` (3,) for the state at anomaly ``theta``; return #slack."""
+    c = math.cos(theta)
+    s = math.sin(theta)
+    for i in range(3):
+        if tidal:
+            q = (1.0 + e * c) / (1.0 - e * e)
+            n3 = q * q * q
+            radial = 3.0 * (pos[i, 0] * c + pos[i, 1] * s)
+            acc[i, 0] = n3 * (radial * c - pos[i, 0])
+            acc[i, 1] = n3 * (radial * s - pos[i, 1])
+            acc[i, 2] = -n3 * pos[i, 2]
+        else:
+            acc[i, 0] = 0.0
+            acc[i, 1] = 0.0
+            acc[i, 2] = 0.0
+    n_slack = 0
+    for j in range(3):
+        a = TETHER_A[j]
+        b = TETHER_B[j]
+        dx = pos[b, 0] - pos[a, 0]
+        dy = pos[b, 1] - pos[a, 1]
+        dz = pos[b, 2] - pos[a, 2]
+        dist = math.sqrt(dx * dx + dy * dy + dz * dz)
+        l0, l0_rate = _unstretched(
+            theta, law_kind, law_start, law_span, li, lf, off0, off_u, off_s, off_th, j
+        )
+        eps = dist / l0 - 1.0
+        strain[j] = eps
+        if eps <= 0.0:
+            n_slack += 1
+            continue
+        tension = eps
+        if damping > 0.0:
+            # d eps/dt = (u . dv)/l0 - (dist/l0^2) dl0/dtheta * dtheta/dt
+            dv = (
+                dx * (vel[b, 0] - vel[a, 0])
+                + dy * (vel[b, 1] - vel[a, 1])
+                + dz * (vel[b, 2] - vel[a, 2])
+            ) / dist
+            eps_rate = dv / l0 - dist / (l0 * l0) * l0_rate * theta_dot
+            tension = max(0.0, eps + damping * eps_rate)
+        f = stiffness * tension / dist
+        fa = f / mu[a]
+        fb = f / mu[b]
+        acc[a, 0] += fa * dx
+        acc[a, 1] += fa * dy
+        acc[a, 2] += fa * dz
+        acc[b, 0] -= fb * dx
+        acc[b, 1] -= fb * dy
+        acc[b, 2] -= fb * dz
+    return n_slack
+
+
+@njit(cache=True)
+def advance(
+    pos, vel, t0, t_targets, n_steps, e, mu, stiffness, damping, tidal,
+    law_kind, law_start, law_span, li, lf, off0, off_u, off_s, off_th,
+    out_pos, out_vel, stats,
+):
+    """Integrate one formation from time ``t0`` through the times ``t_targets`` (K,).
+
+    Segment k (from the previous target to ``t_targets[k]``) takes ``n_steps[k]`` equal steps; the
+    state at each target is written to ``out_pos[k]``, ``out_vel[k]`` (K, 3, 3). ``pos``/``vel`` are
+    updated in place to the last state reached. ``stats`` (N_STATS,) is updated (not reset).
+    Returns the number of targets completed; fewer than K means the state became non-finite.
+    """
+    acc = np.empty((3, 3))
+    strain = np.empty(3)
+    t = t0
+    theta_a = anomaly_from_time(t, e)
+    rate_a = anomaly_rate(theta_a, e)
+    for k in range(t_targets.shape[0]):
+        n = n_steps[k]
+        h = (t_targets[k] - t) / n
+        for _ in range(n):
+            t_b = t + h
+            theta_b = anomaly_from_time(t_b, e)
+            rate_b = anomaly_rate(theta_b, e)
+            local = 0.0
+            for stage in range(7):
+                dt = DRIFT[stage] * h
+                for i in range(3):
+                    pos[i, 0] += dt * vel[i, 0]
+                    pos[i, 1] += dt * vel[i, 1]
+                    pos[i, 2] += dt * vel[i, 2]
+                local += dt
+                if stage == 6:
+                    break
+                if e == 0.0:
+                    theta = t + local
+                    theta_dot = 1.0
+                else:
+                    # cubic Hermite interpolation of theta(t) inside the step
+                    x = local / h
+                    x2 = x * x
+                    x3 = x2 * x
+                    theta = (
+                        (2.0 * x3 - 3.0 * x2 + 1.0) * theta_a
+                        + (x3 - 2.0 * x2 + x) * h * rate_a
+                        + (-2.0 * x3 + 3.0 * x2) * theta_b
+                        + (x3 - x2) * h * rate_b
+                    )
+                    theta_dot = (
+                        (6.0 * x2 - 6.0 * x) * (theta_a - theta_b) / h
+                        + (3.0 * x2 - 4.0 * x + 1.0) * rate_a
+                        + (3.0 * x2 - 2.0 * x) * rate_b
+                    )
+                n_slack = accelerations(
+                    pos, vel, theta, theta_dot, e, mu, stiffness, damping, tidal, law_kind,
+                    law_start, law_span, li, lf, off0, off_u, off_s, off_th, acc, strain,
+                )
+                stats[6] += 1.0
+                if n_slack > 0:
+                    stats[7] += 1.0
+                for j in range(3):
+                    eps = strain[j]
+                    if eps < stats[j]:
+                        stats[j] = eps
+                    if eps > stats[3 + j]:
+                        stats[3 + j] = eps
+                    if eps < COLLAPSE_STRAIN and theta < stats[8]:
+                        stats[8] = theta
+                dk = KICK[stage] * h
+                for i in range(3):
+                    vel[i, 0] += dk * acc[i, 0]
+                    vel[i, 1] += dk * acc[i, 1]
+                    vel[i, 2] += dk * acc[i, 2]
+            t = t_b
+            theta_a = theta_b
+            rate_a = rate_b
+        finite = True
+        for i in range(3):
+            for c in range(3):
+                if not (math.isfinite(pos[i, c]) and math.isfinite(vel[i, c])):
+                    finite = False
+        if not finite:
+            stats[9] = 1.0
+            return k
+        out_pos[k] = pos
+        out_vel[k] = vel
+    return t_targets.shape[0]
+
+
+@njit(cache=True, parallel=True)
+def advance_batch(
+    pos, vel, t0, t_target, n_steps, e, mu, stiffness, damping, tidal,
+    law_kind, law_start, law_span, li, lf, off0, off_u, off_s, off_th, stats, done,
+):
+    """Advance B independent formations to their own ``t_target`` (B,) in parallel.
+
+    Every array has a leading batch axis B; the per-formation work is :func:`advance` with a single
+    target. ``done`` (B,) receives 1 where the target was reached with a finite state.
+    """
+    nb = pos.shape[0]
+    for b in prange(nb):
+        targets = np.empty(1)
+        targets[0] = t_target[b]
+        steps = np.empty(1, dtype=np.int64)
+        steps[0] = n_steps[b]
+        out_p = np.empty((1, 3, 3))
+        out_v = np.empty((1, 3, 3))
+        done[b] = advance(
+            pos[b], vel[b], t0[b], targets, steps, e[b], mu[b], stiffness[b], damping[b],
+            tidal[b], law_kind[b], law_start[b], law_span[b], li[b], lf[b], off0[b], off_u[b],
+            off_s[b], off_th[b], out_p, out_v, stats[b],
+        )
