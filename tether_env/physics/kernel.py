@@ -71,29 +71,19 @@ def new_stats() -> np.ndarray:
     return stats
 
 
-@njit(cache=True, inline="always")
-def _unstretched(theta, law_kind, law_start, law_span, li, lf, off0, off_u, off_s, off_th, j):
-    """Unstretched length of tether j and d/dtheta at anomaly theta."""
-    g, dg = law_shape(law_kind, (theta - law_start) / law_span)
-    d = theta - off_th
-    delta = lf[j] - li[j]
-    length = li[j] + g * delta + off0[j] + d * (off_u[j] + 0.5 * off_s[j] * d)
-    rate = dg / law_span * delta + off_u[j] + off_s[j] * d
-    return length, rate
-
-
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def accelerations(
     pos, vel, theta, theta_dot, e, mu, stiffness, damping, tidal, law_kind, law_start, law_span,
     li, lf, off0, off_u, off_s, off_th, acc, strain,
 ):
     """Fill ``acc`` (3, 3) and ``strain`` (3,) for the state at anomaly ``theta``; return #slack."""
-    c = math.cos(theta)
-    s = math.sin(theta)
+    if tidal:
+        c = math.cos(theta)
+        s = math.sin(theta)
+        q = (1.0 + e * c) / (1.0 - e * e)
+        n3 = q * q * q
     for i in range(3):
         if tidal:
-            q = (1.0 + e * c) / (1.0 - e * e)
-            n3 = q * q * q
             radial = 3.0 * (pos[i, 0] * c + pos[i, 1] * s)
             acc[i, 0] = n3 * (radial * c - pos[i, 0])
             acc[i, 1] = n3 * (radial * s - pos[i, 1])
@@ -102,6 +92,10 @@ def accelerations(
             acc[i, 0] = 0.0
             acc[i, 1] = 0.0
             acc[i, 2] = 0.0
+    # unstretched lengths: law shape (one evaluation for all tethers) plus the rate offset
+    g, dg = law_shape(law_kind, (theta - law_start) / law_span)
+    dg /= law_span
+    d_off = theta - off_th
     n_slack = 0
     for j in range(3):
         a = TETHER_A[j]
@@ -110,9 +104,8 @@ def accelerations(
         dy = pos[b, 1] - pos[a, 1]
         dz = pos[b, 2] - pos[a, 2]
         dist = math.sqrt(dx * dx + dy * dy + dz * dz)
-        l0, l0_rate = _unstretched(
-            theta, law_kind, law_start, law_span, li, lf, off0, off_u, off_s, off_th, j
-        )
+        delta = lf[j] - li[j]
+        l0 = li[j] + g * delta + off0[j] + d_off * (off_u[j] + 0.5 * off_s[j] * d_off)
         eps = dist / l0 - 1.0
         strain[j] = eps
         if eps <= 0.0:
@@ -126,6 +119,7 @@ def accelerations(
                 + dy * (vel[b, 1] - vel[a, 1])
                 + dz * (vel[b, 2] - vel[a, 2])
             ) / dist
+            l0_rate = dg * delta + off_u[j] + off_s[j] * d_off
             eps_rate = dv / l0 - dist / (l0 * l0) * l0_rate * theta_dot
             tension = max(0.0, eps + damping * eps_rate)
         f = stiffness * tension / dist
@@ -140,7 +134,7 @@ def accelerations(
     return n_slack
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def advance(
     pos, vel, t0, t_targets, n_steps, e, mu, stiffness, damping, tidal,
     law_kind, law_start, law_span, li, lf, off0, off_u, off_s, off_th,
@@ -230,7 +224,7 @@ def advance(
     return t_targets.shape[0]
 
 
-@njit(cache=True, parallel=True)
+@njit(cache=True, parallel=True, error_model="numpy")
 def advance_batch(
     pos, vel, t0, t_target, n_steps, e, mu, stiffness, damping, tidal,
     law_kind, law_start, law_span, li, lf, off0, off_u, off_s, off_th, stats, done,

@@ -17,7 +17,7 @@ _KEPLER_TOL = 1e-15
 _KEPLER_MAX_ITER = 50
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def eccentric_anomaly(mean_anomaly: float, e: float, guess: float) -> float:
     """Solve Kepler's equation E - e sin E = M by Newton's method from ``guess`` [rad]."""
     if e == 0.0:
@@ -32,7 +32,7 @@ def eccentric_anomaly(mean_anomaly: float, e: float, guess: float) -> float:
     return ecc
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def anomaly_from_time(t: float, e: float) -> float:
     """True anomaly theta [rad, unwrapped] at time ``t`` [1/Omega] after perigee."""
     if e == 0.0:
@@ -46,7 +46,7 @@ def anomaly_from_time(t: float, e: float) -> float:
     return theta + TWO_PI * k
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def time_from_anomaly(theta: float, e: float) -> float:
     """Time [1/Omega] after perigee at true anomaly ``theta`` [rad, unwrapped] (explicit)."""
     if e == 0.0:
@@ -60,14 +60,14 @@ def time_from_anomaly(theta: float, e: float) -> float:
     return ecc - e * math.sin(ecc) + TWO_PI * k
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def anomaly_rate(theta: float, e: float) -> float:
     """d theta / dt in units of Omega: (1 + e cos theta)^2 / (1 - e^2)^(3/2)."""
     p = 1.0 + e * math.cos(theta)
     return p * p / (1.0 - e * e) ** 1.5
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def tidal_factor(theta: float, e: float) -> float:
     """(a/R)^3 = GM/(R^3 Omega^2) = [(1 + e cos theta)/(1 - e^2)]^3, the gravity-gradient scale."""
     q = (1.0 + e * math.cos(theta)) / (1.0 - e * e)

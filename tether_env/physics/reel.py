@@ -38,7 +38,7 @@ LAW_COSINE = 2
 LAW_QUINTIC = 3
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def law_shape(kind: int, phi: float) -> tuple[float, float]:
     """Shape g(phi) and dg/dphi of law ``kind`` at phase ``phi`` (clipped to [0, 1])."""
     if kind == LAW_CONSTANT or phi <= 0.0:

@@ -18,9 +18,9 @@ from .params import FormationParams
 from .reel import ConstantLengths, ReelLaw, ReelRateOffset
 from .state import FormationState, make_state, paper_coordinates, strains, to_orbital_frame
 
-# Phase advance of the fastest mode per integrator step [rad]. 0.35 rad gives ~1e-6 relative strain
+# Phase advance of the fastest mode per integrator step [rad]. 0.30 rad gives < 1e-6 relative strain
 # error over an orbit at C_t = 1e5 (see benchmarks/bench_physics.py and tests/physics).
-PHASE_PER_STEP_RAD = 0.35
+PHASE_PER_STEP_RAD = 0.30
 
 
 @dataclass(frozen=True)
