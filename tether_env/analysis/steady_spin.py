@@ -113,8 +113,9 @@ def steady_spin_tensions(
       * Unequal masses, triangle obeying Eq 42: exact at beta_1e = 0 and 90 deg (the triangle's
         principal orientations). At 30, 60, 120, 150 deg the rotated Eq-42 triangle has a
         non-zero product of inertia, the gravity-gradient torque is non-zero and no tension set
-        balances it (e.g. mu = (2/6, 1/6, 3/6), beta' = 0.6, l_1 = l_2: the least-squares
-        residual is ~9% of the load); the printed values are then the tensions of the
+        balances it (l_10 = l_20, beta' = 0.6: relative least-squares residual 4-5 % of the
+        load for mu = (2/6, 1/6, 3/6), 8-12 % for (1/5, 2/5, 2/5) and (3/5, 1/5, 1/5)); the
+        printed values are then the tensions of the
         *different* configuration in which satellite 3 (30, 120 deg) or 2 (60, 150 deg) sits on
         the axis with its foot at the mass centre of the other two. That configuration coincides
         with the rotated Eq-42 triangle only for special shapes, e.g. equal masses.
