@@ -122,17 +122,14 @@ def equilibrium_state(
     theta = check.finite_float("anomaly_rad", anomaly_rad)
     e = params.eccentricity
     rate = anomaly_rate(theta, e)
-    if orbit_consistent:
-        inertial_spin, n3 = rate * (1.0 + spin), tidal_factor(theta, e)
-    else:
-        inertial_spin, n3 = 1.0 + spin, 1.0
+    inertial_spin, n3 = _spin_and_tide(params, spin, theta, orbit_consistent)
     positions, k, stretched = _solve_equilibrium(params, spin, lengths, inertial_spin, n3)
     implied_l30 = stretched[2] / (1.0 + k[2] * stretched[2] / params.stiffness_m)
     if abs(implied_l30 - lengths[2]) > EQ43_RELATIVE_TOL * lengths[2]:
         raise InfeasibleConfigurationError(
-            f"unstretched_lengths_m={tuple(lengths)!r} violate the steady-spin length condition "
+            f"unstretched_lengths_m={tuple(lengths.tolist())!r} violate the steady-spin length condition "
             f"(paper Eq 43, corrected) for mass_ratios={params.mass_ratios!r}: with l10, l20 as "
-            f"given, l30 must be {implied_l30!r} m"
+            f"given, l30 must be {float(implied_l30)!r} m"
         )
     if np.any(k <= 0.0):
         warnings.warn(
@@ -148,13 +145,25 @@ def equilibrium_state(
     return make_state(params, pos_in, vel_in, theta, lengths)
 
 
+def _spin_and_tide(params, spin, theta, orbit_consistent):
+    """Inertial spin rate and tidal factor of the steady spin being balanced."""
+    if orbit_consistent:
+        e = params.eccentricity
+        return anomaly_rate(theta, e) * (1.0 + spin), tidal_factor(theta, e)
+    return 1.0 + spin, 1.0
+
+
 def steady_spin_unstretched_l30(
-    params: FormationParams, spin_rate: float, l10_m: float, l20_m: float
+    params: FormationParams, spin_rate: float, l10_m: float, l20_m: float,
+    anomaly_rad: float = 0.0, *, orbit_consistent: bool = False,
 ) -> float:
-    """Unstretched l30 [m] that makes (l10, l20, l30) a steady-spin triangle (Eq 43, by force balance)."""
+    """Unstretched l30 [m] that makes (l10, l20, l30) a steady-spin triangle (Eq 43, by force
+    balance), for the same ``anomaly_rad``/``orbit_consistent`` as :func:`equilibrium_state`."""
     spin = check.finite_float("spin_rate", spin_rate)
     lengths = np.array(
         [check.positive_float("l10_m", l10_m), check.positive_float("l20_m", l20_m), 1.0]
     )
-    _, k, stretched = _solve_equilibrium(params, spin, lengths, 1.0 + spin, 1.0)
+    theta = check.finite_float("anomaly_rad", anomaly_rad)
+    inertial_spin, n3 = _spin_and_tide(params, spin, theta, orbit_consistent)
+    _, k, stretched = _solve_equilibrium(params, spin, lengths, inertial_spin, n3)
     return float(stretched[2] / (1.0 + k[2] * stretched[2] / params.stiffness_m))
