@@ -1,0 +1,233 @@
+"""Task configuration (constructor kwargs) and per-episode scenarios of the formation envs."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field, fields, replace
+from typing import Any
+
+import numpy as np
+
+from ..analysis import critical_spin_rate
+from ..physics import _validation as check
+
+ACTION_MODES = ("hold", "value_slope")
+
+
+@dataclass(frozen=True)
+class RewardWeights:
+    """Weights of the reward terms (see the env docstring for the formula).
+
+    Per step: ``slack`` x fraction of substeps with a slack tether, ``ripple`` x mean relative
+    strain ripple, ``tracking`` x mean |length offset| / offset limit, ``effort`` x mean action^2.
+    At the episode end: ``final_length`` x max relative final-length error (of |l_f - l_i|),
+    ``collapse`` if the formation collapsed, and ``success`` added on success.
+    """
+
+    slack: float = 1.0
+    ripple: float = 0.05
+    tracking: float = 0.02
+    effort: float = 0.01
+    final_length: float = 300.0
+    collapse: float = 100.0
+    success: float = 50.0
+
+    def __post_init__(self) -> None:
+        for f in fields(self):
+            value = check.finite_float(f"reward.{f.name}", getattr(self, f.name))
+            if value < 0:
+                raise ValueError(f"reward.{f.name} must be >= 0, got {value!r}")
+
+
+@dataclass(frozen=True)
+class TaskConfig:
+    """Everything that defines a task; every field is a constructor kwarg of ``TetherFormationEnv``.
+
+    Lengths in m, angles as named, rates d/dtheta. Ranges are (low, high) of uniform draws.
+    """
+
+    stiffness_m: float = 1e6
+    initial_lengths_m: tuple[float, float, float] = (500.0, 500.0, 500.0)
+    final_lengths_m: tuple[float, float, float] = (1000.0, 1000.0, 1000.0)
+    spin_rate_range: tuple[float, float] = (6.0, 8.0)
+    duration_orbits_range: tuple[float, float] = (0.5, 1.5)
+    settle_orbits: float = 1.5
+    control_interval_deg: float = 1.0
+    spin_rate_error_scale: float = 1e-2
+    out_of_plane_rate_std: float = 0.02
+    tilt_std_deg: float = 2.0
+    eccentricity_range: tuple[float, float] = (0.0, 0.02)
+    stiffness_spread: float = 0.1
+    mass_ratio_spread: float = 0.03
+    action_scale_factor: float = 1.2
+    offset_limit_fraction: float = 0.3
+    action_mode: str = "hold"
+    max_out_of_plane_deg: float = 30.0
+    success_length_tolerance: float = 0.01
+    phase_per_step_rad: float = 0.5
+    damping: float = 0.0
+    reward: RewardWeights = field(default_factory=RewardWeights)
+
+    def __post_init__(self) -> None:
+        check.positive_float("stiffness_m", self.stiffness_m)
+        li = check.triple("initial_lengths_m", self.initial_lengths_m)
+        lf = check.triple("final_lengths_m", self.final_lengths_m)
+        if np.any(np.abs(lf - li) < 1e-9 * li):
+            raise ValueError(
+                f"final_lengths_m must differ from initial_lengths_m for every tether, got "
+                f"{self.initial_lengths_m!r} -> {self.final_lengths_m!r}"
+            )
+        object.__setattr__(self, "initial_lengths_m", tuple(float(x) for x in li))
+        object.__setattr__(self, "final_lengths_m", tuple(float(x) for x in lf))
+        for name in ("spin_rate_range", "duration_orbits_range", "eccentricity_range"):
+            _check_range(name, getattr(self, name))
+        if self.duration_orbits_range[0] <= 0:
+            raise ValueError(f"duration_orbits_range must be > 0, got {self.duration_orbits_range!r}")
+        check.in_range("eccentricity_range[1]", self.eccentricity_range[1], 0.0, 1.0)
+        check.in_range("eccentricity_range[0]", self.eccentricity_range[0], 0.0, 1.0)
+        for name in ("settle_orbits", "control_interval_deg", "action_scale_factor",
+                     "offset_limit_fraction", "max_out_of_plane_deg", "success_length_tolerance",
+                     "phase_per_step_rad"):
+            check.positive_float(name, getattr(self, name))
+        for name in ("spin_rate_error_scale", "out_of_plane_rate_std", "tilt_std_deg",
+                     "stiffness_spread", "mass_ratio_spread", "damping"):
+            if check.finite_float(name, getattr(self, name)) < 0:
+                raise ValueError(f"{name} must be >= 0, got {getattr(self, name)!r}")
+        check.in_range("stiffness_spread", self.stiffness_spread, 0.0, 1.0)
+        check.in_range("mass_ratio_spread", self.mass_ratio_spread, 0.0, 1.0 / 6.0)
+        if self.action_mode not in ACTION_MODES:
+            raise ValueError(f"action_mode must be one of {ACTION_MODES}, got {self.action_mode!r}")
+        if not isinstance(self.reward, RewardWeights):
+            object.__setattr__(self, "reward", RewardWeights(**dict(self.reward)))
+
+    @property
+    def control_interval_rad(self) -> float:
+        return math.radians(self.control_interval_deg)
+
+    @property
+    def action_dim(self) -> int:
+        return 3 if self.action_mode == "hold" else 6
+
+    def with_overrides(self, **kwargs: Any) -> TaskConfig:
+        """A copy with fields replaced (validated)."""
+        return replace(self, **kwargs)
+
+
+def _check_range(name: str, value) -> None:
+    try:
+        low, high = (check.finite_float(name, v) for v in value)
+    except TypeError as exc:
+        raise ValueError(f"{name} must be a (low, high) pair, got {value!r}") from exc
+    if low > high:
+        raise ValueError(f"{name} must have low <= high, got {value!r}")
+
+
+@dataclass(frozen=True)
+class Scenario:
+    """One episode's physical setup (what ``reset(options=...)`` can override, by field name).
+
+    Attributes:
+        spin_rate: beta'_0, nominal initial spin (d beta/d theta).
+        duration_orbits: tau of the sine law (orbits).
+        eccentricity: e.
+        out_of_plane_rate: (eta'_1, eta'_2) initial out-of-plane rates of satellites 1 and 2.
+        tilt_deg: rigid tilt of the formation plane about the local vertical [deg].
+        spin_rate_error: (d beta'_1, d beta'_2) added to the spin of satellites 1 and 2.
+        stiffness_m: C [m].
+        mass_ratios: (mu_1, mu_2, mu_3).
+        initial_lengths_m, final_lengths_m: l_j0,i and l_j0,f [m].
+    """
+
+    spin_rate: float
+    duration_orbits: float
+    eccentricity: float
+    out_of_plane_rate: tuple[float, float]
+    tilt_deg: float
+    spin_rate_error: tuple[float, float]
+    stiffness_m: float
+    mass_ratios: tuple[float, float, float]
+    initial_lengths_m: tuple[float, float, float]
+    final_lengths_m: tuple[float, float, float]
+
+
+SCENARIO_KEYS = tuple(f.name for f in fields(Scenario))
+OPTION_KEYS = (*SCENARIO_KEYS, "nominal")
+
+
+def sample_scenario(rng: np.random.Generator, task: TaskConfig, options: dict | None) -> Scenario:
+    """Draw a scenario from ``task``'s ranges with ``rng`` and apply ``options`` overrides."""
+    options = dict(options or {})
+    unknown = sorted(set(options) - set(OPTION_KEYS))
+    if unknown:
+        raise ValueError(f"unknown reset option(s) {unknown}; valid options are {list(OPTION_KEYS)}")
+    nominal = bool(options.pop("nominal", False))
+    # Every draw is made whatever the overrides, so a seed gives the same stream of scenarios.
+    spin = rng.uniform(*task.spin_rate_range)
+    tau = rng.uniform(*task.duration_orbits_range)
+    ecc = rng.uniform(*task.eccentricity_range)
+    eta_rate = rng.normal(0.0, task.out_of_plane_rate_std, 2)
+    tilt = rng.normal(0.0, task.tilt_std_deg)
+    spin_err_unit = rng.normal(0.0, 1.0, 2)
+    stiff = task.stiffness_m * (1.0 + rng.uniform(-task.stiffness_spread, task.stiffness_spread))
+    mu1 = 1.0 / 3.0 + rng.uniform(-task.mass_ratio_spread, task.mass_ratio_spread)
+    if nominal:
+        ecc, eta_rate, tilt, spin_err_unit = 0.0, np.zeros(2), 0.0, np.zeros(2)
+        stiff, mu1 = task.stiffness_m, 1.0 / 3.0
+    spin = options.pop("spin_rate", spin)
+    values = dict(
+        spin_rate=spin,
+        duration_orbits=tau,
+        eccentricity=ecc,
+        out_of_plane_rate=eta_rate,
+        tilt_deg=tilt,
+        spin_rate_error=task.spin_rate_error_scale * (1.0 + float(spin)) * spin_err_unit,
+        stiffness_m=stiff,
+        mass_ratios=(mu1, 0.5 * (1.0 - mu1), 0.5 * (1.0 - mu1)),
+        initial_lengths_m=task.initial_lengths_m,
+        final_lengths_m=task.final_lengths_m,
+    )
+    values.update(options)
+    return validate_scenario(values, task)
+
+
+def _pair(name: str, value) -> tuple[float, float]:
+    arr = np.asarray(value, dtype=np.float64)
+    if arr.ndim == 0:
+        arr = np.full(2, float(arr))
+    if arr.shape != (2,) or not np.all(np.isfinite(arr)):
+        raise ValueError(f"{name} must be a finite number or pair (satellites 1, 2), got {value!r}")
+    return (float(arr[0]), float(arr[1]))
+
+
+def validate_scenario(values: dict, task: TaskConfig) -> Scenario:
+    """Check a scenario's physical validity; errors name the field, value and allowed range."""
+    mu = check.mass_ratios(values["mass_ratios"])
+    spin = check.finite_float("spin_rate", values["spin_rate"])
+    critical = critical_spin_rate(mu)
+    if spin <= critical:
+        raise ValueError(
+            f"spin_rate must exceed the critical spin {critical:.4f} (paper Eq 54) for "
+            f"mass_ratios={mu!r}, got {spin!r}"
+        )
+    tilt = check.finite_float("tilt_deg", values["tilt_deg"])
+    if abs(tilt) >= task.max_out_of_plane_deg:
+        raise ValueError(
+            f"tilt_deg must lie in (-{task.max_out_of_plane_deg}, {task.max_out_of_plane_deg}) "
+            f"(the out-of-plane termination limit), got {tilt!r}"
+        )
+    li = check.triple("initial_lengths_m", values["initial_lengths_m"])
+    lf = check.triple("final_lengths_m", values["final_lengths_m"])
+    if np.any(np.abs(lf - li) < 1e-9 * li):
+        raise ValueError(f"final_lengths_m must differ from initial_lengths_m, got {tuple(lf)!r}")
+    return Scenario(
+        spin_rate=spin,
+        duration_orbits=check.positive_float("duration_orbits", values["duration_orbits"]),
+        eccentricity=check.in_range("eccentricity", values["eccentricity"], 0.0, 0.9),
+        out_of_plane_rate=_pair("out_of_plane_rate", values["out_of_plane_rate"]),
+        tilt_deg=tilt,
+        spin_rate_error=_pair("spin_rate_error", values["spin_rate_error"]),
+        stiffness_m=check.positive_float("stiffness_m", values["stiffness_m"]),
+        mass_ratios=mu,
+        initial_lengths_m=tuple(float(x) for x in li),
+        final_lengths_m=tuple(float(x) for x in lf),
+    )

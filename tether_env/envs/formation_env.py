@@ -1,0 +1,208 @@
+"""Gymnasium env: deploy or retrieve the tethers of a spinning three-satellite formation."""
+
+from __future__ import annotations
+
+from dataclasses import fields
+from typing import Any
+
+import gymnasium as gym
+import numpy as np
+from gymnasium import spaces
+
+from . import core
+from .batch import EpisodeBatch, max_episode_steps
+from .config import RewardWeights, TaskConfig, sample_scenario
+
+def observation_space(task: TaskConfig) -> spaces.Box:
+    """The normalised float32 observation space of ``task`` (entries saturate at +-OBS_LIMIT)."""
+    n = core.obs_size(task.action_dim)
+    return spaces.Box(-core.OBS_LIMIT, core.OBS_LIMIT, (n,), np.float32)
+
+
+def action_space(task: TaskConfig) -> spaces.Box:
+    return spaces.Box(-1.0, 1.0, (task.action_dim,), np.float32)
+
+
+def make_task(kwargs: dict[str, Any]) -> TaskConfig:
+    """Build a TaskConfig from env kwargs; ``reward`` may be a dict of weights."""
+    valid = {f.name for f in fields(TaskConfig)}
+    unknown = sorted(set(kwargs) - valid)
+    if unknown:
+        raise TypeError(f"unknown env argument(s) {unknown}; valid arguments are {sorted(valid)}")
+    kwargs = dict(kwargs)
+    if isinstance(kwargs.get("reward"), dict):
+        kwargs["reward"] = RewardWeights(**kwargs["reward"])
+    return TaskConfig(**kwargs)
+
+
+def validate_action(action, dim: int, batch: int | None = None) -> np.ndarray:
+    """float64 action array, clipped to [-1, 1]; non-finite or mis-shaped actions raise."""
+    arr = np.asarray(action, dtype=np.float64)
+    shape = (dim,) if batch is None else (batch, dim)
+    if arr.shape != shape:
+        raise ValueError(f"action must have shape {shape}, got {arr.shape}")
+    if not np.all(np.isfinite(arr)):
+        raise ValueError(f"action must be finite, got {action!r}")
+    return np.clip(arr, -1.0, 1.0)
+
+
+class TetherFormationEnv(gym.Env):
+    r"""Deploy or retrieve the three tethers of a spinning triangular formation.
+
+    ## Description
+    Three point-mass satellites joined by three elastic tethers (1: sats 1-2, 2: 2-3, 3: 3-1) spin
+    in the orbital plane of a Keplerian orbit (Kumar et al., rotating formation flying with three
+    tethers). The unstretched lengths follow the paper's sine law (Eq 57) from ``initial_lengths_m``
+    to ``final_lengths_m`` in tau orbits; the agent adds a reel-rate offset per tether. The sine law
+    starts at full rate and excites the tethers' undamped breathing mode; a slack tether pulls
+    nothing, and a formation that slackens can collapse. The task: change the lengths without a
+    slack tether and end within 1 % of the target lengths.
+
+    Physics: ``tether_env.physics`` (SRKN6b symplectic integrator, numba). One step is one control
+    interval of ``control_interval_deg`` of true anomaly theta.
+
+    ## Action Space
+    ``Box(-1, 1, (3,), float32)`` (``action_mode="hold"``) or ``(6,)`` (``"value_slope"``).
+
+    | index | meaning | unit after scaling |
+    |---|---|---|
+    | 0-2 | reel-rate offset of tethers 1-3 around the sine law, x U | m/rad |
+    | 3-5 | (value_slope only) slope of that offset over the interval, x U / dtheta | m/rad^2 |
+
+    U = ``action_scale_factor`` |l_f - l_i| / (4 tau). Action k acts at once, at the start of
+    interval k, and is held through it (zero-order hold; value_slope adds a first-order term). The
+    all-zero action is exactly the paper's sine law. Finite actions outside [-1, 1] are clipped;
+    non-finite actions raise ``ValueError``. The accumulated length offset saturates at
+    +-``offset_limit_fraction`` |l_f - l_i|: the rate is reduced so the offset lands on the limit.
+
+    ## Observation Space
+    ``Box(-100, 100, (33,) or (36,), float32)``; eps_bar is the mean equal-mass steady-spin strain
+    at the current lengths and measured spin (continuous form of Eqs 14-30). Every entry saturates
+    at +-100 (only a collapsing formation, strain ~ -0.5, gets there).
+
+    | index | observation | unit / normalisation |
+    |---|---|---|
+    | 0-2 | strain eps_j at the end of the interval | / eps_bar |
+    | 3-5 | minimum strain over the interval (every substep) | / eps_bar |
+    | 6-8 | maximum strain over the interval | / eps_bar |
+    | 9-11 | remaining length (l_f - l_j0) | / (l_f - l_i) |
+    | 12-14 | reel rate d l_j0/d theta (law + offset) | / U |
+    | 15-17 | accumulated length offset | / offset limit |
+    | 18 | schedule phase (theta - theta_r0) / (2 pi tau), clipped to [0, 1] | - |
+    | 19 | remaining fraction of the episode | - |
+    | 20-21 | sin 2 beta_1, cos 2 beta_1 | - |
+    | 22 | beta'_1 (spin of satellite 1 in the orbital frame) | / 10 |
+    | 23 | spin error (1 + beta'_1)/(1 + beta'_Eq63) - 1 | x 10 |
+    | 24-25 | eta_1, eta_2 (out-of-plane angles) | / max_out_of_plane |
+    | 26-27 | eta'_1, eta'_2 (a tilted spin plane gives ~ (1 + beta') tilt) | / 0.5 |
+    | 28 | nominal initial spin beta'_0 of the scenario | / 10 |
+    | 29 | tau of the scenario | / 1.5 orbits |
+    | 30-32 (35) | previous action | - |
+
+    ## Rewards
+    Per step k: r_k = -w_slack f_slack - w_ripple rho - w_tracking mean_j |o_j| / o_max
+    - w_effort mean(a^2), with f_slack the fraction of the interval's substeps with a slack tether,
+    rho = mean_j |eps_j - eps_ss,j| / eps_bar the strain ripple relative to the steady-spin strain,
+    o_j the length offset. On the last step: - w_final_length min(1, max_j |l_j - l_f,j| /
+    |l_f - l_i|) - w_collapse [collapse or non-finite] + w_success [success]. Defaults
+    (``RewardWeights``): 1, 0.05, 0.02, 0.01, 300, 100, 50. The final-length weight makes ending
+    15 % short (parking the offset at its clip) cost ~45 + the lost success bonus, far more than the
+    slack it avoids. ``info["cost"]`` is the slack indicator for safe-RL users.
+
+    ## Starting State
+    The orbit-consistent steady spin of Eqs 35-43 at perigee (satellite 1 on the local vertical,
+    rigid rotation at beta'_0), then per reset, from ``np_random`` only: beta'_0 ~ U(spin_rate_range),
+    tau ~ U(duration_orbits_range), spin errors of sats 1, 2 ~ N(0, s (1 + beta'_0)), eta'_0 ~
+    N(0, 0.02) for sats 1, 2, a rigid tilt about the local vertical ~ N(0, 2 deg), e ~
+    U(eccentricity_range), C x (1 + U(-0.1, 0.1)), mu_1 = 1/3 + U(-0.03, 0.03) with mu_2 = mu_3.
+    ``reset(options=...)`` overrides any ``Scenario`` field by name (``spin_rate``,
+    ``duration_orbits``, ``eccentricity``, ``out_of_plane_rate``, ``tilt_deg``, ``spin_rate_error``,
+    ``stiffness_m``, ``mass_ratios``, ``initial_lengths_m``, ``final_lengths_m``) and
+    ``nominal=True`` removes the perturbations (spin and tau are still drawn unless given).
+
+    ## Episode End
+    ``terminated=True`` when the formation collapses (a tether shorter than half its unstretched
+    length), |eta_i| > ``max_out_of_plane_deg``, a length leaves [0.25 min, 2 max] of the manoeuvre,
+    the state is non-finite, or theta reaches theta_r0 + 2 pi (tau + ``settle_orbits``). The horizon
+    is part of the task (the final-length reward is paid there and the remaining time is observed),
+    so it is a termination, not a truncation: nothing is left to bootstrap. ``truncated`` is only
+    set by wrappers such as ``TimeLimit``. ``info["termination_reason"]`` says which.
+
+    ## Info
+    Every step: ``cost`` (1 if any substep was slack), ``slack_fraction_step``, ``reward_<term>``.
+    At the end: ``is_success`` (no slack substep in the whole episode, final unstretched lengths
+    within 1 % of target, no collapse), ``slack_fraction``, ``max_strain``, ``min_strain``,
+    ``ripple`` (median of rho over steps), ``final_length_error_m``, ``final_spin_rate``,
+    ``predicted_final_spin_rate`` (Eq 63), ``termination_reason``.
+
+    ## Arguments
+    Every field of :class:`tether_env.envs.TaskConfig` is a keyword argument (stiffness, manoeuvre,
+    ranges, control interval, action mode, reward weights as ``reward=dict(...)``), plus
+    ``render_mode`` in {None, "rgb_array"}.
+
+    ## Version History
+    * v0: initial release.
+    """
+
+    metadata = {"render_modes": ["rgb_array"], "render_fps": 30}
+
+    def __init__(self, render_mode: str | None = None, **kwargs: Any) -> None:
+        if render_mode not in (None, "rgb_array"):
+            raise ValueError(f"render_mode must be None or 'rgb_array', got {render_mode!r}")
+        self.task = make_task(kwargs)
+        self.render_mode = render_mode
+        self.observation_space = observation_space(self.task)
+        self.action_space = action_space(self.task)
+        self._batch = EpisodeBatch.allocate(1, self.task)
+        self._active = np.ones(1, dtype=np.bool_)
+        self._needs_reset = True
+        self.spec_max_steps = max_episode_steps(self.task)
+
+    # -- Gymnasium API -----------------------------------------------------------------------------
+    def reset(self, *, seed: int | None = None, options: dict | None = None):
+        super().reset(seed=seed)
+        scenario = sample_scenario(self.np_random, self.task, options)
+        self._batch.reset_row(0, scenario, self.task)
+        self._needs_reset = False
+        return self._obs(), {"scenario": scenario}
+
+    def step(self, action):
+        if self._needs_reset:
+            raise RuntimeError("call reset() before step() (the episode has ended)")
+        act = validate_action(action, self.task.action_dim)
+        self._batch.step(act[None], self._active, parallel=False)
+        code = int(self._batch.codes[0])
+        reward = float(self._batch.parts[0].sum())
+        info = step_info(self._batch, 0)
+        terminated = code != core.END_NONE
+        if terminated:
+            info.update(self._batch.episode_metrics(0))
+            self._needs_reset = True
+        return self._obs(), reward, terminated, False, info
+
+    def render(self):
+        if self.render_mode != "rgb_array":
+            return None
+        from .render import render_frame
+
+        return render_frame(self._batch, 0)
+
+    # -- helpers ---------------------------------------------------------------------------------
+    def _obs(self) -> np.ndarray:
+        return self._batch.obs[0].astype(np.float32)
+
+    @property
+    def scenario(self):
+        """The current episode's :class:`Scenario`."""
+        return self._batch.scenarios[0]
+
+
+def step_info(batch: EpisodeBatch, i: int) -> dict:
+    """Per-step info of row ``i``."""
+    istats = batch.istats[i]
+    evals = max(istats[core.STAT_EVALS], 1.0)
+    slack = float(istats[core.STAT_SLACK_EVALS] / evals)
+    info = {"cost": float(slack > 0.0), "slack_fraction_step": slack}
+    for name, value in zip(core.REWARD_NAMES, batch.parts[i]):
+        info[f"reward_{name}"] = float(value)
+    return info
