@@ -52,6 +52,7 @@ LENGTH_M = 1000.0
 TWO_PI = 2.0 * math.pi
 # FFT sampling for the breathing mode (~1000 cycles/orbit): 7200 samples per orbit.
 FFT_STEP_DEG = 0.05
+PERIOD_GRID_DEG = 0.25
 FFT_MIN_CYCLES_PER_ORBIT = 100.0  # below this the spectrum is the tidal/spin modulation
 PLUCK_STRAIN = 1e-6  # uniform radial stretch that excites the breathing mode
 FREQUENCY_REL_TOL = 0.01  # frequencies read off the paper's plots: agree within 1 %
@@ -68,8 +69,8 @@ class StudyConfig:
     the deployment-duration bisection, ``settle_orbits`` simulated after a manoeuvre."""
 
     plot_orbits: float = 3.0
-    stability_orbits: float = 50.0
-    bisect_orbits: float = 20.0
+    stability_orbits: float = 100.0
+    bisect_orbits: float = 40.0
     bisect_tol: float = 1e-3
     ct_rel_tol: float = 0.02
     tau_tol_orbits: float = 0.25
@@ -202,7 +203,7 @@ def study_equilibrium_strains(cfg: StudyConfig) -> dict:
     angles = np.arange(0.0, 180.0, 30.0)
     out = []
     for spin in (0.6, 0.8, 1.0):
-        orbits = max(cfg.plot_orbits, 180.0 / 360.0 / spin * 2.0)
+        orbits = max(cfg.plot_orbits, 2.0 / spin)  # two turns of beta_1
         traj = run(params, start(params, spin), orbits, output_step_deg=0.25)
         beta_deg = np.degrees(traj.beta[:, 0])
         simulated = np.array([[np.interp(a + 180.0 * n, beta_deg, traj.strain[:, j])
@@ -217,13 +218,13 @@ def study_equilibrium_strains(cfg: StudyConfig) -> dict:
 
 
 def _period_in_beta(beta_deg, strain) -> float:
-    """Fundamental period [deg of beta_1] of a strain signal, from its FFT on a beta_1 grid."""
-    grid = np.arange(beta_deg[0], beta_deg[-1], 0.25)
+    """Period [deg of beta_1] of a strain signal: the shift P in [30, 270] deg minimising the
+    RMS of s(beta + P) - s(beta) (0.25 deg grid)."""
+    grid = np.arange(beta_deg[0], beta_deg[-1], PERIOD_GRID_DEG)
     x = np.interp(grid, beta_deg, strain)
-    spectrum = np.abs(np.fft.rfft((x - x.mean()) * np.hanning(x.size)))
-    freqs = np.fft.rfftfreq(x.size, d=0.25)  # cycles per deg
-    spectrum[0] = 0.0
-    return float(1.0 / freqs[int(np.argmax(spectrum))])
+    shifts = np.arange(int(30 / PERIOD_GRID_DEG), int(270 / PERIOD_GRID_DEG))
+    mismatch = [np.sqrt(np.mean((x[n:] - x[:-n]) ** 2)) for n in shifts]
+    return float(shifts[int(np.argmin(mismatch))] * PERIOD_GRID_DEG)
 
 
 def _tension_extremes(beta_deg, strain) -> dict:
@@ -668,7 +669,8 @@ def claims_spin(res: dict, cfg: StudyConfig) -> list[dict]:
     rows.append(_row("Period of tether oscillation", "180 deg",
                      ", ".join(f"{p:.1f}" for p in period) + " deg of beta_1",
                      "agrees" if all(abs(p - 180.0) < 2.0 for p in period) else "disagrees",
-                     "FFT of eps_1 vs beta_1; in true anomaly the period is 180/beta'_0 deg "
+                     "self-similarity shift of eps_1 vs beta_1; in true anomaly the period is "
+                     "180/beta'_0 deg "
                      "(300 deg at 0.6), so the claim holds as a phase of beta_1 (Eqs 21-30)"))
     expected = {"tether1": (30.0, 120.0), "tether2": (90.0, 0.0), "tether3": (150.0, 60.0)}
     found = strains[0]["peaks"]
