@@ -132,6 +132,9 @@ class EpisodeBatch:
         }
 
 
+REWARD_REFERENCE_INTERVAL_DEG = 1.0
+
+
 def max_episode_steps(task: TaskConfig) -> int:
     """Upper bound on control steps per episode for ``task``."""
     orbits = task.duration_orbits_range[1] + task.settle_orbits
@@ -178,7 +181,11 @@ def row_constants(scenario: Scenario, task: TaskConfig, params: FormationParams)
     row[core.P_TIDAL] = 1.0
     row[core.P_SLOPE_MODE] = 1.0 if task.action_mode == "value_slope" else 0.0
     w = task.reward
+    # per-step terms are rates per degree of true anomaly, so returns do not depend on the
+    # control interval (1 deg soft, 0.1 deg stiff)
+    per_step = task.control_interval_deg / REWARD_REFERENCE_INTERVAL_DEG
     row[core.P_W_SLACK:core.P_W_SUCCESS + 1] = (
-        w.slack, w.ripple, w.tracking, w.effort, w.final_length, w.collapse, w.success
+        w.slack * per_step, w.ripple * per_step, w.tracking * per_step, w.effort * per_step,
+        w.final_length, w.collapse, w.success,
     )
     return row

@@ -105,7 +105,9 @@ class TetherFormationEnv(gym.Env):
     rho = mean_j |eps_j - eps_ss,j| / eps_bar the strain ripple relative to the steady-spin strain,
     o_j the length offset. On the last step: - w_final_length min(1, max_j |l_j - l_f,j| /
     |l_f - l_i|) - w_collapse [collapse or non-finite] + w_success [success]. Defaults
-    (``RewardWeights``): 1, 0.05, 0.02, 0.01, 300, 100, 50. The final-length weight makes ending
+    (``RewardWeights``): 1, 0.05, 0.02, 0.01, 300, 100, 50; the four per-step weights are per degree
+    of true anomaly and are multiplied by ``control_interval_deg`` (0.1 on the stiff envs), so an
+    episode's return does not depend on the control interval. The final-length weight makes ending
     15 % short (parking the offset at its clip) cost ~45 + the lost success bonus, far more than the
     slack it avoids. ``info["cost"]`` is the slack indicator for safe-RL users.
 

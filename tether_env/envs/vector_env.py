@@ -17,6 +17,22 @@ from .formation_env import (
 )
 
 
+_MODE_NAMES = {"next_step": AutoresetMode.NEXT_STEP, "same_step": AutoresetMode.SAME_STEP}
+
+
+def _autoreset_mode(value) -> AutoresetMode:
+    if isinstance(value, AutoresetMode):
+        return value
+    if value in _MODE_NAMES:
+        return _MODE_NAMES[value]
+    try:
+        return AutoresetMode(value)
+    except ValueError:
+        raise ValueError(
+            f"autoreset_mode must be one of {sorted(_MODE_NAMES)} or an AutoresetMode, got {value!r}"
+        ) from None
+
+
 class TetherFormationVectorEnv(VectorEnv):
     """``num_envs`` copies of :class:`TetherFormationEnv` stepped together.
 
@@ -37,7 +53,7 @@ class TetherFormationVectorEnv(VectorEnv):
             raise ValueError(f"num_envs must be >= 1, got {num_envs!r}")
         self.num_envs = int(num_envs)
         self.task = make_task(kwargs)
-        mode = AutoresetMode(autoreset_mode)
+        mode = _autoreset_mode(autoreset_mode)
         if mode not in (AutoresetMode.NEXT_STEP, AutoresetMode.SAME_STEP):
             raise ValueError(f"autoreset_mode must be next_step or same_step, got {autoreset_mode!r}")
         self.autoreset_mode = mode

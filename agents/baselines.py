@@ -1,0 +1,136 @@
+"""Classical controllers for the formation envs, with SB3's ``predict`` interface.
+
+* :class:`SineLawPolicy` - zero action: the paper's open-loop sine law (Eq 57).
+* :class:`SmoothShapingPolicy` - open-loop offsets that turn the sine law into the 1 - cos law
+  (zero reel rate at both ends), landing exactly on the 1 - cos length at every interval end.
+* :class:`ShapingDamperPolicy` - the shaping plus strain feedback through the reel rate: paying
+  tether out in proportion to the strain excess over the steady-spin strain makes the reel a
+  dashpot in series with the tether, which damps the breathing ripple. A weak proportional term
+  brings the accumulated feedback offset back to the shaping offset so the final lengths are met.
+
+All three read the manoeuvre (lengths, control interval, action scale) from the env's
+``TaskConfig`` and everything episode-specific (phase, tau, offset, strain, orientation) from the
+observation, so they work on the single env, the vector env and batches of observations.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from tether_env.envs.config import TaskConfig
+
+# Observation indices (see TetherFormationEnv's docstring).
+OBS_STRAIN = slice(0, 3)
+OBS_REMAINING = slice(9, 12)
+OBS_OFFSET = slice(15, 18)
+OBS_PHASE, OBS_SIN2B, OBS_COS2B, OBS_SPIN, OBS_TAU = 18, 20, 21, 22, 29
+SPIN_SCALE, TAU_SCALE = 10.0, 1.5
+PEAK_ANGLES = np.radians([30.0, 90.0, 150.0])
+
+# Damper tuning: strain-error decay rate per radian of true anomaly, and the rate at which the
+# accumulated feedback offset is returned to the shaping offset [1/rad].
+DEFAULT_DAMPING_RATE = 20.0
+DEFAULT_OFFSET_RETURN_RATE = 1.0
+
+
+def _task_of(env_or_task) -> TaskConfig:
+    if isinstance(env_or_task, TaskConfig):
+        return env_or_task
+    for obj in (env_or_task, getattr(env_or_task, "unwrapped", None)):
+        task = getattr(obj, "task", None)
+        if isinstance(task, TaskConfig):
+            return task
+    raise TypeError(f"expected a tether_env env or TaskConfig, got {type(env_or_task).__name__}")
+
+
+class _Baseline:
+    """Shared plumbing: batching, the SB3 ``predict`` signature and the task constants."""
+
+    def __init__(self, env_or_task) -> None:
+        self.task = _task_of(env_or_task)
+        li = np.asarray(self.task.initial_lengths_m)
+        lf = np.asarray(self.task.final_lengths_m)
+        self.delta = lf - li
+        self.final = lf
+        self.max_delta = float(np.max(np.abs(self.delta)))
+        self.offset_limit = self.task.offset_limit_fraction * self.max_delta
+        self.dtheta = self.task.control_interval_rad
+        self.action_dim = self.task.action_dim
+
+    def predict(self, observation, state=None, episode_start=None, deterministic: bool = True):
+        """SB3 ``PolicyPredictor.predict``: actions for one observation or a batch."""
+        obs = np.asarray(observation, dtype=np.float64)
+        single = obs.ndim == 1
+        batch = obs[None] if single else obs
+        rate = self.rates(batch)  # (n, 3) m/rad
+        scale = self.task.action_scale_factor * self.max_delta / (4.0 * self.tau(batch))
+        action = np.zeros((batch.shape[0], self.action_dim), dtype=np.float32)
+        action[:, :3] = np.clip(rate / scale[:, None], -1.0, 1.0)
+        return (action[0] if single else action), state
+
+    def tau(self, obs: np.ndarray) -> np.ndarray:
+        return obs[:, OBS_TAU] * TAU_SCALE
+
+    def rates(self, obs: np.ndarray) -> np.ndarray:  # pragma: no cover - abstract
+        raise NotImplementedError
+
+
+class SineLawPolicy(_Baseline):
+    """Zero action: exactly the paper's sine law (Eqs 57-58)."""
+
+    def rates(self, obs):
+        return np.zeros((obs.shape[0], 3))
+
+
+class SmoothShapingPolicy(_Baseline):
+    """Open loop: offsets that make the unstretched lengths follow the 1 - cos law."""
+
+    def shaping_rate(self, obs: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """(rate landing the offset on the 1-cos/sine difference at the interval end, that target)."""
+        span = 2.0 * math.pi * self.tau(obs)
+        phase = np.minimum(obs[:, OBS_PHASE] + self.dtheta / span, 1.0)
+        shape_diff = 0.5 * (1.0 - np.cos(math.pi * phase)) - np.sin(0.5 * math.pi * phase)
+        target = shape_diff[:, None] * self.delta
+        offset = obs[:, OBS_OFFSET] * self.offset_limit
+        return (target - offset) / self.dtheta, target
+
+    def rates(self, obs):
+        return self.shaping_rate(obs)[0]
+
+
+class ShapingDamperPolicy(SmoothShapingPolicy):
+    """Shaping plus strain feedback through the reel rate (a series dashpot)."""
+
+    def __init__(self, env_or_task, damping_rate: float = DEFAULT_DAMPING_RATE,
+                 offset_return_rate: float = DEFAULT_OFFSET_RETURN_RATE) -> None:
+        super().__init__(env_or_task)
+        if not (math.isfinite(damping_rate) and damping_rate >= 0):
+            raise ValueError(f"damping_rate must be finite and >= 0, got {damping_rate!r}")
+        if not (math.isfinite(offset_return_rate) and offset_return_rate >= 0):
+            raise ValueError(f"offset_return_rate must be finite and >= 0, got {offset_return_rate!r}")
+        self.damping_rate = damping_rate
+        self.offset_return_rate = offset_return_rate
+        self._feedback_offset = None
+
+    def strain_excess(self, obs: np.ndarray) -> np.ndarray:
+        """(eps - eps_ss) in absolute strain, from the normalised observation."""
+        spin = 1.0 + obs[:, OBS_SPIN] * SPIN_SCALE
+        two_beta = np.arctan2(obs[:, OBS_SIN2B], obs[:, OBS_COS2B])
+        w2 = spin[:, None] ** 2
+        k = (w2 + 0.5 + 3.0 * np.cos(two_beta[:, None] - 2.0 * PEAK_ANGLES)) / 9.0
+        kbar = (w2 + 0.5) / 9.0
+        lengths = self.final - obs[:, OBS_REMAINING] * self.delta
+        eps_bar = kbar * lengths / self.task.stiffness_m
+        return (obs[:, OBS_STRAIN] - k / kbar) * eps_bar, lengths
+
+    def rates(self, obs):
+        shaping, target = self.shaping_rate(obs)
+        excess, lengths = self.strain_excess(obs)
+        feedback = self.damping_rate * lengths * excess
+        offset = obs[:, OBS_OFFSET] * self.offset_limit
+        # feedback moves the offset off the shaping target; shaping_rate already lands on target,
+        # so only the feedback and a slow return of the residual are added
+        residual = offset + shaping * self.dtheta - target
+        return shaping + feedback - self.offset_return_rate * residual

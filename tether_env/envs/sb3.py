@@ -1,0 +1,96 @@
+"""Stable-Baselines3 ``VecEnv`` adapter over the native vector env (for training).
+
+SB3 expects same-step autoreset with the last observation in ``info["terminal_observation"]``
+and a list of per-env info dicts; this adapter provides exactly that on top of
+:class:`TetherFormationVectorEnv` (``autoreset_mode="same_step"``), keeping the single compiled,
+parallel step. Requires the ``train`` extra (stable-baselines3).
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import gymnasium as gym
+import numpy as np
+from stable_baselines3.common.vec_env.base_vec_env import VecEnv
+
+from .._registration import ENV_KWARGS
+from .vector_env import TetherFormationVectorEnv
+
+
+class TetherSB3VecEnv(VecEnv):
+    """SB3 VecEnv running ``num_envs`` formations in one numba call per step."""
+
+    def __init__(self, env_id: str | None = None, num_envs: int = 8, seed: int | None = None,
+                 **kwargs: Any) -> None:
+        if env_id is not None:
+            if env_id not in ENV_KWARGS:
+                raise ValueError(f"unknown env id {env_id!r}; valid ids: {sorted(ENV_KWARGS)}")
+            kwargs = {**ENV_KWARGS[env_id], **kwargs}
+        self.venv = TetherFormationVectorEnv(num_envs=num_envs, autoreset_mode="same_step", **kwargs)
+        self.env_id = env_id
+        self.render_mode = None
+        super().__init__(num_envs, self.venv.single_observation_space, self.venv.single_action_space)
+        if seed is not None:
+            self.seed(seed)
+        self._actions: np.ndarray | None = None
+
+    @property
+    def task(self):
+        return self.venv.task
+
+    def reset(self) -> np.ndarray:
+        seed = self._seeds[0] if self._seeds and self._seeds[0] is not None else None
+        options = self._options[0] if self._options else None
+        obs, _ = self.venv.reset(seed=seed, options=options or None)
+        self._reset_seeds()
+        self._reset_options()
+        self.reset_infos = [{} for _ in range(self.num_envs)]
+        return obs
+
+    def step_async(self, actions: np.ndarray) -> None:
+        self._actions = np.asarray(actions).reshape(self.num_envs, -1)
+
+    def step_wait(self):
+        obs, rewards, terminated, truncated, infos = self.venv.step(self._actions)
+        dones = terminated | truncated
+        out = [self._info(infos, i) for i in range(self.num_envs)]
+        for i in np.flatnonzero(dones):
+            out[i]["terminal_observation"] = infos["final_obs"][i]
+            out[i]["TimeLimit.truncated"] = bool(truncated[i] and not terminated[i])
+        return obs, rewards.astype(np.float32), dones, out
+
+    @staticmethod
+    def _info(infos: dict, i: int) -> dict:
+        info = {}
+        for key, value in infos.items():
+            if key.startswith("_") or key in ("final_obs", "final_info"):
+                continue
+            mask = infos.get(f"_{key}")
+            if mask is None or mask[i]:
+                info[key] = value[i]
+        return info
+
+    def seed(self, seed: int | None = None):
+        if seed is None:
+            return [None] * self.num_envs
+        self._seeds = [seed + i for i in range(self.num_envs)]
+        return self._seeds
+
+    def close(self) -> None:
+        self.venv.close()
+
+    def get_attr(self, attr_name: str, indices=None) -> list[Any]:
+        return [getattr(self.venv, attr_name) for _ in self._get_indices(indices)]
+
+    def set_attr(self, attr_name: str, value: Any, indices=None) -> None:
+        setattr(self.venv, attr_name, value)
+
+    def env_method(self, method_name: str, *args, indices=None, **kwargs) -> list[Any]:
+        return [getattr(self.venv, method_name)(*args, **kwargs) for _ in self._get_indices(indices)]
+
+    def env_is_wrapped(self, wrapper_class: type[gym.Wrapper], indices=None) -> list[bool]:
+        return [False for _ in self._get_indices(indices)]
+
+    def get_images(self):  # pragma: no cover - rendering is done on the single env
+        return []
