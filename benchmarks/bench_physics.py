@@ -42,7 +42,8 @@ STEP_RESOLUTION = 0.01
 FIRST_STEPS_PER_ORBIT = 4000
 TIMING_ORBITS = 10
 TIMING_REPEATS = 3
-RTOLS = (1e-8, 1e-9, 1e-10, 1e-11, 1e-12, 1e-13)
+# half-decade grid; the first rtol reaching the target is used (coarser grids favour neither side)
+RTOLS = tuple(10.0 ** (-k / 2) for k in range(16, 29))
 LENGTHS = (LENGTH_M,) * 3
 
 
@@ -200,7 +201,11 @@ def print_table(rows) -> None:
         for method in ("DOP853", "LSODA"):
             if method in r:
                 rtol, _, wall = r[method]
-                cells += [f"{wall:>12.2f} ({rtol:.0e})", f"{wall / (r['ms'] / 1e3):>6.0f}"]
+                # not reached down to the smallest rtol: the ratio is a lower bound
+                mark = ">" if math.isnan(rtol) else ""
+                tol_text = "not reached" if math.isnan(rtol) else f"{rtol:.0e}"
+                cells += [f"{wall:>9.2f} ({tol_text:>11})",
+                          f"{mark}{wall / (r['ms'] / 1e3):>5.0f}"]
             else:
                 cells += [f"{'-':>22}", f"{'-':>6}"]
         print(" | ".join(cells))
