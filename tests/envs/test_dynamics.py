@@ -1,0 +1,77 @@
+"""The env against the physics API, and the manoeuvre's physics claims."""
+
+import gymnasium as gym
+import numpy as np
+import pytest
+
+from tether_env.envs import core
+from tether_env.envs.batch import initial_state
+from tether_env.physics import SineLaw, simulate
+
+
+@pytest.mark.parametrize("env_id", ["tether_env/Deploy-v0", "tether_env/RetrieveStiff-v0"])
+def test_zero_action_reproduces_the_sine_law_of_the_physics_api(env_id):
+    env = gym.make(env_id).unwrapped
+    env.reset(seed=3)
+    scenario = env.scenario
+    params, state = initial_state(scenario)
+    spo = int(env._batch.prm[0, core.P_SPO])
+    n_steps = 50
+    strains = []
+    for _ in range(n_steps):
+        env.step(np.zeros(3))
+        strains.append(env._batch.obs[0, :3] * 0 + _strain(env))
+    law = SineLaw(scenario.initial_lengths_m, scenario.final_lengths_m, scenario.duration_orbits)
+    dtheta = env.task.control_interval_deg
+    traj = simulate(params, state, np.radians(n_steps * dtheta), reel=law, output_step_deg=dtheta,
+                    steps_per_orbit=spo)
+    np.testing.assert_allclose(np.array(strains), traj.strain[1:], rtol=1e-9, atol=1e-15)
+
+
+def _strain(env):
+    b = env._batch
+    lengths, rates = np.empty(3), np.empty(3)
+    core.unstretched_lengths(b.prm[0], b.ctrl[0], b.theta[0], lengths, rates)
+    d = b.pos[0, [1, 2, 0]] - b.pos[0, [0, 1, 2]]
+    return np.linalg.norm(d, axis=1) / lengths - 1
+
+
+def test_action_saturates_the_length_offset():
+    env = gym.make("tether_env/Deploy-v0").unwrapped
+    env.reset(seed=0, options={"nominal": True})
+    for _ in range(200):
+        obs, *_ = env.step(-np.ones(3))
+    offset = obs[15:18]
+    np.testing.assert_allclose(offset, -1.0, atol=1e-6)  # exactly at -limit, not beyond
+
+
+def test_out_of_range_finite_action_is_clipped():
+    a = gym.make("tether_env/Deploy-v0").unwrapped
+    b = gym.make("tether_env/Deploy-v0").unwrapped
+    a.reset(seed=4)
+    b.reset(seed=4)
+    oa, ra, *_ = a.step(np.array([5.0, -7.0, 0.3]))
+    ob, rb, *_ = b.step(np.array([1.0, -1.0, 0.3]))
+    np.testing.assert_array_equal(oa, ob)
+
+
+def test_episode_lasts_tau_plus_settle_orbits(deploy_env):
+    deploy_env.reset(seed=0, options={"duration_orbits": 1.0, "nominal": True})
+    steps = 0
+    while True:
+        *_, terminated, truncated, info = deploy_env.step(np.zeros(3))
+        steps += 1
+        if terminated or truncated:
+            break
+    assert steps == 900  # (1 + 1.5) orbits x 360 steps of 1 deg
+    assert info["termination_reason"] == "horizon"
+    # Eq 63 predicts the final spin (no slack, so angular momentum is nearly conserved)
+    assert "predicted_final_spin_rate" in info and np.isfinite(info["final_spin_rate"])
+
+
+def test_nonfinite_state_terminates_with_reason():
+    prm = np.zeros(core.N_PRM)
+    acc = np.zeros(core.N_ACC)
+    acc[core.A_COLLAPSE] = np.inf
+    code = core.termination(prm, acc, 0.0, np.ones(3), np.zeros(10), False)
+    assert core.END_REASONS[code] == "nonfinite"

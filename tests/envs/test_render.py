@@ -1,0 +1,43 @@
+"""Headless rendering shows the formation, with slack tethers marked."""
+
+import gymnasium as gym
+import numpy as np
+
+from tether_env.envs.render import SLACK_COLOR
+
+
+def _red_pixels(frame):
+    rgb = np.array([int(SLACK_COLOR[i:i + 2], 16) for i in (1, 3, 5)])
+    return int(np.sum(np.all(np.abs(frame.astype(int) - rgb) < 12, axis=-1)))
+
+
+def test_rgb_array_frame_has_content_and_marks_slack():
+    env = gym.make("tether_env/Deploy-v0", render_mode="rgb_array")
+    env.reset(seed=0, options={"nominal": True})
+    taut = env.render()
+    assert taut.shape == (360, 640, 3) and taut.dtype == np.uint8
+    assert len(np.unique(taut.reshape(-1, 3), axis=0)) > 20  # real drawing, not a blank canvas
+    assert _red_pixels(taut) == 0  # all taut at the start
+    slack_frame = None
+    for _ in range(400):  # the sine law slackens the tethers
+        _, _, term, _, info = env.step(np.zeros(3))
+        if info["slack_fraction_step"] == 1.0:
+            frame = env.render()
+            if _red_pixels(frame) > 50:
+                slack_frame = frame
+                break
+        if term:
+            break
+    assert slack_frame is not None
+
+
+def test_render_mode_none_returns_none_and_bad_mode_raises():
+    env = gym.make("tether_env/Deploy-v0")
+    env.reset(seed=0)
+    assert env.render() is None
+    import pytest
+
+    from tether_env.envs import TetherFormationEnv
+
+    with pytest.raises(ValueError, match="render_mode"):
+        TetherFormationEnv(render_mode="human")

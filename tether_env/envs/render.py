@@ -1,0 +1,84 @@
+"""Headless ``rgb_array`` rendering of a formation (matplotlib Agg).
+
+Left: the triangle in the orbital plane (along-track horizontal, local vertical up, with an arrow
+for the local vertical), tethers coloured by strain, slack tethers drawn dashed in red. Right:
+strain bars per tether (red when slack) with the true anomaly and the schedule phase.
+"""
+
+from __future__ import annotations
+
+import math
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+from matplotlib.backends.backend_agg import FigureCanvasAgg  # noqa: E402
+
+from ..physics.kernel import TETHER_A, TETHER_B  # noqa: E402
+from . import core  # noqa: E402
+
+FRAME_SIZE_IN = (6.4, 3.6)
+FRAME_DPI = 100
+SLACK_COLOR = "#d62728"
+STRAIN_CMAP = "viridis"
+
+
+def orbital_plane_positions(pos: np.ndarray, theta: float) -> np.ndarray:
+    """(3, 3) inertial positions -> (3, 3) (along-track, vertical, normal) coordinates [m]."""
+    c, s = math.cos(theta), math.sin(theta)
+    vertical = pos[:, 0] * c + pos[:, 1] * s
+    along = -pos[:, 0] * s + pos[:, 1] * c
+    return np.column_stack([along, vertical, pos[:, 2]])
+
+
+def render_frame(batch, i: int) -> np.ndarray:
+    """RGB frame (H, W, 3) uint8 of row ``i`` of an ``EpisodeBatch``."""
+    theta = float(batch.theta[i])
+    xy = orbital_plane_positions(batch.pos[i], theta)
+    lengths, rates = np.empty(3), np.empty(3)
+    core.unstretched_lengths(batch.prm[i], batch.ctrl[i], theta, lengths, rates)
+    strain = np.linalg.norm(xy[TETHER_B] - xy[TETHER_A], axis=1) / lengths - 1.0
+    fig = plt.figure(figsize=FRAME_SIZE_IN, dpi=FRAME_DPI)
+    canvas = FigureCanvasAgg(fig)
+    ax, bars = fig.add_axes((0.02, 0.05, 0.55, 0.88)), fig.add_axes((0.68, 0.15, 0.28, 0.7))
+    _draw_formation(ax, xy, strain)
+    _draw_bars(bars, strain)
+    phase = float(batch.obs[i, 18])
+    fig.suptitle(f"theta = {math.degrees(theta):7.1f} deg   phase = {phase:4.2f}", fontsize=10)
+    canvas.draw()
+    frame = np.asarray(canvas.buffer_rgba())[..., :3].copy()
+    plt.close(fig)
+    return frame
+
+
+def _draw_formation(ax, xy: np.ndarray, strain: np.ndarray) -> None:
+    cmap = plt.get_cmap(STRAIN_CMAP)
+    top = max(float(np.max(strain)), 1e-12)
+    for j in range(3):
+        a, b = TETHER_A[j], TETHER_B[j]
+        if strain[j] <= 0.0:
+            ax.plot(xy[[a, b], 0], xy[[a, b], 1], "--", color=SLACK_COLOR, lw=2.5)
+        else:
+            ax.plot(xy[[a, b], 0], xy[[a, b], 1], "-", color=cmap(0.2 + 0.8 * strain[j] / top), lw=3)
+    ax.plot(xy[:, 0], xy[:, 1], "o", color="black", ms=7)
+    for k in range(3):
+        ax.annotate(str(k + 1), xy[k, :2], textcoords="offset points", xytext=(5, 5), fontsize=9)
+    span = 1.2 * float(np.max(np.abs(xy[:, :2]))) + 1.0
+    ax.arrow(0.0, 0.0, 0.0, 0.5 * span, width=0.01 * span, color="0.6", length_includes_head=True)
+    ax.text(0.02 * span, 0.52 * span, "local vertical", fontsize=8, color="0.4")
+    ax.set_xlim(-span, span)
+    ax.set_ylim(-span, span)
+    ax.set_aspect("equal")
+    ax.set_xticks([])
+    ax.set_yticks([])
+
+
+def _draw_bars(ax, strain: np.ndarray) -> None:
+    colors = [SLACK_COLOR if s <= 0 else "#1f77b4" for s in strain]
+    ax.bar([1, 2, 3], strain * 1e3, color=colors)
+    ax.axhline(0.0, color="black", lw=0.8)
+    ax.set_xticks([1, 2, 3], ["tether 1", "2", "3"], fontsize=8)
+    ax.set_ylabel("strain x 1e3", fontsize=8)
+    ax.tick_params(labelsize=7)
