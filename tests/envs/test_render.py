@@ -41,3 +41,19 @@ def test_render_mode_none_returns_none_and_bad_mode_raises():
 
     with pytest.raises(ValueError, match="render_mode"):
         TetherFormationEnv(render_mode="human")
+
+
+def test_record_video_writes_an_mp4(tmp_path):
+    import pytest
+
+    pytest.importorskip("moviepy")
+    from gymnasium.wrappers import RecordVideo
+
+    env = RecordVideo(gym.make("tether_env/Deploy-v0", render_mode="rgb_array"), str(tmp_path / "v"),
+                      episode_trigger=lambda e: True, video_length=20)
+    env.reset(seed=0)
+    for _ in range(25):
+        env.step(np.zeros(3))
+    env.close()
+    videos = list((tmp_path / "v").glob("*.mp4"))
+    assert videos and videos[0].stat().st_size > 10_000

@@ -111,3 +111,24 @@ def test_state_after_chains_runs(paper_params, paper_state):
                     steps_per_orbit=20000)
     np.testing.assert_allclose(rest.inertial_position_m[-1], whole.inertial_position_m[-1],
                                rtol=0, atol=1e-9)
+
+
+@pytest.mark.parametrize("e", [0.02, 0.1, 0.5, 0.9])
+def test_kepler_node_interpolation_error_is_negligible(e):
+    """theta(t) between Kepler nodes (1 deg apart) is a cubic Hermite interpolant: its error must
+    stay far below what the 1e-6 strain accuracy needs, at any eccentricity used."""
+    from tether_env.physics.kernel import _hermite, kepler_node_spacing
+    from tether_env.physics.orbit import anomaly_from_time
+
+    worst = 0.0
+    spacing = kepler_node_spacing(e)
+    for t0 in np.linspace(0.0, TWO_PI, 73):
+        ta, tb = anomaly_from_time(t0, e), anomaly_from_time(t0 + spacing, e)
+        ra = (1 + e * np.cos(ta)) ** 2 / (1 - e * e) ** 1.5
+        rb = (1 + e * np.cos(tb)) ** 2 / (1 - e * e) ** 1.5
+        for x in np.linspace(0.0, 1.0, 11):
+            exact = anomaly_from_time(t0 + x * spacing, e)
+            approx, _ = _hermite(x, spacing, ta, ra, tb, rb)
+            worst = max(worst, abs(approx - exact))
+    # 1e-10 rad moves a reel law at 125 m/rad by ~1e-8 m: < 1e-5 of the stiff strain at 1 km
+    assert worst < 2e-10, worst

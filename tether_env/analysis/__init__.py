@@ -24,6 +24,8 @@ from tether_env.analysis.steady_spin import (
     max_steady_spin_tensions,
     steady_spin_tensions,
 )
+from tether_env.analysis.continuous_spin import equal_mass_tension
+from tether_env.analysis.simulated_critical import simulated_critical_spin_rate
 from tether_env.analysis.vibration import breathing_frequency, in_plane_modes
 
 __all__ = [
@@ -33,10 +35,12 @@ __all__ = [
     "critical_stiffness",
     "critical_stiffness_ratio",
     "deployment_critical_spin_rate",
+    "equal_mass_tension",
     "equilibrium_geometry",
     "equilibrium_strains",
     "in_plane_modes",
     "max_steady_spin_tensions",
+    "simulated_critical_spin_rate",
     "spin_rate_after_length_change",
     "steady_spin_tensions",
     "stretched_lengths",

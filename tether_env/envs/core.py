@@ -122,13 +122,11 @@ def advance_row(pos, vel, time, theta, prm, ctrl, istats):
         istats[STAT_MIN_STRAIN + j] = np.inf
         istats[STAT_MAX_STRAIN + j] = -np.inf
     istats[STAT_COLLAPSE_ANOMALY] = np.inf
-    li = prm[P_LI:P_LI + 3].copy()
-    lf = prm[P_LF:P_LF + 3].copy()
     done = advance(
-        pos, vel, time, targets, steps, e, prm[P_MU:P_MU + 3].copy(), prm[P_C], prm[P_DAMP],
-        prm[P_TIDAL] > 0.5, int(prm[P_LAW_KIND]), prm[P_LAW_START], prm[P_LAW_SPAN], li, lf,
-        ctrl[C_OFFSET:C_OFFSET + 3].copy(), ctrl[C_RATE:C_RATE + 3].copy(),
-        ctrl[C_SLOPE:C_SLOPE + 3].copy(), ctrl[C_THETA_K], out_p, out_v, istats,
+        pos, vel, time, targets, steps, e, prm[P_MU:P_MU + 3], prm[P_C], prm[P_DAMP],
+        prm[P_TIDAL] > 0.5, int(prm[P_LAW_KIND]), prm[P_LAW_START], prm[P_LAW_SPAN],
+        prm[P_LI:P_LI + 3], prm[P_LF:P_LF + 3], ctrl[C_OFFSET:C_OFFSET + 3],
+        ctrl[C_RATE:C_RATE + 3], ctrl[C_SLOPE:C_SLOPE + 3], ctrl[C_THETA_K], out_p, out_v, istats,
     )
     # the offset at the end of the interval becomes the new base
     d = theta_next - ctrl[C_THETA_K]

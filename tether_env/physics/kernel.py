@@ -15,9 +15,9 @@ on position and time only (no Coriolis terms), so an explicit symplectic Runge-K
 splitting applies: Blanes & Moan (2002) SRKN6b, order 4, six force evaluations per step, no
 numerical damping of the tethers' breathing mode.
 
-theta(t) comes from Kepler's equation once per step; inside a step it is a cubic Hermite
-interpolant in (theta, dtheta/dt) at both ends, whose error (~h^4 theta''''/384) is below 1e-15 rad
-for the step sizes used. With damping > 0 the kick uses the velocity at the stage (an explicit
+theta(t) comes from Kepler's equation at nodes at most ``KEPLER_NODE_SPACING`` (1 deg of mean
+anomaly over the perigee rate, shortened as 0.1/e for e > 0.1) apart, on step boundaries; in between it is the cubic
+Hermite interpolant in (theta, dtheta/dt) of the two nodes, error < ~1e-10 rad for every e. With damping > 0 the kick uses the velocity at the stage (an explicit
 treatment of a dissipative term; the scheme is then no longer symplectic).
 
 Running statistics (``stats``, see ``STAT_*``) are accumulated at every force evaluation, so no slack
@@ -54,6 +54,19 @@ STAT_NONFINITE = 9  # 1.0 if the state became non-finite
 N_STATS = 10
 
 COLLAPSE_STRAIN = -0.5
+# Spacing of Kepler solves [1/Omega of mean anomaly]: 1 deg / (perigee dtheta/dt), shortened
+# further as 0.1/e above e = 0.1.
+# theta(t) in between is the cubic Hermite interpolant in (theta, dtheta/dt) of the two nodes;
+# its error stays below ~1e-10 rad for every e (tests/physics/test_integrator.py).
+KEPLER_NODE_SPACING = math.radians(1.0)
+KEPLER_NODE_REFERENCE_E = 0.1
+
+
+@njit(cache=True, error_model="numpy")
+def kepler_node_spacing(e: float) -> float:
+    """Time between Kepler solves [1/Omega] for eccentricity ``e``."""
+    perigee_rate = (1.0 + e) ** 2 / (1.0 - e * e) ** 1.5
+    return KEPLER_NODE_SPACING * min(1.0, KEPLER_NODE_REFERENCE_E / max(e, 1e-300)) / perigee_rate
 STATUS_OK = 0
 STATUS_NONFINITE = 1
 
@@ -134,6 +147,38 @@ def accelerations(
     return n_slack
 
 
+@njit(cache=True, error_model="numpy", inline="always")
+def _hermite(x, span, theta_a, rate_a, theta_b, rate_b):
+    """Cubic Hermite interpolant of theta(t) and its derivative at fraction x of a node span."""
+    x2 = x * x
+    x3 = x2 * x
+    theta = (
+        (2.0 * x3 - 3.0 * x2 + 1.0) * theta_a + (x3 - 2.0 * x2 + x) * span * rate_a
+        + (-2.0 * x3 + 3.0 * x2) * theta_b + (x3 - x2) * span * rate_b
+    )
+    theta_dot = (
+        (6.0 * x2 - 6.0 * x) * (theta_a - theta_b) / span
+        + (3.0 * x2 - 4.0 * x + 1.0) * rate_a + (3.0 * x2 - 2.0 * x) * rate_b
+    )
+    return theta, theta_dot
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def _record(stats, strain, n_slack, theta):
+    """Fold one force evaluation into the running statistics."""
+    stats[STAT_EVALS] += 1.0
+    if n_slack > 0:
+        stats[STAT_SLACK_EVALS] += 1.0
+    for j in range(3):
+        eps = strain[j]
+        if eps < stats[STAT_MIN_STRAIN + j]:
+            stats[STAT_MIN_STRAIN + j] = eps
+        if eps > stats[STAT_MAX_STRAIN + j]:
+            stats[STAT_MAX_STRAIN + j] = eps
+        if eps < COLLAPSE_STRAIN and theta < stats[STAT_COLLAPSE_ANOMALY]:
+            stats[STAT_COLLAPSE_ANOMALY] = theta
+
+
 @njit(cache=True, error_model="numpy")
 def advance(
     pos, vel, t0, t_targets, n_steps, e, mu, stiffness, damping, tidal,
@@ -152,14 +197,25 @@ def advance(
     t = t0
     theta_a = anomaly_from_time(t, e)
     rate_a = anomaly_rate(theta_a, e)
+    theta_b = theta_a
+    rate_b = rate_a
+    node_spacing = kepler_node_spacing(e)
     for k in range(t_targets.shape[0]):
         n = n_steps[k]
         h = (t_targets[k] - t) / n
-        for _ in range(n):
-            t_b = t + h
-            theta_b = anomaly_from_time(t_b, e)
-            rate_b = anomaly_rate(theta_b, e)
-            local = 0.0
+        # Kepler nodes every `per_node` steps (<= KEPLER_NODE_SPACING of mean anomaly)
+        per_node = max(1, min(n, int(node_spacing / h)))
+        left_in_node = 0
+        node_t0 = t
+        node_len = h
+        for step in range(n):
+            if left_in_node == 0:
+                left_in_node = min(per_node, n - step)
+                node_t0 = t
+                node_len = left_in_node * h
+                theta_b = anomaly_from_time(t + node_len, e)
+                rate_b = anomaly_rate(theta_b, e)
+            local = t - node_t0
             for stage in range(7):
                 dt = DRIFT[stage] * h
                 for i in range(3):
@@ -170,47 +226,27 @@ def advance(
                 if stage == 6:
                     break
                 if e == 0.0:
-                    theta = t + local
+                    theta = node_t0 + local
                     theta_dot = 1.0
                 else:
-                    # cubic Hermite interpolation of theta(t) inside the step
-                    x = local / h
-                    x2 = x * x
-                    x3 = x2 * x
-                    theta = (
-                        (2.0 * x3 - 3.0 * x2 + 1.0) * theta_a
-                        + (x3 - 2.0 * x2 + x) * h * rate_a
-                        + (-2.0 * x3 + 3.0 * x2) * theta_b
-                        + (x3 - x2) * h * rate_b
-                    )
-                    theta_dot = (
-                        (6.0 * x2 - 6.0 * x) * (theta_a - theta_b) / h
-                        + (3.0 * x2 - 4.0 * x + 1.0) * rate_a
-                        + (3.0 * x2 - 2.0 * x) * rate_b
-                    )
+                    theta, theta_dot = _hermite(local / node_len, node_len, theta_a, rate_a,
+                                                theta_b, rate_b)
                 n_slack = accelerations(
                     pos, vel, theta, theta_dot, e, mu, stiffness, damping, tidal, law_kind,
                     law_start, law_span, li, lf, off0, off_u, off_s, off_th, acc, strain,
                 )
-                stats[6] += 1.0
-                if n_slack > 0:
-                    stats[7] += 1.0
-                for j in range(3):
-                    eps = strain[j]
-                    if eps < stats[j]:
-                        stats[j] = eps
-                    if eps > stats[3 + j]:
-                        stats[3 + j] = eps
-                    if eps < COLLAPSE_STRAIN and theta < stats[8]:
-                        stats[8] = theta
+                _record(stats, strain, n_slack, theta)
                 dk = KICK[stage] * h
                 for i in range(3):
                     vel[i, 0] += dk * acc[i, 0]
                     vel[i, 1] += dk * acc[i, 1]
                     vel[i, 2] += dk * acc[i, 2]
-            t = t_b
-            theta_a = theta_b
-            rate_a = rate_b
+            t += h
+            left_in_node -= 1
+            if left_in_node == 0:
+                t = node_t0 + node_len  # the node end is exact: no drift from repeated additions
+                theta_a = theta_b
+                rate_a = rate_b
         finite = True
         for i in range(3):
             for c in range(3):
