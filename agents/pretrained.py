@@ -1,0 +1,187 @@
+"""Trained SB3 agents shipped with the package, loaded as SB3-style predictors on raw observations.
+
+Layout: ``agents/pretrained/<EnvName>/<algo>/`` holds ``model.zip`` (SB3), ``vecnormalize.json``
+(observation mean/var of the training VecNormalize), ``config.yml`` (the resolved training config,
+including the residual spec if any), ``command.txt``, ``run.json`` (seed, git revision) and
+``results.json`` (held-out evaluation). A training run directory has the same files, so
+:func:`load_agent` loads either.
+
+>>> from agents import available_pretrained, load_pretrained
+>>> agent = load_pretrained("tether_env/Deploy-v0", "ppo")
+>>> action, _ = agent.predict(obs, deterministic=True)   # obs straight from the env
+"""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+PRETRAINED_DIR = Path(__file__).parent / "pretrained"
+ENV_NAMESPACE = "tether_env/"
+MODEL_FILE, STATS_FILE, CONFIG_FILE = "model.zip", "vecnormalize.json", "config.yml"
+
+
+class PretrainedAgentError(ValueError):
+    """An unknown (env, algo) pair or an agent directory that cannot be loaded."""
+
+
+def _sb3_class(algo: str):
+    from stable_baselines3 import PPO, SAC, TD3
+
+    classes = {"ppo": PPO, "sac": SAC, "td3": TD3}
+    base = algo.removeprefix("residual_")
+    if base not in classes:
+        raise PretrainedAgentError(
+            f"unknown algo {algo!r}; valid: {sorted(classes)} and their residual_ variants"
+        )
+    return classes[base]
+
+
+class PretrainedAgent:
+    """A trained policy with SB3's ``predict`` that takes the env's *raw* observations.
+
+    It applies the training VecNormalize's observation normalisation itself, and for residual
+    agents adds the scaled correction to the base controller's action.
+    """
+
+    def __init__(self, model: Any, obs_stats: dict | None, config: dict, path: Path | None = None):
+        self.model = model
+        self.config = config
+        self.env_id: str = config.get("env_id", "")
+        self.algo: str = config.get("algo", "")
+        self.path = path
+        self._stats = obs_stats if obs_stats and obs_stats.get("norm_obs", True) else None
+        if self._stats is not None:
+            self._mean = np.asarray(obs_stats["obs_mean"], dtype=np.float64)
+            self._std = np.sqrt(
+                np.asarray(obs_stats["obs_var"], dtype=np.float64) + obs_stats["epsilon"]
+            )
+            self._clip = float(obs_stats["clip_obs"])
+        hp = config.get("hyperparams", {})
+        self.residual = None
+        if hp.get("residual"):
+            from tether_env._registration import ENV_KWARGS
+            from tether_env.envs.formation_env import make_task
+
+            from .residual import ResidualSpec
+
+            self.residual = ResidualSpec(**hp["residual"])
+            env_kwargs = {k: v for k, v in (hp.get("env_kwargs") or {}).items() if k != "reward"}
+            self._base = self.residual.make_base(
+                make_task({**ENV_KWARGS[self.env_id], **env_kwargs})
+            )
+
+    def normalize(self, observation: np.ndarray) -> np.ndarray:
+        """VecNormalize's obs transform: clip((obs - mean) / sqrt(var + eps), +-clip_obs)."""
+        obs = np.asarray(observation, dtype=np.float64)
+        if self._stats is None:
+            return obs.astype(np.float32)
+        return np.clip((obs - self._mean) / self._std, -self._clip, self._clip).astype(np.float32)
+
+    def predict(self, observation, state=None, episode_start=None, deterministic: bool = True):
+        """SB3 ``PolicyPredictor.predict`` on raw observations, shape (33,) or (n, 33)."""
+        obs = np.asarray(observation, dtype=np.float64)
+        action, state = self.model.predict(self.normalize(obs), state, episode_start, deterministic)
+        if self.residual is not None:
+            base, _ = self._base.predict(obs)
+            from .residual import residual_action
+
+            action = residual_action(base, action, self.residual.scale).astype(np.float32)
+        return action, state
+
+    def __repr__(self) -> str:
+        return (
+            f"PretrainedAgent(env_id={self.env_id!r}, algo={self.algo!r}, path={str(self.path)!r})"
+        )
+
+
+def load_agent(path: str | Path) -> PretrainedAgent:
+    """Load an agent directory (shipped agent or training run dir) or a ``model.zip`` in one."""
+    import yaml
+
+    path = Path(path)
+    directory = path.parent if path.suffix == ".zip" else path
+    model_path = path if path.suffix == ".zip" else path / MODEL_FILE
+    if not model_path.is_file():
+        raise PretrainedAgentError(f"no {MODEL_FILE} in {str(directory)!r}")
+    config_path = directory / CONFIG_FILE
+    if not config_path.is_file():
+        raise PretrainedAgentError(f"no {CONFIG_FILE} next to {str(model_path)!r}")
+    config = yaml.safe_load(config_path.read_text())
+    stats_path = stats_for(model_path)
+    if stats_path.is_file():
+        stats = json.loads(stats_path.read_text())
+    elif (config.get("hyperparams") or {}).get("normalize"):
+        raise PretrainedAgentError(
+            f"{str(model_path)!r} was trained with VecNormalize but {stats_path.name} is missing"
+        )
+    else:
+        stats = None
+    cls = _sb3_class(config.get("algo", "ppo"))
+    # schedules are pickled closures; they are not needed to act, so replace them
+    custom = {"learning_rate": 0.0, "lr_schedule": lambda _: 0.0, "clip_range": lambda _: 0.0}
+    try:
+        model = cls.load(model_path, device="cpu", custom_objects=custom)
+    except Exception as exc:
+        raise PretrainedAgentError(
+            f"could not load the model file {str(model_path)!r} ({type(exc).__name__}: {exc}); "
+            f"it may be corrupt. Shipped agents: {_listing()}"
+        ) from exc
+    return PretrainedAgent(model, stats, config, directory)
+
+
+def stats_for(model_path: Path) -> Path:
+    """The VecNormalize JSON saved with a model: model.zip -> vecnormalize.json,
+    best_model.zip -> best_vecnormalize.json, model_N_steps.zip -> vecnormalize_N_steps.json."""
+    name = model_path.stem
+    if name == "model":
+        return model_path.with_name(STATS_FILE)
+    if name == "best_model":
+        return model_path.with_name("best_" + STATS_FILE)
+    if name.startswith("model_"):
+        return model_path.with_name("vecnormalize_" + name.removeprefix("model_") + ".json")
+    return model_path.with_name(STATS_FILE)
+
+
+def _env_dir_name(env_id: str) -> str:
+    return env_id.removeprefix(ENV_NAMESPACE)
+
+
+def available_pretrained() -> list[tuple[str, str]]:
+    """The shipped ``(env_id, algo)`` pairs, e.g. ``("tether_env/Deploy-v0", "ppo")``."""
+    if not PRETRAINED_DIR.is_dir():
+        return []
+    return sorted(
+        (ENV_NAMESPACE + model.parent.parent.name, model.parent.name)
+        for model in PRETRAINED_DIR.glob(f"*/*/{MODEL_FILE}")
+    )
+
+
+def _listing() -> str:
+    return ", ".join(f"({env!r}, {algo!r})" for env, algo in available_pretrained()) or "none"
+
+
+def pretrained_path(env_id: str, algo: str) -> Path:
+    """Directory of a shipped agent; unknown env ids / algos raise with the valid ones."""
+    pairs = available_pretrained()
+    envs = sorted({env for env, _ in pairs})
+    full_id = env_id if env_id.startswith(ENV_NAMESPACE) else ENV_NAMESPACE + env_id
+    if full_id not in envs:
+        raise PretrainedAgentError(
+            f"no pretrained agents for env {env_id!r}; envs with agents: {envs}"
+        )
+    algos = sorted(a for env, a in pairs if env == full_id)
+    if algo not in algos:
+        raise PretrainedAgentError(
+            f"no pretrained {algo!r} agent for {full_id!r}; valid algos: {algos}"
+        )
+    return PRETRAINED_DIR / _env_dir_name(full_id) / algo
+
+
+def load_pretrained(env_id: str, algo: str) -> PretrainedAgent:
+    """The shipped agent for ``env_id`` (``"tether_env/Deploy-v0"`` or ``"Deploy-v0"``) and ``algo``
+    (``"ppo"``, ``"sac"``, ``"residual_ppo"``, ...; see :func:`available_pretrained`)."""
+    return load_agent(pretrained_path(env_id, algo))

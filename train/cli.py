@@ -1,0 +1,96 @@
+"""Command line of ``python -m train`` (thin argparse over :func:`train.run.train`).
+
+With no arguments it runs the main job: PPO on ``tether_env/Deploy-v0`` with the budget of
+``train/hyperparams/ppo.yml`` (finishes in about 10-15 minutes on 2 CPU cores, progress bar
+included), then evaluates the agent against the three baselines on held-out seeds and writes the
+report into the run directory.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+
+import tether_env
+
+from .config import ALGOS
+from .run import RunSpec, train
+
+
+def parser() -> argparse.ArgumentParser:
+    p = argparse.ArgumentParser(
+        prog="python -m train",
+        description=__doc__.split("\n\n")[1],
+        formatter_class=argparse.ArgumentDefaultsHelpFormatter,
+    )
+    p.add_argument(
+        "--env",
+        default="tether_env/Deploy-v0",
+        choices=tether_env.ENV_IDS,
+        metavar="ID",
+        help=f"env id, one of {list(tether_env.ENV_IDS)}",
+    )
+    p.add_argument(
+        "--algo",
+        default="ppo",
+        choices=ALGOS,
+        help="algorithm (residual_ppo: PPO learning a correction on the damper)",
+    )
+    p.add_argument(
+        "--timesteps",
+        type=int,
+        default=None,
+        help="env steps to train (default: n_timesteps of the config); with --resume, "
+        "the number of additional steps",
+    )
+    p.add_argument(
+        "--seed",
+        type=int,
+        default=0,
+        help="training seed; sub-env i uses seed+i (must stay below 1_000_000)",
+    )
+    p.add_argument("--n-envs", type=int, default=None, help="parallel envs (default: the config's)")
+    p.add_argument(
+        "--config",
+        default=None,
+        metavar="FILE",
+        help="hyperparameter YAML keyed by env id (default: train/hyperparams/ALGO.yml)",
+    )
+    p.add_argument(
+        "--resume",
+        default=None,
+        metavar="RUN_DIR",
+        help="continue training the model in RUN_DIR (its config is reused)",
+    )
+    p.add_argument(
+        "--out",
+        default=None,
+        metavar="RUN_DIR",
+        help="run directory (default: runs/ALGO/ENV_sSEED_TIMESTAMP)",
+    )
+    p.add_argument("--no-progress", action="store_true", help="hide the progress bar")
+    p.add_argument(
+        "--no-report", action="store_true", help="skip the held-out evaluation report at the end"
+    )
+    p.add_argument("-v", "--verbose", type=int, default=1, help="verbosity (0 = quiet)")
+    return p
+
+
+def main(argv: list[str] | None = None) -> int:
+    argv = sys.argv[1:] if argv is None else argv
+    args = parser().parse_args(argv)
+    spec = RunSpec(
+        env_id=args.env,
+        algo=args.algo,
+        timesteps=args.timesteps,
+        seed=args.seed,
+        n_envs=args.n_envs,
+        config_file=args.config,
+        out=args.out,
+        progress_bar=not args.no_progress,
+        report=not args.no_report,
+        verbose=args.verbose,
+    )
+    run_dir = train(spec, resume=args.resume, argv=argv)
+    print(f"run directory: {run_dir}")
+    return 0

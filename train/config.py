@@ -1,0 +1,109 @@
+"""Hyperparameters: rl-baselines3-zoo-style YAML keyed by env id, resolved into one flat dict.
+
+``train/hyperparams/<algo>.yml`` maps env ids (and ``default``) to entries. An env's entry is
+merged over ``default`` (one level; ``policy_kwargs``, ``env_kwargs``, ``normalize`` are replaced
+whole, not merged). Keys (zoo names where zoo has one):
+
+* ``n_timesteps``, ``n_envs``, ``policy``, ``normalize`` (bool or VecNormalize kwargs),
+  ``policy_kwargs`` (dict, or a zoo-style ``"dict(...)"`` string), ``env_kwargs`` (constructor
+  kwargs of the env, e.g. ``reward: {slack: 2.0}``);
+* ``residual`` (``{base: damper, scale: 0.2}``: learn a correction on a classical controller,
+  see :mod:`agents.residual`);
+* ``eval_freq``, ``n_eval_episodes``, ``save_freq``, ``report_episodes`` (run bookkeeping, in
+  env steps summed over sub-envs / episodes);
+* everything else is passed to the SB3 algorithm's constructor (``learning_rate: lin_3e-4`` is a
+  linear schedule, as in zoo).
+"""
+
+from __future__ import annotations
+
+import copy
+from pathlib import Path
+from typing import Any
+
+import yaml
+
+ALGOS = ("ppo", "sac", "td3", "residual_ppo")
+HYPERPARAMS_DIR = Path(__file__).parent / "hyperparams"
+DEFAULT_KEY = "default"
+RUN_KEYS = (
+    "n_timesteps",
+    "n_envs",
+    "policy",
+    "normalize",
+    "policy_kwargs",
+    "env_kwargs",
+    "residual",
+    "eval_freq",
+    "n_eval_episodes",
+    "n_eval_envs",
+    "save_freq",
+    "report_episodes",
+    "bc_warmstart",
+    "freeze_actor_steps",
+)
+
+
+def load_hyperparams(algo: str, env_id: str, config_file: str | Path | None = None) -> dict:
+    """The resolved hyperparameters of ``algo`` on ``env_id`` (from ``config_file`` if given)."""
+    if algo not in ALGOS:
+        raise ValueError(f"unknown algo {algo!r}; valid algos: {list(ALGOS)}")
+    path = Path(config_file) if config_file else HYPERPARAMS_DIR / f"{algo}.yml"
+    if not path.is_file():
+        raise FileNotFoundError(f"hyperparameter file {str(path)!r} does not exist")
+    with open(path) as f:
+        table = yaml.safe_load(f) or {}
+    if not isinstance(table, dict):
+        raise ValueError(f"{path}: expected a mapping of env ids to hyperparameters")
+    if env_id not in table and DEFAULT_KEY not in table:
+        raise ValueError(
+            f"{path} has no entry for {env_id!r} and no {DEFAULT_KEY!r} entry; "
+            f"entries: {sorted(table)}"
+        )
+    resolved = copy.deepcopy(table.get(DEFAULT_KEY, {}) or {})
+    resolved.update(copy.deepcopy(table.get(env_id, {}) or {}))
+    for key in ("policy_kwargs", "env_kwargs"):
+        if isinstance(resolved.get(key), str):
+            resolved[key] = parse_dict_string(resolved[key])
+    return resolved
+
+
+def parse_dict_string(text: str) -> dict:
+    """A zoo-style ``"dict(net_arch=[64, 64], activation_fn=nn.Tanh)"`` string -> dict."""
+    import torch.nn as nn
+
+    namespace = {"dict": dict, "nn": nn, "__builtins__": {}}
+    value = eval(text, namespace)  # noqa: S307 - zoo's format; the config is the user's own file
+    if not isinstance(value, dict):
+        raise ValueError(f"expected a dict(...) string, got {text!r}")
+    return value
+
+
+def split(hyperparams: dict) -> tuple[dict, dict]:
+    """(run keys, algorithm constructor kwargs)."""
+    run = {k: v for k, v in hyperparams.items() if k in RUN_KEYS}
+    algo_kwargs = {k: v for k, v in hyperparams.items() if k not in RUN_KEYS}
+    return run, algo_kwargs
+
+
+def schedule(value: Any):
+    """``"lin_3e-4"`` -> linear schedule from 3e-4 to 0 (zoo convention); numbers pass through."""
+    if isinstance(value, str) and value.startswith("lin_"):
+        start = float(value[4:])
+        return lambda progress_remaining: progress_remaining * start
+    return value
+
+
+def to_yaml(data: dict) -> str:
+    """YAML text of a resolved config (tuples become lists)."""
+    return yaml.safe_dump(_plain(data), sort_keys=False)
+
+
+def _plain(obj: Any) -> Any:
+    if isinstance(obj, dict):
+        return {str(k): _plain(v) for k, v in obj.items()}
+    if isinstance(obj, (list, tuple)):
+        return [_plain(v) for v in obj]
+    if hasattr(obj, "item"):
+        return obj.item()
+    return obj

@@ -1,0 +1,91 @@
+"""Training and EvalCallback envs: native vector env -> SB3 adapter -> residual -> VecNormalize."""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+from stable_baselines3.common.vec_env import VecEnv, VecEnvWrapper, VecMonitor, VecNormalize
+
+from agents.residual import ResidualSpec, ResidualVecEnv
+from tether_env.envs.sb3 import TetherSB3VecEnv
+
+
+class ReseedOnReset(VecEnvWrapper):
+    """Reseed the wrapped env with the same seed at every ``reset()``.
+
+    ``EvalCallback`` resets its env before each evaluation; with this wrapper every evaluation
+    sees the same scenarios, so ``evaluations.npz`` is comparable across checkpoints.
+    """
+
+    def __init__(self, venv: VecEnv, seed: int) -> None:
+        super().__init__(venv)
+        self.fixed_seed = int(seed)
+
+    def reset(self) -> np.ndarray:
+        self.venv.seed(self.fixed_seed)
+        return self.venv.reset()
+
+    def step_wait(self):
+        return self.venv.step_wait()
+
+
+def make_raw_env(
+    env_id: str,
+    n_envs: int,
+    seed: int,
+    env_kwargs: dict | None = None,
+    residual: dict | None = None,
+) -> VecEnv:
+    """Vector env (with episode statistics for the logger), residual wrapper if configured."""
+    venv: VecEnv = TetherSB3VecEnv(env_id, num_envs=n_envs, seed=seed, **(env_kwargs or {}))
+    venv = VecMonitor(venv, info_keywords=("is_success",))
+    if residual:
+        venv = ResidualVecEnv(venv, ResidualSpec(**residual))
+    return venv
+
+
+def normalize_kwargs(normalize: Any, gamma: float | None) -> dict | None:
+    """VecNormalize kwargs from the config's ``normalize`` (bool or dict); None: not normalised."""
+    if not normalize:
+        return None
+    kwargs = dict(normalize) if isinstance(normalize, dict) else {}
+    if gamma is not None:
+        kwargs.setdefault("gamma", gamma)
+    return kwargs
+
+
+def make_train_env(
+    env_id: str,
+    n_envs: int,
+    seed: int,
+    run: dict,
+    gamma: float | None,
+    stats_path: str | None = None,
+) -> VecEnv:
+    """The training env; loads VecNormalize statistics from ``stats_path`` when resuming."""
+    venv = make_raw_env(env_id, n_envs, seed, run.get("env_kwargs"), run.get("residual"))
+    kwargs = normalize_kwargs(run.get("normalize"), gamma)
+    if kwargs is None:
+        return venv
+    if stats_path:
+        venv = VecNormalize.load(stats_path, venv)
+        venv.training = True
+        return venv
+    return VecNormalize(venv, **kwargs)
+
+
+def make_eval_env(env_id: str, n_envs: int, seed: int, run: dict, gamma: float | None) -> VecEnv:
+    """EvalCallback env: same wrappers, fixed seeds, VecNormalize(training=False,
+    norm_reward=False).
+
+    The env kwargs' reward weights are dropped: the callback scores the task's own reward, so
+    runs with shaped rewards stay comparable.
+    """
+    env_kwargs = {k: v for k, v in (run.get("env_kwargs") or {}).items() if k != "reward"}
+    venv = ReseedOnReset(make_raw_env(env_id, n_envs, seed, env_kwargs, run.get("residual")), seed)
+    kwargs = normalize_kwargs(run.get("normalize"), gamma)
+    if kwargs is None:
+        return venv
+    kwargs.update(training=False, norm_reward=False)
+    return VecNormalize(venv, **kwargs)

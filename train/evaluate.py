@@ -1,0 +1,395 @@
+"""Held-out evaluation of baselines and trained agents: Markdown table, PNG plots, JSON.
+
+    python -m train.evaluate --env tether_env/Deploy-v0 --policy sine --policy smooth \\
+        --policy damper --policy ppo --episodes 200 --seed 2000000 --out eval/deploy
+
+``--policy`` takes ``sine``, ``smooth``, ``damper``, a shipped agent's algo name (``ppo``,
+``residual_ppo``, ... for ``--env``), or a path to a run directory / agent directory / model.zip.
+The open-loop sine law is always evaluated. Episode i uses seed S + i (S defaults to the held-out
+range, 2_000_000; training and EvalCallback seeds lie below it, see :mod:`train.seeds`). The
+evaluation env is the registered env with its default reward, whatever reward shaping an agent
+was trained with, so every row is scored on the same task.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import gymnasium as gym
+import numpy as np
+
+import tether_env
+from agents import ShapingDamperPolicy, SineLawPolicy, SmoothShapingPolicy
+from agents.pretrained import (
+    PretrainedAgentError,
+    available_pretrained,
+    load_agent,
+    pretrained_path,
+)
+from tether_env.envs import core
+from tether_env.physics.state import strains, to_orbital_frame
+
+from .seeds import HELD_OUT_SEED
+
+BASELINES = {"sine": SineLawPolicy, "smooth": SmoothShapingPolicy, "damper": ShapingDamperPolicy}
+LABELS = {
+    "sine": "open-loop sine law",
+    "smooth": "smooth open loop (1 - cos)",
+    "damper": "shaping + damper",
+}
+Z_95 = 1.959963984540054
+EPISODE_KEYS = (
+    "is_success",
+    "slack_fraction",
+    "ripple",
+    "max_strain",
+    "min_strain",
+    "final_length_error_m",
+    "termination_reason",
+    "episode_steps",
+)
+
+
+@dataclass
+class Trace:
+    """One episode of one policy, row 0 of the batch: theta [rad], lengths [m], strain,
+    orbital-frame positions (steps, 3 satellites, x0 y0 z0) [m]."""
+
+    theta: list = field(default_factory=list)
+    lengths: list = field(default_factory=list)
+    strain: list = field(default_factory=list)
+    position: list = field(default_factory=list)
+
+    def record(self, batch) -> None:
+        lengths, rates = np.empty(3), np.empty(3)
+        core.unstretched_lengths(batch.prm[0], batch.ctrl[0], batch.theta[0], lengths, rates)
+        self.theta.append(float(batch.theta[0]))
+        self.lengths.append(lengths)
+        self.strain.append(strains(batch.pos[:1], lengths[None])[0])
+        pos, _ = to_orbital_frame(
+            batch.pos[:1], batch.vel[:1], np.array([batch.theta[0]]), float(batch.prm[0, core.P_E])
+        )
+        self.position.append(pos[0])
+
+    def arrays(self) -> dict:
+        return {k: np.asarray(getattr(self, k)) for k in ("theta", "lengths", "strain", "position")}
+
+
+def wilson_interval(successes: int, n: int, z: float = Z_95) -> tuple[float, float]:
+    """Wilson score interval of a binomial proportion (95 % for the default z)."""
+    if n == 0:
+        return (0.0, 1.0)
+    p = successes / n
+    denom = 1.0 + z * z / n
+    centre = (p + z * z / (2 * n)) / denom
+    half = z * math.sqrt(p * (1 - p) / n + z * z / (4 * n * n)) / denom
+    return (max(0.0, centre - half), min(1.0, centre + half))
+
+
+def policy_names(env_id: str) -> list[str]:
+    """Valid ``--policy`` names for ``env_id`` (paths are accepted too)."""
+    shipped = [algo for env, algo in available_pretrained() if env == env_id]
+    return [*BASELINES, *shipped]
+
+
+def resolve_policy(name: str, env_id: str, env):
+    """(label, predictor) for a ``--policy`` value."""
+    if name in BASELINES:
+        return LABELS[name], BASELINES[name](env)
+    path = Path(name)
+    if path.exists():
+        agent = load_agent(path)
+        return f"{agent.algo} ({path})", agent
+    if any(env == env_id and algo == name for env, algo in available_pretrained()):
+        agent = load_agent(pretrained_path(env_id, name))
+        return f"{name} (shipped)", agent
+    raise PretrainedAgentError(
+        f"unknown policy {name!r} for {env_id!r}; valid: {policy_names(env_id)} or a path to a "
+        f"run directory, agent directory or model.zip"
+    )
+
+
+def run_episodes(env_id: str, policy, episodes: int, seed: int, trace: bool = True):
+    """One episode per sub-env (sub-env i seeded with ``seed + i``); returns (per-episode dicts,
+    Trace of episode 0 or None)."""
+    env = gym.make_vec(env_id, num_envs=episodes, vectorization_mode="vector_entry_point")
+    batch = env.unwrapped._batch  # read-only access for the trace plots
+    obs, _ = env.reset(seed=seed)
+    done = np.zeros(episodes, dtype=bool)
+    returns = np.zeros(episodes)
+    out: list[dict] = [{} for _ in range(episodes)]
+    rec = Trace() if trace else None
+    if rec is not None:
+        rec.record(batch)
+    while not done.all():
+        action, _ = policy.predict(obs, deterministic=True)
+        obs, reward, terminated, truncated, info = env.step(action)
+        returns += np.where(done, 0.0, reward)
+        end = (terminated | truncated) & ~done
+        if rec is not None and not done[0]:
+            rec.record(batch)
+        for i in np.flatnonzero(end):
+            out[i] = {k: _plain(info[k][i]) for k in EPISODE_KEYS if k in info}
+            out[i].update(seed=int(seed + i), episode_return=float(returns[i]))
+        done |= end
+    env.close()
+    return out, rec
+
+
+def _plain(value):
+    return value.item() if hasattr(value, "item") else value
+
+
+def summarize(episodes: list[dict]) -> dict:
+    """Aggregate metrics of a list of per-episode dicts."""
+    n = len(episodes)
+    col = lambda key: np.array([e[key] for e in episodes], dtype=float)  # noqa: E731
+    succ = int(col("is_success").sum())
+    low, high = wilson_interval(succ, n)
+    ret = col("episode_return")
+    return {
+        "episodes": n,
+        "success_rate": succ / n,
+        "success_ci95": [low, high],
+        "return_mean": float(ret.mean()),
+        "return_std": float(ret.std()),
+        "slack_fraction_mean": float(col("slack_fraction").mean()),
+        "ripple_median": float(np.median(col("ripple"))),
+        "max_strain_mean": float(col("max_strain").mean()),
+        "final_length_error_m_mean": float(col("final_length_error_m").mean()),
+        "final_length_error_m_median": float(np.median(col("final_length_error_m"))),
+    }
+
+
+def markdown_table(env_id: str, summaries: dict[str, dict], seed: int) -> str:
+    n = next(iter(summaries.values()))["episodes"]
+    lines = [
+        f"### {env_id}: {n} held-out episodes (seeds {seed}..{seed + n - 1})",
+        "",
+        "| policy | success [95 % CI] | return (mean ± std) | slack fraction | median ripple "
+        "| max strain | final length error [m] |",
+        "|---|---|---|---|---|---|---|",
+    ]
+    for label, s in summaries.items():
+        low, high = s["success_ci95"]
+        lines.append(
+            f"| {label} | {100 * s['success_rate']:.1f} % [{100 * low:.1f}, {100 * high:.1f}] "
+            f"| {s['return_mean']:.1f} ± {s['return_std']:.1f} | {s['slack_fraction_mean']:.4f} "
+            f"| {s['ripple_median']:.3f} | {s['max_strain_mean']:.2e} "
+            f"| {s['final_length_error_m_mean']:.2f} |"
+        )
+    lines += [
+        "",
+        "slack fraction: mean over episodes of the fraction of substeps with a slack "
+        "tether; median ripple: median over episodes of each episode's median relative strain "
+        "ripple; max strain: mean over episodes of the episode's peak strain; final length "
+        "error: mean over episodes of max_j |l_j - l_f,j|.",
+        "",
+    ]
+    return "\n".join(lines)
+
+
+def plot_all(
+    out: Path, env_id: str, summaries: dict, traces: dict, agent_label: str | None
+) -> list:
+    """Three PNGs: strain/length vs theta, formation path, success bars. Returns their paths."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    sine = LABELS["sine"]
+    other = agent_label or next((k for k in traces if k != sine), None)
+    shown = [k for k in (sine, other) if k is not None and traces.get(k) is not None]
+    paths = []
+    fig, axes = plt.subplots(2, 1, figsize=(9, 7), sharex=True)
+    for label in shown:
+        t = traces[label].arrays()
+        deg = np.degrees(t["theta"] - t["theta"][0])
+        axes[0].plot(deg, t["strain"][:, 0], label=f"{label}, tether 1", lw=0.8)
+        axes[1].plot(deg, t["lengths"][:, 0], label=label, lw=1.0)
+    axes[0].axhline(0.0, color="k", lw=0.5)
+    axes[0].set_ylabel("strain of tether 1")
+    axes[1].set_ylabel("unstretched length of tether 1 [m]")
+    axes[1].set_xlabel("true anomaly since start [deg]")
+    axes[0].legend(fontsize=8)
+    axes[1].legend(fontsize=8)
+    fig.suptitle(f"{env_id}: strain and unstretched length, same seed")
+    paths.append(_save(fig, out / "strain_length.png"))
+
+    fig, axes = plt.subplots(1, len(shown), figsize=(5 * len(shown), 5), squeeze=False)
+    for ax, label in zip(axes[0], shown, strict=True):
+        pos = traces[label].arrays()["position"]
+        for i in range(3):
+            ax.plot(pos[:, i, 2], pos[:, i, 1], lw=0.4, label=f"satellite {i + 1}")
+        ax.set_aspect("equal")
+        ax.set_xlabel("along-track z0 [m]")
+        ax.set_ylabel("local vertical y0 [m]")
+        ax.set_title(label, fontsize=9)
+        ax.legend(fontsize=7)
+    fig.suptitle(f"{env_id}: satellite paths in the orbital frame")
+    paths.append(_save(fig, out / "formation_path.png"))
+
+    fig, ax = plt.subplots(figsize=(max(6, 1.6 * len(summaries)), 4))
+    labels = list(summaries)
+    rates = np.array([100 * summaries[k]["success_rate"] for k in labels])
+    ci = np.array(
+        [
+            [100 * summaries[k]["success_ci95"][0] for k in labels],
+            [100 * summaries[k]["success_ci95"][1] for k in labels],
+        ]
+    )
+    ax.bar(
+        range(len(labels)),
+        rates,
+        color="tab:blue",
+        yerr=np.maximum(0.0, [rates - ci[0], ci[1] - rates]),
+        capsize=4,
+    )
+    ax.set_xticks(range(len(labels)), [k.replace(" (", "\n(") for k in labels], fontsize=7)
+    ax.set_ylabel("success rate [%] (95 % Wilson CI)")
+    ax.set_ylim(0, 105)
+    ax.set_title(f"{env_id}: success rate per policy")
+    paths.append(_save(fig, out / "success_rate.png"))
+    return paths
+
+
+def _save(fig, path: Path) -> Path:
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    import matplotlib.pyplot as plt
+
+    plt.close(fig)
+    return path
+
+
+def evaluate(
+    env_id: str,
+    policies: list[str],
+    episodes: int,
+    seed: int,
+    out: str | Path,
+    verbose: int = 1,
+    named: dict | None = None,
+) -> dict:
+    """Evaluate ``policies`` (names, paths) and ``named`` ({label: predictor}); write the report."""
+    if env_id not in tether_env.ENV_IDS:
+        raise ValueError(f"unknown env id {env_id!r}; valid ids: {list(tether_env.ENV_IDS)}")
+    if episodes < 1:
+        raise ValueError(f"--episodes must be >= 1, got {episodes}")
+    out = Path(out)
+    out.mkdir(parents=True, exist_ok=True)
+    probe = gym.make(env_id)
+    names = ["sine", *[p for p in policies if p != "sine"]]
+    resolved = dict(resolve_policy(n, env_id, probe.unwrapped) for n in names)
+    resolved.update(named or {})
+    probe.close()
+    per_episode, summaries, traces = {}, {}, {}
+    for label, predictor in resolved.items():
+        eps, rec = run_episodes(env_id, predictor, episodes, seed)
+        per_episode[label], summaries[label], traces[label] = eps, summarize(eps), rec
+        if verbose:
+            s = summaries[label]
+            print(
+                f"{label:40s} success {100 * s['success_rate']:5.1f} %  return "
+                f"{s['return_mean']:8.1f}  slack {s['slack_fraction_mean']:.4f}  ripple "
+                f"{s['ripple_median']:.3f}  length error {s['final_length_error_m_mean']:.2f} m"
+            )
+    agent_label = next((k for k in resolved if k not in LABELS.values()), None)
+    table = markdown_table(env_id, summaries, seed)
+    (out / "results.md").write_text(table)
+    plots = plot_all(out, env_id, summaries, traces, agent_label)
+    result = {
+        "env_id": env_id,
+        "seed": seed,
+        "episodes": episodes,
+        "seed_range": [seed, seed + episodes - 1],
+        "summaries": summaries,
+        "per_episode": per_episode,
+        "plots": [p.name for p in plots],
+    }
+    (out / "results.json").write_text(json.dumps(result, indent=1))
+    if verbose:
+        print(
+            f"\n{table}\nwrote {out / 'results.md'}, {out / 'results.json'} and {len(plots)} plots"
+        )
+    return result
+
+
+def report_run(
+    run_dir: str | Path, episodes: int = 200, seed: int = HELD_OUT_SEED, verbose: int = 1
+) -> dict:
+    """Held-out report of a training run (final and best model) vs the three baselines."""
+    import yaml
+
+    run_dir = Path(run_dir)
+    config = yaml.safe_load((run_dir / "config.yml").read_text())
+    named = {f"{config['algo']} (final model)": load_agent(run_dir / "model.zip")}
+    if (run_dir / "best_model.zip").is_file():
+        named[f"{config['algo']} (EvalCallback best)"] = load_agent(run_dir / "best_model.zip")
+    return evaluate(
+        config["env_id"],
+        ["sine", "smooth", "damper"],
+        episodes,
+        seed,
+        run_dir / "report",
+        verbose,
+        named,
+    )
+
+
+def parser() -> argparse.ArgumentParser:
+    p = argparse.ArgumentParser(
+        prog="python -m train.evaluate",
+        description=__doc__.split("\n\n")[0],
+        formatter_class=argparse.ArgumentDefaultsHelpFormatter,
+    )
+    p.add_argument(
+        "--env",
+        default="tether_env/Deploy-v0",
+        metavar="ID",
+        choices=tether_env.ENV_IDS,
+        help=f"env id, one of {list(tether_env.ENV_IDS)}",
+    )
+    p.add_argument(
+        "--policy",
+        action="append",
+        default=None,
+        metavar="NAME_OR_PATH",
+        help="sine | smooth | damper | a shipped algo name (ppo, sac, residual_ppo, ...) | "
+        "a run/agent directory or model.zip; repeat for several (sine is always in)",
+    )
+    p.add_argument("--episodes", type=int, default=200, help="held-out episodes per policy")
+    p.add_argument(
+        "--seed",
+        type=int,
+        default=HELD_OUT_SEED,
+        help="first seed (episode i uses seed+i); keep it >= 2_000_000 (held-out range)",
+    )
+    p.add_argument("--out", default="eval", metavar="DIR", help="output directory")
+    p.add_argument("-v", "--verbose", type=int, default=1, help="verbosity (0 = quiet)")
+    return p
+
+
+def main(argv: list[str] | None = None) -> int:
+    args = parser().parse_args(argv)
+    try:
+        evaluate(
+            args.env,
+            args.policy or ["sine", "smooth", "damper"],
+            args.episodes,
+            args.seed,
+            args.out,
+            args.verbose,
+        )
+    except PretrainedAgentError as exc:
+        parser().error(str(exc))
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

@@ -1,0 +1,35 @@
+# PPO hyperparameters, keyed by env id (rl-baselines3-zoo layout); an env's entry is merged over
+# `default`. Budgets are sized for 2 CPU cores at ~10k env steps/s (torch 1 thread).
+default:
+  n_timesteps: 3000000
+  n_envs: 16
+  policy: MlpPolicy
+  normalize: {norm_obs: true, norm_reward: true, clip_obs: 10.0}
+  policy_kwargs: {net_arch: [64, 64], log_std_init: -1.0}
+  env_kwargs: {}
+  n_steps: 512
+  batch_size: 2048
+  n_epochs: 10
+  gamma: 0.995
+  gae_lambda: 0.95
+  learning_rate: 3.0e-4
+  clip_range: 0.2
+  ent_coef: 0.0
+  max_grad_norm: 0.5
+  eval_freq: 250000
+  n_eval_episodes: 32
+  save_freq: 1000000
+  report_episodes: 200
+
+# Pure agent: the actor is warm-started by behaviour cloning of the shaping+damper controller
+# (train/bc.py), the critic is trained alone for the first 300k steps, then PPO fine-tunes both
+# on the task reward. No classical controller runs inside the shipped policy.
+tether_env/Deploy-v0: &bc
+  n_timesteps: 3000000
+  policy_kwargs: {net_arch: [128, 128], log_std_init: -2.5}
+  bc_warmstart: {expert: damper, rounds: 3, noise: 0.1, epochs: 30}
+  freeze_actor_steps: 300000
+  learning_rate: 1.0e-4
+  clip_range: 0.1
+
+tether_env/Retrieve-v0: *bc

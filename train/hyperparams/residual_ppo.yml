@@ -1,0 +1,23 @@
+# Residual PPO: the agent's action in [-1, 1] x scale is added to the ShapingDamperPolicy's action
+# (agents/residual.py). A small scale and a small initial std keep the start at the damper.
+default:
+  n_timesteps: 2000000
+  n_envs: 16
+  policy: MlpPolicy
+  residual: {base: damper, scale: 0.1}
+  normalize: {norm_obs: true, norm_reward: true, clip_obs: 10.0}
+  policy_kwargs: {net_arch: [64, 64], log_std_init: -1.5}
+  env_kwargs: {}
+  n_steps: 512
+  batch_size: 2048
+  n_epochs: 10
+  gamma: 0.995
+  gae_lambda: 0.95
+  learning_rate: 1.0e-4
+  clip_range: 0.1
+  ent_coef: 0.0
+  max_grad_norm: 0.5
+  eval_freq: 250000
+  n_eval_episodes: 32
+  save_freq: 1000000
+  report_episodes: 200

@@ -1,0 +1,22 @@
+# TD3 hyperparameters keyed by env id (same budget logic as sac.yml).
+default:
+  n_timesteps: 1000000
+  n_envs: 16
+  policy: MlpPolicy
+  normalize: {norm_obs: true, norm_reward: true, clip_obs: 10.0}
+  policy_kwargs: {net_arch: [128, 128]}
+  env_kwargs: {}
+  learning_rate: 3.0e-4
+  buffer_size: 300000
+  batch_size: 256
+  learning_starts: 20000
+  train_freq: 1
+  gradient_steps: 2
+  gamma: 0.995
+  tau: 0.005
+  action_noise_std: 0.05
+  bc_warmstart: {expert: damper, rounds: 3, noise: 0.1, epochs: 30}
+  eval_freq: 100000
+  n_eval_episodes: 32
+  save_freq: 500000
+  report_episodes: 200

@@ -1,0 +1,356 @@
+"""One training run: resolve config -> build envs -> (warm start) -> learn -> save -> report.
+
+Run directory layout (``RUN_DIR``)::
+
+    config.yml            resolved hyperparameters (+ env id, algo, seed, timesteps)
+    command.txt           every command line that wrote to this run (train, then resumes)
+    run.json              seed, git revision, library versions, seed ranges, wall time
+    model.zip             final model            vecnormalize.pkl / .json  its obs statistics
+    best_model.zip        EvalCallback's best    evaluations.npz           EvalCallback results
+    checkpoints/          periodic model + VecNormalize checkpoints
+    tb/                   TensorBoard logs
+    report/               held-out evaluation vs the baselines (results.md, results.json, *.png)
+"""
+
+from __future__ import annotations
+
+import json
+import shlex
+import subprocess
+import sys
+import time
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+import torch as th
+from stable_baselines3 import PPO, SAC, TD3
+from stable_baselines3.common.callbacks import (
+    BaseCallback,
+    CallbackList,
+    CheckpointCallback,
+    EvalCallback,
+)
+from stable_baselines3.common.noise import NormalActionNoise
+from stable_baselines3.common.vec_env import VecNormalize, unwrap_vec_normalize
+
+from . import bc
+from .config import load_hyperparams, schedule, split, to_yaml
+from .envs import make_eval_env, make_train_env
+from .seeds import HELD_OUT_SEED, check_train_seed, eval_callback_seed
+
+ALGO_CLASSES = {"ppo": PPO, "sac": SAC, "td3": TD3, "residual_ppo": PPO}
+SCHEDULE_KEYS = ("learning_rate", "clip_range", "clip_range_vf")
+DEFAULTS = {
+    "n_envs": 16,
+    "policy": "MlpPolicy",
+    "normalize": True,
+    "eval_freq": 200_000,
+    "n_eval_episodes": 32,
+    "n_eval_envs": 32,
+    "save_freq": 1_000_000,
+    "report_episodes": 200,
+}
+MODEL_FILE, STATS_FILE, STATS_JSON = "model.zip", "vecnormalize.pkl", "vecnormalize.json"
+
+
+@dataclass
+class RunSpec:
+    """What to train (CLI options; None = take it from the config)."""
+
+    env_id: str = "tether_env/Deploy-v0"
+    algo: str = "ppo"
+    timesteps: int | None = None
+    seed: int = 0
+    n_envs: int | None = None
+    config_file: str | None = None
+    out: str | None = None
+    progress_bar: bool = True
+    report: bool = True
+    verbose: int = 1
+
+
+def git_revision() -> dict:
+    """Commit hash and whether the work tree is dirty (None outside a git checkout)."""
+    root = Path(__file__).resolve().parent.parent
+
+    def git(*args: str) -> str | None:
+        try:
+            return subprocess.run(
+                ["git", *args], cwd=root, capture_output=True, text=True, timeout=10, check=True
+            ).stdout.strip()
+        except (OSError, subprocess.SubprocessError):
+            return None
+
+    status = git("status", "--porcelain", "--untracked-files=no")
+    return {
+        "commit": git("rev-parse", "HEAD"),
+        "dirty": bool(status) if status is not None else None,
+    }
+
+
+def resolve(spec: RunSpec) -> dict:
+    """The full config of a run: YAML entry + CLI overrides + bookkeeping defaults."""
+    hp = {**DEFAULTS, **load_hyperparams(spec.algo, spec.env_id, spec.config_file)}
+    if spec.n_envs is not None:
+        hp["n_envs"] = int(spec.n_envs)
+    if spec.timesteps is not None:
+        hp["n_timesteps"] = int(spec.timesteps)
+    if "n_timesteps" not in hp:
+        raise ValueError(
+            f"no n_timesteps for {spec.env_id!r} in the {spec.algo} config; pass --timesteps"
+        )
+    if spec.algo == "residual_ppo" and not hp.get("residual"):
+        hp["residual"] = {"base": "damper", "scale": 0.2}
+    check_train_seed(spec.seed, hp["n_envs"])
+    return {"env_id": spec.env_id, "algo": spec.algo, "seed": int(spec.seed), "hyperparams": hp}
+
+
+def default_run_dir(env_id: str, algo: str, seed: int) -> Path:
+    name = env_id.split("/")[-1]
+    return Path("runs") / algo / f"{name}_s{seed}_{time.strftime('%Y%m%d-%H%M%S')}"
+
+
+def build_model(config: dict, env, run_dir: Path):
+    """A fresh SB3 model from a resolved config."""
+    run, algo_kwargs = split(config["hyperparams"])
+    algo_kwargs = dict(algo_kwargs)
+    for key in SCHEDULE_KEYS:
+        if key in algo_kwargs:
+            algo_kwargs[key] = schedule(algo_kwargs[key])
+    noise_std = algo_kwargs.pop("action_noise_std", None)
+    if noise_std:
+        dim = env.action_space.shape[0]
+        algo_kwargs["action_noise"] = NormalActionNoise(np.zeros(dim), noise_std * np.ones(dim))
+    cls = ALGO_CLASSES[config["algo"]]
+    return cls(
+        run.get("policy", "MlpPolicy"),
+        env,
+        seed=config["seed"],
+        device="cpu",
+        policy_kwargs=run.get("policy_kwargs") or None,
+        tensorboard_log=str(run_dir / "tb"),
+        verbose=0,
+        **algo_kwargs,
+    )
+
+
+class FreezeActor(BaseCallback):
+    """Keep the actor fixed for the first ``steps`` env steps (critic warm-up after BC)."""
+
+    def __init__(self, steps: int) -> None:
+        super().__init__()
+        self.steps = int(steps)
+        self._frozen: list = []
+
+    def _on_training_start(self) -> None:
+        if self.num_timesteps >= self.steps:
+            return
+        policy = self.model.policy
+        for name, p in policy.named_parameters():
+            if p.requires_grad and not ("value" in name or name.startswith(("critic", "qf"))):
+                p.requires_grad_(False)
+                self._frozen.append(p)
+
+    def _on_rollout_start(self) -> None:
+        if self._frozen and self.num_timesteps >= self.steps:
+            for p in self._frozen:
+                p.requires_grad_(True)
+            self._frozen = []
+
+    def _on_step(self) -> bool:
+        return True
+
+
+def save_stats(env, run_dir: Path, stem: str = "vecnormalize") -> None:
+    """VecNormalize as SB3 pickle and as plain JSON (mean/var, for the shipped agents)."""
+    norm = unwrap_vec_normalize(env)
+    if norm is None:
+        return
+    norm.save(str(run_dir / f"{stem}.pkl"))
+    (run_dir / f"{stem}.json").write_text(json.dumps(stats_dict(norm), indent=1))
+
+
+def stats_dict(norm: VecNormalize) -> dict:
+    return {
+        "obs_mean": norm.obs_rms.mean.tolist(),
+        "obs_var": norm.obs_rms.var.tolist(),
+        "clip_obs": float(norm.clip_obs),
+        "epsilon": float(norm.epsilon),
+        "norm_obs": bool(norm.norm_obs),
+    }
+
+
+class StatsCheckpoint(BaseCallback):
+    """Save VecNormalize statistics next to each model checkpoint."""
+
+    def __init__(self, save_freq: int, path: Path) -> None:
+        super().__init__()
+        self.save_freq, self.path = max(1, int(save_freq)), path
+
+    def _on_step(self) -> bool:
+        if self.n_calls % self.save_freq == 0:
+            save_stats(self.training_env, self.path, f"vecnormalize_{self.num_timesteps}_steps")
+        return True
+
+
+class StatsOnNewBest(BaseCallback):
+    """Save the VecNormalize statistics that go with EvalCallback's ``best_model.zip``."""
+
+    def __init__(self, path: Path) -> None:
+        super().__init__()
+        self.path = path
+
+    def _on_step(self) -> bool:
+        save_stats(self.training_env, self.path, "best_vecnormalize")
+        return True
+
+
+def callbacks(config: dict, env, run_dir: Path) -> CallbackList:
+    hp = config["hyperparams"]
+    run, _ = split(hp)
+    n_envs = hp["n_envs"]
+    eval_env = make_eval_env(
+        config["env_id"],
+        hp["n_eval_envs"],
+        eval_callback_seed(config["seed"]),
+        run,
+        hp.get("gamma"),
+    )
+    per_env = lambda steps: max(1, int(steps) // n_envs)  # noqa: E731 - SB3 counts calls
+    (run_dir / "checkpoints").mkdir(parents=True, exist_ok=True)
+    cbs = [
+        EvalCallback(
+            eval_env,
+            n_eval_episodes=hp["n_eval_episodes"],
+            eval_freq=per_env(hp["eval_freq"]),
+            log_path=str(run_dir),
+            best_model_save_path=str(run_dir),
+            deterministic=True,
+            verbose=0,
+            callback_on_new_best=StatsOnNewBest(run_dir),
+        ),
+        CheckpointCallback(per_env(hp["save_freq"]), str(run_dir / "checkpoints"), "model"),
+        StatsCheckpoint(per_env(hp["save_freq"]), run_dir / "checkpoints"),
+    ]
+    if hp.get("freeze_actor_steps"):
+        cbs.append(FreezeActor(hp["freeze_actor_steps"]))
+    return CallbackList(cbs)
+
+
+def append_command(run_dir: Path, argv: list[str] | None = None) -> None:
+    run_dir.mkdir(parents=True, exist_ok=True)
+    argv = sys.argv[1:] if argv is None else argv
+    with open(run_dir / "command.txt", "a") as f:
+        f.write(shlex.join(["python", "-m", "train", *argv]) + "\n")
+
+
+def update_metadata(run_dir: Path, config: dict, **extra) -> dict:
+    """Write config.yml and merge ``extra`` into run.json (seed, git revision, versions, ...)."""
+    import gymnasium
+    import stable_baselines3
+
+    import tether_env
+
+    run_dir.mkdir(parents=True, exist_ok=True)
+    meta_path = run_dir / "run.json"
+    meta = json.loads(meta_path.read_text()) if meta_path.exists() else {}
+    meta.update(
+        {
+            "env_id": config["env_id"],
+            "algo": config["algo"],
+            "seed": config["seed"],
+            "git": git_revision(),
+            "versions": {
+                "python": sys.version.split()[0],
+                "torch": th.__version__,
+                "stable_baselines3": stable_baselines3.__version__,
+                "gymnasium": gymnasium.__version__,
+                "tether_env": tether_env.__version__,
+            },
+            "seed_ranges": {
+                "train": [config["seed"], config["seed"] + config["hyperparams"]["n_envs"]],
+                "eval_callback": eval_callback_seed(config["seed"]),
+                "held_out_report": HELD_OUT_SEED,
+            },
+            **extra,
+        }
+    )
+    meta_path.write_text(json.dumps(meta, indent=1))
+    (run_dir / "config.yml").write_text(to_yaml(config))
+    return meta
+
+
+def train(spec: RunSpec, resume: str | None = None, argv: list[str] | None = None) -> Path:
+    """Train (or resume) a run; returns its directory."""
+    th.set_num_threads(1)
+    if resume:
+        run_dir = Path(resume)
+        config = load_run_config(run_dir)
+        if spec.timesteps is not None:
+            config["hyperparams"]["n_timesteps"] = int(spec.timesteps)
+    else:
+        config = resolve(spec)
+        run_dir = Path(spec.out) if spec.out else default_run_dir(spec.env_id, spec.algo, spec.seed)
+        if (run_dir / MODEL_FILE).exists():
+            raise FileExistsError(f"{run_dir} already holds a model; use --resume {run_dir}")
+    hp = config["hyperparams"]
+    run, _ = split(hp)
+    append_command(run_dir, argv)
+    previous = json.loads((run_dir / "run.json").read_text()) if resume else {}
+    resumes = previous.get("resumes", -1) + 1
+    # each resume continues on a fresh block of training seeds (still below the EvalCallback range)
+    seed = check_train_seed(config["seed"] + resumes * hp["n_envs"], hp["n_envs"])
+    meta = update_metadata(run_dir, config, resumes=resumes)
+    stats = run_dir / STATS_FILE
+    env = make_train_env(
+        config["env_id"],
+        hp["n_envs"],
+        seed,
+        run,
+        hp.get("gamma"),
+        str(stats) if resume and stats.exists() else None,
+    )
+    start = time.time()
+    if resume:
+        model = ALGO_CLASSES[config["algo"]].load(
+            run_dir / MODEL_FILE, env=env, device="cpu", tensorboard_log=str(run_dir / "tb")
+        )
+        model.set_random_seed(seed)
+    else:
+        model = build_model(config, env, run_dir)
+        if hp.get("bc_warmstart"):
+            fit = bc.warm_start(model, env, bc.BCConfig(**hp["bc_warmstart"]), seed, spec.verbose)
+            meta = update_metadata(run_dir, config, bc_warmstart=fit)
+    model.learn(
+        hp["n_timesteps"],
+        callback=callbacks(config, env, run_dir),
+        progress_bar=spec.progress_bar,
+        reset_num_timesteps=not resume,
+        tb_log_name=config["algo"],
+    )
+    model.save(run_dir / MODEL_FILE)
+    save_stats(env, run_dir)
+    env.close()
+    update_metadata(
+        run_dir,
+        config,
+        train_wall_s=meta.get("train_wall_s", 0.0) + time.time() - start,
+        total_timesteps=int(model.num_timesteps),
+    )
+    if spec.report:
+        from .evaluate import report_run
+
+        report_run(run_dir, episodes=hp["report_episodes"], verbose=spec.verbose)
+    return run_dir
+
+
+def load_run_config(run_dir: Path) -> dict:
+    import yaml
+
+    path = Path(run_dir) / "config.yml"
+    if not path.is_file():
+        raise FileNotFoundError(f"{run_dir} is not a run directory (no config.yml)")
+    if not (Path(run_dir) / MODEL_FILE).is_file():
+        raise FileNotFoundError(f"{run_dir} has no {MODEL_FILE} to resume from")
+    return yaml.safe_load(path.read_text())
