@@ -34,6 +34,7 @@ class BCConfig:
     epochs: int = 30
     batch_size: int = 512
     learning_rate: float = 1e-3
+    log_std: float = -2.5  # SAC: its state-dependent log std head is regressed to this value
 
     def __post_init__(self) -> None:
         if self.expert not in BASE_CONTROLLERS:
@@ -61,16 +62,24 @@ def collect(raw_env: VecEnv, config: BCConfig, seed: int) -> tuple[np.ndarray, n
     return np.concatenate(observations), np.concatenate(labels)
 
 
-def _actor_mean(policy, obs: th.Tensor) -> th.Tensor:
-    """Deterministic action of an SB3 policy, differentiably (PPO: Gaussian mean; SAC/TD3)."""
+def _actor_mean(policy, obs: th.Tensor) -> tuple[th.Tensor, th.Tensor | None]:
+    """(deterministic action, SAC's log std or None) of an SB3 policy, differentiably."""
     actor = getattr(policy, "actor", None)
-    if actor is not None:  # off-policy: tanh-squashed actor output
-        try:
-            return actor(obs, deterministic=True)
-        except TypeError:  # TD3's actor takes no ``deterministic``
-            return actor(obs)
+    if actor is not None and hasattr(actor, "get_action_dist_params"):  # SAC: tanh(mean)
+        mean, log_std, _ = actor.get_action_dist_params(obs)
+        return th.tanh(mean), log_std
+    if actor is not None:  # TD3: tanh-squashed deterministic actor
+        return actor(obs), None
     features = policy.extract_features(obs, policy.pi_features_extractor)
-    return policy.action_net(policy.mlp_extractor.forward_actor(features))
+    return policy.action_net(policy.mlp_extractor.forward_actor(features)), None
+
+
+def _bc_loss(policy, obs: th.Tensor, labels: th.Tensor, log_std_target: float) -> th.Tensor:
+    action, log_std = _actor_mean(policy, obs)
+    loss = th.nn.functional.mse_loss(action, labels)
+    if log_std is not None:  # SAC's exploration noise starts small, as PPO's log_std_init does
+        loss = loss + 0.1 * th.nn.functional.mse_loss(log_std, th.full_like(log_std, log_std_target))
+    return loss
 
 
 def _actor_parameters(policy) -> list:
@@ -105,17 +114,16 @@ def warm_start(model, train_env: VecEnv, config: BCConfig, seed: int, verbose: i
     params = _actor_parameters(policy)
     optim = th.optim.Adam(params, lr=config.learning_rate)
     gen = th.Generator().manual_seed(seed)
-    loss = th.tensor(0.0)
     for _ in range(config.epochs):
         perm = th.randperm(len(x), generator=gen)
         for start in range(0, len(x), config.batch_size):
             idx = perm[start : start + config.batch_size]
-            loss = th.nn.functional.mse_loss(_actor_mean(policy, x[idx]), y[idx])
+            loss = _bc_loss(policy, x[idx], y[idx], config.log_std)
             optim.zero_grad()
             loss.backward()
             optim.step()
     with th.no_grad():
-        final = float(th.nn.functional.mse_loss(_actor_mean(policy, x), y))
+        final = float(th.nn.functional.mse_loss(_actor_mean(policy, x)[0], y))
     actor_target = getattr(policy, "actor_target", None)
     if actor_target is not None:  # TD3
         actor_target.load_state_dict(policy.actor.state_dict())

@@ -9,13 +9,14 @@ default:
   learning_rate: 3.0e-4
   buffer_size: 300000
   batch_size: 256
-  learning_starts: 20000
+  learning_starts: 2000
   train_freq: 1
   gradient_steps: 2
   gamma: 0.995
   tau: 0.005
   action_noise_std: 0.05
   bc_warmstart: {expert: damper, rounds: 3, noise: 0.1, epochs: 30}
+  freeze_actor_steps: 150000
   eval_freq: 100000
   n_eval_episodes: 32
   save_freq: 500000

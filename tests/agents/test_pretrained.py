@@ -1,0 +1,101 @@
+"""Shipped agents: they load through ``agents.load_pretrained`` and beat the sine law on fixed
+seeds (measured, not shape checks); bad names and corrupt files give errors listing valid ones."""
+
+from __future__ import annotations
+
+import shutil
+
+import numpy as np
+import pytest
+
+from agents import (
+    PretrainedAgentError, SineLawPolicy, available_pretrained, load_agent, load_pretrained,
+)
+from agents.pretrained import pretrained_path
+from train.evaluate import run_episodes, summarize
+from train.seeds import TEST_SEED
+
+ENVS = ("tether_env/Deploy-v0", "tether_env/Retrieve-v0")
+EPISODES = 20
+SHIPPED = available_pretrained()
+
+
+def test_required_agents_are_shipped():
+    for env_id in ENVS:
+        algos = {algo for env, algo in SHIPPED if env == env_id}
+        assert {"ppo", "residual_ppo"} <= algos, (env_id, algos)
+        assert algos & {"sac", "td3"}, (env_id, algos)
+
+
+@pytest.fixture(scope="module")
+def sine_summary():
+    import gymnasium as gym
+
+    out = {}
+    for env_id in ENVS:
+        policy = SineLawPolicy(gym.make(env_id).unwrapped)
+        out[env_id] = summarize(run_episodes(env_id, policy, EPISODES, TEST_SEED, trace=False)[0])
+    return out
+
+
+@pytest.mark.parametrize(("env_id", "algo"), SHIPPED)
+def test_shipped_agent_beats_the_sine_law(env_id, algo, sine_summary):
+    agent = load_pretrained(env_id, algo)
+    assert agent.env_id == env_id
+    episodes, _ = run_episodes(env_id, agent, EPISODES, TEST_SEED, trace=False)
+    ours, sine = summarize(episodes), sine_summary[env_id]
+    assert ours["success_rate"] > sine["success_rate"] + 0.5, (ours, sine)
+    assert ours["return_mean"] > sine["return_mean"], (ours, sine)
+    assert ours["slack_fraction_mean"] < sine["slack_fraction_mean"]
+
+
+def test_predict_takes_raw_observations_single_and_batched():
+    import gymnasium as gym
+
+    env_id, algo = SHIPPED[0]
+    agent = load_pretrained(env_id, algo)
+    env = gym.make(env_id)
+    obs, _ = env.reset(seed=TEST_SEED)
+    single, _ = agent.predict(obs, deterministic=True)
+    batch, _ = agent.predict(np.stack([obs, obs]), deterministic=True)
+    assert single.shape == env.action_space.shape and np.all(np.abs(single) <= 1.0)
+    np.testing.assert_allclose(batch[0], single, rtol=1e-6)
+    # normalisation is applied inside: the model itself sees clipped standardised inputs
+    assert np.all(np.abs(agent.normalize(obs)) <= 10.0)
+    assert not np.allclose(agent.normalize(obs), obs)
+
+
+def test_short_env_names_are_accepted():
+    env_id, algo = SHIPPED[0]
+    assert load_pretrained(env_id.removeprefix("tether_env/"), algo).algo == algo
+
+
+def test_unknown_env_lists_the_envs_with_agents():
+    with pytest.raises(PretrainedAgentError, match="Deploy-v0") as err:
+        load_pretrained("tether_env/Nope-v0", "ppo")
+    assert "Retrieve-v0" in str(err.value)
+
+
+def test_unknown_algo_lists_the_valid_algos():
+    with pytest.raises(PretrainedAgentError, match="valid algos") as err:
+        load_pretrained("tether_env/Deploy-v0", "dqn")
+    assert "'ppo'" in str(err.value) and "'residual_ppo'" in str(err.value)
+
+
+def test_corrupt_model_file_gives_a_clear_error(tmp_path):
+    env_id, algo = SHIPPED[0]
+    copy = tmp_path / "agent"
+    shutil.copytree(pretrained_path(env_id, algo), copy)
+    (copy / "model.zip").write_bytes(b"this is not a zip file")
+    with pytest.raises(PretrainedAgentError, match="corrupt") as err:
+        load_agent(copy)
+    assert "Shipped agents" in str(err.value) and "'ppo'" in str(err.value)
+
+
+def test_missing_normalisation_stats_are_an_error(tmp_path):
+    env_id, algo = SHIPPED[0]
+    copy = tmp_path / "agent"
+    shutil.copytree(pretrained_path(env_id, algo), copy)
+    (copy / "vecnormalize.json").unlink()
+    with pytest.raises(PretrainedAgentError, match="vecnormalize.json is missing"):
+        load_agent(copy)

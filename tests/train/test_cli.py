@@ -1,0 +1,100 @@
+"""End-to-end smoke test of ``python -m train`` with a tiny budget, including ``--resume``."""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pytest
+import yaml
+
+from train.cli import main, parser
+from train.config import ALGOS, load_hyperparams
+from train.run import RunSpec, resolve
+
+TINY = {
+    "default": {
+        "n_timesteps": 1024, "n_envs": 4, "n_steps": 128, "batch_size": 256, "n_epochs": 1,
+        "policy_kwargs": {"net_arch": [16, 16]},
+        "bc_warmstart": {"expert": "damper", "rounds": 1, "noise": 0.1, "epochs": 1},
+        "freeze_actor_steps": 512, "eval_freq": 512, "n_eval_episodes": 2, "n_eval_envs": 2,
+        "save_freq": 512, "report_episodes": 3,
+    }
+}
+
+
+@pytest.fixture(scope="module")
+def tiny_run(tmp_path_factory):
+    root = tmp_path_factory.mktemp("train")
+    config = root / "tiny.yml"
+    config.write_text(yaml.safe_dump(TINY))
+    run_dir = root / "run"
+    assert main(["--config", str(config), "--out", str(run_dir), "--seed", "7", "--no-progress",
+                 "-v", "0"]) == 0
+    return run_dir, config
+
+
+def test_run_directory_has_its_files(tiny_run):
+    run_dir, _ = tiny_run
+    for name in ("model.zip", "vecnormalize.pkl", "vecnormalize.json", "config.yml",
+                 "command.txt", "run.json", "evaluations.npz", "best_model.zip",
+                 "best_vecnormalize.json", "report/results.md", "report/results.json",
+                 "report/strain_length.png", "report/formation_path.png",
+                 "report/success_rate.png"):
+        assert (run_dir / name).is_file(), name
+    assert list((run_dir / "checkpoints").glob("model_*_steps.zip"))
+    assert list((run_dir / "tb").rglob("events.out.tfevents*"))
+    meta = json.loads((run_dir / "run.json").read_text())
+    assert meta["seed"] == 7 and meta["total_timesteps"] == 1024
+    assert meta["git"]["commit"] is None or len(meta["git"]["commit"]) == 40
+    config = yaml.safe_load((run_dir / "config.yml").read_text())
+    assert config["env_id"] == "tether_env/Deploy-v0" and config["hyperparams"]["n_envs"] == 4
+    assert "--seed 7" in (run_dir / "command.txt").read_text()
+    evals = np.load(run_dir / "evaluations.npz")
+    assert evals["timesteps"].tolist() == [512, 1024]
+    report = (run_dir / "report/results.md").read_text()
+    assert "open-loop sine law" in report and "ppo (final model)" in report
+
+
+def test_resume_continues_the_run(tiny_run):
+    run_dir, _ = tiny_run
+    assert main(["--resume", str(run_dir), "--timesteps", "512", "--no-progress", "--no-report",
+                 "-v", "0"]) == 0
+    meta = json.loads((run_dir / "run.json").read_text())
+    assert meta["total_timesteps"] == 1024 + 512
+    assert meta["resumes"] == 1
+    assert len((run_dir / "command.txt").read_text().splitlines()) == 2
+
+
+def test_existing_run_is_not_overwritten(tiny_run):
+    run_dir, config = tiny_run
+    with pytest.raises(FileExistsError, match="--resume"):
+        main(["--config", str(config), "--out", str(run_dir), "--no-progress", "-v", "0"])
+
+
+def test_every_option_has_help():
+    for action in parser()._actions:
+        assert action.help, action.dest
+
+
+def test_unknown_env_and_algo_list_the_valid_ones(capsys):
+    with pytest.raises(SystemExit):
+        main(["--env", "tether_env/Nope-v0"])
+    assert "tether_env/Deploy-v0" in capsys.readouterr().err
+    with pytest.raises(SystemExit):
+        main(["--algo", "dqn"])
+    assert "ppo" in capsys.readouterr().err
+    with pytest.raises(ValueError, match="valid algos"):
+        load_hyperparams("dqn", "tether_env/Deploy-v0")
+
+
+def test_training_seeds_stay_below_the_evaluation_ranges():
+    with pytest.raises(ValueError, match="1000000"):
+        resolve(RunSpec(seed=999_990))
+
+
+@pytest.mark.parametrize("algo", ALGOS)
+def test_shipped_configs_resolve_for_both_envs(algo):
+    for env_id in ("tether_env/Deploy-v0", "tether_env/Retrieve-v0"):
+        hp = resolve(RunSpec(env_id=env_id, algo=algo))["hyperparams"]
+        assert hp["n_timesteps"] > 0 and hp["n_envs"] >= 1 and "normalize" in hp
