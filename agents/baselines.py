@@ -68,7 +68,14 @@ class _Baseline:
         scale = self.task.action_scale_factor * self.max_delta / (4.0 * self.tau(batch))
         action = np.zeros((batch.shape[0], self.action_dim), dtype=np.float32)
         action[:, :3] = np.clip(rate / scale[:, None], -1.0, 1.0)
+        if self.action_dim == 6:  # value-slope mode: slope [m/rad^2] scaled by U / dtheta
+            slope = self.slopes(batch, rate)
+            action[:, 3:] = np.clip(slope * self.dtheta / scale[:, None], -1.0, 1.0)
         return (action[0] if single else action), state
+
+    def slopes(self, obs: np.ndarray, rate: np.ndarray) -> np.ndarray:
+        """Slope of the rate offset over the interval (value-slope mode); zero by default."""
+        return np.zeros_like(rate)
 
     def tau(self, obs: np.ndarray) -> np.ndarray:
         return obs[:, OBS_TAU] * TAU_SCALE
@@ -97,7 +104,28 @@ class SmoothShapingPolicy(_Baseline):
         return (target - offset) / self.dtheta, target
 
     def rates(self, obs):
+        if self.action_dim == 6:  # exact shaping: start at the target's rate, land with the slope
+            return self._target(obs, 0.0)[1]
         return self.shaping_rate(obs)[0]
+
+    def slopes(self, obs, rate):
+        if self.action_dim != 6:
+            return np.zeros_like(rate)
+        target_end, _ = self._target(obs, self.dtheta)
+        offset = obs[:, OBS_OFFSET] * self.offset_limit
+        return 2.0 * (target_end - offset - rate * self.dtheta) / self.dtheta**2
+
+    def _target(self, obs: np.ndarray, ahead: float) -> tuple[np.ndarray, np.ndarray]:
+        """Shaping offset [m] and its rate [m/rad] at ``ahead`` rad past the observation."""
+        span = 2.0 * math.pi * self.tau(obs)
+        phase = np.minimum(obs[:, OBS_PHASE] + ahead / span, 1.0)
+        diff = 0.5 * (1.0 - np.cos(math.pi * phase)) - np.sin(0.5 * math.pi * phase)
+        ddiff = np.where(
+            phase < 1.0,
+            0.5 * math.pi * np.sin(math.pi * phase) - 0.5 * math.pi * np.cos(0.5 * math.pi * phase),
+            0.0,
+        ) / span
+        return diff[:, None] * self.delta, ddiff[:, None] * self.delta
 
 
 class ShapingDamperPolicy(SmoothShapingPolicy):
