@@ -95,7 +95,7 @@ class SmoothShapingPolicy(_Baseline):
     """Open loop: offsets that make the unstretched lengths follow the 1 - cos law."""
 
     def shaping_rate(self, obs: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """(rate landing the offset on the 1-cos/sine difference at the interval end, that target)."""
+        """(rate landing the offset on the 1-cos/sine difference at the interval end, target)."""
         span = 2.0 * math.pi * self.tau(obs)
         phase = np.minimum(obs[:, OBS_PHASE] + self.dtheta / span, 1.0)
         shape_diff = 0.5 * (1.0 - np.cos(math.pi * phase)) - np.sin(0.5 * math.pi * phase)
@@ -120,24 +120,34 @@ class SmoothShapingPolicy(_Baseline):
         span = 2.0 * math.pi * self.tau(obs)
         phase = np.minimum(obs[:, OBS_PHASE] + ahead / span, 1.0)
         diff = 0.5 * (1.0 - np.cos(math.pi * phase)) - np.sin(0.5 * math.pi * phase)
-        ddiff = np.where(
-            phase < 1.0,
-            0.5 * math.pi * np.sin(math.pi * phase) - 0.5 * math.pi * np.cos(0.5 * math.pi * phase),
-            0.0,
-        ) / span
+        ddiff = (
+            np.where(
+                phase < 1.0,
+                0.5 * math.pi * np.sin(math.pi * phase)
+                - 0.5 * math.pi * np.cos(0.5 * math.pi * phase),
+                0.0,
+            )
+            / span
+        )
         return diff[:, None] * self.delta, ddiff[:, None] * self.delta
 
 
 class ShapingDamperPolicy(SmoothShapingPolicy):
     """Shaping plus strain feedback through the reel rate (a series dashpot)."""
 
-    def __init__(self, env_or_task, damping_rate: float = DEFAULT_DAMPING_RATE,
-                 offset_return_rate: float = DEFAULT_OFFSET_RETURN_RATE) -> None:
+    def __init__(
+        self,
+        env_or_task,
+        damping_rate: float = DEFAULT_DAMPING_RATE,
+        offset_return_rate: float = DEFAULT_OFFSET_RETURN_RATE,
+    ) -> None:
         super().__init__(env_or_task)
         if not (math.isfinite(damping_rate) and damping_rate >= 0):
             raise ValueError(f"damping_rate must be finite and >= 0, got {damping_rate!r}")
         if not (math.isfinite(offset_return_rate) and offset_return_rate >= 0):
-            raise ValueError(f"offset_return_rate must be finite and >= 0, got {offset_return_rate!r}")
+            raise ValueError(
+                f"offset_return_rate must be finite and >= 0, got {offset_return_rate!r}"
+            )
         self.damping_rate = damping_rate
         self.offset_return_rate = offset_return_rate
         self._feedback_offset = None

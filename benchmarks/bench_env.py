@@ -67,7 +67,9 @@ def main(argv: list[str] | None = None) -> None:
     args = parser.parse_args(argv)
     ref = {rid: single(rid, args.seconds, random_actions=True) for rid in REFERENCE_IDS}
     ref_vec = {rid: vector(rid, args.seconds, 8, "sync") for rid in REFERENCE_IDS}
-    header = f"{'env':28s} {'measurement':28s} {'steps/s':>12s} {'/ Pendulum':>11s} {'/ CartPole':>11s}"
+    header = (
+        f"{'env':28s} {'measurement':28s} {'steps/s':>12s} {'/ Pendulum':>11s} {'/ CartPole':>11s}"
+    )
     print(header)
     print("-" * len(header))
     for rid in REFERENCE_IDS:
@@ -80,12 +82,19 @@ def main(argv: list[str] | None = None) -> None:
             ("SyncVectorEnv x 8", vector(env_id, args.seconds, 8, "sync"), "vec"),
         ]
         for n in (16, 64, 256):
-            rows.append((f"native vector x {n}", vector(env_id, args.seconds, n, "vector_entry_point"),
-                         "vec"))
+            rows.append(
+                (
+                    f"native vector x {n}",
+                    vector(env_id, args.seconds, n, "vector_entry_point"),
+                    "vec",
+                )
+            )
         for label, rate, kind in rows:
             refs = ref if kind == "single" else ref_vec
-            print(f"{env_id:28s} {label:28s} {rate:12,.0f} {rate / refs['Pendulum-v1']:11.2f} "
-                  f"{rate / refs['CartPole-v1']:11.2f}")
+            print(
+                f"{env_id:28s} {label:28s} {rate:12,.0f} {rate / refs['Pendulum-v1']:11.2f} "
+                f"{rate / refs['CartPole-v1']:11.2f}"
+            )
 
 
 if __name__ == "__main__":

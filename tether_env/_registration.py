@@ -4,10 +4,16 @@ from __future__ import annotations
 
 import gymnasium as gym
 
-DEPLOY = {"initial_lengths_m": (500.0,) * 3, "final_lengths_m": (1000.0,) * 3,
-          "spin_rate_range": (6.0, 8.0)}
-RETRIEVE = {"initial_lengths_m": (1000.0,) * 3, "final_lengths_m": (500.0,) * 3,
-            "spin_rate_range": (0.8, 1.75)}
+DEPLOY = {
+    "initial_lengths_m": (500.0,) * 3,
+    "final_lengths_m": (1000.0,) * 3,
+    "spin_rate_range": (6.0, 8.0),
+}
+RETRIEVE = {
+    "initial_lengths_m": (1000.0,) * 3,
+    "final_lengths_m": (500.0,) * 3,
+    "spin_rate_range": (0.8, 1.75),
+}
 SOFT = {"stiffness_m": 1e6, "control_interval_deg": 1.0, "spin_rate_error_scale": 1e-2}
 STIFF = {"stiffness_m": 1e8, "control_interval_deg": 0.1, "spin_rate_error_scale": 1e-3}
 

@@ -9,7 +9,9 @@ from tether_env.analysis.continuous_spin import equal_mass_tension
 @pytest.mark.parametrize("spin", [0.6, 2.0, 7.0])
 def test_continuous_form_reproduces_tabulated_equations(beta1, spin):
     expected = steady_spin_tensions((1 / 3, 1 / 3, 1 / 3), spin, beta1)
-    np.testing.assert_allclose(equal_mass_tension(1 + spin, np.radians(beta1)), expected, rtol=1e-12)
+    np.testing.assert_allclose(
+        equal_mass_tension(1 + spin, np.radians(beta1)), expected, rtol=1e-12
+    )
 
 
 def test_continuous_form_is_a_force_balance_between_tabulated_angles():

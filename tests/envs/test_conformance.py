@@ -34,8 +34,16 @@ def test_make_vec_uses_the_native_vector_env(env_id):
 
 def test_docstring_has_gymnasium_sections():
     doc = TetherFormationEnv.__doc__
-    for section in ("## Description", "## Action Space", "## Observation Space", "## Rewards",
-                    "## Starting State", "## Episode End", "## Arguments", "## Version History"):
+    for section in (
+        "## Description",
+        "## Action Space",
+        "## Observation Space",
+        "## Rewards",
+        "## Starting State",
+        "## Episode End",
+        "## Arguments",
+        "## Version History",
+    ):
         assert section in doc
     assert "| index |" in doc  # tables
 

@@ -26,7 +26,7 @@ def _rollout(env, seed, n, action_seed=0):
 def test_same_seed_same_rollout(env_id):
     a = _rollout(gym.make(env_id), 11, 300)
     b = _rollout(gym.make(env_id), 11, 300)
-    for x, y in zip(a, b):
+    for x, y in zip(a, b, strict=False):
         np.testing.assert_array_equal(x, y)
     c = _rollout(gym.make(env_id), 12, 5)
     assert not np.array_equal(a[0], c[0])

@@ -2,7 +2,6 @@
 
 import math
 
-import gymnasium as gym
 import numpy as np
 import pytest
 from hypothesis import HealthCheck, given, settings
@@ -21,7 +20,10 @@ from hypothesis import strategies as st
         ({"mass_ratios": (0.5, 0.3, 0.3)}, "mass_ratios must sum to 1"),
         ({"stiffness_m": 0.0}, "stiffness_m must be > 0"),
         ({"initial_lengths_m": (500.0, -1.0, 500.0)}, "initial_lengths_m must be > 0"),
-        ({"out_of_plane_rate": (0.1, 0.2, 0.3)}, "out_of_plane_rate must be a finite number or pair"),
+        (
+            {"out_of_plane_rate": (0.1, 0.2, 0.3)},
+            "out_of_plane_rate must be a finite number or pair",
+        ),
         ({"final_lengths_m": (500.0, 500.0, 500.0)}, "final_lengths_m must differ"),
     ],
 )
@@ -55,17 +57,30 @@ def test_nominal_removes_perturbations(deploy_env):
     assert sc.mass_ratios == pytest.approx((1 / 3,) * 3) and sc.stiffness_m == 1e6
 
 
-@settings(max_examples=25, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
-@given(
-    spin=st.floats(0.7, 12.0), tau=st.floats(0.3, 4.0), ecc=st.floats(0.0, 0.3),
-    tilt=st.floats(-20.0, 20.0), eta_rate=st.floats(-0.1, 0.1), stiff=st.floats(3e5, 1e8),
-    mu1=st.floats(0.25, 0.45), spin_err=st.floats(-0.2, 0.2),
+@settings(
+    max_examples=25, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture]
 )
-def test_fuzzed_valid_options_give_finite_observations(deploy_env, spin, tau, ecc, tilt, eta_rate,
-                                                       stiff, mu1, spin_err):
+@given(
+    spin=st.floats(0.7, 12.0),
+    tau=st.floats(0.3, 4.0),
+    ecc=st.floats(0.0, 0.3),
+    tilt=st.floats(-20.0, 20.0),
+    eta_rate=st.floats(-0.1, 0.1),
+    stiff=st.floats(3e5, 1e8),
+    mu1=st.floats(0.25, 0.45),
+    spin_err=st.floats(-0.2, 0.2),
+)
+def test_fuzzed_valid_options_give_finite_observations(
+    deploy_env, spin, tau, ecc, tilt, eta_rate, stiff, mu1, spin_err
+):
     options = {
-        "spin_rate": spin, "duration_orbits": tau, "eccentricity": ecc, "tilt_deg": tilt,
-        "out_of_plane_rate": eta_rate, "stiffness_m": stiff, "spin_rate_error": spin_err,
+        "spin_rate": spin,
+        "duration_orbits": tau,
+        "eccentricity": ecc,
+        "tilt_deg": tilt,
+        "out_of_plane_rate": eta_rate,
+        "stiffness_m": stiff,
+        "spin_rate_error": spin_err,
         "mass_ratios": (mu1, (1 - mu1) / 2, (1 - mu1) / 2),
     }
     try:

@@ -7,7 +7,7 @@ from tether_env.envs.render import SLACK_COLOR
 
 
 def _red_pixels(frame):
-    rgb = np.array([int(SLACK_COLOR[i:i + 2], 16) for i in (1, 3, 5)])
+    rgb = np.array([int(SLACK_COLOR[i : i + 2], 16) for i in (1, 3, 5)])
     return int(np.sum(np.all(np.abs(frame.astype(int) - rgb) < 12, axis=-1)))
 
 
@@ -49,8 +49,12 @@ def test_record_video_writes_an_mp4(tmp_path):
     pytest.importorskip("moviepy")
     from gymnasium.wrappers import RecordVideo
 
-    env = RecordVideo(gym.make("tether_env/Deploy-v0", render_mode="rgb_array"), str(tmp_path / "v"),
-                      episode_trigger=lambda e: True, video_length=20)
+    env = RecordVideo(
+        gym.make("tether_env/Deploy-v0", render_mode="rgb_array"),
+        str(tmp_path / "v"),
+        episode_trigger=lambda e: True,
+        video_length=20,
+    )
     env.reset(seed=0)
     for _ in range(25):
         env.step(np.zeros(3))

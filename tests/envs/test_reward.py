@@ -35,9 +35,10 @@ class ParkOffsetPolicy(SmoothShapingPolicy):
 
 def test_mean_return_orders_baselines_like_success_rate():
     env_id = "tether_env/Deploy-v0"
-    results = [_evaluate(env_id, cls) for cls in (SineLawPolicy, SmoothShapingPolicy,
-                                                  ShapingDamperPolicy)]
-    returns, successes = zip(*results)
+    results = [
+        _evaluate(env_id, cls) for cls in (SineLawPolicy, SmoothShapingPolicy, ShapingDamperPolicy)
+    ]
+    returns, successes = zip(*results, strict=False)
     assert successes[0] < successes[1] < successes[2], successes
     assert returns[0] < returns[1] < returns[2], returns
 

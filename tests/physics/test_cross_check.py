@@ -5,7 +5,12 @@ import numpy as np
 from scipy.integrate import solve_ivp
 
 from tether_env.physics import (
-    FormationParams, SineLaw, equilibrium_state, paper_coordinates, simulate, state_from_paper,
+    FormationParams,
+    SineLaw,
+    equilibrium_state,
+    paper_coordinates,
+    simulate,
+    state_from_paper,
     steady_spin_unstretched_l30,
 )
 from tether_env.physics.state import to_orbital_frame
@@ -35,7 +40,12 @@ def rotating_frame_rhs(theta, y, params, law):
             acc[b] -= f / mu[b]
     omega = np.array([0, 0, rate])
     omega_dot = np.array([0, 0, accel_rate])
-    acc = acc - 2 * np.cross(omega, vel) - np.cross(omega_dot, rho) - np.cross(omega, np.cross(omega, rho))
+    acc = (
+        acc
+        - 2 * np.cross(omega, vel)
+        - np.cross(omega_dot, rho)
+        - np.cross(omega, np.cross(omega, rho))
+    )
     dd = (acc - accel_rate * drho) / (rate * rate)
     return np.concatenate([drho.ravel(), dd.ravel()])
 
@@ -48,20 +58,37 @@ def test_kernel_agrees_with_rotating_frame_solve_ivp():
     c = paper_coordinates(eq.position_m[None], eq.velocity[None], np.array([theta0]), 0.1)
     lengths = (1000.0, 900.0, l30)
     state = state_from_paper(
-        params, c["r"][0, :2], c["beta"][0, :2], [0.01, -0.02], [0.0, 0.0], [2.0, 2.0],
-        [0.03, -0.02], lengths, theta0,
+        params,
+        c["r"][0, :2],
+        c["beta"][0, :2],
+        [0.01, -0.02],
+        [0.0, 0.0],
+        [2.0, 2.0],
+        [0.03, -0.02],
+        lengths,
+        theta0,
     )
     law = SineLaw(lengths, (1020.0, 890.0, l30 * 1.01), 2.0, start_anomaly_rad=theta0)
     end = theta0 + 0.1 * 2 * np.pi
     traj = simulate(params, state, end, reel=law, output_step_deg=6.0, steps_per_orbit=40000)
     assert traj.stats.slack_fraction == 0.0
 
-    pos, vel = to_orbital_frame(state.position_m[None], state.velocity[None], np.array([theta0]), 0.1)
+    pos, vel = to_orbital_frame(
+        state.position_m[None], state.velocity[None], np.array([theta0]), 0.1
+    )
     order = [1, 2, 0]  # paper axes (normal, vertical, along) -> (vertical, along, normal)
     rate0 = (1 + 0.1 * np.cos(theta0)) ** 2 / (1 - 0.01) ** 1.5
     y0 = np.concatenate([pos[0][:, order].ravel(), (vel[0][:, order] / rate0).ravel()])
-    sol = solve_ivp(rotating_frame_rhs, (theta0, end), y0, method="DOP853", rtol=1e-12,
-                    atol=1e-9, t_eval=traj.anomaly, args=(params, law))
+    sol = solve_ivp(
+        rotating_frame_rhs,
+        (theta0, end),
+        y0,
+        method="DOP853",
+        rtol=1e-12,
+        atol=1e-9,
+        t_eval=traj.anomaly,
+        args=(params, law),
+    )
     assert sol.success
     rho = sol.y[:9].T.reshape(-1, 3, 3)
     lengths_t = law.lengths(sol.t)

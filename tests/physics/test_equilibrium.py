@@ -5,7 +5,11 @@ import pytest
 
 from tether_env.errors import InfeasibleConfigurationError
 from tether_env.physics import (
-    FormationParams, SlackStartWarning, equilibrium_state, paper_coordinates, simulate,
+    FormationParams,
+    SlackStartWarning,
+    equilibrium_state,
+    paper_coordinates,
+    simulate,
     steady_spin_unstretched_l30,
 )
 from tether_env.physics.equilibrium import steady_spin_geometry, steady_spin_tension_coefficients
@@ -42,15 +46,21 @@ def test_force_balance_residual_is_zero_for_unequal_masses():
         force[b] -= k[j] * (pos[b] - pos[a])
     demand = -mu[:, None] * pos * np.array([4.0 + 2.0, 4.0 - 1.0])
     np.testing.assert_allclose(force, demand, atol=1e-12 * np.abs(demand).max())
-    # paper Eqs 35-36: k1 = mu1 mu2 (w^2 + 2), k3 = mu1 mu3 (w^2 + 2), k2 = mu2 mu3 (w^2 - 1 - 3 mu1/(mu2+mu3))
+    # paper Eqs 35-36: k1 = mu1 mu2 (w^2 + 2), k3 = mu1 mu3 (w^2 + 2),
+    # k2 = mu2 mu3 (w^2 - 1 - 3 mu1/(mu2+mu3))
     np.testing.assert_allclose(
-        k, [mu[0] * mu[1] * 6.0, mu[1] * mu[2] * (3.0 - 3 * mu[0] / (mu[1] + mu[2])), mu[0] * mu[2] * 6.0],
+        k,
+        [
+            mu[0] * mu[1] * 6.0,
+            mu[1] * mu[2] * (3.0 - 3 * mu[0] / (mu[1] + mu[2])),
+            mu[0] * mu[2] * 6.0,
+        ],
         rtol=1e-10,
     )
 
 
 def test_simulated_strains_match_closed_form_at_each_beta1(paper_params, paper_state):
-    """Paper Fig 3: the strain when satellite 1 passes beta1 = 0, 30, ..., 150 deg matches Eqs 14-30."""
+    """Fig 3: the strain as satellite 1 passes beta1 = 0, 30, ..., 150 deg matches Eqs 14-30."""
     traj = simulate(paper_params, paper_state, 2 * TWO_PI, output_step_deg=0.05)
     beta1 = np.degrees(traj.beta[:, 0])
     spin = 1.0 + np.mean(traj.beta_rate[:, 0])

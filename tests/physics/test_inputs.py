@@ -7,7 +7,12 @@ import pytest
 
 from tether_env.errors import InfeasibleConfigurationError
 from tether_env.physics import (
-    ConstantLengths, FormationParams, SineLaw, equilibrium_state, simulate, state_from_paper,
+    ConstantLengths,
+    FormationParams,
+    SineLaw,
+    equilibrium_state,
+    simulate,
+    state_from_paper,
 )
 
 
@@ -59,8 +64,16 @@ def test_bad_law_and_simulation_arguments_raise():
     with pytest.raises(ValueError, match="output_step_deg must be > 0"):
         simulate(FormationParams(), state, 1.0, output_step_deg=0.0)
     with pytest.raises(ValueError, match="r_m must be a finite pair"):
-        state_from_paper(FormationParams(), [1.0, math.nan], [0, 1], [0, 0], [0, 0], [0, 0], [0, 0],
-                         (1000.0,) * 3)
+        state_from_paper(
+            FormationParams(),
+            [1.0, math.nan],
+            [0, 1],
+            [0, 0],
+            [0, 0],
+            [0, 0],
+            [0, 0],
+            (1000.0,) * 3,
+        )
 
 
 def test_unequal_masses_violating_eq43_raise():

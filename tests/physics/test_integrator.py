@@ -4,7 +4,12 @@ import numpy as np
 import pytest
 
 from tether_env.physics import (
-    FormationParams, angular_momentum, equilibrium_state, jacobi_integral, simulate, state_after,
+    FormationParams,
+    angular_momentum,
+    equilibrium_state,
+    jacobi_integral,
+    simulate,
+    state_after,
     state_from_paper,
 )
 from tether_env.physics.kernel import DRIFT, KICK
@@ -27,7 +32,13 @@ def _perturbed_unequal_state(params, spin=1.5):
     traj = simulate(params, eq, 1e-3, output_step_deg=1.0)
     r, beta = traj.r[0, :2], traj.beta[0, :2]
     return state_from_paper(
-        params, r * (1 + 1e-6), beta, [2e-5, -1e-5], [0.0, 0.0], [spin, spin + 1e-4], [0.01, -0.005],
+        params,
+        r * (1 + 1e-6),
+        beta,
+        [2e-5, -1e-5],
+        [0.0, 0.0],
+        [spin, spin + 1e-4],
+        [0.01, -0.005],
         (1000.0, 900.0, l30),
     )
 
@@ -73,17 +84,24 @@ def test_angular_momentum_conserved_without_gravity_gradient():
     state = _perturbed_unequal_state(FormationParams(mass_ratios=(0.3, 0.3, 0.4), stiffness_m=1e7))
     traj = simulate(params, state, 2 * TWO_PI, output_step_deg=30)
     h0 = angular_momentum(params, state)
-    h = np.array([angular_momentum(params, traj.state(params, k)) for k in range(traj.anomaly.size)])
+    h = np.array(
+        [angular_momentum(params, traj.state(params, k)) for k in range(traj.anomaly.size)]
+    )
     assert np.max(np.abs(h - h0)) / np.linalg.norm(h0) < 1e-12
 
 
 def test_angular_momentum_conserved_for_equal_masses_circular_orbit(paper_params, paper_state):
     """Equal masses on an equilateral triangle have an isotropic in-plane inertia tensor, so the
-    gravity-gradient torque vanishes up to the O(strain) deformation: H is conserved (e = 0, no reel)."""
+    gravity-gradient torque vanishes up to the O(strain) deformation: H is conserved (e = 0, no
+    reeling)."""
     traj = simulate(paper_params, paper_state, 2 * TWO_PI, output_step_deg=10)
     h0 = angular_momentum(paper_params, paper_state)
-    h = np.array([angular_momentum(paper_params, traj.state(paper_params, k))
-                  for k in range(traj.anomaly.size)])
+    h = np.array(
+        [
+            angular_momentum(paper_params, traj.state(paper_params, k))
+            for k in range(traj.anomaly.size)
+        ]
+    )
     assert np.max(np.abs(h - h0)) / np.linalg.norm(h0) < 1e-9
 
 
@@ -92,8 +110,9 @@ def test_angular_momentum_changes_by_the_gravity_gradient_torque():
     params = FormationParams(mass_ratios=(0.3, 0.3, 0.4), stiffness_m=1e7)
     state = _perturbed_unequal_state(params)
     traj = simulate(params, state, TWO_PI, output_step_deg=0.25)
-    h = np.array([angular_momentum(params, traj.state(params, k))[2]
-                  for k in range(traj.anomaly.size)])
+    h = np.array(
+        [angular_momentum(params, traj.state(params, k))[2] for k in range(traj.anomaly.size)]
+    )
     # torque_z = sum mu_i (rho_i x 3 (rho_i . R) R)_z = -3 sum mu_i (rho . R)(rho . S)
     p = traj.position_m  # axes (normal, vertical, along-track)
     torque = -3.0 * np.sum(params.mu * p[..., 1] * p[..., 2], axis=-1)
@@ -107,10 +126,12 @@ def test_angular_momentum_changes_by_the_gravity_gradient_torque():
 def test_state_after_chains_runs(paper_params, paper_state):
     whole = simulate(paper_params, paper_state, 0.2, output_step_deg=5, steps_per_orbit=20000)
     half = simulate(paper_params, paper_state, 0.1, output_step_deg=5, steps_per_orbit=20000)
-    rest = simulate(paper_params, state_after(paper_params, half), 0.2, output_step_deg=5,
-                    steps_per_orbit=20000)
-    np.testing.assert_allclose(rest.inertial_position_m[-1], whole.inertial_position_m[-1],
-                               rtol=0, atol=1e-9)
+    rest = simulate(
+        paper_params, state_after(paper_params, half), 0.2, output_step_deg=5, steps_per_orbit=20000
+    )
+    np.testing.assert_allclose(
+        rest.inertial_position_m[-1], whole.inertial_position_m[-1], rtol=0, atol=1e-9
+    )
 
 
 @pytest.mark.parametrize("e", [0.02, 0.1, 0.5, 0.9])

@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from tether_env.physics import FormationParams, equilibrium_state, simulate
+from tether_env.physics import equilibrium_state, simulate
 
 TWO_PI = 2 * np.pi
 

@@ -36,6 +36,8 @@ def equal_mass_tension(inertial_spin, beta1_rad, tidal_factor=1.0) -> np.ndarray
 def strain_from_tension(tension, unstretched_lengths_m, stiffness_m) -> np.ndarray:
     """Strain eps = k l0 / (C - k l0) of a tether with normalised tension k (Eq 16, corrected)."""
     kl = np.asarray(tension) * np.asarray(unstretched_lengths_m)
-    return kl / (np.asarray(stiffness_m)[..., None] - kl) if np.ndim(stiffness_m) else kl / (
-        stiffness_m - kl
+    return (
+        kl / (np.asarray(stiffness_m)[..., None] - kl)
+        if np.ndim(stiffness_m)
+        else kl / (stiffness_m - kl)
     )

@@ -1,4 +1,4 @@
-"""Python side of the functional core: scenario -> initial row, batched stepping, episode metrics."""
+"""Python side of the functional core: scenario -> initial row, batched steps, episode metrics."""
 
 from __future__ import annotations
 
@@ -9,7 +9,11 @@ import numpy as np
 
 from ..analysis import spin_rate_after_length_change
 from ..physics import (
-    FormationParams, SineLaw, default_steps_per_orbit, equilibrium_state, paper_coordinates,
+    FormationParams,
+    SineLaw,
+    default_steps_per_orbit,
+    equilibrium_state,
+    paper_coordinates,
     state_from_paper,
 )
 from ..physics.kernel import N_STATS
@@ -21,8 +25,10 @@ def initial_state(scenario: Scenario, damping: float = 0.0):
     """(params, state) of a scenario: the orbit-consistent steady spin of Eqs 35-43 at perigee,
     with the scenario's spin-rate errors, out-of-plane rates and a rigid tilt about the vertical."""
     params = FormationParams(
-        mass_ratios=scenario.mass_ratios, stiffness_m=scenario.stiffness_m,
-        eccentricity=scenario.eccentricity, damping=damping,
+        mass_ratios=scenario.mass_ratios,
+        stiffness_m=scenario.stiffness_m,
+        eccentricity=scenario.eccentricity,
+        damping=damping,
     )
     eq = equilibrium_state(
         params, scenario.spin_rate, scenario.initial_lengths_m, 0.0, orbit_consistent=True
@@ -30,8 +36,15 @@ def initial_state(scenario: Scenario, damping: float = 0.0):
     c = paper_coordinates(eq.position_m[None], eq.velocity[None], np.zeros(1), params.eccentricity)
     spin = scenario.spin_rate + np.asarray(scenario.spin_rate_error)
     state = state_from_paper(
-        params, c["r"][0, :2], c["beta"][0, :2], np.zeros(2), np.zeros(2), spin,
-        np.asarray(scenario.out_of_plane_rate), scenario.initial_lengths_m, 0.0,
+        params,
+        c["r"][0, :2],
+        c["beta"][0, :2],
+        np.zeros(2),
+        np.zeros(2),
+        spin,
+        np.asarray(scenario.out_of_plane_rate),
+        scenario.initial_lengths_m,
+        0.0,
     )
     tilt = math.radians(scenario.tilt_deg)
     ct, st = math.cos(tilt), math.sin(tilt)
@@ -64,12 +77,19 @@ class EpisodeBatch:
     def allocate(cls, n: int, task: TaskConfig) -> EpisodeBatch:
         max_steps = max_episode_steps(task)
         return cls(
-            pos=np.zeros((n, 3, 3)), vel=np.zeros((n, 3, 3)), time=np.zeros(n), theta=np.zeros(n),
-            prm=np.zeros((n, core.N_PRM)), ctrl=np.zeros((n, core.N_CTRL)),
-            acc=np.zeros((n, core.N_ACC)), istats=np.zeros((n, N_STATS)),
+            pos=np.zeros((n, 3, 3)),
+            vel=np.zeros((n, 3, 3)),
+            time=np.zeros(n),
+            theta=np.zeros(n),
+            prm=np.zeros((n, core.N_PRM)),
+            ctrl=np.zeros((n, core.N_CTRL)),
+            acc=np.zeros((n, core.N_ACC)),
+            istats=np.zeros((n, N_STATS)),
             obs=np.zeros((n, core.obs_size(task.action_dim))),
-            parts=np.zeros((n, core.N_REWARD)), ripple_hist=np.zeros((n, max_steps + 1)),
-            codes=np.zeros(n, dtype=np.int64), scenarios=[None] * n,
+            parts=np.zeros((n, core.N_REWARD)),
+            ripple_hist=np.zeros((n, max_steps + 1)),
+            codes=np.zeros(n, dtype=np.int64),
+            scenarios=[None] * n,
         )
 
     def reset_row(self, i: int, scenario: Scenario, task: TaskConfig) -> None:
@@ -82,21 +102,36 @@ class EpisodeBatch:
         self.prm[i] = row_constants(scenario, task, params)
         self.ctrl[i] = 0.0
         self.acc[i] = 0.0
-        self.acc[i, core.A_MIN:core.A_MIN + 3] = np.inf
-        self.acc[i, core.A_MAX:core.A_MAX + 3] = -np.inf
+        self.acc[i, core.A_MIN : core.A_MIN + 3] = np.inf
+        self.acc[i, core.A_MAX : core.A_MAX + 3] = -np.inf
         self.acc[i, core.A_COLLAPSE] = np.inf
         self.ripple_hist[i] = 0.0
         self.parts[i] = 0.0
         self.codes[i] = core.END_NONE
         self.scenarios[i] = scenario
-        core.observe_row(self.pos[i], self.vel[i], self.theta[i], self.prm[i], self.ctrl[i],
-                         self.obs[i])
+        core.observe_row(
+            self.pos[i], self.vel[i], self.theta[i], self.prm[i], self.ctrl[i], self.obs[i]
+        )
 
     def step(self, action: np.ndarray, active: np.ndarray, parallel: bool) -> None:
         """Advance the ``active`` rows by one control interval (in place)."""
         fn = core.step_batch_parallel if parallel else core.step_batch_serial
-        fn(self.pos, self.vel, self.time, self.theta, self.prm, self.ctrl, self.acc, self.istats,
-           action, self.obs, self.parts, self.ripple_hist, self.codes, active)
+        fn(
+            self.pos,
+            self.vel,
+            self.time,
+            self.theta,
+            self.prm,
+            self.ctrl,
+            self.acc,
+            self.istats,
+            action,
+            self.obs,
+            self.parts,
+            self.ripple_hist,
+            self.codes,
+            active,
+        )
 
     def episode_metrics(self, i: int) -> dict:
         """End-of-episode metrics of row ``i`` (see the env docstring, 'Info')."""
@@ -107,8 +142,14 @@ class EpisodeBatch:
         steps = int(acc[core.A_STEPS])
         code = int(self.codes[i])
         kin = np.empty(10)
-        core.formation_kinematics(self.pos[i], self.vel[i], self.theta[i], prm[core.P_E],
-                                  prm[core.P_MU:core.P_MU + 3], kin)
+        core.formation_kinematics(
+            self.pos[i],
+            self.vel[i],
+            self.theta[i],
+            prm[core.P_E],
+            prm[core.P_MU : core.P_MU + 3],
+            kin,
+        )
         sc = self.scenarios[i]
         predicted = spin_rate_after_length_change(
             sc.mass_ratios, sc.spin_rate, sc.initial_lengths_m, sc.final_lengths_m
@@ -118,9 +159,9 @@ class EpisodeBatch:
         return {
             "is_success": bool(code == core.END_HORIZON and within and acc[core.A_SLACK] == 0),
             "slack_fraction": slack,
-            "max_strain": float(np.max(acc[core.A_MAX:core.A_MAX + 3])),
-            "min_strain": float(np.min(acc[core.A_MIN:core.A_MIN + 3])),
-            "ripple": float(np.median(self.ripple_hist[i, :max(steps, 1)])),
+            "max_strain": float(np.max(acc[core.A_MAX : core.A_MAX + 3])),
+            "min_strain": float(np.min(acc[core.A_MIN : core.A_MIN + 3])),
+            "ripple": float(np.median(self.ripple_hist[i, : max(steps, 1)])),
             "final_length_error_m": float(err_m),
             "final_length_error_relative": float(err_rel),
             "final_lengths_m": lengths.copy(),
@@ -149,23 +190,28 @@ def row_constants(scenario: Scenario, task: TaskConfig, params: FormationParams)
     delta = float(np.max(np.abs(lf - li)))
     offset_limit = task.offset_limit_fraction * delta
     final_spin = spin_rate_after_length_change(
-        scenario.mass_ratios, scenario.spin_rate, scenario.initial_lengths_m, scenario.final_lengths_m
+        scenario.mass_ratios,
+        scenario.spin_rate,
+        scenario.initial_lengths_m,
+        scenario.final_lengths_m,
     )
-    shortest = np.maximum(np.minimum(li, lf) - offset_limit, core.LENGTH_MIN_FACTOR * np.minimum(li, lf))
+    shortest = np.maximum(
+        np.minimum(li, lf) - offset_limit, core.LENGTH_MIN_FACTOR * np.minimum(li, lf)
+    )
     spo = default_steps_per_orbit(
         params, shortest, max(abs(scenario.spin_rate), abs(final_spin)), task.phase_per_step_rad
     )
     mu = params.mu
     row = np.zeros(core.N_PRM)
     row[core.P_E] = params.eccentricity
-    row[core.P_MU:core.P_MU + 3] = mu
+    row[core.P_MU : core.P_MU + 3] = mu
     row[core.P_C] = params.stiffness_m
     row[core.P_DAMP] = params.damping
     row[core.P_LAW_KIND] = law.kind
     row[core.P_LAW_START] = law.start_anomaly_rad
     row[core.P_LAW_SPAN] = law.span_rad
-    row[core.P_LI:core.P_LI + 3] = li
-    row[core.P_LF:core.P_LF + 3] = lf
+    row[core.P_LI : core.P_LI + 3] = li
+    row[core.P_LF : core.P_LF + 3] = lf
     row[core.P_U] = task.action_scale_factor * delta / (4.0 * scenario.duration_orbits)
     row[core.P_OFF_LIM] = offset_limit
     row[core.P_SPIN0] = scenario.spin_rate
@@ -177,15 +223,22 @@ def row_constants(scenario: Scenario, task: TaskConfig, params: FormationParams)
     row[core.P_DTHETA] = task.control_interval_rad
     row[core.P_MAX_ETA] = math.radians(task.max_out_of_plane_deg)
     row[core.P_LEN_TOL] = task.success_length_tolerance
-    row[core.P_INERTIA0] = mu[0] * mu[1] * li[0] ** 2 + mu[1] * mu[2] * li[1] ** 2 + mu[2] * mu[0] * li[2] ** 2
+    row[core.P_INERTIA0] = (
+        mu[0] * mu[1] * li[0] ** 2 + mu[1] * mu[2] * li[1] ** 2 + mu[2] * mu[0] * li[2] ** 2
+    )
     row[core.P_TIDAL] = 1.0
     row[core.P_SLOPE_MODE] = 1.0 if task.action_mode == "value_slope" else 0.0
     w = task.reward
     # per-step terms are rates per degree of true anomaly, so returns do not depend on the
     # control interval (1 deg soft, 0.1 deg stiff)
     per_step = task.control_interval_deg / REWARD_REFERENCE_INTERVAL_DEG
-    row[core.P_W_SLACK:core.P_W_SUCCESS + 1] = (
-        w.slack * per_step, w.ripple * per_step, w.tracking * per_step, w.effort * per_step,
-        w.final_length, w.collapse, w.success,
+    row[core.P_W_SLACK : core.P_W_SUCCESS + 1] = (
+        w.slack * per_step,
+        w.ripple * per_step,
+        w.tracking * per_step,
+        w.effort * per_step,
+        w.final_length,
+        w.collapse,
+        w.success,
     )
     return row

@@ -82,15 +82,29 @@ class TaskConfig:
         for name in ("spin_rate_range", "duration_orbits_range", "eccentricity_range"):
             _check_range(name, getattr(self, name))
         if self.duration_orbits_range[0] <= 0:
-            raise ValueError(f"duration_orbits_range must be > 0, got {self.duration_orbits_range!r}")
+            raise ValueError(
+                f"duration_orbits_range must be > 0, got {self.duration_orbits_range!r}"
+            )
         check.in_range("eccentricity_range[1]", self.eccentricity_range[1], 0.0, 1.0)
         check.in_range("eccentricity_range[0]", self.eccentricity_range[0], 0.0, 1.0)
-        for name in ("settle_orbits", "control_interval_deg", "action_scale_factor",
-                     "offset_limit_fraction", "max_out_of_plane_deg", "success_length_tolerance",
-                     "phase_per_step_rad"):
+        for name in (
+            "settle_orbits",
+            "control_interval_deg",
+            "action_scale_factor",
+            "offset_limit_fraction",
+            "max_out_of_plane_deg",
+            "success_length_tolerance",
+            "phase_per_step_rad",
+        ):
             check.positive_float(name, getattr(self, name))
-        for name in ("spin_rate_error_scale", "out_of_plane_rate_std", "tilt_std_deg",
-                     "stiffness_spread", "mass_ratio_spread", "damping"):
+        for name in (
+            "spin_rate_error_scale",
+            "out_of_plane_rate_std",
+            "tilt_std_deg",
+            "stiffness_spread",
+            "mass_ratio_spread",
+            "damping",
+        ):
             if check.finite_float(name, getattr(self, name)) < 0:
                 raise ValueError(f"{name} must be >= 0, got {getattr(self, name)!r}")
         check.in_range("stiffness_spread", self.stiffness_spread, 0.0, 1.0)
@@ -159,7 +173,9 @@ def sample_scenario(rng: np.random.Generator, task: TaskConfig, options: dict | 
     options = dict(options or {})
     unknown = sorted(set(options) - set(OPTION_KEYS))
     if unknown:
-        raise ValueError(f"unknown reset option(s) {unknown}; valid options are {list(OPTION_KEYS)}")
+        raise ValueError(
+            f"unknown reset option(s) {unknown}; valid options are {list(OPTION_KEYS)}"
+        )
     nominal = bool(options.pop("nominal", False))
     # Every draw is made whatever the overrides, so a seed gives the same stream of scenarios.
     spin = rng.uniform(*task.spin_rate_range)

@@ -19,8 +19,16 @@ import numpy as np
 from numba import njit, prange
 
 from ..physics.kernel import (
-    N_STATS, STAT_COLLAPSE_ANOMALY, STAT_EVALS, STAT_MAX_STRAIN, STAT_MIN_STRAIN, STAT_NONFINITE,
-    STAT_SLACK_EVALS, TETHER_A, TETHER_B, advance,
+    N_STATS,
+    STAT_COLLAPSE_ANOMALY,
+    STAT_EVALS,
+    STAT_MAX_STRAIN,
+    STAT_MIN_STRAIN,
+    STAT_NONFINITE,
+    STAT_SLACK_EVALS,
+    TETHER_A,
+    TETHER_B,
+    advance,
 )
 from ..physics.orbit import TWO_PI, anomaly_rate, tidal_factor, time_from_anomaly
 from ..physics.reel import law_shape
@@ -73,8 +81,12 @@ def unstretched_lengths(prm, ctrl, theta, out_len, out_rate):
     d = theta - ctrl[C_THETA_K]
     for j in range(3):
         delta = prm[P_LF + j] - prm[P_LI + j]
-        out_len[j] = (prm[P_LI + j] + g * delta + ctrl[C_OFFSET + j]
-                      + d * (ctrl[C_RATE + j] + 0.5 * ctrl[C_SLOPE + j] * d))
+        out_len[j] = (
+            prm[P_LI + j]
+            + g * delta
+            + ctrl[C_OFFSET + j]
+            + d * (ctrl[C_RATE + j] + 0.5 * ctrl[C_SLOPE + j] * d)
+        )
         out_rate[j] = dg / span * delta + ctrl[C_RATE + j] + ctrl[C_SLOPE + j] * d
 
 
@@ -123,10 +135,28 @@ def advance_row(pos, vel, time, theta, prm, ctrl, istats):
         istats[STAT_MAX_STRAIN + j] = -np.inf
     istats[STAT_COLLAPSE_ANOMALY] = np.inf
     done = advance(
-        pos, vel, time, targets, steps, e, prm[P_MU:P_MU + 3], prm[P_C], prm[P_DAMP],
-        prm[P_TIDAL] > 0.5, int(prm[P_LAW_KIND]), prm[P_LAW_START], prm[P_LAW_SPAN],
-        prm[P_LI:P_LI + 3], prm[P_LF:P_LF + 3], ctrl[C_OFFSET:C_OFFSET + 3],
-        ctrl[C_RATE:C_RATE + 3], ctrl[C_SLOPE:C_SLOPE + 3], ctrl[C_THETA_K], out_p, out_v, istats,
+        pos,
+        vel,
+        time,
+        targets,
+        steps,
+        e,
+        prm[P_MU : P_MU + 3],
+        prm[P_C],
+        prm[P_DAMP],
+        prm[P_TIDAL] > 0.5,
+        int(prm[P_LAW_KIND]),
+        prm[P_LAW_START],
+        prm[P_LAW_SPAN],
+        prm[P_LI : P_LI + 3],
+        prm[P_LF : P_LF + 3],
+        ctrl[C_OFFSET : C_OFFSET + 3],
+        ctrl[C_RATE : C_RATE + 3],
+        ctrl[C_SLOPE : C_SLOPE + 3],
+        ctrl[C_THETA_K],
+        out_p,
+        out_v,
+        istats,
     )
     # the offset at the end of the interval becomes the new base
     d = theta_next - ctrl[C_THETA_K]
@@ -203,7 +233,7 @@ def step_row(pos, vel, time, theta, prm, ctrl, acc, istats, action, obs, parts, 
     strain = np.empty(3)
     steady = np.empty(3)
     if ok:
-        formation_kinematics(pos, vel, theta, prm[P_E], prm[P_MU:P_MU + 3], kin)
+        formation_kinematics(pos, vel, theta, prm[P_E], prm[P_MU : P_MU + 3], kin)
         for j in range(3):
             a, b = TETHER_A[j], TETHER_B[j]
             d2 = 0.0
@@ -325,13 +355,24 @@ def reward_parts(prm, ctrl, acc, istats, action, ripple, lengths, code, parts):
             parts[R_SUCCESS] = prm[P_W_SUCCESS]
 
 
-def _step_batch(pos, vel, time, theta, prm, ctrl, acc, istats, action, obs, parts, ripple_hist,
-                codes, active):
+def _step_batch(
+    pos, vel, time, theta, prm, ctrl, acc, istats, action, obs, parts, ripple_hist, codes, active
+):
     for b in prange(pos.shape[0]):
         if active[b]:
             time[b], theta[b], codes[b] = step_row(
-                pos[b], vel[b], time[b], theta[b], prm[b], ctrl[b], acc[b], istats[b], action[b],
-                obs[b], parts[b], ripple_hist[b],
+                pos[b],
+                vel[b],
+                time[b],
+                theta[b],
+                prm[b],
+                ctrl[b],
+                acc[b],
+                istats[b],
+                action[b],
+                obs[b],
+                parts[b],
+                ripple_hist[b],
             )
 
 
@@ -346,7 +387,7 @@ def observe_row(pos, vel, theta, prm, ctrl, obs):
     rates = np.empty(3)
     unstretched_lengths(prm, ctrl, theta, lengths, rates)
     kin = np.empty(10)
-    formation_kinematics(pos, vel, theta, prm[P_E], prm[P_MU:P_MU + 3], kin)
+    formation_kinematics(pos, vel, theta, prm[P_E], prm[P_MU : P_MU + 3], kin)
     strain = np.empty(3)
     istats = np.empty(N_STATS)
     for j in range(3):

@@ -13,6 +13,7 @@ from . import core
 from .batch import EpisodeBatch, max_episode_steps
 from .config import RewardWeights, TaskConfig, sample_scenario
 
+
 def observation_space(task: TaskConfig) -> spaces.Box:
     """The normalised float32 observation space of ``task`` (entries saturate at +-OBS_LIMIT)."""
     n = core.obs_size(task.action_dim)
@@ -113,7 +114,8 @@ class TetherFormationEnv(gym.Env):
 
     ## Starting State
     The orbit-consistent steady spin of Eqs 35-43 at perigee (satellite 1 on the local vertical,
-    rigid rotation at beta'_0), then per reset, from ``np_random`` only: beta'_0 ~ U(spin_rate_range),
+    rigid rotation at beta'_0), then per reset, from ``np_random`` only:
+    beta'_0 ~ U(spin_rate_range),
     tau ~ U(duration_orbits_range), spin errors of sats 1, 2 ~ N(0, s (1 + beta'_0)), eta'_0 ~
     N(0, 0.02) for sats 1, 2, a rigid tilt about the local vertical ~ N(0, 2 deg), e ~
     U(eccentricity_range), C x (1 + U(-0.1, 0.1)), mu_1 = 1/3 + U(-0.03, 0.03) with mu_2 = mu_3.
@@ -205,6 +207,6 @@ def step_info(batch: EpisodeBatch, i: int) -> dict:
     evals = max(istats[core.STAT_EVALS], 1.0)
     slack = float(istats[core.STAT_SLACK_EVALS] / evals)
     info = {"cost": float(slack > 0.0), "slack_fraction_step": slack}
-    for name, value in zip(core.REWARD_NAMES, batch.parts[i]):
+    for name, value in zip(core.REWARD_NAMES, batch.parts[i], strict=False):
         info[f"reward_{name}"] = float(value)
     return info

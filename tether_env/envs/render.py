@@ -61,7 +61,9 @@ def _draw_formation(ax, xy: np.ndarray, strain: np.ndarray) -> None:
         if strain[j] <= 0.0:
             ax.plot(xy[[a, b], 0], xy[[a, b], 1], "--", color=SLACK_COLOR, lw=2.5)
         else:
-            ax.plot(xy[[a, b], 0], xy[[a, b], 1], "-", color=cmap(0.2 + 0.8 * strain[j] / top), lw=3)
+            ax.plot(
+                xy[[a, b], 0], xy[[a, b], 1], "-", color=cmap(0.2 + 0.8 * strain[j] / top), lw=3
+            )
     ax.plot(xy[:, 0], xy[:, 1], "o", color="black", ms=7)
     for k in range(3):
         ax.annotate(str(k + 1), xy[k, :2], textcoords="offset points", xytext=(5, 5), fontsize=9)

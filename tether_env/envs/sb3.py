@@ -21,16 +21,21 @@ from .vector_env import TetherFormationVectorEnv
 class TetherSB3VecEnv(VecEnv):
     """SB3 VecEnv running ``num_envs`` formations in one numba call per step."""
 
-    def __init__(self, env_id: str | None = None, num_envs: int = 8, seed: int | None = None,
-                 **kwargs: Any) -> None:
+    def __init__(
+        self, env_id: str | None = None, num_envs: int = 8, seed: int | None = None, **kwargs: Any
+    ) -> None:
         if env_id is not None:
             if env_id not in ENV_KWARGS:
                 raise ValueError(f"unknown env id {env_id!r}; valid ids: {sorted(ENV_KWARGS)}")
             kwargs = {**ENV_KWARGS[env_id], **kwargs}
-        self.venv = TetherFormationVectorEnv(num_envs=num_envs, autoreset_mode="same_step", **kwargs)
+        self.venv = TetherFormationVectorEnv(
+            num_envs=num_envs, autoreset_mode="same_step", **kwargs
+        )
         self.env_id = env_id
         self.render_mode = None
-        super().__init__(num_envs, self.venv.single_observation_space, self.venv.single_action_space)
+        super().__init__(
+            num_envs, self.venv.single_observation_space, self.venv.single_action_space
+        )
         if seed is not None:
             self.seed(seed)
         self._actions: np.ndarray | None = None
@@ -87,7 +92,9 @@ class TetherSB3VecEnv(VecEnv):
         setattr(self.venv, attr_name, value)
 
     def env_method(self, method_name: str, *args, indices=None, **kwargs) -> list[Any]:
-        return [getattr(self.venv, method_name)(*args, **kwargs) for _ in self._get_indices(indices)]
+        return [
+            getattr(self.venv, method_name)(*args, **kwargs) for _ in self._get_indices(indices)
+        ]
 
     def env_is_wrapped(self, wrapper_class: type[gym.Wrapper], indices=None) -> list[bool]:
         return [False for _ in self._get_indices(indices)]

@@ -13,9 +13,13 @@ from . import core
 from .batch import EpisodeBatch
 from .config import sample_scenario
 from .formation_env import (
-    TetherFormationEnv, action_space, make_task, observation_space, step_info, validate_action,
+    TetherFormationEnv,
+    action_space,
+    make_task,
+    observation_space,
+    step_info,
+    validate_action,
 )
-
 
 _MODE_NAMES = {"next_step": AutoresetMode.NEXT_STEP, "same_step": AutoresetMode.SAME_STEP}
 
@@ -29,7 +33,8 @@ def _autoreset_mode(value) -> AutoresetMode:
         return AutoresetMode(value)
     except ValueError:
         raise ValueError(
-            f"autoreset_mode must be one of {sorted(_MODE_NAMES)} or an AutoresetMode, got {value!r}"
+            f"autoreset_mode must be one of {sorted(_MODE_NAMES)} or an AutoresetMode, "
+            f"got {value!r}"
         ) from None
 
 
@@ -45,8 +50,11 @@ class TetherFormationVectorEnv(VectorEnv):
     """
 
     def __init__(
-        self, num_envs: int = 1, render_mode: str | None = None,
-        autoreset_mode: str | AutoresetMode = AutoresetMode.NEXT_STEP, parallel: bool = True,
+        self,
+        num_envs: int = 1,
+        render_mode: str | None = None,
+        autoreset_mode: str | AutoresetMode = AutoresetMode.NEXT_STEP,
+        parallel: bool = True,
         **kwargs: Any,
     ) -> None:
         if int(num_envs) < 1:
@@ -55,7 +63,9 @@ class TetherFormationVectorEnv(VectorEnv):
         self.task = make_task(kwargs)
         mode = _autoreset_mode(autoreset_mode)
         if mode not in (AutoresetMode.NEXT_STEP, AutoresetMode.SAME_STEP):
-            raise ValueError(f"autoreset_mode must be next_step or same_step, got {autoreset_mode!r}")
+            raise ValueError(
+                f"autoreset_mode must be next_step or same_step, got {autoreset_mode!r}"
+            )
         self.autoreset_mode = mode
         self.metadata = {**TetherFormationEnv.metadata, "autoreset_mode": mode}
         self.render_mode = render_mode
@@ -72,7 +82,9 @@ class TetherFormationVectorEnv(VectorEnv):
 
     def reset(self, *, seed: int | list[int | None] | None = None, options: dict | None = None):
         if seed is not None:
-            seeds = [seed + i for i in range(self.num_envs)] if isinstance(seed, int) else list(seed)
+            seeds = (
+                [seed + i for i in range(self.num_envs)] if isinstance(seed, int) else list(seed)
+            )
             if len(seeds) != self.num_envs:
                 raise ValueError(f"seed list must have {self.num_envs} entries, got {len(seeds)}")
             self._rngs = [seeding.np_random(s)[0] for s in seeds]
@@ -83,7 +95,9 @@ class TetherFormationVectorEnv(VectorEnv):
         return self._obs(), {}
 
     def _reset_row(self, i: int) -> None:
-        self._batch.reset_row(i, sample_scenario(self._rngs[i], self.task, self._options), self.task)
+        self._batch.reset_row(
+            i, sample_scenario(self._rngs[i], self.task, self._options), self.task
+        )
 
     def step(self, actions):
         acts = validate_action(actions, self.task.action_dim, self.num_envs)
@@ -116,7 +130,10 @@ class TetherFormationVectorEnv(VectorEnv):
         batch, active = self._batch, self._active
         evals = np.maximum(batch.istats[:, core.STAT_EVALS], 1.0)
         slack = batch.istats[:, core.STAT_SLACK_EVALS] / evals
-        infos: dict[str, Any] = {"cost": (slack > 0).astype(np.float64), "slack_fraction_step": slack}
+        infos: dict[str, Any] = {
+            "cost": (slack > 0).astype(np.float64),
+            "slack_fraction_step": slack,
+        }
         for k, name in enumerate(core.REWARD_NAMES):
             infos[f"reward_{name}"] = batch.parts[:, k].copy()
         for key in list(infos):
@@ -142,7 +159,10 @@ class TetherFormationVectorEnv(VectorEnv):
         if self.autoreset_mode is AutoresetMode.SAME_STEP:
             final = np.full(self.num_envs, None, dtype=object)
             for i in ended:
-                final[i] = {**metrics[i], **{k: infos[k][i] for k in ("cost", "slack_fraction_step")}}
+                final[i] = {
+                    **metrics[i],
+                    **{k: infos[k][i] for k in ("cost", "slack_fraction_step")},
+                }
             infos["final_info"] = final
             infos["_final_info"] = np.isin(np.arange(self.num_envs), ended)
 

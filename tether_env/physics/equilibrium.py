@@ -2,8 +2,8 @@
 
 This is an independent route to the paper's closed forms (``tether_env.analysis`` implements those):
 for a formation spinning rigidly at inertial rate w with satellite 1 on the local vertical
-(beta_1 = 0), force balance on satellite i in the orbital frame (x along the vertical, y along-track,
-in-plane) is
+(beta_1 = 0), force balance on satellite i in the orbital frame (x along the vertical,
+y along-track, in-plane) is
 
     sum_j k_ij (rho_j - rho_i) = -mu_i diag(w^2 + 2 n3, w^2 - n3) rho_i,
 
@@ -19,8 +19,8 @@ import warnings
 
 import numpy as np
 
-from . import _validation as check
 from ..errors import InfeasibleConfigurationError
+from . import _validation as check
 from .orbit import anomaly_rate, tidal_factor
 from .params import FormationParams
 from .state import FormationState, from_orbital_frame, make_state
@@ -127,7 +127,8 @@ def equilibrium_state(
     implied_l30 = stretched[2] / (1.0 + k[2] * stretched[2] / params.stiffness_m)
     if abs(implied_l30 - lengths[2]) > EQ43_RELATIVE_TOL * lengths[2]:
         raise InfeasibleConfigurationError(
-            f"unstretched_lengths_m={tuple(lengths.tolist())!r} violate the steady-spin length condition "
+            f"unstretched_lengths_m={tuple(lengths.tolist())!r} violate the steady-spin length "
+            f"condition "
             f"(paper Eq 43, corrected) for mass_ratios={params.mass_ratios!r}: with l10, l20 as "
             f"given, l30 must be {float(implied_l30)!r} m"
         )
@@ -154,8 +155,13 @@ def _spin_and_tide(params, spin, theta, orbit_consistent):
 
 
 def steady_spin_unstretched_l30(
-    params: FormationParams, spin_rate: float, l10_m: float, l20_m: float,
-    anomaly_rad: float = 0.0, *, orbit_consistent: bool = False,
+    params: FormationParams,
+    spin_rate: float,
+    l10_m: float,
+    l20_m: float,
+    anomaly_rad: float = 0.0,
+    *,
+    orbit_consistent: bool = False,
 ) -> float:
     """Unstretched l30 [m] that makes (l10, l20, l30) a steady-spin triangle (Eq 43, by force
     balance), for the same ``anomaly_rad``/``orbit_consistent`` as :func:`equilibrium_state`."""

@@ -1,27 +1,28 @@
-"""The compiled integrator: the one kernel behind ``simulate``, the single env, the vector env and the
-paper scripts.
+"""The compiled integrator: the one kernel behind ``simulate``, the single env, the vector env
+and the paper scripts.
 
-Formulation. Satellite positions ``pos[i]`` [m] and velocities ``vel[i]`` [m per 1/Omega] relative to
-the centre of mass, in non-rotating (inertial) axes: X toward perigee, Y in the orbital plane 90 deg
-ahead, Z along the orbit normal. The independent variable is time t [1/Omega] since perigee. The
-acceleration of satellite i (per unit of Omega^2) is
+Formulation. Satellite positions ``pos[i]`` [m] and velocities ``vel[i]`` [m per 1/Omega] relative
+to the centre of mass, in non-rotating (inertial) axes: X toward perigee, Y in the orbital plane 90
+deg ahead, Z along the orbit normal. The independent variable is time t [1/Omega] since perigee.
+The acceleration of satellite i (per unit of Omega^2) is
 
     a_i = n3(theta) (3 (rho_i . R) R - rho_i) + sum_j (C / mu_i) T(eps_j) u_ij,
 
 with R = (cos theta, sin theta, 0) the local vertical, n3 = (a/R)^3 the O(1/R^3) tidal factor,
-eps_j = |rho_b - rho_a| / l_j0(theta) - 1 the strain of tether j, T(eps) = eps (+ damping * d eps/dt)
-when eps > 0 and 0 when slack, and u_ij the unit vector from i along the tether. The forces depend
-on position and time only (no Coriolis terms), so an explicit symplectic Runge-Kutta-Nystrom
+eps_j = |rho_b - rho_a| / l_j0(theta) - 1 the strain of tether j, T(eps) = eps (+ damping *
+d eps/dt) when eps > 0 and 0 when slack, and u_ij the unit vector from i along the tether. The
+forces depend on position and time only (no Coriolis terms), so an explicit symplectic Runge-Kutta-Nystrom
 splitting applies: Blanes & Moan (2002) SRKN6b, order 4, six force evaluations per step, no
 numerical damping of the tethers' breathing mode.
 
-theta(t) comes from Kepler's equation at nodes at most ``KEPLER_NODE_SPACING`` (1 deg of mean
-anomaly over the perigee rate, shortened as 0.1/e for e > 0.1) apart, on step boundaries; in between it is the cubic
-Hermite interpolant in (theta, dtheta/dt) of the two nodes, error < ~1e-10 rad for every e. With damping > 0 the kick uses the velocity at the stage (an explicit
-treatment of a dissipative term; the scheme is then no longer symplectic).
+theta(t) comes from Kepler's equation at nodes on step boundaries, at most
+``kepler_node_spacing(e)`` apart (1 deg of mean anomaly over the perigee rate, shortened as 0.1/e
+for e > 0.1); in between it is the cubic Hermite interpolant in (theta, dtheta/dt) of the two nodes,
+error < ~2e-10 rad for every e. With damping > 0 the kick uses the velocity at the stage (an
+explicit treatment of a dissipative term; the scheme is then no longer symplectic).
 
-Running statistics (``stats``, see ``STAT_*``) are accumulated at every force evaluation, so no slack
-event between output samples is missed.
+Running statistics (``stats``, see ``STAT_*``) are accumulated at every force evaluation, so no
+slack event between output samples is missed.
 """
 
 from __future__ import annotations
@@ -67,6 +68,8 @@ def kepler_node_spacing(e: float) -> float:
     """Time between Kepler solves [1/Omega] for eccentricity ``e``."""
     perigee_rate = (1.0 + e) ** 2 / (1.0 - e * e) ** 1.5
     return KEPLER_NODE_SPACING * min(1.0, KEPLER_NODE_REFERENCE_E / max(e, 1e-300)) / perigee_rate
+
+
 STATUS_OK = 0
 STATUS_NONFINITE = 1
 
@@ -86,8 +89,26 @@ def new_stats() -> np.ndarray:
 
 @njit(cache=True, error_model="numpy")
 def accelerations(
-    pos, vel, theta, theta_dot, e, mu, stiffness, damping, tidal, law_kind, law_start, law_span,
-    li, lf, off0, off_u, off_s, off_th, acc, strain,
+    pos,
+    vel,
+    theta,
+    theta_dot,
+    e,
+    mu,
+    stiffness,
+    damping,
+    tidal,
+    law_kind,
+    law_start,
+    law_span,
+    li,
+    lf,
+    off0,
+    off_u,
+    off_s,
+    off_th,
+    acc,
+    strain,
 ):
     """Fill ``acc`` (3, 3) and ``strain`` (3,) for the state at anomaly ``theta``; return #slack."""
     if tidal:
@@ -153,12 +174,15 @@ def _hermite(x, span, theta_a, rate_a, theta_b, rate_b):
     x2 = x * x
     x3 = x2 * x
     theta = (
-        (2.0 * x3 - 3.0 * x2 + 1.0) * theta_a + (x3 - 2.0 * x2 + x) * span * rate_a
-        + (-2.0 * x3 + 3.0 * x2) * theta_b + (x3 - x2) * span * rate_b
+        (2.0 * x3 - 3.0 * x2 + 1.0) * theta_a
+        + (x3 - 2.0 * x2 + x) * span * rate_a
+        + (-2.0 * x3 + 3.0 * x2) * theta_b
+        + (x3 - x2) * span * rate_b
     )
     theta_dot = (
         (6.0 * x2 - 6.0 * x) * (theta_a - theta_b) / span
-        + (3.0 * x2 - 4.0 * x + 1.0) * rate_a + (3.0 * x2 - 2.0 * x) * rate_b
+        + (3.0 * x2 - 4.0 * x + 1.0) * rate_a
+        + (3.0 * x2 - 2.0 * x) * rate_b
     )
     return theta, theta_dot
 
@@ -181,9 +205,28 @@ def _record(stats, strain, n_slack, theta):
 
 @njit(cache=True, error_model="numpy")
 def advance(
-    pos, vel, t0, t_targets, n_steps, e, mu, stiffness, damping, tidal,
-    law_kind, law_start, law_span, li, lf, off0, off_u, off_s, off_th,
-    out_pos, out_vel, stats,
+    pos,
+    vel,
+    t0,
+    t_targets,
+    n_steps,
+    e,
+    mu,
+    stiffness,
+    damping,
+    tidal,
+    law_kind,
+    law_start,
+    law_span,
+    li,
+    lf,
+    off0,
+    off_u,
+    off_s,
+    off_th,
+    out_pos,
+    out_vel,
+    stats,
 ):
     """Integrate one formation from time ``t0`` through the times ``t_targets`` (K,).
 
@@ -229,11 +272,30 @@ def advance(
                     theta = node_t0 + local
                     theta_dot = 1.0
                 else:
-                    theta, theta_dot = _hermite(local / node_len, node_len, theta_a, rate_a,
-                                                theta_b, rate_b)
+                    theta, theta_dot = _hermite(
+                        local / node_len, node_len, theta_a, rate_a, theta_b, rate_b
+                    )
                 n_slack = accelerations(
-                    pos, vel, theta, theta_dot, e, mu, stiffness, damping, tidal, law_kind,
-                    law_start, law_span, li, lf, off0, off_u, off_s, off_th, acc, strain,
+                    pos,
+                    vel,
+                    theta,
+                    theta_dot,
+                    e,
+                    mu,
+                    stiffness,
+                    damping,
+                    tidal,
+                    law_kind,
+                    law_start,
+                    law_span,
+                    li,
+                    lf,
+                    off0,
+                    off_u,
+                    off_s,
+                    off_th,
+                    acc,
+                    strain,
                 )
                 _record(stats, strain, n_slack, theta)
                 dk = KICK[stage] * h
@@ -262,8 +324,27 @@ def advance(
 
 @njit(cache=True, parallel=True, error_model="numpy")
 def advance_batch(
-    pos, vel, t0, t_target, n_steps, e, mu, stiffness, damping, tidal,
-    law_kind, law_start, law_span, li, lf, off0, off_u, off_s, off_th, stats, done,
+    pos,
+    vel,
+    t0,
+    t_target,
+    n_steps,
+    e,
+    mu,
+    stiffness,
+    damping,
+    tidal,
+    law_kind,
+    law_start,
+    law_span,
+    li,
+    lf,
+    off0,
+    off_u,
+    off_s,
+    off_th,
+    stats,
+    done,
 ):
     """Advance B independent formations to their own ``t_target`` (B,) in parallel.
 
@@ -279,7 +360,26 @@ def advance_batch(
         out_p = np.empty((1, 3, 3))
         out_v = np.empty((1, 3, 3))
         done[b] = advance(
-            pos[b], vel[b], t0[b], targets, steps, e[b], mu[b], stiffness[b], damping[b],
-            tidal[b], law_kind[b], law_start[b], law_span[b], li[b], lf[b], off0[b], off_u[b],
-            off_s[b], off_th[b], out_p, out_v, stats[b],
+            pos[b],
+            vel[b],
+            t0[b],
+            targets,
+            steps,
+            e[b],
+            mu[b],
+            stiffness[b],
+            damping[b],
+            tidal[b],
+            law_kind[b],
+            law_start[b],
+            law_span[b],
+            li[b],
+            lf[b],
+            off0[b],
+            off_u[b],
+            off_s[b],
+            off_th[b],
+            out_p,
+            out_v,
+            stats[b],
         )

@@ -1,8 +1,9 @@
 """Keplerian motion of the centre of mass, in the paper's units.
 
 Time ``t`` is Omega * (time since perigee), so the mean anomaly equals ``t``. ``theta`` is the true
-anomaly measured from perigee (the paper's reference line). Angles are unwrapped: theta grows without
-bound, one 2 pi per orbit. All functions are numba-compiled and usable from Python and the kernel.
+anomaly measured from perigee (the paper's reference line). Angles are unwrapped: theta grows
+without bound, one 2 pi per orbit. All functions are numba-compiled and usable from Python and the
+kernel.
 """
 
 from __future__ import annotations
@@ -42,7 +43,9 @@ def anomaly_from_time(t: float, e: float) -> float:
     guess = m + e * math.sin(m) if e < 0.8 else math.pi
     ecc = eccentric_anomaly(m, e, guess)
     half = 0.5 * ecc
-    theta = 2.0 * math.atan2(math.sqrt(1.0 + e) * math.sin(half), math.sqrt(1.0 - e) * math.cos(half))
+    theta = 2.0 * math.atan2(
+        math.sqrt(1.0 + e) * math.sin(half), math.sqrt(1.0 - e) * math.cos(half)
+    )
     return theta + TWO_PI * k
 
 

@@ -46,7 +46,9 @@ class FormationParams:
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "mass_ratios", check.mass_ratios(self.mass_ratios))
-        object.__setattr__(self, "stiffness_m", check.positive_float("stiffness_m", self.stiffness_m))
+        object.__setattr__(
+            self, "stiffness_m", check.positive_float("stiffness_m", self.stiffness_m)
+        )
         object.__setattr__(
             self, "eccentricity", check.in_range("eccentricity", self.eccentricity, 0.0, 1.0)
         )

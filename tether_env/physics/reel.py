@@ -74,7 +74,9 @@ class _ShapedLaw:
             self, "duration_orbits", check.positive_float("duration_orbits", self.duration_orbits)
         )
         object.__setattr__(
-            self, "start_anomaly_rad", check.finite_float("start_anomaly_rad", self.start_anomaly_rad)
+            self,
+            "start_anomaly_rad",
+            check.finite_float("start_anomaly_rad", self.start_anomaly_rad),
         )
 
     @property
@@ -124,7 +126,9 @@ def law_lengths(
 
 @dataclass(frozen=True)
 class SineLaw(_ShapedLaw):
-    """The paper's deploy/retrieve law, Eqs 57-58: l = l_i + (l_f - l_i) sin((theta - theta_r0)/(4 tau)).
+    """The paper's deploy/retrieve law, Eqs 57-58.
+
+    l = l_i + (l_f - l_i) sin((theta - theta_r0)/(4 tau)).
 
     Args:
         initial_lengths_m: l_j0,i [m], 3 values (a scalar is broadcast).

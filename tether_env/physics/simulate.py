@@ -1,4 +1,4 @@
-"""High-level simulation: integrate a formation over an anomaly span and sample the paper's variables."""
+"""High-level simulation: integrate a formation and sample the paper's variables."""
 
 from __future__ import annotations
 
@@ -10,8 +10,15 @@ import numpy as np
 
 from . import _validation as check
 from .kernel import (
-    N_STATS, STAT_COLLAPSE_ANOMALY, STAT_EVALS, STAT_MAX_STRAIN, STAT_MIN_STRAIN, STAT_NONFINITE,
-    STAT_SLACK_EVALS, advance, new_stats,
+    N_STATS,
+    STAT_COLLAPSE_ANOMALY,
+    STAT_EVALS,
+    STAT_MAX_STRAIN,
+    STAT_MIN_STRAIN,
+    STAT_NONFINITE,
+    STAT_SLACK_EVALS,
+    advance,
+    new_stats,
 )
 from .orbit import TWO_PI, anomaly_rate, time_from_anomaly_v
 from .params import FormationParams
@@ -65,7 +72,8 @@ class Trajectory:
     Attributes:
         anomaly: (N,) true anomaly theta [rad].
         time: (N,) Omega t since perigee.
-        r, beta, eta: (N, 3) the paper's coordinates of each satellite [m, rad, rad] (beta unwrapped).
+        r, beta, eta: (N, 3) the paper's coordinates of each satellite [m, rad, rad]
+            (beta unwrapped).
         r_rate, beta_rate, eta_rate: (N, 3) their d/dtheta rates [m/rad, -, -].
         strain: (N, 3) tether strains (tether 1: sats 1-2, 2: 2-3, 3: 3-1); negative = slack.
         unstretched_length_m: (N, 3) l_j0 [m].
@@ -95,15 +103,19 @@ class Trajectory:
     def state(self, params: FormationParams, index: int = -1) -> FormationState:
         """The :class:`FormationState` at sample ``index``."""
         return FormationState(
-            self.inertial_position_m[index], self.inertial_velocity[index],
-            float(self.anomaly[index]), float(self.time[index]), self.unstretched_length_m[index],
+            self.inertial_position_m[index],
+            self.inertial_velocity[index],
+            float(self.anomaly[index]),
+            float(self.time[index]),
+            self.unstretched_length_m[index],
         )
 
 
 def fastest_frequency(params: FormationParams, min_lengths_m, spin_rate: float = 0.0) -> float:
     """Upper estimate of the fastest natural frequency [rad per 1/Omega] of the formation.
 
-    Gershgorin bound on the tether stiffness matrix, max_i (2 C / mu_i) sum_{j at i} 1/l_j0, combined
+    Gershgorin bound on the tether stiffness matrix, max_i (2 C / mu_i) sum_{j at i} 1/l_j0,
+    combined
     with the spin rate (centrifugal stiffening) and the perigee tidal rate.
     """
     mu = params.mu
@@ -117,12 +129,16 @@ def fastest_frequency(params: FormationParams, min_lengths_m, spin_rate: float =
 
 
 def default_steps_per_orbit(
-    params: FormationParams, min_lengths_m, spin_rate: float = 0.0,
+    params: FormationParams,
+    min_lengths_m,
+    spin_rate: float = 0.0,
     phase_per_step_rad: float = PHASE_PER_STEP_RAD,
 ) -> int:
     """Integrator steps per orbit chosen from the stiffness: the fastest mode advances
     ``phase_per_step_rad`` per step (scales as sqrt(C_t))."""
-    return int(math.ceil(TWO_PI * fastest_frequency(params, min_lengths_m, spin_rate) / phase_per_step_rad))
+    return int(
+        math.ceil(TWO_PI * fastest_frequency(params, min_lengths_m, spin_rate) / phase_per_step_rad)
+    )
 
 
 def law_kernel_args(reel: ReelLaw, offset: ReelRateOffset | None):
@@ -141,7 +157,7 @@ def simulate(
     *,
     offset: ReelRateOffset | None = None,
 ) -> Trajectory:
-    """Integrate from ``state`` to true anomaly ``anomaly_end_rad``, sampling every ``output_step_deg``.
+    """Integrate from ``state`` to anomaly ``anomaly_end_rad``, sampling every ``output_step_deg``.
 
     Args:
         params: formation parameters.
@@ -171,8 +187,15 @@ def simulate(
     targets = time_from_anomaly_v(anomalies, e)
     if steps_per_orbit is None:
         lengths = np.minimum(reel.initial_lengths_m, reel.final_lengths_m)
-        spin = float(np.max(np.abs(paper_coordinates(
-            state.position_m[None], state.velocity[None], np.array([theta0]), e)["beta_rate"])))
+        spin = float(
+            np.max(
+                np.abs(
+                    paper_coordinates(
+                        state.position_m[None], state.velocity[None], np.array([theta0]), e
+                    )["beta_rate"]
+                )
+            )
+        )
         steps_per_orbit = default_steps_per_orbit(params, lengths, spin)
     else:
         steps_per_orbit = int(steps_per_orbit)
@@ -186,17 +209,41 @@ def simulate(
     out_vel = np.empty((n_out, 3, 3))
     stats = new_stats()
     done = advance(
-        pos, vel, state.time, targets, n_steps, e, params.mu, params.stiffness_m, params.damping,
-        params.gravity_gradient, *law_kernel_args(reel, offset), out_pos, out_vel, stats,
+        pos,
+        vel,
+        state.time,
+        targets,
+        n_steps,
+        e,
+        params.mu,
+        params.stiffness_m,
+        params.damping,
+        params.gravity_gradient,
+        *law_kernel_args(reel, offset),
+        out_pos,
+        out_vel,
+        stats,
     )
     assert stats.shape == (N_STATS,)
     if done < n_out:
         warnings.warn(
             f"the state became non-finite near anomaly {anomalies[done]!r} rad; "
-            "trajectory truncated", RuntimeWarning, stacklevel=2,
+            "trajectory truncated",
+            RuntimeWarning,
+            stacklevel=2,
         )
-    return _trajectory(params, state, anomalies[:done], targets[:done], out_pos[:done],
-                       out_vel[:done], reel, offset, stats, steps_per_orbit)
+    return _trajectory(
+        params,
+        state,
+        anomalies[:done],
+        targets[:done],
+        out_pos[:done],
+        out_vel[:done],
+        reel,
+        offset,
+        stats,
+        steps_per_orbit,
+    )
 
 
 def _trajectory(params, state, anomalies, times, pos, vel, reel, offset, stats, steps_per_orbit):
@@ -210,9 +257,15 @@ def _trajectory(params, state, anomalies, times, pos, vel, reel, offset, stats, 
     coords = paper_coordinates(pos, vel, anomaly, params.eccentricity)
     orbital_pos, _ = to_orbital_frame(pos, vel, anomaly, params.eccentricity)
     return Trajectory(
-        anomaly=anomaly, time=time, **coords, strain=strains(pos, lengths),
-        unstretched_length_m=lengths, position_m=orbital_pos, inertial_position_m=pos,
-        inertial_velocity=vel, stats=SubstepStats.from_array(stats),
+        anomaly=anomaly,
+        time=time,
+        **coords,
+        strain=strains(pos, lengths),
+        unstretched_length_m=lengths,
+        position_m=orbital_pos,
+        inertial_position_m=pos,
+        inertial_velocity=vel,
+        stats=SubstepStats.from_array(stats),
         steps_per_orbit=steps_per_orbit,
     )
 
@@ -220,6 +273,9 @@ def _trajectory(params, state, anomalies, times, pos, vel, reel, offset, stats, 
 def state_after(params: FormationParams, trajectory: Trajectory) -> FormationState:
     """Final state of a trajectory (convenience for chaining runs)."""
     return make_state(
-        params, trajectory.inertial_position_m[-1], trajectory.inertial_velocity[-1],
-        float(trajectory.anomaly[-1]), trajectory.unstretched_length_m[-1],
+        params,
+        trajectory.inertial_position_m[-1],
+        trajectory.inertial_velocity[-1],
+        float(trajectory.anomaly[-1]),
+        trajectory.unstretched_length_m[-1],
     )

@@ -73,7 +73,10 @@ def make_state(
     """Build a state at anomaly ``anomaly_rad`` (the time follows from the orbit)."""
     theta = check.finite_float("anomaly_rad", anomaly_rad)
     return FormationState(
-        position_m, velocity, theta, time_from_anomaly(theta, params.eccentricity),
+        position_m,
+        velocity,
+        theta,
+        time_from_anomaly(theta, params.eccentricity),
         unstretched_lengths_m,
     )
 
@@ -101,16 +104,17 @@ _FROM_PAPER_AXES = np.array([1, 2, 0])
 def to_orbital_frame(
     position_m: np.ndarray, velocity: np.ndarray, anomaly_rad: np.ndarray, e: float
 ) -> tuple[np.ndarray, np.ndarray]:
-    """Inertial (N, 3, 3) positions/velocities -> orbital-frame (x0, y0, z0) position and d/dt velocity.
+    """Inertial (N, 3, 3) positions/velocities -> orbital-frame (x0, y0, z0) positions/velocities.
 
     The velocity returned is the rate of change seen in the rotating frame, per 1/Omega.
     """
     theta = np.asarray(anomaly_rad, dtype=np.float64)
     rot = _rotation_z(theta)  # columns: R-hat, S-hat, Z-hat in inertial axes
     rate = np.vectorize(anomaly_rate)(theta, e)
-    omega_cross_r = np.stack(
-        [-position_m[..., 1], position_m[..., 0], np.zeros_like(position_m[..., 0])], -1
-    ) * rate[:, None, None]
+    omega_cross_r = (
+        np.stack([-position_m[..., 1], position_m[..., 0], np.zeros_like(position_m[..., 0])], -1)
+        * rate[:, None, None]
+    )
     pos_rot = np.einsum("nki,nsk->nsi", rot, position_m)
     vel_rot = np.einsum("nki,nsk->nsi", rot, velocity - omega_cross_r)
     return pos_rot[..., _TO_PAPER_AXES], vel_rot[..., _TO_PAPER_AXES]
@@ -148,14 +152,23 @@ def paper_coordinates(
     eta_dot = (vx * r - x0 * r_dot) / (r * np.sqrt(rho2))
     rate = np.vectorize(anomaly_rate)(theta, e)[:, None]
     return {
-        "r": r, "beta": beta, "eta": eta,
-        "r_rate": r_dot / rate, "beta_rate": beta_dot / rate, "eta_rate": eta_dot / rate,
+        "r": r,
+        "beta": beta,
+        "eta": eta,
+        "r_rate": r_dot / rate,
+        "beta_rate": beta_dot / rate,
+        "eta_rate": eta_dot / rate,
     }
 
 
 def state_from_paper(
     params: FormationParams,
-    r_m, beta_rad, eta_rad, r_rate, beta_rate, eta_rate,
+    r_m,
+    beta_rad,
+    eta_rad,
+    r_rate,
+    beta_rate,
+    eta_rate,
     unstretched_lengths_m,
     anomaly_rad: float = 0.0,
 ) -> FormationState:
@@ -165,7 +178,8 @@ def state_from_paper(
     """
     names = ("r_m", "beta_rad", "eta_rad", "r_rate", "beta_rate", "eta_rate")
     vals = []
-    for name, value in zip(names, (r_m, beta_rad, eta_rad, r_rate, beta_rate, eta_rate)):
+    values = (r_m, beta_rad, eta_rad, r_rate, beta_rate, eta_rate)
+    for name, value in zip(names, values, strict=True):
         arr = np.asarray(value, dtype=np.float64)
         if arr.shape != (2,) or not np.all(np.isfinite(arr)):
             raise ValueError(f"{name} must be a finite pair (satellites 1 and 2), got {value!r}")
@@ -178,16 +192,21 @@ def state_from_paper(
     rate = anomaly_rate(theta, e)
     ce, se, cb, sb = np.cos(eta), np.sin(eta), np.cos(beta), np.sin(beta)
     pos = np.stack([r * se, r * ce * cb, r * ce * sb], -1)
-    dpos = np.stack(
-        [rp * se + r * ce * ep, rp * ce * cb - r * se * ep * cb - r * ce * sb * bp,
-         rp * ce * sb - r * se * ep * sb + r * ce * cb * bp], -1,
-    ) * rate
+    dpos = (
+        np.stack(
+            [
+                rp * se + r * ce * ep,
+                rp * ce * cb - r * se * ep * cb - r * ce * sb * bp,
+                rp * ce * sb - r * se * ep * sb + r * ce * cb * bp,
+            ],
+            -1,
+        )
+        * rate
+    )
     mu = params.mu
     p3 = -(mu[0] * pos[0] + mu[1] * pos[1]) / mu[2]
     v3 = -(mu[0] * dpos[0] + mu[1] * dpos[1]) / mu[2]
-    pos_in, vel_in = from_orbital_frame(
-        np.vstack([pos, p3]), np.vstack([dpos, v3]), theta, e
-    )
+    pos_in, vel_in = from_orbital_frame(np.vstack([pos, p3]), np.vstack([dpos, v3]), theta, e)
     return make_state(params, pos_in, vel_in, theta, unstretched_lengths_m)
 
 
