@@ -17,7 +17,7 @@ from hypothesis import strategies as st
         ({"duration_orbits": -1.0}, "duration_orbits must be > 0"),
         ({"eccentricity": 0.95}, "eccentricity must lie in"),
         ({"tilt_deg": 45.0}, "tilt_deg must lie in"),
-        ({"mass_ratios": (0.5, 0.3, 0.3)}, "mass_ratios must sum to 1"),
+        ({"mass_ratios": (0.5, 0.3, 0.3)}, "mass_ratios must be > 0 and sum to 1"),
         ({"stiffness_m": 0.0}, "stiffness_m must be > 0"),
         ({"initial_lengths_m": (500.0, -1.0, 500.0)}, "initial_lengths_m must be > 0"),
         (

@@ -19,7 +19,7 @@ from tether_env.physics import (
 @pytest.mark.parametrize(
     ("kwargs", "match"),
     [
-        ({"mass_ratios": (0.5, 0.5, 0.5)}, "mass_ratios must sum to 1"),
+        ({"mass_ratios": (0.5, 0.5, 0.5)}, "mass_ratios must be > 0 and sum to 1"),
         ({"mass_ratios": (1.2, -0.1, -0.1)}, "mass_ratios must be > 0"),
         ({"mass_ratios": (0.5, 0.5)}, "mass_ratios must have 3 entries"),
         ({"mass_ratios": (math.nan, 0.5, 0.5)}, "mass_ratios must be finite"),

@@ -6,6 +6,7 @@ orbital frame, units of the orbital rate); lambda_j/l_j -> normalised tension k_
 Corrections of printed equations are listed in docs/errata.md.
 """
 
+from tether_env.analysis.continuous_spin import equal_mass_tension
 from tether_env.analysis.deployment import (
     deployment_critical_spin_rate,
     spin_rate_after_length_change,
@@ -17,6 +18,7 @@ from tether_env.analysis.equilibrium import (
     stretched_lengths,
     third_tether_length,
 )
+from tether_env.analysis.simulated_critical import simulated_critical_spin_rate
 from tether_env.analysis.steady_spin import (
     critical_spin_rate,
     critical_stiffness,
@@ -24,8 +26,6 @@ from tether_env.analysis.steady_spin import (
     max_steady_spin_tensions,
     steady_spin_tensions,
 )
-from tether_env.analysis.continuous_spin import equal_mass_tension
-from tether_env.analysis.simulated_critical import simulated_critical_spin_rate
 from tether_env.analysis.vibration import breathing_frequency, in_plane_modes
 
 __all__ = [

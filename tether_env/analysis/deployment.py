@@ -14,7 +14,7 @@ from collections.abc import Sequence
 
 import numpy as np
 
-from tether_env.analysis import _validation as check
+from tether_env import _validation as check
 from tether_env.analysis.steady_spin import _critical_inertial_spin
 
 

@@ -21,7 +21,7 @@ from typing import NamedTuple
 
 import numpy as np
 
-from tether_env.analysis import _validation as check
+from tether_env import _validation as check
 from tether_env.analysis.steady_spin import steady_spin_tensions
 from tether_env.errors import InfeasibleConfigurationError
 

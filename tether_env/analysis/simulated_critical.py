@@ -31,7 +31,7 @@ from dataclasses import replace
 
 import numpy as np
 
-from tether_env.analysis import _validation as check
+from tether_env import _validation as check
 from tether_env.errors import InfeasibleConfigurationError
 from tether_env.physics import (
     FormationParams,

@@ -34,7 +34,7 @@ from collections.abc import Sequence
 
 import numpy as np
 
-from tether_env.analysis import _validation as check
+from tether_env import _validation as check
 
 TABULATED_ANGLE_STEP_DEG = 30.0
 ANGLE_MULTIPLE_TOL = 1e-9

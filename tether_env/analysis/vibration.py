@@ -23,7 +23,7 @@ from collections.abc import Sequence
 import numpy as np
 import scipy.linalg
 
-from tether_env.analysis import _validation as check
+from tether_env import _validation as check
 from tether_env.errors import InfeasibleConfigurationError
 
 ORBIT_AVERAGED_TIDAL_COEFF = 0.5  # mean of the in-plane gravity-gradient eigenvalues (2, -1)

@@ -9,7 +9,7 @@ from typing import Any
 import numpy as np
 
 from ..analysis import critical_spin_rate
-from ..physics import _validation as check
+from .. import _validation as check
 
 ACTION_MODES = ("hold", "value_slope")
 
@@ -217,7 +217,7 @@ def _pair(name: str, value) -> tuple[float, float]:
 
 def validate_scenario(values: dict, task: TaskConfig) -> Scenario:
     """Check a scenario's physical validity; errors name the field, value and allowed range."""
-    mu = check.mass_ratios(values["mass_ratios"])
+    mu = tuple(check.mass_ratios(values["mass_ratios"]).tolist())
     spin = check.finite_float("spin_rate", values["spin_rate"])
     critical = critical_spin_rate(mu)
     if spin <= critical:

@@ -207,6 +207,17 @@ def formation_kinematics(pos, vel, theta, e, mu, out):
 
 
 @njit(cache=True, error_model="numpy")
+def tether_strains(pos, lengths, out):
+    """Strain of each tether, |rho_b - rho_a| / l_j0 - 1, into ``out`` (3,)."""
+    for j in range(3):
+        a, b = TETHER_A[j], TETHER_B[j]
+        d2 = 0.0
+        for c in range(3):
+            d2 += (pos[b, c] - pos[a, c]) ** 2
+        out[j] = math.sqrt(d2) / lengths[j] - 1.0
+
+
+@njit(cache=True, error_model="numpy")
 def steady_strains(prm, lengths, spin_w, beta1, n3, out):
     """Equal-mass steady-spin strain of each tether at the current orientation (continuous Eqs
     14-30, see tether_env.analysis.continuous_spin); returns the mean steady strain."""
@@ -234,12 +245,7 @@ def step_row(pos, vel, time, theta, prm, ctrl, acc, istats, action, obs, parts, 
     steady = np.empty(3)
     if ok:
         formation_kinematics(pos, vel, theta, prm[P_E], prm[P_MU : P_MU + 3], kin)
-        for j in range(3):
-            a, b = TETHER_A[j], TETHER_B[j]
-            d2 = 0.0
-            for c in range(3):
-                d2 += (pos[b, c] - pos[a, c]) ** 2
-            strain[j] = math.sqrt(d2) / lengths[j] - 1.0
+        tether_strains(pos, lengths, strain)
     else:
         kin[:] = 0.0
         strain[:] = 0.0
@@ -390,12 +396,8 @@ def observe_row(pos, vel, theta, prm, ctrl, obs):
     formation_kinematics(pos, vel, theta, prm[P_E], prm[P_MU : P_MU + 3], kin)
     strain = np.empty(3)
     istats = np.empty(N_STATS)
+    tether_strains(pos, lengths, strain)
     for j in range(3):
-        a, b = TETHER_A[j], TETHER_B[j]
-        d2 = 0.0
-        for c in range(3):
-            d2 += (pos[b, c] - pos[a, c]) ** 2
-        strain[j] = math.sqrt(d2) / lengths[j] - 1.0
         istats[STAT_MIN_STRAIN + j] = strain[j]
         istats[STAT_MAX_STRAIN + j] = strain[j]
     steady = np.empty(3)

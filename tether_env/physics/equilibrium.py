@@ -20,7 +20,7 @@ import warnings
 import numpy as np
 
 from ..errors import InfeasibleConfigurationError
-from . import _validation as check
+from .. import _validation as check
 from .orbit import anomaly_rate, tidal_factor
 from .params import FormationParams
 from .state import FormationState, from_orbital_frame, make_state

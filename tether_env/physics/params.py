@@ -22,7 +22,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from . import _validation as check
+from .. import _validation as check
 
 
 @dataclass(frozen=True)
@@ -45,7 +45,7 @@ class FormationParams:
     gravity_gradient: bool = True
 
     def __post_init__(self) -> None:
-        object.__setattr__(self, "mass_ratios", check.mass_ratios(self.mass_ratios))
+        object.__setattr__(self, "mass_ratios", tuple(check.mass_ratios(self.mass_ratios).tolist()))
         object.__setattr__(
             self, "stiffness_m", check.positive_float("stiffness_m", self.stiffness_m)
         )

@@ -30,7 +30,7 @@ from typing import ClassVar
 import numpy as np
 from numba import njit
 
-from . import _validation as check
+from .. import _validation as check
 
 LAW_CONSTANT = 0
 LAW_SINE = 1

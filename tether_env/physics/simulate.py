@@ -8,7 +8,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from . import _validation as check
+from .. import _validation as check
 from .kernel import (
     N_STATS,
     STAT_COLLAPSE_ANOMALY,

@@ -21,7 +21,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from . import _validation as check
+from .. import _validation as check
 from .kernel import TETHER_A, TETHER_B
 from .orbit import anomaly_rate, tidal_factor, time_from_anomaly
 from .params import FormationParams

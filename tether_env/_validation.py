@@ -1,5 +1,5 @@
-"""Input validation shared by the physics layer: every error names the parameter, its value and
-the allowed range, so a user can fix the call without reading the source."""
+"""Input validation shared by every layer: each error names the parameter, its value and the
+allowed range, so a user can fix the call without reading the source."""
 
 from __future__ import annotations
 
@@ -42,7 +42,10 @@ def in_range(name: str, value: float, low: float, high: float, *, high_open: boo
 
 def triple(name: str, values: float | Sequence[float], *, positive: bool = True) -> np.ndarray:
     """Return a float64 array of shape (3,) (a scalar is broadcast), finite and, if asked, > 0."""
-    arr = np.asarray(values, dtype=np.float64)
+    try:
+        arr = np.asarray(values, dtype=np.float64)
+    except (TypeError, ValueError) as exc:
+        raise ValueError(f"{name} must be 3 finite numbers, got {values!r}") from exc
     if arr.ndim == 0:
         arr = np.full(3, float(arr))
     if arr.shape != (3,):
@@ -54,13 +57,16 @@ def triple(name: str, values: float | Sequence[float], *, positive: bool = True)
     return arr
 
 
-def mass_ratios(values: Sequence[float]) -> tuple[float, float, float]:
-    """Validate mass ratios mu_i = m_i/m: three finite positive numbers that sum to 1."""
-    arr = triple("mass_ratios", values)
+def mass_ratios(values: Sequence[float]) -> np.ndarray:
+    """Validate mass ratios mu_i = m_i/m: three finite numbers > 0 that sum to 1 (within 1e-9)."""
+    arr = np.asarray(values, dtype=np.float64) if not np.isscalar(values) else np.array([values])
+    if arr.shape != (3,):
+        raise ValueError(f"mass_ratios must have 3 entries (one per satellite), got {values!r}")
+    arr = triple("mass_ratios", arr)
     total = float(arr.sum())
     if abs(total - 1.0) > MASS_RATIO_SUM_TOL:
         raise ValueError(
-            f"mass_ratios must sum to 1 (within {MASS_RATIO_SUM_TOL:g}), got {tuple(values)!r} "
-            f"(sum {total!r})"
+            f"mass_ratios must be > 0 and sum to 1 (within {MASS_RATIO_SUM_TOL:g}), "
+            f"got {tuple(arr.tolist())!r} (sum {total!r})"
         )
-    return (float(arr[0]), float(arr[1]), float(arr[2]))
+    return arr
