@@ -9,7 +9,11 @@ import numpy as np
 import pytest
 
 from agents import (
-    PretrainedAgentError, SineLawPolicy, available_pretrained, load_agent, load_pretrained,
+    PretrainedAgentError,
+    SineLawPolicy,
+    available_pretrained,
+    load_agent,
+    load_pretrained,
 )
 from agents.pretrained import pretrained_path
 from train.evaluate import run_episodes, summarize

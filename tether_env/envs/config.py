@@ -8,8 +8,8 @@ from typing import Any
 
 import numpy as np
 
-from ..analysis import critical_spin_rate
 from .. import _validation as check
+from ..analysis import critical_spin_rate
 
 ACTION_MODES = ("hold", "value_slope")
 

@@ -19,8 +19,8 @@ import warnings
 
 import numpy as np
 
-from ..errors import InfeasibleConfigurationError
 from .. import _validation as check
+from ..errors import InfeasibleConfigurationError
 from .orbit import anomaly_rate, tidal_factor
 from .params import FormationParams
 from .state import FormationState, from_orbital_frame, make_state
