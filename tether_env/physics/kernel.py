@@ -12,8 +12,8 @@ with R = (cos theta, sin theta, 0) the local vertical, n3 = (a/R)^3 the O(1/R^3)
 eps_j = |rho_b - rho_a| / l_j0(theta) - 1 the strain of tether j, T(eps) = eps (+ damping *
 d eps/dt) when eps > 0 and 0 when slack, and u_ij the unit vector from i along the tether. The
 forces depend on position and time only (no Coriolis terms), so an explicit symplectic
-Runge-Kutta-Nystrom splitting applies: Blanes & Moan (2002) SRKN6b, order 4, six force evaluations per step, no
-numerical damping of the tethers' breathing mode.
+Runge-Kutta-Nystrom splitting applies: Blanes & Moan (2002) SRKN6b, order 4, six force
+evaluations per step, no numerical damping of the tethers' breathing mode.
 
 theta(t) comes from Kepler's equation at nodes on step boundaries, at most
 ``kepler_node_spacing(e)`` apart (1 deg of mean anomaly over the perigee rate, shortened as 0.1/e
