@@ -361,29 +361,49 @@ def reward_parts(prm, ctrl, acc, istats, action, ripple, lengths, code, parts):
             parts[R_SUCCESS] = prm[P_W_SUCCESS]
 
 
-def _step_batch(
-    pos, vel, time, theta, prm, ctrl, acc, istats, action, obs, parts, ripple_hist, codes, active
+@njit(cache=True, error_model="numpy", inline="always")
+def _step_one(b, pos, vel, time, theta, prm, ctrl, acc, istats, action, obs, parts, ripple, codes):
+    time[b], theta[b], codes[b] = step_row(
+        pos[b],
+        vel[b],
+        time[b],
+        theta[b],
+        prm[b],
+        ctrl[b],
+        acc[b],
+        istats[b],
+        action[b],
+        obs[b],
+        parts[b],
+        ripple[b],
+    )
+
+
+# Two entry points, serial (single env: no thread start-up) and parallel (vector env). They are
+# separate functions, not two jit flavours of one: numba's on-disk cache keys a function by name
+# and signature only, so the flavours would overwrite each other's cached machine code.
+@njit(cache=True, error_model="numpy")
+def step_batch_serial(
+    pos, vel, time, theta, prm, ctrl, acc, istats, action, obs, parts, ripple, codes, active
 ):
-    for b in prange(pos.shape[0]):
+    """Advance the active rows one control step, one after the other."""
+    for b in range(pos.shape[0]):
         if active[b]:
-            time[b], theta[b], codes[b] = step_row(
-                pos[b],
-                vel[b],
-                time[b],
-                theta[b],
-                prm[b],
-                ctrl[b],
-                acc[b],
-                istats[b],
-                action[b],
-                obs[b],
-                parts[b],
-                ripple_hist[b],
+            _step_one(
+                b, pos, vel, time, theta, prm, ctrl, acc, istats, action, obs, parts, ripple, codes
             )
 
 
-step_batch_serial = njit(cache=True, error_model="numpy")(_step_batch)
-step_batch_parallel = njit(cache=True, parallel=True, error_model="numpy")(_step_batch)
+@njit(cache=True, parallel=True, error_model="numpy")
+def step_batch_parallel(
+    pos, vel, time, theta, prm, ctrl, acc, istats, action, obs, parts, ripple, codes, active
+):
+    """Advance the active rows one control step, in parallel over rows."""
+    for b in prange(pos.shape[0]):
+        if active[b]:
+            _step_one(
+                b, pos, vel, time, theta, prm, ctrl, acc, istats, action, obs, parts, ripple, codes
+            )
 
 
 @njit(cache=True, error_model="numpy")
