@@ -87,9 +87,7 @@ class PretrainedAgent:
         action, state = self.model.predict(self.normalize(obs), state, episode_start, deterministic)
         if self.residual is not None:
             base, _ = self._base.predict(obs)
-            from .residual import residual_action
-
-            action = residual_action(base, action, self.residual.scale).astype(np.float32)
+            action = self.residual.compose(base, action, obs).astype(np.float32)
         return action, state
 
     def __repr__(self) -> str:
@@ -108,6 +106,8 @@ def load_agent(path: str | Path) -> PretrainedAgent:
     if not model_path.is_file():
         raise PretrainedAgentError(f"no {MODEL_FILE} in {str(directory)!r}")
     config_path = directory / CONFIG_FILE
+    if not config_path.is_file() and directory.name == "checkpoints":  # a run's checkpoint
+        config_path = directory.parent / CONFIG_FILE
     if not config_path.is_file():
         raise PretrainedAgentError(f"no {CONFIG_FILE} next to {str(model_path)!r}")
     config = yaml.safe_load(config_path.read_text())

@@ -17,7 +17,7 @@ from dataclasses import dataclass
 import numpy as np
 from stable_baselines3.common.vec_env import VecEnv, VecEnvWrapper
 
-from .baselines import ShapingDamperPolicy, SineLawPolicy, SmoothShapingPolicy
+from .baselines import OBS_PHASE, ShapingDamperPolicy, SineLawPolicy, SmoothShapingPolicy
 
 BASE_CONTROLLERS = {
     "sine": SineLawPolicy,
@@ -31,11 +31,15 @@ DEFAULT_RESIDUAL_SCALE = 0.2
 class ResidualSpec:
     """Which controller the correction is added to, and the correction's full-scale size.
 
-    ``scale`` is in units of the env action (1 = the full reel-rate offset range U).
+    ``scale`` is in units of the env action (1 = the full reel-rate offset range U). With
+    ``fade`` the scale falls linearly with the schedule phase (observation 18) to zero at the
+    end of the manoeuvre, so in the settle phase the base controller alone brings the lengths to
+    target: a biased correction cannot leave a final length error.
     """
 
     base: str = "damper"
     scale: float = DEFAULT_RESIDUAL_SCALE
+    fade: bool = False
 
     def __post_init__(self) -> None:
         if self.base not in BASE_CONTROLLERS:
@@ -49,9 +53,21 @@ class ResidualSpec:
         """The base controller for an env (or TaskConfig)."""
         return BASE_CONTROLLERS[self.base](env_or_task)
 
+    def scales(self, obs: np.ndarray) -> np.ndarray | float:
+        """Correction scale per row of raw observations ``obs`` (n, obs_dim) -> (n, 1)."""
+        if not self.fade:
+            return self.scale
+        phase = np.clip(np.asarray(obs, dtype=np.float64)[..., OBS_PHASE], 0.0, 1.0)
+        return self.scale * (1.0 - phase)[..., None]
 
-def residual_action(base_action: np.ndarray, correction: np.ndarray, scale: float) -> np.ndarray:
-    """Env action = clip(base + scale * clip(correction, -1, 1), -1, 1); shapes (n, dim)."""
+    def compose(self, base_action: np.ndarray, correction: np.ndarray, obs: np.ndarray):
+        """Env action for the raw observations ``obs``."""
+        return residual_action(base_action, correction, self.scales(obs))
+
+
+def residual_action(base_action: np.ndarray, correction: np.ndarray, scale) -> np.ndarray:
+    """Env action = clip(base + scale * clip(correction, -1, 1), -1, 1); shapes (n, dim), scale a
+    number or (n, 1)."""
     correction = np.clip(np.asarray(correction, dtype=np.float64), -1.0, 1.0)
     return np.clip(np.asarray(base_action, dtype=np.float64) + scale * correction, -1.0, 1.0)
 
@@ -77,7 +93,8 @@ class ResidualVecEnv(VecEnvWrapper):
         if self._last_obs is None:
             raise RuntimeError("call reset() before step()")
         base, _ = self.base.predict(self._last_obs)
-        self.venv.step_async(residual_action(base, actions, self.spec.scale).astype(np.float32))
+        action = self.spec.compose(base, actions, self._last_obs)
+        self.venv.step_async(action.astype(np.float32))
 
     def step_wait(self):
         obs, rewards, dones, infos = self.venv.step_wait()

@@ -9,6 +9,9 @@ whole, not merged). Keys (zoo names where zoo has one):
   kwargs of the env, e.g. ``reward: {slack: 2.0}``);
 * ``residual`` (``{base: damper, scale: 0.2}``: learn a correction on a classical controller,
   see :mod:`agents.residual`);
+* ``bc_warmstart`` (behaviour cloning of a baseline into the actor, :mod:`train.bc`),
+  ``freeze_actor_steps`` (critic-only steps after it), ``freeze_obs_stats`` (default true with a
+  warm start: the observation statistics stay those the actor was cloned with);
 * ``eval_freq``, ``n_eval_episodes``, ``save_freq``, ``report_episodes`` (run bookkeeping, in
   env steps summed over sub-envs / episodes);
 * everything else is passed to the SB3 algorithm's constructor (``learning_rate: lin_3e-4`` is a
@@ -40,7 +43,7 @@ RUN_KEYS = (
     "save_freq",
     "report_episodes",
     "bc_warmstart",
-    "freeze_actor_steps",
+    "freeze_actor_steps", "freeze_obs_stats",
 )
 
 

@@ -5,6 +5,7 @@ from __future__ import annotations
 from typing import Any
 
 import numpy as np
+from stable_baselines3.common.running_mean_std import RunningMeanStd
 from stable_baselines3.common.vec_env import VecEnv, VecEnvWrapper, VecMonitor, VecNormalize
 
 from agents.residual import ResidualSpec, ResidualVecEnv
@@ -28,6 +29,21 @@ class ReseedOnReset(VecEnvWrapper):
 
     def step_wait(self):
         return self.venv.step_wait()
+
+
+class FrozenRunningMeanStd(RunningMeanStd):
+    """Running statistics that no longer update (observation statistics fixed after a warm start:
+    a behaviour-cloned actor only works on inputs normalised as during cloning)."""
+
+    def update(self, arr: np.ndarray) -> None:
+        return None
+
+
+def freeze_obs_stats(norm: VecNormalize) -> None:
+    """Stop updating ``norm``'s observation statistics (reward statistics keep updating)."""
+    frozen = FrozenRunningMeanStd(shape=norm.obs_rms.mean.shape)
+    frozen.mean, frozen.var, frozen.count = norm.obs_rms.mean, norm.obs_rms.var, norm.obs_rms.count
+    norm.obs_rms = frozen
 
 
 def make_raw_env(

@@ -36,7 +36,7 @@ from stable_baselines3.common.vec_env import VecNormalize, unwrap_vec_normalize
 
 from . import bc
 from .config import load_hyperparams, schedule, split, to_yaml
-from .envs import make_eval_env, make_train_env
+from .envs import freeze_obs_stats, make_eval_env, make_train_env
 from .seeds import HELD_OUT_SEED, check_train_seed, eval_callback_seed
 
 ALGO_CLASSES = {"ppo": PPO, "sac": SAC, "td3": TD3, "residual_ppo": PPO}
@@ -321,6 +321,9 @@ def train(spec: RunSpec, resume: str | None = None, argv: list[str] | None = Non
         model = build_model(config, env, run_dir)
         if hp.get("bc_warmstart"):
             fit = bc.warm_start(model, env, bc.BCConfig(**hp["bc_warmstart"]), seed, spec.verbose)
+            norm = unwrap_vec_normalize(env)
+            if norm is not None and hp.get("freeze_obs_stats", True):
+                freeze_obs_stats(norm)
             meta = update_metadata(run_dir, config, bc_warmstart=fit)
     model.learn(
         hp["n_timesteps"],

@@ -22,14 +22,21 @@ default:
   report_episodes: 200
 
 # Pure agent: the actor is warm-started by behaviour cloning of the shaping+damper controller
-# (train/bc.py), the critic is trained alone for the first 300k steps, then PPO fine-tunes both
-# on the task reward. No classical controller runs inside the shipped policy.
+# (train/bc.py; observation statistics then stay fixed), the critic is trained alone for the first
+# 200k steps, then PPO fine-tunes both on the task reward with small steps and little noise (the
+# task punishes noisy reel rates hard). EvalCallback keeps the best model. No classical
+# controller runs inside the shipped policy.
 tether_env/Deploy-v0: &bc
-  n_timesteps: 3000000
-  policy_kwargs: {net_arch: [128, 128], log_std_init: -2.5}
-  bc_warmstart: {expert: damper, rounds: 3, noise: 0.1, epochs: 30}
-  freeze_actor_steps: 300000
-  learning_rate: 1.0e-4
+  n_timesteps: 1500000
+  policy_kwargs: {net_arch: [128, 128], log_std_init: -4.0}
+  bc_warmstart: {expert: damper, rounds: 6, noise: 0.1, epochs: 100}
+  freeze_actor_steps: 200000
+  learning_rate: 3.0e-5
+  n_epochs: 5
   clip_range: 0.1
+  target_kl: 0.02
+  n_eval_episodes: 64
+  n_eval_envs: 64
+  eval_freq: 150000
 
 tether_env/Retrieve-v0: *bc

@@ -1,12 +1,13 @@
 # Residual PPO: the agent's action in [-1, 1] x scale is added to the ShapingDamperPolicy's action
-# (agents/residual.py). A small scale and a small initial std keep the start at the damper.
+# (agents/residual.py). The correction fades out with the schedule phase (the damper alone lands
+# the lengths), a small initial std keeps the start at the damper; EvalCallback keeps the best.
 default:
-  n_timesteps: 2000000
+  n_timesteps: 1500000
   n_envs: 16
   policy: MlpPolicy
-  residual: {base: damper, scale: 0.1}
+  residual: {base: damper, scale: 0.3, fade: true}
   normalize: {norm_obs: true, norm_reward: true, clip_obs: 10.0}
-  policy_kwargs: {net_arch: [64, 64], log_std_init: -1.5}
+  policy_kwargs: {net_arch: [64, 64], log_std_init: -2.5}
   env_kwargs: {}
   n_steps: 512
   batch_size: 2048
@@ -17,7 +18,8 @@ default:
   clip_range: 0.1
   ent_coef: 0.0
   max_grad_norm: 0.5
-  eval_freq: 250000
-  n_eval_episodes: 32
+  eval_freq: 150000
+  n_eval_episodes: 64
+  n_eval_envs: 64
   save_freq: 1000000
   report_episodes: 200

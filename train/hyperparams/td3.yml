@@ -1,12 +1,12 @@
 # TD3 hyperparameters keyed by env id (same budget logic as sac.yml).
 default:
-  n_timesteps: 1000000
+  n_timesteps: 600000
   n_envs: 16
   policy: MlpPolicy
   normalize: {norm_obs: true, norm_reward: true, clip_obs: 10.0}
   policy_kwargs: {net_arch: [128, 128]}
   env_kwargs: {}
-  learning_rate: 3.0e-4
+  learning_rate: 1.0e-4
   buffer_size: 300000
   batch_size: 256
   learning_starts: 2000
@@ -14,10 +14,11 @@ default:
   gradient_steps: 2
   gamma: 0.995
   tau: 0.005
-  action_noise_std: 0.05
-  bc_warmstart: {expert: damper, rounds: 3, noise: 0.1, epochs: 30}
+  action_noise_std: 0.02
+  bc_warmstart: {expert: damper, rounds: 6, noise: 0.1, epochs: 100}
   freeze_actor_steps: 150000
-  eval_freq: 100000
-  n_eval_episodes: 32
+  eval_freq: 75000
+  n_eval_episodes: 64
+  n_eval_envs: 64
   save_freq: 500000
   report_episodes: 200
