@@ -1,5 +1,9 @@
 """Hyperparameters: rl-baselines3-zoo-style YAML keyed by env id, resolved into one flat dict.
 
+``--config`` also accepts a run directory's (or shipped agent's) ``config.yml``, so
+``python -m train --env E --algo A --seed S --config agents/pretrained/<E>/<A>/config.yml``
+retrains a shipped agent.
+
 ``train/hyperparams/<algo>.yml`` maps env ids (and ``default``) to entries. An env's entry is
 merged over ``default`` (one level; ``policy_kwargs``, ``env_kwargs``, ``normalize`` are replaced
 whole, not merged). Keys (zoo names where zoo has one):
@@ -58,6 +62,11 @@ def load_hyperparams(algo: str, env_id: str, config_file: str | Path | None = No
         table = yaml.safe_load(f) or {}
     if not isinstance(table, dict):
         raise ValueError(f"{path}: expected a mapping of env ids to hyperparameters")
+    if "hyperparams" in table and "env_id" in table:  # a run's / shipped agent's config.yml
+        if table["env_id"] != env_id or table.get("algo", algo) != algo:
+            raise ValueError(f"{path} is the config of {table['algo']} on {table['env_id']}, "
+                             f"not of {algo} on {env_id}")
+        return copy.deepcopy(table["hyperparams"])
     if env_id not in table and DEFAULT_KEY not in table:
         raise ValueError(
             f"{path} has no entry for {env_id!r} and no {DEFAULT_KEY!r} entry; "

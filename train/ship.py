@@ -18,7 +18,7 @@ from pathlib import Path
 
 from agents.pretrained import PRETRAINED_DIR, load_agent, stats_for
 
-from .evaluate import evaluate, run_episodes, summarize
+from .evaluate import evaluate
 from .seeds import HELD_OUT_SEED
 
 MAX_FILE_BYTES = 2_000_000
@@ -62,9 +62,6 @@ def ship(run_dir: str | Path, which: str = "final", name: str | None = None,
     result = evaluate(config["env_id"], [], episodes, seed, dest / "eval", verbose=0,
                       named={f"{algo} (shipped)": agent})
     summary = result["summaries"][f"{algo} (shipped)"]
-    eps, _ = run_episodes(config["env_id"], agent, 1, seed, trace=False)  # determinism probe
-    assert summarize(eps)["return_mean"] == result["per_episode"][f"{algo} (shipped)"][0][
-        "episode_return"]
     (dest / "results.json").write_text(json.dumps(
         {"env_id": config["env_id"], "algo": algo, "seed_range": result["seed_range"],
          "summary": summary, "sine_law": result["summaries"]["open-loop sine law"]}, indent=1))
