@@ -1,21 +1,21 @@
 # Residual PPO: the agent's action in [-1, 1] x scale is added to the ShapingDamperPolicy's action
-# (agents/residual.py). The correction fades out with the schedule phase (the damper alone lands
-# the lengths), a small initial std keeps the start at the damper; EvalCallback keeps the best.
+# (agents/residual.py). The correction fades out with the schedule phase, so in the settle phase
+# the damper alone lands the lengths; EvalCallback keeps the best model.
 default:
   n_timesteps: 1500000
   n_envs: 16
   policy: MlpPolicy
   residual: {base: damper, scale: 0.3, fade: true}
   normalize: {norm_obs: true, norm_reward: true, clip_obs: 10.0}
-  policy_kwargs: {net_arch: [64, 64], log_std_init: -2.5}
+  policy_kwargs: {net_arch: [64, 64], log_std_init: -1.5}
   env_kwargs: {}
   n_steps: 512
   batch_size: 2048
   n_epochs: 10
   gamma: 0.995
   gae_lambda: 0.95
-  learning_rate: 1.0e-4
-  clip_range: 0.1
+  learning_rate: 3.0e-4
+  clip_range: 0.2
   ent_coef: 0.0
   max_grad_norm: 0.5
   eval_freq: 150000
@@ -23,3 +23,9 @@ default:
   n_eval_envs: 64
   save_freq: 1000000
   report_episodes: 200
+
+# The damper already deploys every scenario; a gentle correction (small noise and steps) keeps it.
+tether_env/Deploy-v0:
+  policy_kwargs: {net_arch: [64, 64], log_std_init: -2.5}
+  learning_rate: 1.0e-4
+  clip_range: 0.1

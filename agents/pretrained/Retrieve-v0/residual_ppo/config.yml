@@ -22,14 +22,14 @@ hyperparams:
     net_arch:
     - 64
     - 64
-    log_std_init: -2.5
+    log_std_init: -1.5
   env_kwargs: {}
   n_steps: 512
   batch_size: 2048
   n_epochs: 10
   gamma: 0.995
   gae_lambda: 0.95
-  learning_rate: 0.0001
-  clip_range: 0.1
+  learning_rate: 0.0003
+  clip_range: 0.2
   ent_coef: 0.0
   max_grad_norm: 0.5
