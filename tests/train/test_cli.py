@@ -18,7 +18,9 @@ TINY = {
         "policy_kwargs": {"net_arch": [16, 16]},
         "bc_warmstart": {"expert": "damper", "rounds": 1, "noise": 0.1, "epochs": 1},
         "freeze_actor_steps": 512, "eval_freq": 512, "n_eval_episodes": 2, "n_eval_envs": 2,
-        "save_freq": 512, "report_episodes": 3,
+        "save_freq": 512, "report_episodes": 2,
+        # short manoeuvres keep the smoke test fast (the report still uses the registered task)
+        "env_kwargs": {"duration_orbits_range": [0.2, 0.25], "settle_orbits": 0.1},
     }
 }
 
