@@ -78,7 +78,9 @@ def _bc_loss(policy, obs: th.Tensor, labels: th.Tensor, log_std_target: float) -
     action, log_std = _actor_mean(policy, obs)
     loss = th.nn.functional.mse_loss(action, labels)
     if log_std is not None:  # SAC's exploration noise starts small, as PPO's log_std_init does
-        loss = loss + 0.1 * th.nn.functional.mse_loss(log_std, th.full_like(log_std, log_std_target))
+        loss = loss + 0.1 * th.nn.functional.mse_loss(
+            log_std, th.full_like(log_std, log_std_target)
+        )
     return loss
 
 

@@ -1,8 +1,8 @@
 """Command line of ``python -m train`` (thin argparse over :func:`train.run.train`).
 
 With no arguments it runs the main job: PPO on ``tether_env/Deploy-v0`` with the budget of
-``train/hyperparams/ppo.yml`` (finishes in about 10-15 minutes on 2 CPU cores, progress bar
-included), then evaluates the agent against the three baselines on held-out seeds and writes the
+``train/hyperparams/ppo.yml`` (behaviour-cloning warm start + 1.5M PPO steps: about 5 minutes
+on 2 free CPU cores, progress bar included), then evaluates the agent against the three baselines on held-out seeds and writes the
 report into the run directory.
 """
 
@@ -40,7 +40,7 @@ def parser() -> argparse.ArgumentParser:
         "--timesteps",
         type=int,
         default=None,
-        help="env steps to train (default: n_timesteps of the config); with --resume, "
+        help="env steps to train (None: n_timesteps of the config); with --resume, "
         "the number of additional steps",
     )
     p.add_argument(
@@ -49,12 +49,15 @@ def parser() -> argparse.ArgumentParser:
         default=0,
         help="training seed; sub-env i uses seed+i (must stay below 1_000_000)",
     )
-    p.add_argument("--n-envs", type=int, default=None, help="parallel envs (default: the config's)")
+    p.add_argument(
+        "--n-envs", type=int, default=None, help="parallel envs (None: the config's n_envs)"
+    )
     p.add_argument(
         "--config",
         default=None,
         metavar="FILE",
-        help="hyperparameter YAML keyed by env id (default: train/hyperparams/ALGO.yml)",
+        help="hyperparameter YAML keyed by env id, or a run's config.yml "
+        "(None: train/hyperparams/ALGO.yml)",
     )
     p.add_argument(
         "--resume",
@@ -66,7 +69,7 @@ def parser() -> argparse.ArgumentParser:
         "--out",
         default=None,
         metavar="RUN_DIR",
-        help="run directory (default: runs/ALGO/ENV_sSEED_TIMESTAMP)",
+        help="run directory (None: runs/ALGO/ENV_sSEED_TIMESTAMP)",
     )
     p.add_argument("--no-progress", action="store_true", help="hide the progress bar")
     p.add_argument(

@@ -47,7 +47,8 @@ RUN_KEYS = (
     "save_freq",
     "report_episodes",
     "bc_warmstart",
-    "freeze_actor_steps", "freeze_obs_stats",
+    "freeze_actor_steps",
+    "freeze_obs_stats",
 )
 
 
@@ -64,8 +65,10 @@ def load_hyperparams(algo: str, env_id: str, config_file: str | Path | None = No
         raise ValueError(f"{path}: expected a mapping of env ids to hyperparameters")
     if "hyperparams" in table and "env_id" in table:  # a run's / shipped agent's config.yml
         if table["env_id"] != env_id or table.get("algo", algo) != algo:
-            raise ValueError(f"{path} is the config of {table['algo']} on {table['env_id']}, "
-                             f"not of {algo} on {env_id}")
+            raise ValueError(
+                f"{path} is the config of {table['algo']} on {table['env_id']}, "
+                f"not of {algo} on {env_id}"
+            )
         return copy.deepcopy(table["hyperparams"])
     if env_id not in table and DEFAULT_KEY not in table:
         raise ValueError(

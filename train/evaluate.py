@@ -1,7 +1,7 @@
 """Held-out evaluation of baselines and trained agents: Markdown table, PNG plots, JSON.
 
     python -m train.evaluate --env tether_env/Deploy-v0 --policy sine --policy smooth \\
-        --policy damper --policy ppo --episodes 200 --seed 2000000 --out eval/deploy
+        --policy damper --policy ppo --episodes 200 --seed 2000000 --out runs/eval/deploy
 
 ``--policy`` takes ``sine``, ``smooth``, ``damper``, a shipped agent's algo name (``ppo``,
 ``residual_ppo``, ... for ``--env``), or a path to a run directory / agent directory / model.zip.
@@ -370,7 +370,7 @@ def parser() -> argparse.ArgumentParser:
         default=HELD_OUT_SEED,
         help="first seed (episode i uses seed+i); keep it >= 2_000_000 (held-out range)",
     )
-    p.add_argument("--out", default="eval", metavar="DIR", help="output directory")
+    p.add_argument("--out", default="runs/eval", metavar="DIR", help="output directory")
     p.add_argument("-v", "--verbose", type=int, default=1, help="verbosity (0 = quiet)")
     return p
 

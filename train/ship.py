@@ -32,8 +32,14 @@ def model_path(run_dir: Path, which: str) -> Path:
     return run_dir / which
 
 
-def ship(run_dir: str | Path, which: str = "final", name: str | None = None,
-         episodes: int = 200, seed: int = HELD_OUT_SEED, verbose: int = 1) -> Path:
+def ship(
+    run_dir: str | Path,
+    which: str = "final",
+    name: str | None = None,
+    episodes: int = 200,
+    seed: int = HELD_OUT_SEED,
+    verbose: int = 1,
+) -> Path:
     """Ship ``which`` model of ``run_dir``; returns the agent directory."""
     import yaml
 
@@ -56,28 +62,50 @@ def ship(run_dir: str | Path, which: str = "final", name: str | None = None,
     (dest / "run.json").write_text(json.dumps(meta, indent=1))
     for path in dest.iterdir():
         if path.stat().st_size > MAX_FILE_BYTES:
-            raise ValueError(f"{path} is {path.stat().st_size} bytes (> {MAX_FILE_BYTES}); "
-                             f"use a smaller network")
+            raise ValueError(
+                f"{path} is {path.stat().st_size} bytes (> {MAX_FILE_BYTES}); use a smaller network"
+            )
     agent = load_agent(dest)
-    result = evaluate(config["env_id"], [], episodes, seed, dest / "eval", verbose=0,
-                      named={f"{algo} (shipped)": agent})
+    result = evaluate(
+        config["env_id"],
+        [],
+        episodes,
+        seed,
+        dest / "eval",
+        verbose=0,
+        named={f"{algo} (shipped)": agent},
+    )
     summary = result["summaries"][f"{algo} (shipped)"]
-    (dest / "results.json").write_text(json.dumps(
-        {"env_id": config["env_id"], "algo": algo, "seed_range": result["seed_range"],
-         "summary": summary, "sine_law": result["summaries"]["open-loop sine law"]}, indent=1))
+    (dest / "results.json").write_text(
+        json.dumps(
+            {
+                "env_id": config["env_id"],
+                "algo": algo,
+                "seed_range": result["seed_range"],
+                "summary": summary,
+                "sine_law": result["summaries"]["open-loop sine law"],
+            },
+            indent=1,
+        )
+    )
     shutil.copyfile(dest / "eval" / "results.md", dest / "results.md")
     shutil.rmtree(dest / "eval")
     if verbose:
-        print(f"shipped {model} -> {dest}: success {100 * summary['success_rate']:.1f} % on "
-              f"{episodes} held-out episodes")
+        print(
+            f"shipped {model} -> {dest}: success {100 * summary['success_rate']:.1f} % on "
+            f"{episodes} held-out episodes"
+        )
     return dest
 
 
 def main(argv: list[str] | None = None) -> int:
     p = argparse.ArgumentParser(prog="python -m train.ship", description=__doc__.split("\n\n")[0])
     p.add_argument("run_dir", help="training run directory")
-    p.add_argument("--model", default="final",
-                   help="final | best | a checkpoint path relative to the run directory")
+    p.add_argument(
+        "--model",
+        default="final",
+        help="final | best | a checkpoint path relative to the run directory",
+    )
     p.add_argument("--name", default=None, help="algo name to ship under (default: the run's)")
     p.add_argument("--episodes", type=int, default=200, help="held-out episodes to record")
     args = p.parse_args(argv)

@@ -30,9 +30,14 @@ def test_correction_is_scaled_and_clipped():
     np.testing.assert_allclose(out, [[0.05, 1.0, -0.6]])
 
 
-@pytest.mark.parametrize(("kwargs", "match"), [
-    ({"base": "pid"}, "damper"), ({"scale": 0.0}, "scale"), ({"scale": float("nan")}, "scale"),
-])
+@pytest.mark.parametrize(
+    ("kwargs", "match"),
+    [
+        ({"base": "pid"}, "damper"),
+        ({"scale": 0.0}, "scale"),
+        ({"scale": float("nan")}, "scale"),
+    ],
+)
 def test_bad_specs_raise(kwargs, match):
     with pytest.raises(ValueError, match=match):
         ResidualSpec(**kwargs)

@@ -14,11 +14,19 @@ from train.run import RunSpec, resolve
 
 TINY = {
     "default": {
-        "n_timesteps": 1024, "n_envs": 4, "n_steps": 128, "batch_size": 256, "n_epochs": 1,
+        "n_timesteps": 1024,
+        "n_envs": 4,
+        "n_steps": 128,
+        "batch_size": 256,
+        "n_epochs": 1,
         "policy_kwargs": {"net_arch": [16, 16]},
         "bc_warmstart": {"expert": "damper", "rounds": 1, "noise": 0.1, "epochs": 1},
-        "freeze_actor_steps": 512, "eval_freq": 512, "n_eval_episodes": 2, "n_eval_envs": 2,
-        "save_freq": 512, "report_episodes": 2,
+        "freeze_actor_steps": 512,
+        "eval_freq": 512,
+        "n_eval_episodes": 2,
+        "n_eval_envs": 2,
+        "save_freq": 512,
+        "report_episodes": 2,
         # short manoeuvres keep the smoke test fast (the report still uses the registered task)
         "env_kwargs": {"duration_orbits_range": [0.2, 0.25], "settle_orbits": 0.1},
     }
@@ -31,18 +39,43 @@ def tiny_run(tmp_path_factory):
     config = root / "tiny.yml"
     config.write_text(yaml.safe_dump(TINY))
     run_dir = root / "run"
-    assert main(["--config", str(config), "--out", str(run_dir), "--seed", "7", "--no-progress",
-                 "-v", "0"]) == 0
+    assert (
+        main(
+            [
+                "--config",
+                str(config),
+                "--out",
+                str(run_dir),
+                "--seed",
+                "7",
+                "--no-progress",
+                "-v",
+                "0",
+            ]
+        )
+        == 0
+    )
     return run_dir, config
 
 
 def test_run_directory_has_its_files(tiny_run):
     run_dir, _ = tiny_run
-    for name in ("model.zip", "vecnormalize.pkl", "vecnormalize.json", "config.yml",
-                 "command.txt", "run.json", "evaluations.npz", "best_model.zip",
-                 "best_vecnormalize.json", "report/results.md", "report/results.json",
-                 "report/strain_length.png", "report/formation_path.png",
-                 "report/success_rate.png"):
+    for name in (
+        "model.zip",
+        "vecnormalize.pkl",
+        "vecnormalize.json",
+        "config.yml",
+        "command.txt",
+        "run.json",
+        "evaluations.npz",
+        "best_model.zip",
+        "best_vecnormalize.json",
+        "report/results.md",
+        "report/results.json",
+        "report/strain_length.png",
+        "report/formation_path.png",
+        "report/success_rate.png",
+    ):
         assert (run_dir / name).is_file(), name
     assert list((run_dir / "checkpoints").glob("model_*_steps.zip"))
     assert list((run_dir / "tb").rglob("events.out.tfevents*"))
@@ -60,8 +93,21 @@ def test_run_directory_has_its_files(tiny_run):
 
 def test_resume_continues_the_run(tiny_run):
     run_dir, _ = tiny_run
-    assert main(["--resume", str(run_dir), "--timesteps", "512", "--no-progress", "--no-report",
-                 "-v", "0"]) == 0
+    assert (
+        main(
+            [
+                "--resume",
+                str(run_dir),
+                "--timesteps",
+                "512",
+                "--no-progress",
+                "--no-report",
+                "-v",
+                "0",
+            ]
+        )
+        == 0
+    )
     meta = json.loads((run_dir / "run.json").read_text())
     assert meta["total_timesteps"] == 1024 + 512
     assert meta["resumes"] == 1

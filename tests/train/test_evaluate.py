@@ -25,8 +25,23 @@ def test_wilson_interval_known_values():
 @pytest.fixture(scope="module")
 def report(tmp_path_factory):
     out = tmp_path_factory.mktemp("eval")
-    assert main(["--env", "tether_env/Deploy-v0", "--policy", "damper", "--episodes", "6",
-                 "--out", str(out), "-v", "0"]) == 0
+    assert (
+        main(
+            [
+                "--env",
+                "tether_env/Deploy-v0",
+                "--policy",
+                "damper",
+                "--episodes",
+                "6",
+                "--out",
+                str(out),
+                "-v",
+                "0",
+            ]
+        )
+        == 0
+    )
     return out
 
 
@@ -62,8 +77,18 @@ def test_plots_are_real_pngs_with_content(report, name):
 
 def test_unknown_policy_lists_the_valid_ones(tmp_path, capsys):
     with pytest.raises(SystemExit):
-        main(["--env", "tether_env/Deploy-v0", "--policy", "nope", "--episodes", "1",
-              "--out", str(tmp_path)])
+        main(
+            [
+                "--env",
+                "tether_env/Deploy-v0",
+                "--policy",
+                "nope",
+                "--episodes",
+                "1",
+                "--out",
+                str(tmp_path),
+            ]
+        )
     err = capsys.readouterr().err
     assert "unknown policy 'nope'" in err
     for valid in ("sine", "smooth", "damper"):
