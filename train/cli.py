@@ -2,8 +2,8 @@
 
 With no arguments it runs the main job: PPO on ``tether_env/Deploy-v0`` with the budget of
 ``train/hyperparams/ppo.yml`` (behaviour-cloning warm start + 1.5M PPO steps: about 5 minutes
-on 2 free CPU cores, progress bar included), then evaluates the agent against the three baselines on held-out seeds and writes the
-report into the run directory.
+on 2 free CPU cores, progress bar included), then evaluates the agent against the three
+baselines on held-out seeds and writes the report into the run directory.
 """
 
 from __future__ import annotations
