@@ -1,7 +1,7 @@
 """Command line of ``python -m train`` (thin argparse over :func:`train.run.train`).
 
 With no arguments it runs the main job: PPO on ``tether_env/Deploy-v0`` with the budget of
-``train/hyperparams/ppo.yml`` (behaviour-cloning warm start + 1.5M PPO steps: about 5 minutes
+``train/hyperparams/ppo.yml`` (behaviour-cloning warm start + 1.5M PPO steps: about 3 minutes
 on 2 free CPU cores, progress bar included), then evaluates the agent against the three
 baselines on held-out seeds and writes the report into the run directory.
 """
