@@ -134,10 +134,13 @@ class TetherFormationVectorEnv(VectorEnv):
             "cost": (slack > 0).astype(np.float64),
             "slack_fraction_step": slack,
         }
+        parts = batch.parts.T.copy()  # one copy, then row views per reward term
         for k, name in enumerate(core.REWARD_NAMES):
-            infos[f"reward_{name}"] = batch.parts[:, k].copy()
+            infos[f"reward_{name}"] = parts[k]
+        mask = active.copy()  # the per-step keys share one (read-only) mask
+        mask.flags.writeable = False
         for key in list(infos):
-            infos[f"_{key}"] = active.copy()
+            infos[f"_{key}"] = mask
         return infos
 
     def _add_episode_infos(self, infos: dict, ended: np.ndarray) -> None:

@@ -26,7 +26,7 @@ from .params import FormationParams
 from .state import FormationState, from_orbital_frame, make_state
 
 _FIXED_POINT_ITER = 100
-_FIXED_POINT_TOL = 1e-15
+_FIXED_POINT_TOL = 1e-14
 EQ43_RELATIVE_TOL = 1e-6
 
 
@@ -56,7 +56,7 @@ def steady_spin_geometry(mu: np.ndarray, stretched_12: tuple[float, float]) -> n
 def steady_spin_tension_coefficients(
     mu: np.ndarray, positions: np.ndarray, inertial_spin: float, n3: float
 ) -> np.ndarray:
-    """Normalised tensions k_j (3,) that hold ``positions`` (3, 2) in rigid spin (least squares)."""
+    """Normalised tensions k_j (3,) that hold ``positions`` (3, 2) in rigid spin."""
     demand = -mu[:, None] * positions * np.array([inertial_spin**2 + 2 * n3, inertial_spin**2 - n3])
     pairs = ((0, 1), (1, 2), (2, 0))
     matrix = np.zeros((6, 3))
@@ -64,8 +64,8 @@ def steady_spin_tension_coefficients(
         d = positions[b] - positions[a]
         matrix[2 * a : 2 * a + 2, j] += d
         matrix[2 * b : 2 * b + 2, j] -= d
-    k, *_ = np.linalg.lstsq(matrix, demand.reshape(-1), rcond=None)
-    return k
+    # the 6 equations are consistent (3 are implied by force and torque balance): normal equations
+    return np.linalg.solve(matrix.T @ matrix, matrix.T @ demand.reshape(-1))
 
 
 def _solve_equilibrium(params, spin_rate, lengths, inertial_spin, n3):

@@ -84,6 +84,12 @@ def anomaly_from_time_v(t, e):  # pragma: no cover - thin numpy ufunc wrapper
 
 
 @vectorize(["float64(float64, float64)"], cache=True)
+def anomaly_rate_v(theta, e):  # pragma: no cover - thin numpy ufunc wrapper
+    """Vectorised :func:`anomaly_rate`."""
+    return anomaly_rate(theta, e)
+
+
+@vectorize(["float64(float64, float64)"], cache=True)
 def time_from_anomaly_v(theta, e):  # pragma: no cover - thin numpy ufunc wrapper
     """Vectorised :func:`time_from_anomaly`."""
     return time_from_anomaly(theta, e)

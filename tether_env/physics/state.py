@@ -23,7 +23,7 @@ import numpy as np
 
 from .. import _validation as check
 from .kernel import TETHER_A, TETHER_B
-from .orbit import anomaly_rate, tidal_factor, time_from_anomaly
+from .orbit import anomaly_rate, anomaly_rate_v, tidal_factor, time_from_anomaly
 from .params import FormationParams
 
 
@@ -110,7 +110,7 @@ def to_orbital_frame(
     """
     theta = np.asarray(anomaly_rad, dtype=np.float64)
     rot = _rotation_z(theta)  # columns: R-hat, S-hat, Z-hat in inertial axes
-    rate = np.vectorize(anomaly_rate)(theta, e)
+    rate = anomaly_rate_v(theta, e)
     omega_cross_r = (
         np.stack([-position_m[..., 1], position_m[..., 0], np.zeros_like(position_m[..., 0])], -1)
         * rate[:, None, None]
@@ -150,7 +150,7 @@ def paper_coordinates(
     eta = np.arcsin(np.clip(x0 / r, -1.0, 1.0))
     beta_dot = (y0 * vz - z0 * vy) / rho2
     eta_dot = (vx * r - x0 * r_dot) / (r * np.sqrt(rho2))
-    rate = np.vectorize(anomaly_rate)(theta, e)[:, None]
+    rate = anomaly_rate_v(theta, e)[:, None]
     return {
         "r": r,
         "beta": beta,
