@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 
@@ -49,8 +49,6 @@ def initial_state(scenario: Scenario, damping: float = 0.0):
     tilt = math.radians(scenario.tilt_deg)
     ct, st = math.cos(tilt), math.sin(tilt)
     rot = np.array([[1.0, 0.0, 0.0], [0.0, ct, -st], [0.0, st, ct]])  # about X = local vertical
-    from dataclasses import replace
-
     state = replace(state, position_m=state.position_m @ rot.T, velocity=state.velocity @ rot.T)
     return params, state
 

@@ -10,7 +10,7 @@ import numpy as np
 from gymnasium import spaces
 
 from . import core
-from .batch import EpisodeBatch, max_episode_steps
+from .batch import EpisodeBatch
 from .config import RewardWeights, TaskConfig, sample_scenario
 
 
@@ -160,7 +160,6 @@ class TetherFormationEnv(gym.Env):
         self._batch = EpisodeBatch.allocate(1, self.task)
         self._active = np.ones(1, dtype=np.bool_)
         self._needs_reset = True
-        self.spec_max_steps = max_episode_steps(self.task)
 
     # -- Gymnasium API -----------------------------------------------------------------------------
     def reset(self, *, seed: int | None = None, options: dict | None = None):

@@ -17,7 +17,6 @@ from .formation_env import (
     action_space,
     make_task,
     observation_space,
-    step_info,
     validate_action,
 )
 
@@ -178,6 +177,3 @@ class TetherFormationVectorEnv(VectorEnv):
         from .render import render_frame
 
         return tuple(render_frame(self._batch, i) for i in range(self.num_envs))
-
-    def step_info_row(self, i: int) -> dict:  # pragma: no cover - convenience
-        return step_info(self._batch, i)

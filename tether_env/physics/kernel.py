@@ -88,29 +88,13 @@ def new_stats() -> np.ndarray:
 
 
 @njit(cache=True, error_model="numpy")
-def accelerations(
-    pos,
-    vel,
-    theta,
-    theta_dot,
-    e,
-    mu,
-    stiffness,
-    damping,
-    tidal,
-    law_kind,
-    law_start,
-    law_span,
-    li,
-    lf,
-    off0,
-    off_u,
-    off_s,
-    off_th,
-    acc,
-    strain,
-):
-    """Fill ``acc`` (3, 3) and ``strain`` (3,) for the state at anomaly ``theta``; return #slack."""
+def accelerations(pos, vel, theta, theta_dot, e, mu, stiffness, damping, tidal, reel, acc, strain):
+    """Fill ``acc`` (3, 3) and ``strain`` (3,) for the state at anomaly ``theta``; return #slack.
+
+    ``reel`` = (law_kind, law_start, law_span, l_i (3,), l_f (3,), offset (3,), offset rate (3,),
+    offset slope (3,), offset anomaly): the unstretched-length law plus the rate offset.
+    """
+    law_kind, law_start, law_span, li, lf, off0, off_u, off_s, off_th = reel
     if tidal:
         c = math.cos(theta)
         s = math.sin(theta)
@@ -237,6 +221,7 @@ def advance(
     """
     acc = np.empty((3, 3))
     strain = np.empty(3)
+    reel = (law_kind, law_start, law_span, li, lf, off0, off_u, off_s, off_th)
     t = t0
     theta_a = anomaly_from_time(t, e)
     rate_a = anomaly_rate(theta_a, e)
@@ -276,26 +261,7 @@ def advance(
                         local / node_len, node_len, theta_a, rate_a, theta_b, rate_b
                     )
                 n_slack = accelerations(
-                    pos,
-                    vel,
-                    theta,
-                    theta_dot,
-                    e,
-                    mu,
-                    stiffness,
-                    damping,
-                    tidal,
-                    law_kind,
-                    law_start,
-                    law_span,
-                    li,
-                    lf,
-                    off0,
-                    off_u,
-                    off_s,
-                    off_th,
-                    acc,
-                    strain,
+                    pos, vel, theta, theta_dot, e, mu, stiffness, damping, tidal, reel, acc, strain
                 )
                 _record(stats, strain, n_slack, theta)
                 dk = KICK[stage] * h

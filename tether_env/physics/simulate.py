@@ -10,7 +10,6 @@ import numpy as np
 
 from .. import _validation as check
 from .kernel import (
-    N_STATS,
     STAT_COLLAPSE_ANOMALY,
     STAT_EVALS,
     STAT_MAX_STRAIN,
@@ -224,7 +223,6 @@ def simulate(
         out_vel,
         stats,
     )
-    assert stats.shape == (N_STATS,)
     if done < n_out:
         warnings.warn(
             f"the state became non-finite near anomaly {anomalies[done]!r} rad; "
