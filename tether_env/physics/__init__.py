@@ -4,7 +4,7 @@ Imports only numpy, numba and scipy (and ``tether_env.errors``).
 """
 
 from .equilibrium import SlackStartWarning, equilibrium_state, steady_spin_unstretched_l30
-from .kernel import advance, advance_batch, new_stats
+from .kernel import advance, new_stats
 from .orbit import anomaly_from_time, anomaly_rate, tidal_factor, time_from_anomaly
 from .params import FormationParams
 from .reel import ConstantLengths, CosineLaw, QuinticLaw, ReelLaw, ReelRateOffset, SineLaw
@@ -39,7 +39,6 @@ __all__ = [
     "SubstepStats",
     "Trajectory",
     "advance",
-    "advance_batch",
     "angular_momentum",
     "anomaly_from_time",
     "anomaly_rate",

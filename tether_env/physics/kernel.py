@@ -30,7 +30,7 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from numba import njit, prange
+from numba import njit
 
 from .orbit import anomaly_from_time, anomaly_rate
 from .reel import law_shape
@@ -286,66 +286,3 @@ def advance(
         out_pos[k] = pos
         out_vel[k] = vel
     return t_targets.shape[0]
-
-
-@njit(cache=True, parallel=True, error_model="numpy")
-def advance_batch(
-    pos,
-    vel,
-    t0,
-    t_target,
-    n_steps,
-    e,
-    mu,
-    stiffness,
-    damping,
-    tidal,
-    law_kind,
-    law_start,
-    law_span,
-    li,
-    lf,
-    off0,
-    off_u,
-    off_s,
-    off_th,
-    stats,
-    done,
-):
-    """Advance B independent formations to their own ``t_target`` (B,) in parallel.
-
-    Every array has a leading batch axis B; the per-formation work is :func:`advance` with a single
-    target. ``done`` (B,) receives 1 where the target was reached with a finite state.
-    """
-    nb = pos.shape[0]
-    for b in prange(nb):
-        targets = np.empty(1)
-        targets[0] = t_target[b]
-        steps = np.empty(1, dtype=np.int64)
-        steps[0] = n_steps[b]
-        out_p = np.empty((1, 3, 3))
-        out_v = np.empty((1, 3, 3))
-        done[b] = advance(
-            pos[b],
-            vel[b],
-            t0[b],
-            targets,
-            steps,
-            e[b],
-            mu[b],
-            stiffness[b],
-            damping[b],
-            tidal[b],
-            law_kind[b],
-            law_start[b],
-            law_span[b],
-            li[b],
-            lf[b],
-            off0[b],
-            off_u[b],
-            off_s[b],
-            off_th[b],
-            out_p,
-            out_v,
-            stats[b],
-        )
