@@ -63,6 +63,9 @@ def test_bad_law_and_simulation_arguments_raise():
         simulate(FormationParams(), state, -1.0)
     with pytest.raises(ValueError, match="output_step_deg must be > 0"):
         simulate(FormationParams(), state, 1.0, output_step_deg=0.0)
+    for bad in (0, 2.5, math.nan):
+        with pytest.raises(ValueError, match="steps_per_orbit"):
+            simulate(FormationParams(), state, 1.0, steps_per_orbit=bad)
     with pytest.raises(ValueError, match="r_m must be a finite pair"):
         state_from_paper(
             FormationParams(),

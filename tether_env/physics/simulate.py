@@ -197,9 +197,10 @@ def simulate(
         )
         steps_per_orbit = default_steps_per_orbit(params, lengths, spin)
     else:
-        steps_per_orbit = int(steps_per_orbit)
-        if steps_per_orbit < 1:
-            raise ValueError(f"steps_per_orbit must be >= 1, got {steps_per_orbit!r}")
+        value = check.finite_float("steps_per_orbit", steps_per_orbit)
+        if value < 1 or not value.is_integer():
+            raise ValueError(f"steps_per_orbit must be an integer >= 1, got {steps_per_orbit!r}")
+        steps_per_orbit = int(value)
     durations = np.diff(np.concatenate([[state.time], targets]))
     n_steps = np.maximum(1, np.ceil(durations * steps_per_orbit / TWO_PI - 1e-9)).astype(np.int64)
     pos = np.array(state.position_m)
