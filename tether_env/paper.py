@@ -42,7 +42,6 @@ from tether_env.physics import (
     Trajectory,
     equilibrium_state,
     simulate,
-    state_after,
     steady_spin_unstretched_l30,
 )
 
@@ -394,7 +393,7 @@ def minimum_taut_duration(params, initial, final, spin, cfg: StudyConfig) -> flo
 def _manoeuvre_case(params, initial, final, spin, tau, cfg: StudyConfig) -> dict:
     """Run one manoeuvre and measure its end state: spin vs Eq 63, breathing by FFT."""
     traj, law = _manoeuvre(params, initial, final, spin, tau, cfg.settle_orbits, 2.0)
-    after = run(params, state_after(params, traj), 1.0, output_step_deg=FFT_STEP_DEG)
+    after = run(params, traj.state(), 1.0, output_step_deg=FFT_STEP_DEG)
     during = traj.anomaly <= law.end_anomaly_rad
     return {
         "tau": tau, "verdict": verdict(traj), "stats": _stats_text(traj),

@@ -84,3 +84,35 @@ def test_nonfinite_state_terminates_with_reason():
     acc[core.A_COLLAPSE] = np.inf
     code = core.termination(prm, acc, 0.0, np.ones(3), np.zeros(10), False)
     assert core.END_REASONS[code] == "nonfinite"
+
+
+def test_compiled_kinematics_match_the_physics_frame_conversion():
+    """The env core's compiled beta_1, beta'_1, eta_i, eta'_i (used for observations) agree with
+    tether_env.physics.paper_coordinates, and its spin with H_z / I_z, on a tilted eccentric
+    state."""
+    from tether_env.physics import angular_momentum, paper_coordinates
+
+    env = gym.make("tether_env/Deploy-v0").unwrapped
+    env.reset(seed=8, options={"tilt_deg": 5.0, "eccentricity": 0.15, "out_of_plane_rate": 0.05})
+    for _ in range(37):
+        env.step(np.full(3, 0.2))
+    b = env._batch
+    e = float(b.prm[0, core.P_E])
+    kin = np.empty(10)
+    core.formation_kinematics(
+        b.pos[0], b.vel[0], b.theta[0], e, b.prm[0, core.P_MU : core.P_MU + 3], kin
+    )
+    c = paper_coordinates(b.pos[:1], b.vel[:1], b.theta[:1], e)
+    np.testing.assert_allclose(
+        np.mod(kin[0] - c["beta"][0, 0] + np.pi, 2 * np.pi) - np.pi, 0.0, atol=1e-12
+    )
+    np.testing.assert_allclose(kin[1], c["beta_rate"][0, 0], rtol=1e-10)
+    np.testing.assert_allclose(kin[2:5], c["eta"][0], atol=1e-12)
+    np.testing.assert_allclose(kin[5:8], c["eta_rate"][0], rtol=1e-9, atol=1e-12)
+    params, _ = initial_state(env.scenario)
+    from tether_env.physics import FormationState
+
+    state = FormationState(b.pos[0], b.vel[0], float(b.theta[0]), float(b.time[0]), np.ones(3))
+    h = angular_momentum(params, state)[2]
+    inertia = np.sum(params.mu * (b.pos[0, :, 0] ** 2 + b.pos[0, :, 1] ** 2))
+    assert kin[8] == pytest.approx(h / inertia, rel=1e-12)

@@ -1,4 +1,4 @@
-"""The SB3 VecEnv adapter: same-step autoreset with terminal observations, and SB3 can train on it."""
+"""The SB3 VecEnv adapter: same-step autoreset with terminal observations; SB3 trains on it."""
 
 import numpy as np
 import pytest

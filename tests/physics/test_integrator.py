@@ -9,7 +9,6 @@ from tether_env.physics import (
     equilibrium_state,
     jacobi_integral,
     simulate,
-    state_after,
     state_from_paper,
 )
 from tether_env.physics.kernel import DRIFT, KICK
@@ -63,7 +62,7 @@ def test_jacobi_integral_conserved_over_ten_orbits(paper_params, paper_state):
     traj = simulate(paper_params, paper_state, 10 * TWO_PI, output_step_deg=30)
     j0 = jacobi_integral(paper_params, paper_state)
     drift = [
-        abs(jacobi_integral(paper_params, traj.state(paper_params, k)) - j0) / abs(j0)
+        abs(jacobi_integral(paper_params, traj.state(k)) - j0) / abs(j0)
         for k in range(0, traj.anomaly.size, 12)
     ]
     assert max(drift) < 1e-10
@@ -84,9 +83,7 @@ def test_angular_momentum_conserved_without_gravity_gradient():
     state = _perturbed_unequal_state(FormationParams(mass_ratios=(0.3, 0.3, 0.4), stiffness_m=1e7))
     traj = simulate(params, state, 2 * TWO_PI, output_step_deg=30)
     h0 = angular_momentum(params, state)
-    h = np.array(
-        [angular_momentum(params, traj.state(params, k)) for k in range(traj.anomaly.size)]
-    )
+    h = np.array([angular_momentum(params, traj.state(k)) for k in range(traj.anomaly.size)])
     assert np.max(np.abs(h - h0)) / np.linalg.norm(h0) < 1e-12
 
 
@@ -96,12 +93,7 @@ def test_angular_momentum_conserved_for_equal_masses_circular_orbit(paper_params
     reeling)."""
     traj = simulate(paper_params, paper_state, 2 * TWO_PI, output_step_deg=10)
     h0 = angular_momentum(paper_params, paper_state)
-    h = np.array(
-        [
-            angular_momentum(paper_params, traj.state(paper_params, k))
-            for k in range(traj.anomaly.size)
-        ]
-    )
+    h = np.array([angular_momentum(paper_params, traj.state(k)) for k in range(traj.anomaly.size)])
     assert np.max(np.abs(h - h0)) / np.linalg.norm(h0) < 1e-9
 
 
@@ -110,9 +102,7 @@ def test_angular_momentum_changes_by_the_gravity_gradient_torque():
     params = FormationParams(mass_ratios=(0.3, 0.3, 0.4), stiffness_m=1e7)
     state = _perturbed_unequal_state(params)
     traj = simulate(params, state, TWO_PI, output_step_deg=0.25)
-    h = np.array(
-        [angular_momentum(params, traj.state(params, k))[2] for k in range(traj.anomaly.size)]
-    )
+    h = np.array([angular_momentum(params, traj.state(k))[2] for k in range(traj.anomaly.size)])
     # torque_z = sum mu_i (rho_i x 3 (rho_i . R) R)_z = -3 sum mu_i (rho . R)(rho . S)
     p = traj.position_m  # axes (normal, vertical, along-track)
     torque = -3.0 * np.sum(params.mu * p[..., 1] * p[..., 2], axis=-1)
@@ -126,9 +116,7 @@ def test_angular_momentum_changes_by_the_gravity_gradient_torque():
 def test_state_after_chains_runs(paper_params, paper_state):
     whole = simulate(paper_params, paper_state, 0.2, output_step_deg=5, steps_per_orbit=20000)
     half = simulate(paper_params, paper_state, 0.1, output_step_deg=5, steps_per_orbit=20000)
-    rest = simulate(
-        paper_params, state_after(paper_params, half), 0.2, output_step_deg=5, steps_per_orbit=20000
-    )
+    rest = simulate(paper_params, half.state(), 0.2, output_step_deg=5, steps_per_orbit=20000)
     np.testing.assert_allclose(
         rest.inertial_position_m[-1], whole.inertial_position_m[-1], rtol=0, atol=1e-9
     )

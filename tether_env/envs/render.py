@@ -17,6 +17,7 @@ import numpy as np  # noqa: E402
 from matplotlib.backends.backend_agg import FigureCanvasAgg  # noqa: E402
 
 from ..physics.kernel import TETHER_A, TETHER_B  # noqa: E402
+from ..physics.state import to_orbital_frame  # noqa: E402
 from . import core  # noqa: E402
 
 FRAME_SIZE_IN = (6.4, 3.6)
@@ -25,18 +26,25 @@ SLACK_COLOR = "#d62728"
 STRAIN_CMAP = "viridis"
 
 
-def orbital_plane_positions(pos: np.ndarray, theta: float) -> np.ndarray:
-    """(3, 3) inertial positions -> (3, 3) (along-track, vertical, normal) coordinates [m]."""
-    c, s = math.cos(theta), math.sin(theta)
-    vertical = pos[:, 0] * c + pos[:, 1] * s
-    along = -pos[:, 0] * s + pos[:, 1] * c
-    return np.column_stack([along, vertical, pos[:, 2]])
+# paper axes (x0 normal, y0 vertical, z0 along-track) -> drawing (along-track, vertical, normal)
+_DRAWING_AXES = [2, 1, 0]
+
+
+def orbital_plane_positions(batch, i: int) -> np.ndarray:
+    """(3, 3) positions of row ``i`` in (along-track, vertical, normal) coordinates [m]."""
+    pos, _ = to_orbital_frame(
+        batch.pos[i][None],
+        batch.vel[i][None],
+        batch.theta[i : i + 1],
+        float(batch.prm[i, core.P_E]),
+    )
+    return pos[0][:, _DRAWING_AXES]
 
 
 def render_frame(batch, i: int) -> np.ndarray:
     """RGB frame (H, W, 3) uint8 of row ``i`` of an ``EpisodeBatch``."""
     theta = float(batch.theta[i])
-    xy = orbital_plane_positions(batch.pos[i], theta)
+    xy = orbital_plane_positions(batch, i)
     lengths, rates = np.empty(3), np.empty(3)
     core.unstretched_lengths(batch.prm[i], batch.ctrl[i], theta, lengths, rates)
     strain = np.linalg.norm(xy[TETHER_B] - xy[TETHER_A], axis=1) / lengths - 1.0

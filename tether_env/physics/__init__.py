@@ -14,7 +14,6 @@ from .simulate import (
     default_steps_per_orbit,
     fastest_frequency,
     simulate,
-    state_after,
 )
 from .state import (
     FormationState,
@@ -50,7 +49,6 @@ __all__ = [
     "new_stats",
     "paper_coordinates",
     "simulate",
-    "state_after",
     "state_from_paper",
     "steady_spin_unstretched_l30",
     "strains",

@@ -22,7 +22,7 @@ from .kernel import (
 from .orbit import TWO_PI, anomaly_rate, time_from_anomaly_v
 from .params import FormationParams
 from .reel import ConstantLengths, ReelLaw, ReelRateOffset
-from .state import FormationState, make_state, paper_coordinates, strains, to_orbital_frame
+from .state import FormationState, paper_coordinates, strains, to_orbital_frame
 
 # Phase advance of the fastest mode per integrator step [rad]. 0.30 rad gives < 1e-6 relative strain
 # error over an orbit at C_t = 1e5 (see benchmarks/bench_physics.py and tests/physics).
@@ -99,8 +99,8 @@ class Trajectory:
     stats: SubstepStats
     steps_per_orbit: int
 
-    def state(self, params: FormationParams, index: int = -1) -> FormationState:
-        """The :class:`FormationState` at sample ``index``."""
+    def state(self, index: int = -1) -> FormationState:
+        """The :class:`FormationState` at sample ``index`` (default: the last, to chain runs)."""
         return FormationState(
             self.inertial_position_m[index],
             self.inertial_velocity[index],
@@ -266,15 +266,4 @@ def _trajectory(params, state, anomalies, times, pos, vel, reel, offset, stats, 
         inertial_velocity=vel,
         stats=SubstepStats.from_array(stats),
         steps_per_orbit=steps_per_orbit,
-    )
-
-
-def state_after(params: FormationParams, trajectory: Trajectory) -> FormationState:
-    """Final state of a trajectory (convenience for chaining runs)."""
-    return make_state(
-        params,
-        trajectory.inertial_position_m[-1],
-        trajectory.inertial_velocity[-1],
-        float(trajectory.anomaly[-1]),
-        trajectory.unstretched_length_m[-1],
     )
