@@ -17,13 +17,21 @@ RETRIEVE = {
 SOFT = {"stiffness_m": 1e6, "control_interval_deg": 1.0, "spin_rate_error_scale": 1e-2}
 STIFF = {"stiffness_m": 1e8, "control_interval_deg": 0.1, "spin_rate_error_scale": 1e-3}
 
+V0_KWARGS = {
+    "Deploy": {**SOFT, **DEPLOY},
+    "Retrieve": {**SOFT, **RETRIEVE},
+    "DeployStiff": {**STIFF, **DEPLOY},
+    "RetrieveStiff": {**STIFF, **RETRIEVE},
+}
+# v1: same dynamics, scenarios and action; the v1 reward, termination and observation (see the
+# env docstring's Version History). v0 stays registered unchanged so its results reproduce.
+V1 = {"version": 1, "phase_per_step_rad": 0.8}
 ENV_KWARGS = {
-    "tether_env/Deploy-v0": {**SOFT, **DEPLOY},
-    "tether_env/Retrieve-v0": {**SOFT, **RETRIEVE},
-    "tether_env/DeployStiff-v0": {**STIFF, **DEPLOY},
-    "tether_env/RetrieveStiff-v0": {**STIFF, **RETRIEVE},
+    **{f"tether_env/{name}-v1": {**kwargs, **V1} for name, kwargs in V0_KWARGS.items()},
+    **{f"tether_env/{name}-v0": dict(kwargs) for name, kwargs in V0_KWARGS.items()},
 }
 ENV_IDS = tuple(ENV_KWARGS)
+DEFAULT_ENV_ID = "tether_env/Deploy-v1"
 
 
 def register_envs() -> None:

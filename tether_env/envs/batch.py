@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, replace
+from dataclasses import dataclass
 
 import numpy as np
 
@@ -12,9 +12,7 @@ from ..physics import (
     FormationParams,
     SineLaw,
     default_steps_per_orbit,
-    equilibrium_state,
-    paper_coordinates,
-    state_from_paper,
+    perturbed_equilibrium_state,
 )
 from ..physics.kernel import N_STATS
 from . import core
@@ -30,26 +28,16 @@ def initial_state(scenario: Scenario, damping: float = 0.0):
         eccentricity=scenario.eccentricity,
         damping=damping,
     )
-    eq = equilibrium_state(
-        params, scenario.spin_rate, scenario.initial_lengths_m, 0.0, orbit_consistent=True
-    )
-    c = paper_coordinates(eq.position_m[None], eq.velocity[None], np.zeros(1), params.eccentricity)
-    spin = scenario.spin_rate + np.asarray(scenario.spin_rate_error)
-    state = state_from_paper(
+    state = perturbed_equilibrium_state(
         params,
-        c["r"][0, :2],
-        c["beta"][0, :2],
-        np.zeros(2),
-        np.zeros(2),
-        spin,
-        np.asarray(scenario.out_of_plane_rate),
+        scenario.spin_rate,
         scenario.initial_lengths_m,
         0.0,
+        orbit_consistent=True,
+        spin_rate_error=scenario.spin_rate_error,
+        out_of_plane_rate=scenario.out_of_plane_rate,
+        tilt_rad=math.radians(scenario.tilt_deg),
     )
-    tilt = math.radians(scenario.tilt_deg)
-    ct, st = math.cos(tilt), math.sin(tilt)
-    rot = np.array([[1.0, 0.0, 0.0], [0.0, ct, -st], [0.0, st, ct]])  # about X = local vertical
-    state = replace(state, position_m=state.position_m @ rot.T, velocity=state.velocity @ rot.T)
     return params, state
 
 
@@ -83,7 +71,7 @@ class EpisodeBatch:
             ctrl=np.zeros((n, core.N_CTRL)),
             acc=np.zeros((n, core.N_ACC)),
             istats=np.zeros((n, N_STATS)),
-            obs=np.zeros((n, core.obs_size(task.action_dim))),
+            obs=np.zeros((n, core.obs_size(task.action_dim, task.version))),
             parts=np.zeros((n, core.N_REWARD)),
             ripple_hist=np.zeros((n, max_steps + 1)),
             codes=np.zeros(n, dtype=np.int64),
@@ -230,8 +218,10 @@ def row_constants(scenario: Scenario, task: TaskConfig, params: FormationParams)
     # per-step terms are rates per degree of true anomaly, so returns do not depend on the
     # control interval (1 deg soft, 0.1 deg stiff)
     per_step = task.control_interval_deg / REWARD_REFERENCE_INTERVAL_DEG
+    # v1 ends the episode at the first slack substep: its slack weight is a one-off penalty
+    slack = w.slack if task.version >= 1 else w.slack * per_step
     row[core.P_W_SLACK : core.P_W_SUCCESS + 1] = (
-        w.slack * per_step,
+        slack,
         w.ripple * per_step,
         w.tracking * per_step,
         w.effort * per_step,
@@ -239,4 +229,7 @@ def row_constants(scenario: Scenario, task: TaskConfig, params: FormationParams)
         w.collapse,
         w.success,
     )
+    row[core.P_VERSION] = task.version
+    row[core.P_W_ALIVE] = w.alive * per_step
+    row[core.P_RIPPLE_CAP] = w.ripple_cap
     return row

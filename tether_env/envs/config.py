@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field, fields, replace
+from dataclasses import dataclass, fields, replace
 from typing import Any
 
 import numpy as np
@@ -14,14 +14,23 @@ from ..analysis import critical_spin_rate
 ACTION_MODES = ("hold", "value_slope")
 
 
+TASK_VERSIONS = (0, 1)
+
+
 @dataclass(frozen=True)
 class RewardWeights:
-    """Weights of the reward terms (see the env docstring for the formula).
+    """Weights of the reward terms (see the env docstring for the formula of each task version).
 
-    Per step: ``slack`` x fraction of substeps with a slack tether, ``ripple`` x mean relative
-    strain ripple, ``tracking`` x mean |length offset| / offset limit, ``effort`` x mean action^2.
-    At the episode end: ``final_length`` x max relative final-length error (of |l_f - l_i|),
-    ``collapse`` if the formation collapsed, and ``success`` added on success.
+    v0 (``RewardWeights()``). Per step: ``slack`` x fraction of substeps with a slack tether,
+    ``ripple`` x mean relative strain ripple, ``tracking`` x mean |length offset| / offset limit,
+    ``effort`` x mean action^2. At the episode end: ``final_length`` x max relative final-length
+    error (of |l_f - l_i|), ``collapse`` if the formation collapsed, ``success`` added on success.
+
+    v1 (``RewardWeights.for_version(1)``). Per step: ``alive`` - ``ripple`` x min(rho, ``ripple_cap``)
+    / ``ripple_cap`` - ``effort`` x mean action^2 - ``final_length`` x the increase of the mean
+    relative length offset (a telescoping, potential-based form of the final-length error). The
+    first slack substep ends the episode with - ``slack``; any other failure with - ``collapse``;
+    ``success`` is added on success. ``tracking`` is unused in v1.
     """
 
     slack: float = 1.0
@@ -31,12 +40,37 @@ class RewardWeights:
     final_length: float = 300.0
     collapse: float = 100.0
     success: float = 50.0
+    alive: float = 0.0
+    ripple_cap: float = 1.0
 
     def __post_init__(self) -> None:
         for f in fields(self):
             value = check.finite_float(f"reward.{f.name}", getattr(self, f.name))
             if value < 0:
                 raise ValueError(f"reward.{f.name} must be >= 0, got {value!r}")
+        check.positive_float("reward.ripple_cap", self.ripple_cap)
+
+    @classmethod
+    def for_version(cls, version: int, **overrides: float) -> RewardWeights:
+        """The default weights of task ``version`` with ``overrides`` applied."""
+        base = V1_REWARD if version >= 1 else {}
+        return cls(**{**base, **overrides})
+
+
+# v1 defaults, per degree of true anomaly for the per-step terms. alive >= ripple + effort makes
+# every step's reward >= 0 before the length term, so ending an episode early never pays; slack >=
+# final_length x offset_limit_fraction makes failing worse than any length error still to come.
+V1_REWARD = {
+    "alive": 0.1,
+    "ripple": 0.05,
+    "ripple_cap": 1.0,
+    "effort": 0.02,
+    "tracking": 0.0,
+    "final_length": 100.0,
+    "slack": 50.0,
+    "collapse": 50.0,
+    "success": 20.0,
+}
 
 
 @dataclass(frozen=True)
@@ -66,7 +100,8 @@ class TaskConfig:
     success_length_tolerance: float = 0.01
     phase_per_step_rad: float = 0.5
     damping: float = 0.0
-    reward: RewardWeights = field(default_factory=RewardWeights)
+    version: int = 0
+    reward: RewardWeights | dict | None = None
 
     def __post_init__(self) -> None:
         check.positive_float("stiffness_m", self.stiffness_m)
@@ -111,8 +146,15 @@ class TaskConfig:
         check.in_range("mass_ratio_spread", self.mass_ratio_spread, 0.0, 1.0 / 6.0)
         if self.action_mode not in ACTION_MODES:
             raise ValueError(f"action_mode must be one of {ACTION_MODES}, got {self.action_mode!r}")
-        if not isinstance(self.reward, RewardWeights):
-            object.__setattr__(self, "reward", RewardWeights(**dict(self.reward)))
+        if self.version not in TASK_VERSIONS:
+            raise ValueError(f"version must be one of {TASK_VERSIONS}, got {self.version!r}")
+        if self.reward is None:
+            object.__setattr__(self, "reward", RewardWeights.for_version(self.version))
+        elif not isinstance(self.reward, RewardWeights):
+            reward = RewardWeights.for_version(self.version, **dict(self.reward))
+            object.__setattr__(self, "reward", reward)
+        if self.version >= 1:
+            _check_v1_reward(self.reward, self.offset_limit_fraction)
 
     @property
     def control_interval_rad(self) -> float:
@@ -125,6 +167,23 @@ class TaskConfig:
     def with_overrides(self, **kwargs: Any) -> TaskConfig:
         """A copy with fields replaced (validated)."""
         return replace(self, **kwargs)
+
+
+def _check_v1_reward(w: RewardWeights, offset_limit_fraction: float) -> None:
+    """The v1 reward's guarantees (surviving never scores below failing) hold for ``w``."""
+    if w.alive < w.ripple + w.effort:
+        raise ValueError(
+            f"reward.alive must be >= reward.ripple + reward.effort = {w.ripple + w.effort!r} in "
+            f"task version 1 (every step's reward stays >= 0), got {w.alive!r}"
+        )
+    worst_length = w.final_length * offset_limit_fraction
+    for name in ("slack", "collapse"):
+        if getattr(w, name) < worst_length:
+            raise ValueError(
+                f"reward.{name} must be >= reward.final_length x offset_limit_fraction = "
+                f"{worst_length!r} in task version 1 (failing costs more than any length error), "
+                f"got {getattr(w, name)!r}"
+            )
 
 
 def _check_range(name: str, value) -> None:

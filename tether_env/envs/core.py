@@ -39,7 +39,8 @@ P_LAW_KIND, P_LAW_START, P_LAW_SPAN, P_LI, P_LF = 6, 7, 8, 9, 12
 P_U, P_OFF_LIM, P_SPIN0, P_TAU, P_THETA_END, P_SPO, P_DTHETA = 15, 16, 17, 18, 19, 20, 21
 P_MAX_ETA, P_LEN_TOL, P_INERTIA0, P_TIDAL, P_SLOPE_MODE = 22, 23, 24, 25, 26
 P_W_SLACK, P_W_RIPPLE, P_W_TRACK, P_W_EFFORT, P_W_LEN, P_W_COLLAPSE, P_W_SUCCESS = range(27, 34)
-N_PRM = 34
+P_VERSION, P_W_ALIVE, P_RIPPLE_CAP = 34, 35, 36
+N_PRM = 37
 # --- control state (ctrl) ----------------------------------------------------------------------
 C_OFFSET, C_RATE, C_SLOPE, C_THETA_K, C_PREV_ACTION = 0, 3, 6, 9, 10
 N_CTRL = 16
@@ -48,12 +49,31 @@ A_EVALS, A_SLACK, A_MIN, A_MAX, A_COLLAPSE, A_STEPS, A_NONFINITE = 0, 1, 2, 5, 8
 A_RIPPLE_MAX = 11
 N_ACC = 12
 # --- reward parts (per step) -------------------------------------------------------------------
-R_SLACK, R_RIPPLE, R_TRACK, R_EFFORT, R_LENGTH, R_COLLAPSE, R_SUCCESS = range(7)
-N_REWARD = 7
-REWARD_NAMES = ("slack", "ripple", "tracking", "effort", "final_length", "collapse", "success")
+R_SLACK, R_RIPPLE, R_TRACK, R_EFFORT, R_LENGTH, R_COLLAPSE, R_SUCCESS, R_ALIVE = range(8)
+N_REWARD = 8
+REWARD_NAMES = (
+    "slack",
+    "ripple",
+    "tracking",
+    "effort",
+    "final_length",
+    "collapse",
+    "success",
+    "alive",
+)
 # --- termination codes -------------------------------------------------------------------------
-END_NONE, END_HORIZON, END_COLLAPSE, END_OUT_OF_PLANE, END_LENGTH, END_NONFINITE = range(6)
-END_REASONS = ("", "horizon", "collapse", "out_of_plane", "length_out_of_range", "nonfinite")
+END_NONE, END_HORIZON, END_COLLAPSE, END_OUT_OF_PLANE, END_LENGTH, END_NONFINITE, END_SLACK = range(
+    7
+)
+END_REASONS = (
+    "",
+    "horizon",
+    "collapse",
+    "out_of_plane",
+    "length_out_of_range",
+    "nonfinite",
+    "slack",  # task version 1 only: the first slack substep ends the episode
+)
 # Unstretched lengths must stay within [LENGTH_MIN_FACTOR, LENGTH_MAX_FACTOR] x the manoeuvre's
 # shorter / longer length; the offset saturation keeps them there, this is a safety net.
 LENGTH_MIN_FACTOR, LENGTH_MAX_FACTOR = 0.25, 2.0
@@ -66,11 +86,18 @@ OBS_TAU_SCALE = 1.5
 # collapsing formation (strain ~ -0.5, i.e. ~ -1000 eps_bar) reaches it.
 OBS_LIMIT = 100.0
 PEAK_ANGLES = np.radians(np.array([30.0, 90.0, 150.0]))
+# Task version 1 appends (eps - eps_ss) / eps_bar and its rate per tether, both x OBS_DEVIATION_SCALE
+# (a damped formation keeps them ~0.3); the rate is divided by the breathing frequency 3 sqrt(C/l)
+# [1/rad] of the equal-mass triangle, so the pair is the phase plane of the breathing mode.
+OBS_DEVIATION_SCALE = 10.0
+BREATHING_FREQUENCY_FACTOR = 3.0
+N_OBS_BASE = 30
+N_OBS_V1_EXTRA = 6
 
 
-def obs_size(action_dim: int) -> int:
+def obs_size(action_dim: int, version: int = 0) -> int:
     """Length of the observation vector for an action of ``action_dim`` numbers."""
-    return 30 + action_dim
+    return N_OBS_BASE + action_dim + (N_OBS_V1_EXTRA if version >= 1 else 0)
 
 
 @njit(cache=True, error_model="numpy")
@@ -180,6 +207,14 @@ def accumulate(acc, istats):
 
 
 @njit(cache=True, error_model="numpy")
+def out_of_plane_angle(p):
+    """eta of a satellite at ``p`` (3,) relative to the centre of mass: its elevation above the
+    orbital plane [rad]."""
+    r = math.sqrt(p[0] * p[0] + p[1] * p[1] + p[2] * p[2])
+    return math.asin(min(1.0, max(-1.0, p[2] / r)))
+
+
+@njit(cache=True, error_model="numpy")
 def formation_kinematics(pos, vel, theta, e, mu, out):
     """Orbital-frame angles of the formation: out = (beta_1, beta'_1, eta_1..3, eta'_1..3,
     inertial spin w [Omega], tidal factor n3). Rates are d/dtheta."""
@@ -198,7 +233,7 @@ def formation_kinematics(pos, vel, theta, e, mu, out):
             out[0] = math.atan2(along, vert)
             out[1] = (vert * dalong - along * dvert) / rho2 / rate
         r_dot = (vert * dvert + along * dalong + z * vz) / r
-        out[2 + i] = math.asin(min(1.0, max(-1.0, z / r)))
+        out[2 + i] = out_of_plane_angle(pos[i])
         out[5 + i] = (vz * r - z * r_dot) / (r * math.sqrt(rho2)) / rate
         h += mu[i] * (x * vel[i, 1] - y * vel[i, 0])
         inertia += mu[i] * (x * x + y * y)
@@ -218,6 +253,31 @@ def tether_strains(pos, lengths, out):
 
 
 @njit(cache=True, error_model="numpy")
+def tether_strain_rates(pos, vel, lengths, rates, theta_dot, out):
+    """d eps_j / d theta [1/rad] of each tether: relative speed along the tether over l_j0, minus
+    the reel's share (1 + eps) l_j0' / l_j0; ``vel`` are d/dt, ``rates`` d l_j0 / d theta."""
+    for j in range(3):
+        a, b = TETHER_A[j], TETHER_B[j]
+        d2 = 0.0
+        dv = 0.0
+        for c in range(3):
+            d = pos[b, c] - pos[a, c]
+            d2 += d * d
+            dv += d * (vel[b, c] - vel[a, c])
+        dist = math.sqrt(d2)
+        out[j] = (dv / dist / theta_dot - dist * rates[j] / lengths[j]) / lengths[j]
+
+
+@njit(cache=True, error_model="numpy")
+def mean_relative_offset(prm, ctrl):
+    """mean_j |o_j| / |l_f,j - l_i,j|: the final-length error if the episode ended now."""
+    total = 0.0
+    for j in range(3):
+        total += abs(ctrl[C_OFFSET + j]) / abs(prm[P_LF + j] - prm[P_LI + j])
+    return total / 3.0
+
+
+@njit(cache=True, error_model="numpy")
 def steady_strains(prm, lengths, spin_w, beta1, n3, out):
     """Equal-mass steady-spin strain of each tether at the current orientation (continuous Eqs
     14-30, see tether_env.analysis.continuous_spin); returns the mean steady strain."""
@@ -234,33 +294,52 @@ def steady_strains(prm, lengths, spin_w, beta1, n3, out):
 @njit(cache=True, error_model="numpy")
 def step_row(pos, vel, time, theta, prm, ctrl, acc, istats, action, obs, parts, ripple_hist):
     """One control step of one row. Returns (time, theta, end code)."""
+    offset_before = mean_relative_offset(prm, ctrl)
     apply_action(prm, ctrl, action, theta)
     time, theta, ok = advance_row(pos, vel, time, theta, prm, ctrl, istats)
     accumulate(acc, istats)
     lengths = np.empty(3)
     rates = np.empty(3)
     unstretched_lengths(prm, ctrl, theta, lengths, rates)
-    kin = np.empty(10)
-    strain = np.empty(3)
-    steady = np.empty(3)
-    if ok:
-        formation_kinematics(pos, vel, theta, prm[P_E], prm[P_MU : P_MU + 3], kin)
-        tether_strains(pos, lengths, strain)
-    else:
-        kin[:] = 0.0
-        strain[:] = 0.0
-    mean_ss = steady_strains(prm, lengths, kin[8], kin[0], kin[9], steady)
     step = int(acc[A_STEPS]) - 1
     ripple = 0.0
-    for j in range(3):
-        ripple += abs(strain[j] - steady[j]) / (3.0 * mean_ss)
+    if ok:
+        ripple = observe_state(pos, vel, theta, prm, ctrl, istats, lengths, rates, obs)
+    else:  # no state to observe: a finite, neutral observation, and the episode ends
+        obs[:] = 0.0
     if step < ripple_hist.shape[0]:
         ripple_hist[step] = ripple
     acc[A_RIPPLE_MAX] = max(acc[A_RIPPLE_MAX], ripple)
-    observe(prm, ctrl, istats, theta, lengths, rates, kin, strain, mean_ss, obs)
-    code = termination(prm, acc, theta, lengths, kin, ok)
-    reward_parts(prm, ctrl, acc, istats, action, ripple, lengths, code, parts)
+    code = termination(prm, acc, istats, theta, lengths, pos, vel, ok)
+    reward_parts(prm, ctrl, acc, istats, action, ripple, lengths, code, offset_before, parts)
     return time, theta, code
+
+
+@njit(cache=True, error_model="numpy")
+def observe_state(pos, vel, theta, prm, ctrl, istats, lengths, rates, obs):
+    """Fill ``obs`` from a finite state; returns the strain ripple rho (see the env docstring)."""
+    kin = np.empty(10)
+    strain = np.empty(3)
+    steady = np.empty(3)
+    formation_kinematics(pos, vel, theta, prm[P_E], prm[P_MU : P_MU + 3], kin)
+    tether_strains(pos, lengths, strain)
+    mean_ss = steady_strains(prm, lengths, kin[8], kin[0], kin[9], steady)
+    ripple = 0.0
+    for j in range(3):
+        ripple += abs(strain[j] - steady[j]) / (3.0 * mean_ss)
+    observe(prm, ctrl, istats, theta, lengths, rates, kin, strain, mean_ss, obs)
+    if prm[P_VERSION] >= 1.0:
+        strain_rate = np.empty(3)
+        theta_dot = anomaly_rate(theta, prm[P_E])
+        tether_strain_rates(pos, vel, lengths, rates, theta_dot, strain_rate)
+        base = obs.shape[0] - N_OBS_V1_EXTRA
+        for j in range(3):
+            omega = BREATHING_FREQUENCY_FACTOR * math.sqrt(prm[P_C] / lengths[j])
+            deviation = OBS_DEVIATION_SCALE * (strain[j] - steady[j]) / mean_ss
+            rate = OBS_DEVIATION_SCALE * strain_rate[j] / (omega * mean_ss)
+            obs[base + j] = min(OBS_LIMIT, max(-OBS_LIMIT, deviation))
+            obs[base + 3 + j] = min(OBS_LIMIT, max(-OBS_LIMIT, rate))
+    return ripple
 
 
 @njit(cache=True, error_model="numpy")
@@ -293,22 +372,24 @@ def observe(prm, ctrl, istats, theta, lengths, rates, kin, strain, mean_ss, obs)
         obs[26 + i] = kin[5 + i] / OBS_ETA_RATE_SCALE
     obs[28] = prm[P_SPIN0] / OBS_SPIN_SCALE
     obs[29] = prm[P_TAU] / OBS_TAU_SCALE
-    n_act = obs.shape[0] - 30
+    n_act = 6 if prm[P_SLOPE_MODE] > 0.5 else 3
     for j in range(n_act):
-        obs[30 + j] = ctrl[C_PREV_ACTION + j]
-    for k in range(obs.shape[0]):
+        obs[N_OBS_BASE + j] = ctrl[C_PREV_ACTION + j]
+    for k in range(N_OBS_BASE + n_act):
         obs[k] = min(OBS_LIMIT, max(-OBS_LIMIT, obs[k]))
 
 
 @njit(cache=True, error_model="numpy")
-def termination(prm, acc, theta, lengths, kin, ok):
+def termination(prm, acc, istats, theta, lengths, pos, vel, ok):
     """End code for the row (END_NONE if the episode goes on)."""
     if not ok or acc[A_NONFINITE] > 0:
         return END_NONFINITE
     if acc[A_COLLAPSE] < np.inf:
         return END_COLLAPSE
+    if prm[P_VERSION] >= 1.0 and istats[STAT_SLACK_EVALS] > 0:
+        return END_SLACK
     for i in range(3):
-        if abs(kin[2 + i]) > prm[P_MAX_ETA]:
+        if abs(out_of_plane_angle(pos[i])) > prm[P_MAX_ETA]:
             return END_OUT_OF_PLANE
     for j in range(3):
         short = min(prm[P_LI + j], prm[P_LF + j])
@@ -336,8 +417,17 @@ def final_length_error(prm, lengths):
 
 
 @njit(cache=True, error_model="numpy")
-def reward_parts(prm, ctrl, acc, istats, action, ripple, lengths, code, parts):
-    """Signed reward terms of this step (their sum is the reward)."""
+def reward_parts(prm, ctrl, acc, istats, action, ripple, lengths, code, offset_before, parts):
+    """Signed reward terms of this step (their sum is the reward); see the env docstring."""
+    for k in range(N_REWARD):
+        parts[k] = 0.0
+    effort = 0.0
+    for j in range(action.shape[0]):
+        effort += action[j] * action[j] / action.shape[0]
+    parts[R_EFFORT] = -prm[P_W_EFFORT] * effort
+    if prm[P_VERSION] >= 1.0:
+        _reward_parts_v1(prm, ctrl, acc, ripple, lengths, code, offset_before, parts)
+        return
     evals = max(istats[STAT_EVALS], 1.0)
     parts[R_SLACK] = -prm[P_W_SLACK] * istats[STAT_SLACK_EVALS] / evals
     parts[R_RIPPLE] = -prm[P_W_RIPPLE] * ripple
@@ -345,19 +435,35 @@ def reward_parts(prm, ctrl, acc, istats, action, ripple, lengths, code, parts):
     for j in range(3):
         track += abs(ctrl[C_OFFSET + j]) / (3.0 * prm[P_OFF_LIM])
     parts[R_TRACK] = -prm[P_W_TRACK] * track
-    effort = 0.0
-    for j in range(action.shape[0]):
-        effort += action[j] * action[j] / action.shape[0]
-    parts[R_EFFORT] = -prm[P_W_EFFORT] * effort
-    parts[R_LENGTH] = 0.0
-    parts[R_COLLAPSE] = 0.0
-    parts[R_SUCCESS] = 0.0
     if code != END_NONE:
         _, err_rel, within = final_length_error(prm, lengths)
         parts[R_LENGTH] = -prm[P_W_LEN] * min(err_rel, 1.0)
         if code == END_COLLAPSE or code == END_NONFINITE:
             parts[R_COLLAPSE] = -prm[P_W_COLLAPSE]
         if code == END_HORIZON and within and acc[A_SLACK] == 0.0:
+            parts[R_SUCCESS] = prm[P_W_SUCCESS]
+
+
+@njit(cache=True, error_model="numpy")
+def _reward_parts_v1(prm, ctrl, acc, ripple, lengths, code, offset_before, parts):
+    """Task version 1: bounded per-step terms, a telescoping length term, failure ends the episode.
+
+    The length term pays the change of mean_j |o_j| / |l_f - l_i| each step; it sums to the final
+    mean relative length error (the offset starts at 0), but arrives when the offset is made.
+    """
+    parts[R_ALIVE] = prm[P_W_ALIVE]
+    parts[R_RIPPLE] = -prm[P_W_RIPPLE] * min(ripple, prm[P_RIPPLE_CAP]) / prm[P_RIPPLE_CAP]
+    if code == END_NONFINITE:
+        parts[R_COLLAPSE] = -prm[P_W_COLLAPSE]
+        return
+    parts[R_LENGTH] = -prm[P_W_LEN] * (mean_relative_offset(prm, ctrl) - offset_before)
+    if code == END_SLACK:
+        parts[R_SLACK] = -prm[P_W_SLACK]
+    elif code != END_NONE and code != END_HORIZON:
+        parts[R_COLLAPSE] = -prm[P_W_COLLAPSE]
+    elif code == END_HORIZON:
+        _, _, within = final_length_error(prm, lengths)
+        if within and acc[A_SLACK] == 0.0:
             parts[R_SUCCESS] = prm[P_W_SUCCESS]
 
 
@@ -412,15 +518,7 @@ def observe_row(pos, vel, theta, prm, ctrl, obs):
     lengths = np.empty(3)
     rates = np.empty(3)
     unstretched_lengths(prm, ctrl, theta, lengths, rates)
-    kin = np.empty(10)
-    formation_kinematics(pos, vel, theta, prm[P_E], prm[P_MU : P_MU + 3], kin)
-    strain = np.empty(3)
     istats = np.empty(N_STATS)
-    tether_strains(pos, lengths, strain)
-    for j in range(3):
-        istats[STAT_MIN_STRAIN + j] = strain[j]
-        istats[STAT_MAX_STRAIN + j] = strain[j]
-    steady = np.empty(3)
-    mean_ss = steady_strains(prm, lengths, kin[8], kin[0], kin[9], steady)
-    observe(prm, ctrl, istats, theta, lengths, rates, kin, strain, mean_ss, obs)
-    return kin[1]
+    tether_strains(pos, lengths, istats[STAT_MIN_STRAIN : STAT_MIN_STRAIN + 3])
+    istats[STAT_MAX_STRAIN : STAT_MAX_STRAIN + 3] = istats[STAT_MIN_STRAIN : STAT_MIN_STRAIN + 3]
+    observe_state(pos, vel, theta, prm, ctrl, istats, lengths, rates, obs)

@@ -11,12 +11,12 @@ from gymnasium import spaces
 
 from . import core
 from .batch import EpisodeBatch
-from .config import RewardWeights, TaskConfig, sample_scenario
+from .config import TaskConfig, sample_scenario
 
 
 def observation_space(task: TaskConfig) -> spaces.Box:
     """The normalised float32 observation space of ``task`` (entries saturate at +-OBS_LIMIT)."""
-    n = core.obs_size(task.action_dim)
+    n = core.obs_size(task.action_dim, task.version)
     return spaces.Box(-core.OBS_LIMIT, core.OBS_LIMIT, (n,), np.float32)
 
 
@@ -30,10 +30,7 @@ def make_task(kwargs: dict[str, Any]) -> TaskConfig:
     unknown = sorted(set(kwargs) - valid)
     if unknown:
         raise TypeError(f"unknown env argument(s) {unknown}; valid arguments are {sorted(valid)}")
-    kwargs = dict(kwargs)
-    if isinstance(kwargs.get("reward"), dict):
-        kwargs["reward"] = RewardWeights(**kwargs["reward"])
-    return TaskConfig(**kwargs)
+    return TaskConfig(**kwargs)  # a ``reward`` dict is merged over the version's default weights
 
 
 def validate_action(action, dim: int, batch: int | None = None) -> np.ndarray:
