@@ -1,0 +1,151 @@
+"""``python -m train.sweep``: two tiny trials in a local Ray, results table, resume; sweep files."""
+
+from __future__ import annotations
+
+import json
+import math
+
+import pytest
+import yaml
+
+pytest.importorskip("ray.tune")
+
+from train.sweep import (  # noqa: E402 - after the importorskip
+    SWEEPS_DIR,
+    load_sweep,
+    main,
+    rank,
+    set_dotted,
+    thread_env,
+    trial_hyperparams,
+)
+
+# Two trials of 2048 steps each: one grid value x two seeds, short manoeuvres.
+TINY_HYPERPARAMS = {
+    "default": {
+        "n_timesteps": 2048,
+        "n_envs": 4,
+        "n_steps": 128,
+        "batch_size": 256,
+        "n_epochs": 1,
+        "policy_kwargs": {"net_arch": [16, 16]},
+        "eval_freq": 1024,
+        "n_eval_episodes": 2,
+        "n_eval_envs": 2,
+        "save_freq": 2048,
+        "env_kwargs": {"duration_orbits_range": [0.2, 0.25], "settle_orbits": 0.1},
+    }
+}
+
+
+@pytest.fixture(scope="module")
+def sweep_dir(tmp_path_factory):
+    root = tmp_path_factory.mktemp("sweep")
+    hyperparams = root / "tiny.yml"
+    hyperparams.write_text(yaml.safe_dump(TINY_HYPERPARAMS))
+    sweep = root / "tiny_sweep.yml"
+    sweep.write_text(
+        yaml.safe_dump(
+            {
+                "env_id": "tether_env/Deploy-v0",
+                "algo": "ppo",
+                "config": str(hyperparams),
+                "seeds": [3, 4],
+                "space": {"learning_rate": {"grid": [1.0e-3]}, "policy_kwargs.net_arch": [8, 8]},
+            }
+        )
+    )
+    out = root / "out"
+    assert main([str(sweep), "--out", str(out), "--num-cpus", "2", "-v", "0"]) == 0
+    return out
+
+
+def test_sweep_writes_a_run_directory_per_trial(sweep_dir):
+    runs = sorted((sweep_dir / "runs").iterdir())
+    assert len(runs) == 2 and {r.name[-3:] for r in runs} == {"_s3", "_s4"}
+    for run in runs:
+        for name in ("model.zip", "config.yml", "run.json", "evaluations.npz", "command.txt"):
+            assert (run / name).is_file(), (run, name)
+        config = yaml.safe_load((run / "config.yml").read_text())
+        assert config["hyperparams"]["learning_rate"] == 1.0e-3
+        assert config["hyperparams"]["policy_kwargs"]["net_arch"] == [8, 8]
+        assert "python -m train --env tether_env/Deploy-v0" in (run / "command.txt").read_text()
+
+
+def test_sweep_results_table_holds_finite_numbers(sweep_dir):
+    results = json.loads((sweep_dir / "results.json").read_text())
+    trials = results["trials"]
+    assert len(trials) == 2 and sorted(t["seed"] for t in trials) == [3, 4]
+    for trial in trials:
+        assert trial["error"] is None
+        for key in ("success", "return", "train_wall_s", "trial_wall_s"):
+            assert math.isfinite(trial[key]), key
+        assert 0.0 <= trial["success"] <= 1.0
+        assert trial["timesteps"] == 2048 and trial["eval_timesteps"] == 2048
+    assert results["best"] == trials[0]
+    table = (sweep_dir / "results.md").read_text()
+    rows = [line for line in table.splitlines() if line.startswith("| ") and "---" not in line]
+    assert len(rows) == 3 and "success (EvalCallback)" in rows[0] and "nan" not in table
+
+
+def test_sweep_resume_keeps_finished_trials(sweep_dir):
+    before = {p.name: (p / "run.json").read_text() for p in (sweep_dir / "runs").iterdir()}
+    assert main(["--resume", str(sweep_dir), "--num-cpus", "2", "-v", "0"]) == 0
+    after = {p.name: (p / "run.json").read_text() for p in (sweep_dir / "runs").iterdir()}
+    assert after == before  # nothing retrained
+    assert len(json.loads((sweep_dir / "results.json").read_text())["trials"]) == 2
+
+
+def test_sweep_refuses_to_overwrite(sweep_dir):
+    with pytest.raises(FileExistsError, match="--resume"):
+        main(["ppo_deploy", "--out", str(sweep_dir), "-v", "0"])
+
+
+def test_sweep_rank_orders_by_success_then_return():
+    rows = [
+        {"success": 0.5, "return": 10.0},
+        {"success": math.nan, "return": math.nan},
+        {"success": 1.0, "return": -5.0},
+        {"success": 1.0, "return": 3.0},
+    ]
+    assert [(r["success"], r["return"]) for r in rank(rows)[:3]] == [
+        (1.0, 3.0),
+        (1.0, -5.0),
+        (0.5, 10.0),
+    ]
+
+
+def test_sweep_shipped_files_load_and_resolve():
+    files = sorted(SWEEPS_DIR.glob("*.yml"))
+    assert files
+    for path in files:
+        spec = load_sweep(path.stem)
+        hp = trial_hyperparams(
+            {"algo": spec.algo, "env_id": spec.env_id, "config": spec.config}, {}
+        )
+        assert hp["n_envs"] >= 1
+
+
+def test_sweep_bad_files_name_the_problem(tmp_path):
+    bad = tmp_path / "bad.yml"
+    bad.write_text(yaml.safe_dump({"space": {"learning_rate": {"loguniform": [1.0]}}}))
+    with pytest.raises(ValueError, match="learning_rate"):
+        load_sweep(str(bad))
+    bad.write_text(yaml.safe_dump({"seed": [1]}))
+    with pytest.raises(ValueError, match="unknown keys"):
+        load_sweep(str(bad))
+    with pytest.raises(FileNotFoundError, match="ppo_deploy"):
+        load_sweep("nope")
+
+
+def test_sweep_dotted_keys_and_thread_env():
+    tree = {"policy_kwargs": {"net_arch": [64], "log_std_init": -1.0}}
+    set_dotted(tree, "policy_kwargs.net_arch", [8])
+    set_dotted(tree, "bc_warmstart.epochs", 3)
+    assert tree == {
+        "policy_kwargs": {"net_arch": [8], "log_std_init": -1.0},
+        "bc_warmstart": {"epochs": 3},
+    }
+    env = thread_env(1)
+    assert env["NUMBA_NUM_THREADS"] == env["OMP_NUM_THREADS"] == "1"
+    assert env["OMP_WAIT_POLICY"] == "PASSIVE"
