@@ -7,8 +7,10 @@ from tether_env.errors import InfeasibleConfigurationError
 from tether_env.physics import (
     FormationParams,
     SlackStartWarning,
+    angular_momentum,
     equilibrium_state,
     paper_coordinates,
+    perturbed_equilibrium_state,
     simulate,
     steady_spin_unstretched_l30,
 )
@@ -105,3 +107,55 @@ def test_orbit_consistent_start_balances_perigee():
     consistent = equilibrium_state(params, 0.6, (1000.0,) * 3, orbit_consistent=True)
     # at perigee theta_dot = (1+e)^2/(1-e^2)^1.5 > 1: the consistent start is more stretched
     assert np.all(consistent.strain() > paper_start.strain())
+
+
+def test_unperturbed_start_is_the_equilibrium(paper_params):
+    base = equilibrium_state(paper_params, 0.6, (1000.0,) * 3)
+    same = perturbed_equilibrium_state(paper_params, 0.6, (1000.0,) * 3)
+    np.testing.assert_allclose(same.position_m, base.position_m, rtol=0, atol=1e-9)
+    np.testing.assert_allclose(same.velocity, base.velocity, rtol=0, atol=1e-9)
+    assert same.anomaly_rad == base.anomaly_rad and same.time == base.time
+
+
+def test_perturbations_land_in_the_paper_coordinates():
+    params = FormationParams(stiffness_m=1e8, eccentricity=0.01)
+    state = perturbed_equilibrium_state(
+        params,
+        0.8,
+        (1000.0,) * 3,
+        orbit_consistent=True,
+        spin_rate_error=(0.01, -0.02),
+        out_of_plane_rate=(0.05, 0.03),
+    )
+    c = paper_coordinates(state.position_m[None], state.velocity[None], np.zeros(1), 0.01)
+    np.testing.assert_allclose(c["beta_rate"][0, :2], (0.81, 0.78), rtol=0, atol=1e-12)
+    np.testing.assert_allclose(c["eta_rate"][0, :2], (0.05, 0.03), rtol=0, atol=1e-12)
+    np.testing.assert_allclose(c["eta"][0], 0.0, atol=1e-15)
+    np.testing.assert_allclose(c["r_rate"][0, :2], 0.0, atol=1e-9)
+    # the centre of mass stays at the origin, at rest
+    np.testing.assert_allclose(params.mu @ state.position_m, 0.0, atol=1e-9)
+    np.testing.assert_allclose(params.mu @ state.velocity, 0.0, atol=1e-9)
+
+
+def test_tilt_is_a_rotation_about_the_vertical(paper_params):
+    flat = perturbed_equilibrium_state(paper_params, 0.6, (1000.0,) * 3)
+    tilted = perturbed_equilibrium_state(paper_params, 0.6, (1000.0,) * 3, tilt_rad=0.1)
+    c, s = np.cos(0.1), np.sin(0.1)
+    rot = np.array([[1.0, 0.0, 0.0], [0.0, c, -s], [0.0, s, c]])
+    np.testing.assert_allclose(tilted.position_m, flat.position_m @ rot.T, atol=1e-9)
+    np.testing.assert_allclose(tilted.strain(), flat.strain(), atol=1e-15)
+    h_flat = angular_momentum(paper_params, flat)
+    np.testing.assert_allclose(angular_momentum(paper_params, tilted), rot @ h_flat, rtol=1e-12)
+
+
+@pytest.mark.parametrize(
+    ("kwargs", "match"),
+    [
+        ({"spin_rate_error": (0.1, 0.2, 0.3)}, "spin_rate_error must be a finite scalar or pair"),
+        ({"out_of_plane_rate": np.nan}, "out_of_plane_rate must be a finite"),
+        ({"tilt_rad": np.inf}, "tilt_rad must be a finite"),
+    ],
+)
+def test_perturbed_start_bad_inputs_raise(paper_params, kwargs, match):
+    with pytest.raises(ValueError, match=match):
+        perturbed_equilibrium_state(paper_params, 0.6, (1000.0,) * 3, **kwargs)

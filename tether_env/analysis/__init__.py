@@ -18,7 +18,6 @@ from tether_env.analysis.equilibrium import (
     stretched_lengths,
     third_tether_length,
 )
-from tether_env.analysis.simulated_critical import simulated_critical_spin_rate
 from tether_env.analysis.steady_spin import (
     critical_spin_rate,
     critical_stiffness,
@@ -40,7 +39,6 @@ __all__ = [
     "equilibrium_strains",
     "in_plane_modes",
     "max_steady_spin_tensions",
-    "simulated_critical_spin_rate",
     "spin_rate_after_length_change",
     "steady_spin_tensions",
     "stretched_lengths",

@@ -3,7 +3,17 @@
 Imports only numpy, numba and scipy (and ``tether_env.errors``).
 """
 
-from .equilibrium import SlackStartWarning, equilibrium_state, steady_spin_unstretched_l30
+from .critical import (
+    BoundaryNotBracketedError,
+    bisect_boundary,
+    simulated_critical_spin_rate,
+)
+from .equilibrium import (
+    SlackStartWarning,
+    equilibrium_state,
+    perturbed_equilibrium_state,
+    steady_spin_unstretched_l30,
+)
 from .kernel import advance, new_stats
 from .orbit import anomaly_from_time, anomaly_rate, tidal_factor, time_from_anomaly
 from .params import FormationParams
@@ -26,6 +36,7 @@ from .state import (
 )
 
 __all__ = [
+    "BoundaryNotBracketedError",
     "ConstantLengths",
     "CosineLaw",
     "FormationParams",
@@ -39,6 +50,7 @@ __all__ = [
     "Trajectory",
     "advance",
     "angular_momentum",
+    "bisect_boundary",
     "anomaly_from_time",
     "anomaly_rate",
     "default_steps_per_orbit",
@@ -48,7 +60,9 @@ __all__ = [
     "jacobi_integral",
     "new_stats",
     "paper_coordinates",
+    "perturbed_equilibrium_state",
     "simulate",
+    "simulated_critical_spin_rate",
     "state_from_paper",
     "steady_spin_unstretched_l30",
     "strains",

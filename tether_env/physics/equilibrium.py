@@ -23,7 +23,13 @@ from .. import _validation as check
 from ..errors import InfeasibleConfigurationError
 from .orbit import anomaly_rate, tidal_factor
 from .params import FormationParams
-from .state import FormationState, from_orbital_frame, make_state
+from .state import (
+    FormationState,
+    from_orbital_frame,
+    make_state,
+    paper_coordinates,
+    state_from_paper,
+)
 
 _FIXED_POINT_ITER = 100
 _FIXED_POINT_TOL = 1e-14
@@ -173,3 +179,72 @@ def steady_spin_unstretched_l30(
     inertial_spin, n3 = _spin_and_tide(params, spin, theta, orbit_consistent)
     _, k, stretched = _solve_equilibrium(params, spin, lengths, inertial_spin, n3)
     return float(stretched[2] / (1.0 + k[2] * stretched[2] / params.stiffness_m))
+
+
+def perturbed_equilibrium_state(
+    params: FormationParams,
+    spin_rate: float,
+    unstretched_lengths_m,
+    anomaly_rad: float = 0.0,
+    *,
+    orbit_consistent: bool = False,
+    spin_rate_error=(0.0, 0.0),
+    out_of_plane_rate=(0.0, 0.0),
+    tilt_rad: float = 0.0,
+) -> FormationState:
+    """The steady spin of :func:`equilibrium_state` with rate errors, out-of-plane rates and a tilt.
+
+    Satellites 1 and 2 keep the equilibrium's r_i and beta_i (paper coordinates); eta_i = 0,
+    r'_i = 0, beta'_i = ``spin_rate`` + ``spin_rate_error[i]`` and eta'_i = ``out_of_plane_rate[i]``
+    (d/dtheta); satellite 3 follows from the mass-centre condition (Eqs 4-6), so an equal
+    out-of-plane rate is a rigid tilt rate (Fig 4). The whole state is then rotated by
+    ``tilt_rad`` about the local vertical at perigee (inertial X).
+
+    Args:
+        params, spin_rate, unstretched_lengths_m, anomaly_rad, orbit_consistent: as for
+            :func:`equilibrium_state`.
+        spin_rate_error: (2,) beta'_i - spin_rate for satellites 1 and 2, or a scalar.
+        out_of_plane_rate: (2,) eta'_i for satellites 1 and 2, or a scalar.
+        tilt_rad: rotation of the formation about inertial X [rad].
+    """
+    base = equilibrium_state(
+        params, spin_rate, unstretched_lengths_m, anomaly_rad, orbit_consistent=orbit_consistent
+    )
+    theta = base.anomaly_rad
+    coords = paper_coordinates(
+        base.position_m[None], base.velocity[None], np.array([theta]), params.eccentricity
+    )
+    pair = np.zeros(2)
+    state = state_from_paper(
+        params,
+        coords["r"][0, :2],
+        coords["beta"][0, :2],
+        pair,
+        pair,
+        spin_rate + _rate_pair("spin_rate_error", spin_rate_error),
+        _rate_pair("out_of_plane_rate", out_of_plane_rate),
+        base.unstretched_lengths_m,
+        theta,
+    )
+    tilt = check.finite_float("tilt_rad", tilt_rad)
+    ct, st = math.cos(tilt), math.sin(tilt)
+    rot = np.array([[1.0, 0.0, 0.0], [0.0, ct, -st], [0.0, st, ct]])
+    return FormationState(
+        state.position_m @ rot.T,
+        state.velocity @ rot.T,
+        state.anomaly_rad,
+        state.time,
+        state.unstretched_lengths_m,
+    )
+
+
+def _rate_pair(name: str, value) -> np.ndarray:
+    """``value`` as a finite (2,) float array (satellites 1 and 2); a scalar is broadcast."""
+    arr = np.asarray(value, dtype=np.float64)
+    if arr.ndim == 0:
+        arr = np.full(2, float(arr))
+    if arr.shape != (2,) or not np.all(np.isfinite(arr)):
+        raise ValueError(
+            f"{name} must be a finite scalar or pair (satellites 1 and 2), got {value!r}"
+        )
+    return arr

@@ -1,5 +1,9 @@
 """Critical parameters found by simulation: the numerical counterpart of Eqs 33-34 and 54-55.
 
+This module runs the full model, so it lives in ``physics`` and not with the closed forms in
+``tether_env.analysis``; :func:`bisect_boundary` is the one slack/taut bisection of the package
+(``tether_env.paper`` uses it for the deployment durations too).
+
 The closed forms (``critical_spin_rate``, ``critical_stiffness_ratio``) are conditions for a *rigid*
 steady spin to have taut tethers. Here the full nonlinear model (``tether_env.physics.simulate``)
 is started from the paper's initial condition (satellite 1 on the local vertical, steady-spin
@@ -26,23 +30,22 @@ from __future__ import annotations
 
 import math
 import warnings
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import replace
 
 import numpy as np
 
-from tether_env import _validation as check
-from tether_env.errors import InfeasibleConfigurationError
-from tether_env.physics import (
-    FormationParams,
-    FormationState,
+from .. import _validation as check
+from ..errors import InfeasibleConfigurationError, TetherEnvError
+from .equilibrium import (
     SlackStartWarning,
     equilibrium_state,
-    paper_coordinates,
-    simulate,
-    state_from_paper,
+    perturbed_equilibrium_state,
     steady_spin_unstretched_l30,
 )
+from .params import FormationParams
+from .simulate import simulate
+from .state import FormationState
 
 PARAMETERS = ("spin_rate", "stiffness_ratio", "out_of_plane_rate")
 # Search ranges used when no bracket is given (they contain every case of the paper).
@@ -87,28 +90,77 @@ def out_of_plane_start(
 ) -> FormationState:
     """Equilibrium start (Eqs 35-43) with eta'_10 = eta'_20 = ``out_of_plane_rate`` (Fig 4).
 
-    The other coordinates of satellites 1 and 2 are those of ``equilibrium_state``; satellite 3
-    follows from the mass-centre condition (Eqs 4-6), so the kick is a rigid tilt rate.
+    See :func:`~tether_env.physics.perturbed_equilibrium_state`: satellite 3 follows from the
+    mass-centre condition (Eqs 4-6), so the kick is a rigid tilt rate.
     """
-    base = equilibrium_state(params, spin_rate, unstretched_lengths_m)
-    coords = paper_coordinates(
-        base.position_m[None],
-        base.velocity[None],
-        np.array([base.anomaly_rad]),
-        params.eccentricity,
+    return perturbed_equilibrium_state(
+        params, spin_rate, unstretched_lengths_m, out_of_plane_rate=out_of_plane_rate
     )
-    pair = {name: values[0, :2] for name, values in coords.items()}
-    return state_from_paper(
-        params,
-        pair["r"],
-        pair["beta"],
-        pair["eta"],
-        pair["r_rate"],
-        pair["beta_rate"],
-        np.full(2, out_of_plane_rate),
-        base.unstretched_lengths_m,
-        base.anomaly_rad,
-    )
+
+
+class BoundaryNotBracketedError(TetherEnvError, ValueError):
+    """Both ends of a bisection bracket give the same slack/taut verdict (or the wrong way round).
+
+    Attributes ``taut_lo`` and ``taut_hi`` hold the verdicts of the two ends.
+    """
+
+    def __init__(self, message: str, taut_lo: bool, taut_hi: bool) -> None:
+        super().__init__(message)
+        self.taut_lo = taut_lo
+        self.taut_hi = taut_hi
+
+
+def bisect_boundary(
+    is_taut: Callable[[float], bool],
+    lo: float,
+    hi: float,
+    tol: float,
+    *,
+    geometric: bool = False,
+    taut_side: str | None = None,
+    what: str = "the parameter",
+) -> float:
+    """The slack/taut boundary of ``is_taut`` in [lo, hi], by bisection.
+
+    Both ends are evaluated first and must disagree (a single crossing is assumed in between);
+    ``taut_side`` ("lo" or "hi") additionally requires the taut end to be that one. The midpoint
+    is arithmetic, or geometric when ``geometric`` (for a parameter spanning decades, 0 < lo).
+    Stops when hi - lo <= tol (hi / lo - 1 <= tol if geometric), or after MAX_BISECTIONS halvings.
+
+    Returns:
+        The end of the final bracket on the taut side.
+
+    Raises:
+        BoundaryNotBracketedError: the ends agree or the taut end is not ``taut_side``; the
+            message names ``what``.
+    """
+    if taut_side not in (None, "lo", "hi"):
+        raise ValueError(f"taut_side must be None, 'lo' or 'hi', got {taut_side!r}")
+    taut_lo, taut_hi = bool(is_taut(lo)), bool(is_taut(hi))
+    if taut_lo == taut_hi:
+        verdict = "taut" if taut_lo else "slack"
+        raise BoundaryNotBracketedError(
+            f"bracket={(lo, hi)!r} does not contain the slack/taut boundary of {what}: both "
+            f"ends are {verdict}; widen or move the bracket",
+            taut_lo,
+            taut_hi,
+        )
+    if taut_side is not None and taut_lo != (taut_side == "lo"):
+        raise BoundaryNotBracketedError(
+            f"bracket={(lo, hi)!r} for {what}: the taut end is {'lo' if taut_lo else 'hi'}, "
+            f"expected taut_side={taut_side!r}",
+            taut_lo,
+            taut_hi,
+        )
+    for _ in range(MAX_BISECTIONS):
+        if (hi / lo - 1.0 if geometric else hi - lo) <= tol:
+            break
+        mid = math.sqrt(lo * hi) if geometric else 0.5 * (lo + hi)
+        if is_taut(mid) == taut_lo:
+            lo = mid
+        else:
+            hi = mid
+    return lo if taut_lo else hi
 
 
 def _trial_is_taut(params, lengths, parameter, value, spin_rate, orbits) -> bool:
@@ -163,15 +215,6 @@ def _spin_kwarg(parameter: str, kwargs: dict) -> float | None:
     return check.finite_float("spin_rate", kwargs["spin_rate"])
 
 
-def _midpoint(parameter: str, lo: float, hi: float) -> float:
-    # C_t spans decades and the strains scale as 1/C_t: bisect it geometrically.
-    return math.sqrt(lo * hi) if parameter == "stiffness_ratio" else 0.5 * (lo + hi)
-
-
-def _converged(parameter: str, lo: float, hi: float, tol: float) -> bool:
-    return hi / lo - 1.0 <= tol if parameter == "stiffness_ratio" else hi - lo <= tol
-
-
 def simulated_critical_spin_rate(
     params: FormationParams,
     unstretched_lengths_m: float | Sequence[float],
@@ -217,19 +260,12 @@ def simulated_critical_spin_rate(
     def taut(value: float) -> bool:
         return _trial_is_taut(params, lengths, parameter, value, spin, orbits)
 
-    taut_lo, taut_hi = taut(lo), taut(hi)
-    if taut_lo == taut_hi:
-        verdict = "taut" if taut_lo else "slack"
-        raise ValueError(
-            f"bracket={(lo, hi)!r} does not contain the slack/taut boundary for {parameter}: both "
-            f"ends are {verdict} over {orbits!r} orbits; widen or move the bracket"
-        )
-    for _ in range(MAX_BISECTIONS):
-        if _converged(parameter, lo, hi, tol):
-            break
-        mid = _midpoint(parameter, lo, hi)
-        if taut(mid) == taut_lo:
-            lo = mid
-        else:
-            hi = mid
-    return lo if taut_lo else hi
+    # C_t spans decades and the strains scale as 1/C_t: bisect it geometrically.
+    return bisect_boundary(
+        taut,
+        lo,
+        hi,
+        tol,
+        geometric=parameter == "stiffness_ratio",
+        what=f"{parameter} over {orbits!r} orbits",
+    )

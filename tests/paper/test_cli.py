@@ -75,4 +75,5 @@ def test_markdown_table_has_every_claim(quick_run):
     assert {row["verdict"] for row in rows.values()} <= {"agrees", "disagrees", "ambiguous"}
     # honest verdicts: the simulated unequal-mass critical spin departs from Eq 54
     assert rows["Critical spin mu = (0.2/0.4/0.4) (simulated, paper's start)"]["verdict"] == (
-        "disagrees")
+        "disagrees"
+    )

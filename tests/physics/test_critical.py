@@ -1,12 +1,17 @@
-"""Simulated critical parameters vs the closed forms (Eqs 33, 54, 56) and the Fig 4 study."""
+"""Simulated critical parameters vs the closed forms (Eqs 33, 54, 56) and the Fig 4 study, and
+the shared slack/taut bisection."""
 
 from __future__ import annotations
 
 import pytest
 
 from tether_env.analysis import critical_spin_rate
-from tether_env.analysis.simulated_critical import simulated_critical_spin_rate
-from tether_env.physics import FormationParams
+from tether_env.physics import (
+    BoundaryNotBracketedError,
+    FormationParams,
+    bisect_boundary,
+    simulated_critical_spin_rate,
+)
 
 LENGTH_M = 1000.0
 # Equal masses: the in-plane inertia is isotropic, the spin stays uniform and the rigid-spin
@@ -64,8 +69,13 @@ def test_out_of_plane_rate_fig4():
 def test_stiffness_ratio_infeasible_end_counts_as_slack():
     # Below (C_t)_cr (Eq 34, 0.67 at beta' = 0.6) no equilibrium exists: the low end is "slack".
     found = simulated_critical_spin_rate(
-        FormationParams(), LENGTH_M, orbits=1, tol=0.05, parameter="stiffness_ratio",
-        spin_rate=0.6, bracket=(0.5, 3e4),
+        FormationParams(),
+        LENGTH_M,
+        orbits=1,
+        tol=0.05,
+        parameter="stiffness_ratio",
+        spin_rate=0.6,
+        bracket=(0.5, 3e4),
     )
     assert 0.67 < found < 3e4
 
@@ -93,3 +103,45 @@ def test_bad_inputs_raise(kwargs, match):
 def test_bad_lengths_raise():
     with pytest.raises(ValueError, match="unstretched_lengths_m"):
         simulated_critical_spin_rate(FormationParams(), (1000.0, -1.0, 1000.0))
+
+
+@pytest.mark.parametrize("boundary", [0.3, 0.7123])
+def test_bisect_boundary_finds_a_known_threshold(boundary):
+    calls = []
+
+    def taut(x):
+        calls.append(x)
+        return x >= boundary
+
+    found = bisect_boundary(taut, 0.0, 1.0, 1e-6)
+    assert boundary <= found <= boundary + 1e-6
+    assert len(calls) == 2 + 20  # both ends, then log2(1 / 1e-6) halvings
+
+
+def test_bisect_boundary_taut_below_returns_the_low_side():
+    found = bisect_boundary(lambda x: x < 2.5, 1.0, 4.0, 1e-4)
+    assert 2.5 - 1e-4 <= found < 2.5
+
+
+def test_bisect_boundary_geometric_is_relative():
+    found = bisect_boundary(lambda c: c >= 806.0, 1.0, 1e6, 0.01, geometric=True)
+    assert 806.0 <= found <= 806.0 * 1.01
+
+
+@pytest.mark.parametrize(
+    ("taut", "kwargs", "match"),
+    [
+        (lambda x: True, {}, "both ends are taut"),
+        (lambda x: False, {}, "both ends are slack"),
+        (lambda x: x < 0.5, {"taut_side": "hi"}, "the taut end is lo"),
+    ],
+)
+def test_bisect_boundary_unbracketed_raises(taut, kwargs, match):
+    with pytest.raises(BoundaryNotBracketedError, match=match) as info:
+        bisect_boundary(taut, 0.0, 1.0, 1e-3, what="x", **kwargs)
+    assert (info.value.taut_lo, info.value.taut_hi) == (taut(0.0), taut(1.0))
+
+
+def test_bisect_boundary_bad_taut_side():
+    with pytest.raises(ValueError, match="taut_side must be"):
+        bisect_boundary(lambda x: x > 0.5, 0.0, 1.0, 1e-3, taut_side="up")
