@@ -30,8 +30,7 @@ from agents.pretrained import (
     load_agent,
     pretrained_path,
 )
-from tether_env.envs import core
-from tether_env.physics.state import strains, to_orbital_frame
+from tether_env.physics.state import to_orbital_frame
 
 from .seeds import HELD_OUT_SEED
 
@@ -64,14 +63,20 @@ class Trace:
     strain: list = field(default_factory=list)
     position: list = field(default_factory=list)
 
-    def record(self, batch) -> None:
-        lengths, rates = np.empty(3), np.empty(3)
-        core.unstretched_lengths(batch.prm[0], batch.ctrl[0], batch.theta[0], lengths, rates)
-        self.theta.append(float(batch.theta[0]))
-        self.lengths.append(lengths)
-        self.strain.append(strains(batch.pos[:1], lengths[None])[0])
+    def record(self, env) -> None:
+        """Append sub-env 0 of ``env`` (a ``TetherFormationVectorEnv``)."""
+        try:
+            params, state = env.formation_state(0)
+        except ValueError:  # the state went non-finite: the trace ends at the last finite one
+            return
+        self.theta.append(state.anomaly_rad)
+        self.lengths.append(state.unstretched_lengths_m.copy())
+        self.strain.append(state.strain())
         pos, _ = to_orbital_frame(
-            batch.pos[:1], batch.vel[:1], np.array([batch.theta[0]]), float(batch.prm[0, core.P_E])
+            state.position_m[None],
+            state.velocity[None],
+            np.array([state.anomaly_rad]),
+            params.eccentricity,
         )
         self.position.append(pos[0])
 
@@ -117,21 +122,21 @@ def run_episodes(env_id: str, policy, episodes: int, seed: int, trace: bool = Tr
     """One episode per sub-env (sub-env i seeded with ``seed + i``); returns (per-episode dicts,
     Trace of episode 0 or None)."""
     env = gym.make_vec(env_id, num_envs=episodes, vectorization_mode="vector_entry_point")
-    batch = env.unwrapped._batch  # read-only access for the trace plots
+    formation = env.unwrapped  # its formation_state() feeds the trace plots
     obs, _ = env.reset(seed=seed)
     done = np.zeros(episodes, dtype=bool)
     returns = np.zeros(episodes)
     out: list[dict] = [{} for _ in range(episodes)]
     rec = Trace() if trace else None
     if rec is not None:
-        rec.record(batch)
+        rec.record(formation)
     while not done.all():
         action, _ = policy.predict(obs, deterministic=True)
         obs, reward, terminated, truncated, info = env.step(action)
         returns += np.where(done, 0.0, reward)
         end = (terminated | truncated) & ~done
         if rec is not None and not done[0]:
-            rec.record(batch)
+            rec.record(formation)
         for i in np.flatnonzero(end):
             out[i] = {k: _plain(info[k][i]) for k in EPISODE_KEYS if k in info}
             out[i].update(seed=int(seed + i), episode_return=float(returns[i]))

@@ -9,6 +9,7 @@ import gymnasium as gym
 import numpy as np
 from gymnasium import spaces
 
+from ..physics import FormationParams, FormationState
 from . import core
 from .batch import EpisodeBatch
 from .config import TaskConfig, sample_scenario
@@ -195,6 +196,38 @@ class TetherFormationEnv(gym.Env):
     def scenario(self):
         """The current episode's :class:`Scenario`."""
         return self._batch.scenarios[0]
+
+    def formation_state(self) -> tuple[FormationParams, FormationState]:
+        """The formation now, read-only: see :func:`formation_state`."""
+        return formation_state(self._batch, 0)
+
+
+def formation_state(batch: EpisodeBatch, i: int) -> tuple[FormationParams, FormationState]:
+    """(params, state) of row ``i``: copies, so the caller cannot change the episode.
+
+    ``params`` are the episode's physical parameters (masses, C, e, damping) and ``state`` the
+    satellites' inertial positions [m] and velocities [m Omega], true anomaly, time and the
+    unstretched lengths now (reel law plus offset) [m]; ``physics.simulate(params, state, ...)``
+    continues the free motion from here and ``physics.paper_coordinates`` gives r, beta, eta.
+    Call it after ``reset``; a state that went non-finite raises ``ValueError``.
+    """
+    prm = batch.prm[i]
+    lengths, rates = np.empty(3), np.empty(3)
+    core.unstretched_lengths(prm, batch.ctrl[i], batch.theta[i], lengths, rates)
+    params = FormationParams(
+        mass_ratios=tuple(prm[core.P_MU : core.P_MU + 3]),
+        stiffness_m=float(prm[core.P_C]),
+        eccentricity=float(prm[core.P_E]),
+        damping=float(prm[core.P_DAMP]),
+    )
+    state = FormationState(
+        batch.pos[i].copy(),
+        batch.vel[i].copy(),
+        float(batch.theta[i]),
+        float(batch.time[i]),
+        lengths,
+    )
+    return params, state
 
 
 def step_info(batch: EpisodeBatch, i: int) -> dict:

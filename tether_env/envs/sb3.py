@@ -3,7 +3,15 @@
 SB3 expects same-step autoreset with the last observation in ``info["terminal_observation"]``
 and a list of per-env info dicts; this adapter provides exactly that on top of
 :class:`TetherFormationVectorEnv` (``autoreset_mode="same_step"``), keeping the single compiled,
-parallel step. Requires the ``train`` extra (stable-baselines3).
+parallel step.
+
+This is the one module of ``tether_env`` that imports Stable-Baselines3 (and with it torch): it
+is never imported by ``import tether_env``, ``tether_env.envs`` or ``gym.make`` (tested), only by
+code that asks for it, which needs the ``train`` extra (``pip install -e ".[train]"``).
+
+The native vector env steps every formation in one call, so an attribute or a method is shared by
+all of them: ``set_attr`` and ``env_method`` act once on the whole vector env and accept only
+``indices`` that name every env (None, or all of them).
 """
 
 from __future__ import annotations
@@ -12,7 +20,13 @@ from typing import Any
 
 import gymnasium as gym
 import numpy as np
-from stable_baselines3.common.vec_env.base_vec_env import VecEnv
+
+try:
+    from stable_baselines3.common.vec_env.base_vec_env import VecEnv
+except ImportError as exc:  # pragma: no cover - depends on the installed extras
+    raise ImportError(
+        "tether_env.envs.sb3 needs stable-baselines3: pip install -e '.[train]'"
+    ) from exc
 
 from .._registration import ENV_KWARGS
 from .vector_env import TetherFormationVectorEnv
@@ -89,12 +103,24 @@ class TetherSB3VecEnv(VecEnv):
         return [getattr(self.venv, attr_name) for _ in self._get_indices(indices)]
 
     def set_attr(self, attr_name: str, value: Any, indices=None) -> None:
+        self._whole_vector(indices, "set_attr")
         setattr(self.venv, attr_name, value)
 
     def env_method(self, method_name: str, *args, indices=None, **kwargs) -> list[Any]:
-        return [
-            getattr(self.venv, method_name)(*args, **kwargs) for _ in self._get_indices(indices)
-        ]
+        """Call the vector env's method once; its result is reported for every index."""
+        n = len(self._whole_vector(indices, "env_method"))
+        result = getattr(self.venv, method_name)(*args, **kwargs)
+        return [result] * n
+
+    def _whole_vector(self, indices, what: str) -> list[int]:
+        chosen = list(self._get_indices(indices))
+        if sorted(chosen) != list(range(self.num_envs)):
+            raise ValueError(
+                f"{what}: indices={indices!r} name a subset of the {self.num_envs} envs, but the "
+                "native vector env shares attributes and methods across all of them; pass "
+                "indices=None"
+            )
+        return chosen
 
     def env_is_wrapped(self, wrapper_class: type[gym.Wrapper], indices=None) -> list[bool]:
         return [False for _ in self._get_indices(indices)]

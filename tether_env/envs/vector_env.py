@@ -9,12 +9,14 @@ from gymnasium.utils import seeding
 from gymnasium.vector import AutoresetMode, VectorEnv
 from gymnasium.vector.utils import batch_space
 
+from ..physics import FormationParams, FormationState
 from . import core
 from .batch import EpisodeBatch
 from .config import sample_scenario
 from .formation_env import (
     TetherFormationEnv,
     action_space,
+    formation_state,
     make_task,
     observation_space,
     validate_action,
@@ -170,6 +172,12 @@ class TetherFormationVectorEnv(VectorEnv):
 
     def _obs(self) -> np.ndarray:
         return self._batch.obs.astype(np.float32)
+
+    def formation_state(self, i: int) -> tuple[FormationParams, FormationState]:
+        """(params, state) of sub-env ``i`` now, read-only (``formation_env.formation_state``)."""
+        if not 0 <= int(i) < self.num_envs:
+            raise ValueError(f"i must lie in [0, {self.num_envs}), got {i!r}")
+        return formation_state(self._batch, int(i))
 
     def render(self):
         if self.render_mode != "rgb_array":

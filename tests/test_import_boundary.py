@@ -1,0 +1,48 @@
+"""The library boundary: ``import tether_env`` and ``gym.make`` of every id load no deep-learning
+stack (torch, Stable-Baselines3); only ``tether_env.envs.sb3`` does, on request."""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+
+HEAVY = ("torch", "stable_baselines3", "rich", "tqdm")
+
+_PROBE = """
+import json, sys
+import gymnasium as gym
+import tether_env
+for env_id in tether_env.ENV_IDS:
+    env = gym.make(env_id)
+    env.reset(seed=0)
+    env.step(env.action_space.sample())
+    gym.make_vec(env_id, num_envs=2, vectorization_mode="vector_entry_point").reset(seed=0)
+import tether_env.physics, tether_env.analysis, tether_env.envs, tether_env.paper
+loaded = sorted(m for m in %r if m in sys.modules)
+print(json.dumps({"ids": list(tether_env.ENV_IDS), "loaded": loaded}))
+"""
+
+
+def _probe(code: str) -> dict:
+    out = subprocess.run(
+        [sys.executable, "-W", "ignore", "-c", code], capture_output=True, text=True, check=True
+    )
+    return json.loads(out.stdout.strip().splitlines()[-1])
+
+
+def test_import_and_make_load_no_torch_or_sb3():
+    result = _probe(_PROBE % (HEAVY,))
+    assert len(result["ids"]) >= 4
+    assert result["loaded"] == []
+
+
+def test_the_probe_can_fail():
+    # the same probe sees torch once the SB3 adapter is imported (skipped without the extra)
+    import pytest
+
+    pytest.importorskip("stable_baselines3")
+    code = (_PROBE % (HEAVY,)).replace(
+        "import tether_env.physics,", "import tether_env.envs.sb3\nimport tether_env.physics,"
+    )
+    assert "torch" in _probe(code)["loaded"]
