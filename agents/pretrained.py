@@ -22,6 +22,10 @@ import numpy as np
 PRETRAINED_DIR = Path(__file__).parent / "pretrained"
 ENV_NAMESPACE = "tether_env/"
 MODEL_FILE, STATS_FILE, CONFIG_FILE = "model.zip", "vecnormalize.json", "config.yml"
+# optional metadata, parsed (and checked) when present: PretrainedAgent.run_info / .results
+RUN_FILE, RESULTS_FILE, COMMAND_FILE = "run.json", "results.json", "command.txt"
+STATS_KEYS = ("obs_mean", "obs_var", "epsilon", "clip_obs")
+CONFIG_KEYS = ("env_id", "algo")
 
 
 class PretrainedAgentError(ValueError):
@@ -53,6 +57,8 @@ class PretrainedAgent:
         self.env_id: str = config.get("env_id", "")
         self.algo: str = config.get("algo", "")
         self.path = path
+        self.run_info: dict | None = None  # run.json (seed, git revision, ...), if shipped
+        self.results: dict | None = None  # results.json (held-out evaluation), if shipped
         self._stats = obs_stats if obs_stats and obs_stats.get("norm_obs", True) else None
         if self._stats is not None:
             self._mean = np.asarray(obs_stats["obs_mean"], dtype=np.float64)
@@ -98,8 +104,6 @@ class PretrainedAgent:
 
 def load_agent(path: str | Path) -> PretrainedAgent:
     """Load an agent directory (shipped agent or training run dir) or a ``model.zip`` in one."""
-    import yaml
-
     path = Path(path)
     directory = path.parent if path.suffix == ".zip" else path
     model_path = path if path.suffix == ".zip" else path / MODEL_FILE
@@ -110,16 +114,20 @@ def load_agent(path: str | Path) -> PretrainedAgent:
         config_path = directory.parent / CONFIG_FILE
     if not config_path.is_file():
         raise PretrainedAgentError(f"no {CONFIG_FILE} next to {str(model_path)!r}")
-    config = yaml.safe_load(config_path.read_text())
+    config = _read_config(config_path)
     stats_path = stats_for(model_path)
     if stats_path.is_file():
-        stats = json.loads(stats_path.read_text())
+        stats = _read_stats(stats_path)
     elif (config.get("hyperparams") or {}).get("normalize"):
         raise PretrainedAgentError(
             f"{str(model_path)!r} was trained with VecNormalize but {stats_path.name} is missing"
         )
     else:
         stats = None
+    run_info = _read_json(directory / RUN_FILE) if (directory / RUN_FILE).is_file() else None
+    results = _read_json(directory / RESULTS_FILE) if (directory / RESULTS_FILE).is_file() else None
+    if (directory / COMMAND_FILE).is_file():
+        _read_text(directory / COMMAND_FILE)
     cls = _sb3_class(config.get("algo", "ppo"))
     # schedules are pickled closures; they are not needed to act, so replace them
     custom = {"learning_rate": 0.0, "lr_schedule": lambda _: 0.0, "clip_range": lambda _: 0.0}
@@ -130,7 +138,81 @@ def load_agent(path: str | Path) -> PretrainedAgent:
             f"could not load the model file {str(model_path)!r} ({type(exc).__name__}: {exc}); "
             f"it may be corrupt. Shipped agents: {_listing()}"
         ) from exc
-    return PretrainedAgent(model, stats, config, directory)
+    agent = PretrainedAgent(model, stats, config, directory)
+    agent.run_info, agent.results = run_info, results
+    return agent
+
+
+def _corrupt(path: Path, what: str) -> PretrainedAgentError:
+    return PretrainedAgentError(
+        f"could not read {str(path)!r}: {what}; the file may be corrupt or truncated. "
+        f"Shipped agents: {_listing()}"
+    )
+
+
+def _read_text(path: Path) -> str:
+    try:
+        return path.read_text(encoding="utf-8")
+    except (OSError, UnicodeDecodeError) as exc:
+        raise _corrupt(path, f"{type(exc).__name__}: {exc}") from exc
+
+
+def _read_json(path: Path) -> dict:
+    """A JSON object from ``path``; anything else raises PretrainedAgentError naming the file."""
+    try:
+        data = json.loads(_read_text(path))
+    except json.JSONDecodeError as exc:
+        raise _corrupt(path, f"invalid JSON ({exc})") from exc
+    if not isinstance(data, dict):
+        raise _corrupt(path, f"expected a JSON object, got {type(data).__name__}")
+    return data
+
+
+def _read_config(path: Path) -> dict:
+    """The resolved training config (YAML mapping with ``CONFIG_KEYS``)."""
+    import yaml
+
+    try:
+        config = yaml.safe_load(_read_text(path))
+    except yaml.YAMLError as exc:
+        raise _corrupt(path, f"invalid YAML ({exc})") from exc
+    if not isinstance(config, dict):
+        raise _corrupt(path, f"expected a YAML mapping, got {type(config).__name__}")
+    missing = [k for k in CONFIG_KEYS if k not in config]
+    if missing:
+        raise _corrupt(path, f"missing key(s) {missing}")
+    if not isinstance(config.get("hyperparams") or {}, dict):
+        raise _corrupt(path, "hyperparams must be a mapping")
+    return config
+
+
+def _read_stats(path: Path) -> dict:
+    """VecNormalize statistics: ``STATS_KEYS``, equal-length finite mean/var, var >= 0."""
+    stats = _read_json(path)
+    missing = [k for k in STATS_KEYS if k not in stats]
+    if missing:
+        raise _corrupt(path, f"missing key(s) {missing}")
+    try:
+        mean = np.asarray(stats["obs_mean"], dtype=np.float64)
+        var = np.asarray(stats["obs_var"], dtype=np.float64)
+        scalars = np.array([stats["epsilon"], stats["clip_obs"]], dtype=np.float64)
+    except (TypeError, ValueError) as exc:
+        raise _corrupt(path, f"non-numeric statistics ({exc})") from exc
+    ok = (
+        mean.ndim == 1
+        and mean.shape == var.shape
+        and np.all(np.isfinite(mean))
+        and np.all(np.isfinite(var))
+        and np.all(var >= 0.0)
+        and np.all(np.isfinite(scalars))
+    )
+    if not ok:
+        raise _corrupt(
+            path,
+            f"obs_mean {mean.shape} and obs_var {var.shape} must be equal-length finite vectors "
+            "with var >= 0, epsilon and clip_obs finite",
+        )
+    return stats
 
 
 def stats_for(model_path: Path) -> Path:

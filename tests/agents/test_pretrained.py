@@ -103,3 +103,46 @@ def test_missing_normalisation_stats_are_an_error(tmp_path):
     (copy / "vecnormalize.json").unlink()
     with pytest.raises(PretrainedAgentError, match="vecnormalize.json is missing"):
         load_agent(copy)
+
+
+def _third(data: bytes) -> bytes:
+    return data[: len(data) // 3]
+
+
+CORRUPTIONS = [
+    ("vecnormalize.json", _third, "invalid JSON"),
+    ("vecnormalize.json", lambda d: b"\xff\xfe\x00garbage", "UnicodeDecodeError"),
+    ("vecnormalize.json", lambda d: b"[1, 2, 3]", "expected a JSON object"),
+    ("vecnormalize.json", lambda d: b'{"obs_mean": [0.0], "obs_var": [1.0]}', "missing key"),
+    (
+        "vecnormalize.json",
+        lambda d: b'{"obs_mean": [0.0, 1.0], "obs_var": [1.0], "epsilon": 1e-8, "clip_obs": 10}',
+        "equal-length finite vectors",
+    ),
+    ("config.yml", lambda d: d[:12], "missing key"),
+    ("config.yml", lambda d: b"env_id: [unclosed\n  algo: {", "invalid YAML"),
+    ("config.yml", lambda d: b"- just\n- a list\n", "expected a YAML mapping"),
+    ("run.json", _third, "invalid JSON"),
+    ("results.json", _third, "invalid JSON"),
+    ("command.txt", lambda d: b"python -m train \xff\xfe", "UnicodeDecodeError"),
+]
+
+
+@pytest.mark.parametrize(("filename", "corrupt", "match"), CORRUPTIONS)
+def test_every_corrupt_agent_file_gives_a_clear_error(tmp_path, filename, corrupt, match):
+    env_id, algo = SHIPPED[0]
+    copy = tmp_path / "agent"
+    shutil.copytree(pretrained_path(env_id, algo), copy)
+    target = copy / filename
+    target.write_bytes(corrupt(target.read_bytes()))
+    with pytest.raises(PretrainedAgentError, match=match) as err:
+        load_agent(copy)
+    message = str(err.value)
+    assert str(target) in message and "corrupt" in message
+
+
+def test_metadata_files_are_loaded():
+    env_id, algo = SHIPPED[0]
+    agent = load_agent(pretrained_path(env_id, algo))
+    assert isinstance(agent.run_info, dict) and "seed" in agent.run_info
+    assert isinstance(agent.results, dict)
