@@ -1,0 +1,356 @@
+"""RLlib PPO (new API stack) on any tether_env id: ``python -m train.rllib --env ID``.
+
+    python -m train.rllib --env tether_env/Deploy-v1 --timesteps 200000
+    python -m train.rllib --resume runs/rllib/Deploy-v1_s0_... --timesteps 100000
+    python -m train.rllib --evaluate runs/rllib/Deploy-v1_s0_.../checkpoint --episodes 200
+
+Needs the ``rllib`` extra, which pins gymnasium 1.2.2: install it in its own venv (README,
+"Distributed training"). The env is registered in Ray's registry (:data:`RLLIB_ENV`); each
+env runner steps ``--num-envs`` formations through the native vector env (Gymnasium's
+``vector_entry_point`` mode, one compiled call per step). Run directory (``RUN_DIR``)::
+
+    config.json     CLI options and RLlib's full AlgorithmConfig
+    command.txt     every command line that wrote to this run
+    run.json        seed, git revision, versions, wall time, env steps
+    progress.jsonl  one line per training iteration (env steps, mean episode return, ...)
+    checkpoint/     the final RLlib checkpoint (Algorithm.save_to_path), restorable
+    checkpoints/    periodic checkpoints (--checkpoint-every iterations)
+    report/         held-out evaluation vs the baselines: the table of ``train.evaluate``
+
+Evaluation uses ``train.evaluate`` unchanged: the deterministic policy (the Gaussian's mean) of
+the checkpoint's RLModule runs the held-out seeds (2_000_000 + i) next to the three baselines.
+Env runner w seeds sub-env i with seed + w + i (RLlib's convention); with the default
+``--num-env-runners 0`` all sampling is in the driver and seeds are seed .. seed + num_envs - 1.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import shlex
+import sys
+import time
+from pathlib import Path
+from typing import Any
+
+import gymnasium as gym
+import numpy as np
+
+import tether_env
+
+from .seeds import HELD_OUT_SEED, check_train_seed
+
+RLLIB_ENV = "tether_env_rllib"
+CHECKPOINT, CHECKPOINTS = "checkpoint", "checkpoints"
+MODULE_PATH = ("learner_group", "learner", "rl_module", "default_policy")
+DEFAULT_ENV = (
+    "tether_env/Deploy-v1"
+    if "tether_env/Deploy-v1" in tether_env.ENV_IDS
+    else ("tether_env/Deploy-v0")
+)
+
+
+def make_env(env_config: dict) -> gym.Env | gym.vector.VectorEnv:
+    """Env creator of :data:`RLLIB_ENV`: ``{"env_id": ID, **kwargs}``; RLlib adds ``num_envs``
+    when it builds a vector env, which is then the native vector env."""
+    kwargs = dict(env_config)
+    env_id, num_envs = kwargs.pop("env_id"), kwargs.pop("num_envs", None)
+    if num_envs is None:
+        return gym.make(env_id, **kwargs)
+    return gym.make_vec(
+        env_id, num_envs=num_envs, vectorization_mode="vector_entry_point", **kwargs
+    )
+
+
+def register() -> None:
+    """Register :data:`RLLIB_ENV` in Ray's registry (idempotent)."""
+    from ray.tune.registry import register_env
+
+    register_env(RLLIB_ENV, make_env)
+
+
+def ppo_config(args: argparse.Namespace):
+    """RLlib's PPOConfig from the CLI options (torch, new API stack, local learner)."""
+    from ray.rllib.algorithms.ppo import PPOConfig
+    from ray.rllib.core.rl_module.default_model_config import DefaultModelConfig
+
+    return (
+        PPOConfig()
+        .environment(env=RLLIB_ENV, env_config={"env_id": args.env})
+        .framework("torch")
+        .env_runners(
+            num_env_runners=args.num_env_runners,
+            num_envs_per_env_runner=args.num_envs,
+            gym_env_vectorize_mode="vector_entry_point",
+            rollout_fragment_length="auto",
+        )
+        .learners(num_learners=0)
+        .training(
+            lr=args.lr,
+            gamma=args.gamma,
+            lambda_=0.95,
+            clip_param=0.2,
+            vf_clip_param=args.vf_clip,
+            train_batch_size_per_learner=args.train_batch_size,
+            minibatch_size=args.minibatch_size,
+            num_epochs=args.num_epochs,
+        )
+        .rl_module(
+            model_config=DefaultModelConfig(fcnet_hiddens=args.hidden, vf_share_layers=False)
+        )
+        .debugging(seed=args.seed)
+    )
+
+
+class RLlibPolicy:
+    """An RLlib RLModule behind SB3's ``predict`` (so ``train.evaluate`` scores it unchanged).
+
+    Deterministic actions are the action distribution's mode (the Gaussian's mean), clipped to
+    the action space as RLlib's module-to-env connector does.
+    """
+
+    def __init__(self, module, action_space: gym.spaces.Box) -> None:
+        self.module = module
+        self.low, self.high = action_space.low, action_space.high
+        self.dist_cls = module.get_inference_action_dist_cls()
+
+    @classmethod
+    def from_checkpoint(cls, checkpoint: str | Path, env_id: str) -> RLlibPolicy:
+        """The policy of an Algorithm checkpoint (``RUN_DIR/checkpoint``) or an RLModule dir."""
+        from ray.rllib.core.rl_module.rl_module import RLModule
+
+        path = Path(checkpoint)
+        if (path / Path(*MODULE_PATH)).is_dir():
+            path = path / Path(*MODULE_PATH)
+        if not (path / "module_state.pkl").exists() and not any(path.glob("module_state*")):
+            raise FileNotFoundError(f"{checkpoint} is not an RLlib checkpoint of a PPO module")
+        env = gym.make(env_id)
+        policy = cls(RLModule.from_checkpoint(str(path)), env.action_space)
+        env.close()
+        return policy
+
+    def predict(self, observation, state=None, episode_start=None, deterministic: bool = True):
+        import torch
+
+        obs = np.asarray(observation, dtype=np.float32)
+        batch = torch.as_tensor(obs.reshape(-1, obs.shape[-1]))
+        with torch.no_grad():
+            out = self.module.forward_inference({"obs": batch})
+            dist = self.dist_cls.from_logits(out["action_dist_inputs"])
+            action = (dist.to_deterministic() if deterministic else dist).sample().numpy()
+        action = np.clip(action, self.low, self.high).astype(np.float32)
+        return action.reshape(*obs.shape[:-1], -1), state
+
+
+def default_run_dir(env_id: str, seed: int) -> Path:
+    return (
+        Path("runs") / "rllib" / f"{env_id.split('/')[-1]}_s{seed}_{time.strftime('%Y%m%d-%H%M%S')}"
+    )
+
+
+def write_metadata(run_dir: Path, args: argparse.Namespace, **extra: Any) -> dict:
+    """run.json, merged with ``extra`` (seed, git revision, versions, progress)."""
+    import ray
+    import torch
+
+    from .run import git_revision
+
+    run_dir.mkdir(parents=True, exist_ok=True)
+    meta_path = run_dir / "run.json"
+    meta = json.loads(meta_path.read_text()) if meta_path.exists() else {}
+    meta.update(
+        env_id=args.env,
+        algo="rllib_ppo",
+        seed=args.seed,
+        git=git_revision(),
+        versions={
+            "python": sys.version.split()[0],
+            "ray": ray.__version__,
+            "torch": torch.__version__,
+            "gymnasium": gym.__version__,
+            "tether_env": tether_env.__version__,
+        },
+        **extra,
+    )
+    meta_path.write_text(json.dumps(meta, indent=1))
+    return meta
+
+
+def iteration_summary(result: dict) -> dict:
+    """The few numbers of an RLlib training result worth a progress line."""
+    runners = result.get("env_runners", {})
+    return {
+        "iteration": int(result["training_iteration"]),
+        "env_steps": int(runners.get("num_env_steps_sampled_lifetime", 0)),
+        "episode_return_mean": float(runners.get("episode_return_mean", np.nan)),
+        "episode_len_mean": float(runners.get("episode_len_mean", np.nan)),
+        "time_s": float(result.get("time_total_s", np.nan)),
+    }
+
+
+def train_rllib(args: argparse.Namespace):
+    """Train (or resume) for ``args.timesteps`` more env steps; returns (algo, run_dir)."""
+    from ray.rllib.algorithms.algorithm import Algorithm
+
+    register()
+    if args.resume:
+        run_dir = Path(args.resume)
+        saved = json.loads((run_dir / "config.json").read_text())["options"]
+        for key in ("env", "seed", "num_envs", "num_env_runners"):
+            setattr(args, key, saved[key])
+        algo = Algorithm.from_checkpoint(str((run_dir / CHECKPOINT).resolve()))
+    else:
+        check_train_seed(
+            args.seed, args.num_envs * max(1, args.num_env_runners) + args.num_env_runners
+        )
+        run_dir = Path(args.out) if args.out else default_run_dir(args.env, args.seed)
+        if (run_dir / CHECKPOINT).exists():
+            raise FileExistsError(f"{run_dir} already holds a checkpoint; use --resume {run_dir}")
+        config = ppo_config(args)
+        run_dir.mkdir(parents=True, exist_ok=True)
+        options = {k: v for k, v in vars(args).items() if k != "argv"}
+        (run_dir / "config.json").write_text(
+            json.dumps({"options": options, "rllib": config.to_dict()}, indent=1, default=str)
+        )
+        algo = config.build_algo()
+    with open(run_dir / "command.txt", "a") as f:
+        f.write(shlex.join(["python", "-m", "train.rllib", *args.argv]) + "\n")
+    meta = write_metadata(run_dir, args)
+    start_steps = meta.get("env_steps", 0)
+    start, steps, summary = time.time(), start_steps, None
+    with open(run_dir / "progress.jsonl", "a") as log:
+        while steps < start_steps + args.timesteps:
+            summary = iteration_summary(algo.train())
+            steps = summary["env_steps"]
+            log.write(json.dumps(summary) + "\n")
+            log.flush()
+            if args.verbose:
+                print(
+                    f"iter {summary['iteration']:4d}  steps {steps:9d}  "
+                    f"return {summary['episode_return_mean']:9.2f}  "
+                    f"len {summary['episode_len_mean']:6.1f}  {summary['time_s']:7.1f} s"
+                )
+            if args.checkpoint_every and summary["iteration"] % args.checkpoint_every == 0:
+                algo.save_to_path(
+                    str((run_dir / CHECKPOINTS / f"iter_{summary['iteration']:05d}").resolve())
+                )
+    algo.save_to_path(str((run_dir / CHECKPOINT).resolve()))
+    write_metadata(
+        run_dir,
+        args,
+        env_steps=int(steps),
+        iterations=summary["iteration"] if summary else meta.get("iterations", 0),
+        train_wall_s=meta.get("train_wall_s", 0.0) + time.time() - start,
+        resumes=meta.get("resumes", -1) + 1,
+    )
+    return algo, run_dir
+
+
+def report(
+    checkpoint: str | Path, env_id: str, episodes: int, out: str | Path, verbose: int = 1
+) -> dict:
+    """The held-out table of ``train.evaluate`` for the checkpoint's policy and the baselines."""
+    from .evaluate import evaluate
+
+    policy = RLlibPolicy.from_checkpoint(checkpoint, env_id)
+    named = {"rllib ppo": policy}
+    return evaluate(
+        env_id, ["sine", "smooth", "damper"], episodes, HELD_OUT_SEED, out, verbose, named
+    )
+
+
+def parser() -> argparse.ArgumentParser:
+    p = argparse.ArgumentParser(
+        prog="python -m train.rllib",
+        description=__doc__.split("\n\n")[0],
+        formatter_class=argparse.ArgumentDefaultsHelpFormatter,
+    )
+    p.add_argument(
+        "--env",
+        default=DEFAULT_ENV,
+        choices=tether_env.ENV_IDS,
+        metavar="ID",
+        help=f"env id, one of {list(tether_env.ENV_IDS)}",
+    )
+    p.add_argument(
+        "--timesteps", type=int, default=200_000, help="env steps to train (more, with --resume)"
+    )
+    p.add_argument("--seed", type=int, default=0, help="training seed (sub-env i uses seed+i)")
+    p.add_argument(
+        "--num-envs", type=int, default=16, help="formations per env runner (native vector env)"
+    )
+    p.add_argument(
+        "--num-env-runners",
+        type=int,
+        default=0,
+        help="remote env runners (0: sample in the driver, best on 2 cores)",
+    )
+    p.add_argument("--lr", type=float, default=3e-4, help="learning rate")
+    p.add_argument("--gamma", type=float, default=0.995, help="discount factor")
+    p.add_argument("--train-batch-size", type=int, default=8192, help="env steps per iteration")
+    p.add_argument("--minibatch-size", type=int, default=1024, help="SGD minibatch size")
+    p.add_argument("--num-epochs", type=int, default=10, help="SGD epochs per iteration")
+    p.add_argument("--vf-clip", type=float, default=1e4, help="value-function loss clip")
+    p.add_argument("--hidden", type=int, nargs="+", default=[64, 64], help="MLP hidden sizes")
+    p.add_argument(
+        "--checkpoint-every",
+        type=int,
+        default=0,
+        help="iterations between checkpoints (0: only the final one)",
+    )
+    p.add_argument(
+        "--episodes", type=int, default=200, help="held-out evaluation episodes (0: no report)"
+    )
+    p.add_argument(
+        "--out",
+        default=None,
+        metavar="RUN_DIR",
+        help="run directory (None: runs/rllib/ENV_sSEED_TIMESTAMP)",
+    )
+    p.add_argument(
+        "--resume",
+        default=None,
+        metavar="RUN_DIR",
+        help="continue the run in RUN_DIR from its checkpoint",
+    )
+    p.add_argument(
+        "--evaluate",
+        default=None,
+        metavar="CHECKPOINT",
+        help="only evaluate CHECKPOINT (a run's checkpoint/ dir) on the held-out seeds",
+    )
+    p.add_argument("--num-cpus", type=int, default=None, help="CPUs of the local Ray (None: all)")
+    p.add_argument(
+        "--address", default=None, help="Ray cluster address (default RAY_ADDRESS, else local)"
+    )
+    p.add_argument("-v", "--verbose", type=int, default=1, help="verbosity (0 = quiet)")
+    return p
+
+
+def main(argv: list[str] | None = None) -> int:
+    import ray
+
+    from .sweep import init_ray, set_threads
+
+    argv = sys.argv[1:] if argv is None else list(argv)
+    args = parser().parse_args(argv)
+    args.argv = argv
+    set_threads(1)
+    if args.evaluate:
+        out = Path(args.out or Path(args.evaluate).parent / "report")
+        report(args.evaluate, args.env, args.episodes, out, args.verbose)
+        return 0
+    init_ray(args.address, args.num_cpus, 1)
+    try:
+        algo, run_dir = train_rllib(args)
+        algo.stop()
+    finally:
+        ray.shutdown()
+    if args.episodes:
+        report(run_dir / CHECKPOINT, args.env, args.episodes, run_dir / "report", args.verbose)
+    print(f"run directory: {run_dir}")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
