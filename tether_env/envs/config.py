@@ -3,8 +3,7 @@
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, fields, replace
-from typing import Any
+from dataclasses import dataclass, fields
 
 import numpy as np
 
@@ -163,10 +162,6 @@ class TaskConfig:
     @property
     def action_dim(self) -> int:
         return 3 if self.action_mode == "hold" else 6
-
-    def with_overrides(self, **kwargs: Any) -> TaskConfig:
-        """A copy with fields replaced (validated)."""
-        return replace(self, **kwargs)
 
 
 def _check_v1_reward(w: RewardWeights, offset_limit_fraction: float) -> None:

@@ -19,6 +19,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from tether_env import analysis
+from tether_env.analysis.continuous_spin import strain_from_tension
 from tether_env.errors import InfeasibleConfigurationError
 from tether_env.physics import (
     BoundaryNotBracketedError,
@@ -186,7 +187,7 @@ def measured_breathing(params, state, orbits=1.0) -> float:
 def closed_form_strain(mass_ratios, spin_rate, beta1_deg, c_t) -> np.ndarray:
     """Strains (3,) from Eqs 14-30/16: eps = k l_t0 / (C - k l_t0), k from Eqs 14-30."""
     k = analysis.steady_spin_tensions(mass_ratios, spin_rate, beta1_deg)
-    return k / (c_t - k)
+    return strain_from_tension(k, 1.0, c_t)  # lengths in units of l_t0: C -> C_t
 
 
 def critical_or_nan(*args, **kwargs) -> float:
@@ -383,7 +384,7 @@ def study_tether_length(cfg: StudyConfig) -> dict:
                 "beta1": traj.beta[:, 0],
                 "strain": traj.strain,
                 "max_strain": float(traj.strain.max()),
-                "closed_max_strain": float(np.max(k_max * length / (STIFFNESS_M - k_max * length))),
+                "closed_max_strain": float(np.max(strain_from_tension(k_max, length, STIFFNESS_M))),
             }
         )
     ref = cases[1]

@@ -70,9 +70,6 @@ def kepler_node_spacing(e: float) -> float:
     return KEPLER_NODE_SPACING * min(1.0, KEPLER_NODE_REFERENCE_E / max(e, 1e-300)) / perigee_rate
 
 
-STATUS_OK = 0
-STATUS_NONFINITE = 1
-
 # Tether j joins satellites TETHER_A[j] and TETHER_B[j] (paper Eqs 1-3: 1-2, 2-3, 3-1).
 TETHER_A = np.array([0, 1, 2])
 TETHER_B = np.array([1, 2, 0])

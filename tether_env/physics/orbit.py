@@ -10,7 +10,6 @@ from __future__ import annotations
 
 import math
 
-import numpy as np
 from numba import njit, vectorize
 
 TWO_PI = 2.0 * math.pi
@@ -78,12 +77,6 @@ def tidal_factor(theta: float, e: float) -> float:
 
 
 @vectorize(["float64(float64, float64)"], cache=True)
-def anomaly_from_time_v(t, e):  # pragma: no cover - thin numpy ufunc wrapper
-    """Vectorised :func:`anomaly_from_time`."""
-    return anomaly_from_time(t, e)
-
-
-@vectorize(["float64(float64, float64)"], cache=True)
 def anomaly_rate_v(theta, e):  # pragma: no cover - thin numpy ufunc wrapper
     """Vectorised :func:`anomaly_rate`."""
     return anomaly_rate(theta, e)
@@ -93,8 +86,3 @@ def anomaly_rate_v(theta, e):  # pragma: no cover - thin numpy ufunc wrapper
 def time_from_anomaly_v(theta, e):  # pragma: no cover - thin numpy ufunc wrapper
     """Vectorised :func:`time_from_anomaly`."""
     return time_from_anomaly(theta, e)
-
-
-def orbital_radius_ratio(theta: np.ndarray | float, e: float) -> np.ndarray | float:
-    """R / a = (1 - e^2) / (1 + e cos theta)."""
-    return (1.0 - e * e) / (1.0 + e * np.cos(theta))
