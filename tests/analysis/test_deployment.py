@@ -2,8 +2,8 @@
 
 import numpy as np
 import pytest
-from force_balance import eq42_lengths, triangle_positions
 
+from tests.analysis.force_balance import eq42_lengths, triangle_positions
 from tether_env.analysis import (
     critical_spin_rate,
     deployment_critical_spin_rate,

@@ -4,8 +4,8 @@ import math
 
 import numpy as np
 import pytest
-from force_balance import solve_tensions, triangle_positions
 
+from tests.analysis.force_balance import solve_tensions, triangle_positions
 from tether_env.analysis import (
     equilibrium_geometry,
     equilibrium_strains,

@@ -3,14 +3,14 @@ balance (tests/analysis/force_balance.py)."""
 
 import numpy as np
 import pytest
-from force_balance import (
+
+from tests.analysis.force_balance import (
     eq42_lengths,
     put_on_axis,
     solve_tensions,
     triangle_positions,
     vertex_foot_lengths,
 )
-
 from tether_env.analysis import (
     critical_spin_rate,
     critical_stiffness,

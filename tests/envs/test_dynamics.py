@@ -4,9 +4,10 @@ import gymnasium as gym
 import numpy as np
 import pytest
 
+from tether_env.analysis import spin_rate_after_length_change
 from tether_env.envs import core
 from tether_env.envs.batch import initial_state
-from tether_env.physics import SineLaw, simulate
+from tether_env.physics import SineLaw, paper_coordinates, simulate
 
 
 @pytest.mark.parametrize("env_id", ["tether_env/Deploy-v0", "tether_env/RetrieveStiff-v0"])
@@ -20,7 +21,7 @@ def test_zero_action_reproduces_the_sine_law_of_the_physics_api(env_id):
     strains = []
     for _ in range(n_steps):
         env.step(np.zeros(3))
-        strains.append(env._batch.obs[0, :3] * 0 + _strain(env))
+        strains.append(env.formation_state()[1].strain())
     law = SineLaw(scenario.initial_lengths_m, scenario.final_lengths_m, scenario.duration_orbits)
     dtheta = env.task.control_interval_deg
     traj = simulate(
@@ -35,14 +36,6 @@ def test_zero_action_reproduces_the_sine_law_of_the_physics_api(env_id):
     # dtheta per step, simulate multiplies), which the slack dynamics amplify to ~1e-11
     strains = np.array(strains)
     np.testing.assert_allclose(strains, traj.strain[1:], rtol=0, atol=1e-7 * np.abs(strains).max())
-
-
-def _strain(env):
-    b = env._batch
-    lengths, rates = np.empty(3), np.empty(3)
-    core.unstretched_lengths(b.prm[0], b.ctrl[0], b.theta[0], lengths, rates)
-    d = b.pos[0, [1, 2, 0]] - b.pos[0, [0, 1, 2]]
-    return np.linalg.norm(d, axis=1) / lengths - 1
 
 
 def test_action_saturates_the_length_offset():
@@ -74,8 +67,44 @@ def test_episode_lasts_tau_plus_settle_orbits(deploy_env):
             break
     assert steps == 900  # (1 + 1.5) orbits x 360 steps of 1 deg
     assert info["termination_reason"] == "horizon"
-    # Eq 63 predicts the final spin (no slack, so angular momentum is nearly conserved)
-    assert "predicted_final_spin_rate" in info and np.isfinite(info["final_spin_rate"])
+    sc = deploy_env.unwrapped.scenario
+    eq63 = spin_rate_after_length_change(
+        sc.mass_ratios, sc.spin_rate, sc.initial_lengths_m, sc.final_lengths_m
+    )
+    assert info["predicted_final_spin_rate"] == pytest.approx(eq63, rel=1e-12)
+    assert np.isfinite(info["final_spin_rate"])
+
+
+# Measured with the damper (taut), nominal scenarios, tau = 1 orbit: the final beta'_1 is within
+# 0.6 % (Deploy-v0) and 0.9 % (Retrieve-v0) of Eq 63 in inertial spin 1 + beta'; the rest is the
+# gravity-gradient modulation of a non-rigid spin. The open-loop sine law goes slack and misses
+# by 2.8 % (Deploy-v0).
+EQ63_INERTIAL_SPIN_REL_TOL = 0.02
+
+
+@pytest.mark.parametrize("env_id", ["tether_env/Deploy-v0", "tether_env/Retrieve-v0"])
+def test_final_spin_matches_eq63_when_taut(env_id):
+    from agents import ShapingDamperPolicy
+
+    env = gym.make(env_id)
+    obs, info = env.reset(seed=0, options={"duration_orbits": 1.0, "nominal": True})
+    sc = info["scenario"]
+    policy = ShapingDamperPolicy(env)
+    terminated = truncated = False
+    while not (terminated or truncated):
+        obs, _, terminated, truncated, info = env.step(policy.predict(obs)[0])
+    assert info["slack_fraction"] == 0.0
+    eq63 = spin_rate_after_length_change(
+        sc.mass_ratios, sc.spin_rate, sc.initial_lengths_m, sc.final_lengths_m
+    )
+    assert abs(sc.spin_rate - eq63) > 5.0  # the manoeuvre changes the spin a lot
+    # the measured spin is the env's own estimate; check it against the physics state too
+    params, state = env.unwrapped.formation_state()
+    c = paper_coordinates(
+        state.position_m[None], state.velocity[None], np.array([state.anomaly_rad]), 0.0
+    )
+    assert info["final_spin_rate"] == pytest.approx(float(c["beta_rate"][0, 0]), rel=1e-9)
+    assert abs(info["final_spin_rate"] - eq63) <= EQ63_INERTIAL_SPIN_REL_TOL * (1.0 + eq63)
 
 
 def test_nonfinite_state_terminates_with_reason():

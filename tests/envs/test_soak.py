@@ -7,6 +7,7 @@ import numpy as np
 import pytest
 
 from tests.envs.conftest import ALL_IDS
+from tether_env.envs.batch import max_episode_steps
 
 SOAK_STEPS = 100_000
 
@@ -31,5 +32,6 @@ def test_random_action_soak(env_id):
             baseline = tracemalloc.get_traced_memory()[0]
     growth = tracemalloc.get_traced_memory()[0] - baseline
     tracemalloc.stop()
-    assert episodes > 0 or "Stiff" in env_id
+    # every episode ends by its horizon, so the soak must have crossed at least this many resets
+    assert episodes >= SOAK_STEPS // max_episode_steps(env.unwrapped.task) - 1, episodes
     assert growth < 1_000_000, growth

@@ -113,7 +113,7 @@ def test_angular_momentum_changes_by_the_gravity_gradient_torque():
     np.testing.assert_allclose(h - h[0], impulse, atol=1e-3 * np.max(np.abs(h - h[0])))
 
 
-def test_state_after_chains_runs(paper_params, paper_state):
+def test_trajectory_state_chains_runs(paper_params, paper_state):
     whole = simulate(paper_params, paper_state, 0.2, output_step_deg=5, steps_per_orbit=20000)
     half = simulate(paper_params, paper_state, 0.1, output_step_deg=5, steps_per_orbit=20000)
     rest = simulate(paper_params, half.state(), 0.2, output_step_deg=5, steps_per_orbit=20000)
