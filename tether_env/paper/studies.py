@@ -190,6 +190,19 @@ def closed_form_strain(mass_ratios, spin_rate, beta1_deg, c_t) -> np.ndarray:
     return strain_from_tension(k, 1.0, c_t)  # lengths in units of l_t0: C -> C_t
 
 
+def plotted_case(traj: Trajectory, cfg: StudyConfig, series: tuple[str, ...] = (), **fields):
+    """One case of a study: ``fields``, the verdict and stats of the whole run, and the first
+    ``cfg.plot_orbits`` of anomaly, strain and satellite 1's ``series`` (Trajectory attributes
+    such as "r", "beta", "eta", "beta_rate", "r_rate", stored as "r1", "beta1", ...)."""
+    keep = traj.anomaly <= TWO_PI * cfg.plot_orbits + 1e-9
+    case = {**fields, "verdict": verdict(traj), "stats": _stats_text(traj)}
+    case["anomaly"] = traj.anomaly[keep]
+    case["strain"] = traj.strain[keep]
+    for name in series:
+        case[f"{name}1"] = getattr(traj, name)[keep, 0]
+    return case
+
+
 def critical_or_nan(*args, **kwargs) -> float:
     """:func:`simulated_critical_spin_rate`, or NaN when its bracket holds no boundary."""
     try:
@@ -207,18 +220,7 @@ def study_spin_rate(cfg: StudyConfig) -> dict:
     cases = []
     for spin in SPIN_RATES:
         traj = run(params, start(params, spin), cfg.stability_orbits, output_step_deg=2.0)
-        keep = traj.anomaly <= TWO_PI * cfg.plot_orbits + 1e-9
-        cases.append(
-            {
-                "spin_rate": spin,
-                "verdict": verdict(traj),
-                "stats": _stats_text(traj),
-                "anomaly": traj.anomaly[keep],
-                "r1": traj.r[keep, 0],
-                "beta1": traj.beta[keep, 0],
-                "strain": traj.strain[keep],
-            }
-        )
+        cases.append(plotted_case(traj, cfg, ("r", "beta"), spin_rate=spin))
     return {"cases": cases, "orbits": cfg.stability_orbits}
 
 
@@ -289,18 +291,15 @@ def study_out_of_plane(cfg: StudyConfig) -> dict:
     for spin, eta_rate in OUT_OF_PLANE_CASES:
         state = out_of_plane_start(params, spin, (LENGTH_M,) * 3, eta_rate)
         traj = run(params, state, cfg.stability_orbits, output_step_deg=2.0)
-        keep = traj.anomaly <= TWO_PI * cfg.plot_orbits + 1e-9
         cases.append(
-            {
-                "spin_rate": spin,
-                "eta_rate": eta_rate,
-                "verdict": verdict(traj),
-                "stats": _stats_text(traj),
-                "anomaly": traj.anomaly[keep],
-                "eta1": traj.eta[keep, 0],
-                "strain": traj.strain[keep],
-                "max_eta1_deg": float(np.degrees(np.abs(traj.eta[:, 0]).max())),
-            }
+            plotted_case(
+                traj,
+                cfg,
+                ("eta",),
+                spin_rate=spin,
+                eta_rate=eta_rate,
+                max_eta1_deg=float(np.degrees(np.abs(traj.eta[:, 0]).max())),
+            )
         )
     limits = {
         spin: critical_or_nan(
@@ -326,27 +325,23 @@ def study_mass_ratios(cfg: StudyConfig) -> dict:
         l30_closed = analysis.third_tether_length(mu, spin, LENGTH_M, LENGTH_M, STIFFNESS_M)
         l30_balance = steady_spin_unstretched_l30(params, spin, LENGTH_M, LENGTH_M)
         traj = run(params, start(params, spin), cfg.stability_orbits, output_step_deg=2.0)
-        keep = traj.anomaly <= TWO_PI * cfg.plot_orbits + 1e-9
         simulated = critical_or_nan(params, LENGTH_M, orbits=cfg.bisect_orbits, tol=cfg.bisect_tol)
         cases.append(
-            {
-                "mass_ratios": mu,
-                "eq54": eq54,
-                "simulated": simulated,
-                "spin": spin,
-                "verdict": verdict(traj),
-                "stats": _stats_text(traj),
-                "l30_eq43": l30_closed,
-                "l30_balance": l30_balance,
-                "anomaly": traj.anomaly[keep],
-                "r1": traj.r[keep, 0],
-                "beta_rate1": traj.beta_rate[keep, 0],
-                "strain": traj.strain[keep],
-                "beta_rate_range": (
+            plotted_case(
+                traj,
+                cfg,
+                ("r", "beta_rate"),
+                mass_ratios=mu,
+                eq54=eq54,
+                simulated=simulated,
+                spin=spin,
+                l30_eq43=l30_closed,
+                l30_balance=l30_balance,
+                beta_rate_range=(
                     float(traj.beta_rate[:, 0].min()),
                     float(traj.beta_rate[:, 0].max()),
                 ),
-            }
+            )
         )
     retro = critical_or_nan(
         params_for(), LENGTH_M, orbits=cfg.bisect_orbits, tol=cfg.bisect_tol, bracket=(-4.0, -2.0)
@@ -505,17 +500,8 @@ def study_stiffness_ratio(cfg: StudyConfig) -> dict:
         except InfeasibleConfigurationError as exc:
             cases.append({"c_t": c_t, "verdict": "no equilibrium", "stats": str(exc)})
             continue
-        keep = traj.anomaly <= TWO_PI * cfg.plot_orbits + 1e-9
-        cases.append(
-            {
-                "c_t": c_t,
-                "verdict": verdict(traj),
-                "stats": _stats_text(traj),
-                "anomaly": traj.anomaly[keep],
-                "strain": traj.strain[keep],
-                "strain_ptp": float(np.ptp(traj.strain[keep, 0])),
-            }
-        )
+        case = plotted_case(traj, cfg, c_t=c_t)
+        cases.append({**case, "strain_ptp": float(np.ptp(case["strain"][:, 0]))})
     simulated = critical_or_nan(
         params_for(),
         LENGTH_M,
@@ -547,25 +533,21 @@ def study_eccentricity(cfg: StudyConfig) -> dict:
                 cfg.stability_orbits,
                 output_step_deg=2.0,
             )
-            keep = traj.anomaly <= TWO_PI * cfg.plot_orbits + 1e-9
             first = traj.anomaly < TWO_PI
             cases.append(
-                {
-                    "e": e,
-                    "orbit_consistent": consistent,
-                    "verdict": verdict(traj),
-                    "stats": _stats_text(traj),
-                    "anomaly": traj.anomaly[keep],
-                    "beta_rate1": traj.beta_rate[keep, 0],
-                    "r_rate1": traj.r_rate[keep, 0],
-                    "strain": traj.strain[keep],
-                    "beta_rate_max_deg": float(
+                plotted_case(
+                    traj,
+                    cfg,
+                    ("beta_rate", "r_rate"),
+                    e=e,
+                    orbit_consistent=consistent,
+                    beta_rate_max_deg=float(
                         np.degrees(traj.anomaly[first][np.argmax(traj.beta_rate[first, 0])])
                     ),
-                    "beta_rate_min_deg": float(
+                    beta_rate_min_deg=float(
                         np.degrees(traj.anomaly[first][np.argmin(traj.beta_rate[first, 0])])
                     ),
-                }
+                )
             )
     params = params_for()
     caption = run(
