@@ -293,21 +293,21 @@ def _fmt(value: Any) -> str:
 
 def markdown_table(spec: SweepSpec, rows: list[dict]) -> str:
     keys = sorted({k for row in rows for k in row["params"]})
+    header = ["rank", "trial", "seed", *keys, "success (EvalCallback)", "return", "at step"]
+    header += ["steps", "train wall [s]", "trial wall [s]", "status"]
     lines = [
         f"### Sweep {spec.name}: {spec.algo} on {spec.env_id}, {len(rows)} trials",
         "",
-        "| rank | trial | seed | " + " | ".join(keys) + " | success (EvalCallback) | return "
-        "| at step | steps | train wall [s] | trial wall [s] | status |",
-        "|---" * (len(keys) + 10) + "|",
+        "| " + " | ".join(header) + " |",
+        "|---" * len(header) + "|",
     ]
     for i, row in enumerate(rows, 1):
-        params = " | ".join(_fmt(row["params"].get(k, "")) for k in keys)
-        lines.append(
-            f"| {i} | {row['trial_id']} | {row['seed']} | {params} | "
-            f"{100 * row['success']:.1f} % | {row['return']:.1f} | {row['eval_timesteps']} | "
-            f"{row['timesteps']} | {row['train_wall_s']:.0f} | {row['trial_wall_s']:.0f} | "
-            f"{row['error'] or 'ok'} |"
-        )
+        cells = [str(i), row["trial_id"], str(row["seed"])]
+        cells += [_fmt(row["params"].get(k, "")) for k in keys]
+        cells += [f"{100 * row['success']:.1f} %", f"{row['return']:.1f}"]
+        cells += [str(row["eval_timesteps"]), str(row["timesteps"])]
+        cells += [f"{row['train_wall_s']:.0f}", f"{row['trial_wall_s']:.0f}", row["error"] or "ok"]
+        lines.append("| " + " | ".join(cells) + " |")
     lines += [
         "",
         "success and return: the run's last EvalCallback evaluation (deterministic policy, the "

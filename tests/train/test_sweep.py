@@ -10,6 +10,7 @@ import yaml
 
 pytest.importorskip("ray.tune")
 
+from tests.train.test_cli import TINY  # noqa: E402 - after the importorskip
 from train.sweep import (  # noqa: E402 - after the importorskip
     SWEEPS_DIR,
     load_sweep,
@@ -20,20 +21,18 @@ from train.sweep import (  # noqa: E402 - after the importorskip
     trial_hyperparams,
 )
 
-# Two trials of 2048 steps each: one grid value x two seeds, short manoeuvres.
+# Two trials of 2048 steps each (the CLI smoke test's tiny config without the warm start): one
+# grid value x two seeds.
 TINY_HYPERPARAMS = {
     "default": {
+        **{
+            k: v
+            for k, v in TINY["default"].items()
+            if k not in ("bc_warmstart", "freeze_actor_steps")
+        },
         "n_timesteps": 2048,
-        "n_envs": 4,
-        "n_steps": 128,
-        "batch_size": 256,
-        "n_epochs": 1,
-        "policy_kwargs": {"net_arch": [16, 16]},
         "eval_freq": 1024,
-        "n_eval_episodes": 2,
-        "n_eval_envs": 2,
         "save_freq": 2048,
-        "env_kwargs": {"duration_orbits_range": [0.2, 0.25], "settle_orbits": 0.1},
     }
 }
 
