@@ -29,7 +29,8 @@ def test_make_vec_uses_the_native_vector_env(env_id):
     venv = gym.make_vec(env_id, num_envs=3, vectorization_mode="vector_entry_point")
     assert isinstance(venv.unwrapped, TetherFormationVectorEnv)
     obs, _ = venv.reset(seed=0)
-    assert obs.shape == (3, 33) and obs.dtype == np.float32
+    expected = 39 if env_id.endswith("-v1") else 33
+    assert obs.shape == (3, expected) and obs.dtype == np.float32
 
 
 def test_docstring_has_gymnasium_sections():
@@ -49,12 +50,13 @@ def test_docstring_has_gymnasium_sections():
 
 
 def test_value_slope_mode_has_six_actions():
-    env = gym.make("tether_env/Deploy-v0", action_mode="value_slope")
-    assert env.action_space.shape == (6,)
-    obs, _ = env.reset(seed=0)
-    assert obs.shape == (36,)
-    obs, *_ = env.step(np.zeros(6))
-    assert np.all(np.isfinite(obs))
+    for env_id, size in (("tether_env/Deploy-v0", 36), ("tether_env/Deploy-v1", 42)):
+        env = gym.make(env_id, action_mode="value_slope")
+        assert env.action_space.shape == (6,)
+        obs, _ = env.reset(seed=0)
+        assert obs.shape == (size,)
+        obs, *_ = env.step(np.zeros(6))
+        assert np.all(np.isfinite(obs))
 
 
 def test_unknown_constructor_kwarg_lists_valid_ones():

@@ -57,7 +57,8 @@ def test_out_of_range_finite_action_is_clipped():
     np.testing.assert_array_equal(oa, ob)
 
 
-def test_episode_lasts_tau_plus_settle_orbits(deploy_env):
+def test_episode_lasts_tau_plus_settle_orbits():
+    deploy_env = gym.make("tether_env/Deploy-v0")  # v0: the sine law's slack does not end it
     deploy_env.reset(seed=0, options={"duration_orbits": 1.0, "nominal": True})
     steps = 0
     while True:
@@ -107,12 +108,20 @@ def test_final_spin_matches_eq63_when_taut(env_id):
     assert abs(info["final_spin_rate"] - eq63) <= EQ63_INERTIAL_SPIN_REL_TOL * (1.0 + eq63)
 
 
-def test_nonfinite_state_terminates_with_reason():
-    prm = np.zeros(core.N_PRM)
-    acc = np.zeros(core.N_ACC)
-    acc[core.A_COLLAPSE] = np.inf
-    code = core.termination(prm, acc, 0.0, np.ones(3), np.zeros(10), False)
-    assert core.END_REASONS[code] == "nonfinite"
+@pytest.mark.parametrize("env_id", ["tether_env/Deploy-v1", "tether_env/Deploy-v0"])
+def test_nonfinite_state_ends_the_episode_with_finite_outputs(env_id):
+    """A state driven non-finite through the real step path: finite observation and reward, the
+    episode ends with the reason, and the episode metrics stay finite."""
+    env = gym.make(env_id).unwrapped
+    env.reset(seed=1)
+    env.step(np.zeros(3))
+    env._batch.vel[0, 0, 0] = np.inf  # e.g. what an unresolved step would leave behind
+    obs, reward, terminated, truncated, info = env.step(np.zeros(3))
+    assert terminated and not truncated
+    assert info["termination_reason"] == "nonfinite"
+    assert np.all(np.isfinite(obs)) and np.isfinite(reward)
+    assert info["reward_collapse"] < 0.0  # failing is penalised, not NaN
+    assert np.isfinite(info["ripple"]) and not info["is_success"]
 
 
 def test_compiled_kinematics_match_the_physics_frame_conversion():

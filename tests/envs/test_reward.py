@@ -2,6 +2,7 @@
 
 import gymnasium as gym
 import numpy as np
+import pytest
 
 from agents import ShapingDamperPolicy, SineLawPolicy, SmoothShapingPolicy
 
@@ -10,6 +11,7 @@ N = 24
 
 
 def _evaluate(env_id, make_policy, n=N, **env_kwargs):
+    """(mean return, success rate) of ``make_policy(env)`` on N held-out seeds."""
     venv = gym.make_vec(env_id, num_envs=n, vectorization_mode="vector_entry_point", **env_kwargs)
     policy = make_policy(venv.unwrapped)
     obs, _ = venv.reset(seed=SEEDS)
@@ -33,8 +35,10 @@ class ParkOffsetPolicy(SmoothShapingPolicy):
         return -np.sign(self.delta) * np.ones((obs.shape[0], 3)) * 1e9
 
 
-def test_mean_return_orders_baselines_like_success_rate():
-    env_id = "tether_env/Deploy-v0"
+@pytest.mark.parametrize(
+    "env_id", ["tether_env/Deploy-v1", "tether_env/Retrieve-v1", "tether_env/Deploy-v0"]
+)
+def test_mean_return_orders_baselines_like_success_rate(env_id):
     results = [
         _evaluate(env_id, cls) for cls in (SineLawPolicy, SmoothShapingPolicy, ShapingDamperPolicy)
     ]
@@ -43,8 +47,9 @@ def test_mean_return_orders_baselines_like_success_rate():
     assert returns[0] < returns[1] < returns[2], returns
 
 
-def test_parking_the_offset_at_its_clip_scores_below_smooth_shaping():
-    park_return, park_success = _evaluate("tether_env/Deploy-v0", ParkOffsetPolicy)
-    smooth_return, _ = _evaluate("tether_env/Deploy-v0", SmoothShapingPolicy)
+@pytest.mark.parametrize("env_id", ["tether_env/Deploy-v1", "tether_env/Deploy-v0"])
+def test_parking_the_offset_at_its_clip_scores_below_smooth_shaping(env_id):
+    park_return, park_success = _evaluate(env_id, ParkOffsetPolicy)
+    smooth_return, _ = _evaluate(env_id, SmoothShapingPolicy)
     assert park_success == 0.0
     assert park_return < smooth_return

@@ -232,4 +232,5 @@ def row_constants(scenario: Scenario, task: TaskConfig, params: FormationParams)
     row[core.P_VERSION] = task.version
     row[core.P_W_ALIVE] = w.alive * per_step
     row[core.P_RIPPLE_CAP] = w.ripple_cap
+    row[core.P_W_SATURATION] = w.saturation * per_step
     return row

@@ -25,11 +25,12 @@ class RewardWeights:
     ``effort`` x mean action^2. At the episode end: ``final_length`` x max relative final-length
     error (of |l_f - l_i|), ``collapse`` if the formation collapsed, ``success`` added on success.
 
-    v1 (``RewardWeights.for_version(1)``). Per step: ``alive`` - ``ripple`` x min(rho, ``ripple_cap``)
-    / ``ripple_cap`` - ``effort`` x mean action^2 - ``final_length`` x the increase of the mean
-    relative length offset (a telescoping, potential-based form of the final-length error). The
-    first slack substep ends the episode with - ``slack``; any other failure with - ``collapse``;
-    ``success`` is added on success. ``tracking`` is unused in v1.
+    v1 (``RewardWeights.for_version(1)``). Per step: ``alive`` - ``ripple`` x min(rho,
+    ``ripple_cap``) / ``ripple_cap`` - ``effort`` x mean action^2 - ``saturation`` x mean |action -
+    applied rate / U| (the part the offset limit cancelled) - ``final_length`` x the increase of the
+    mean relative length offset (a telescoping form of the final-length error). The first slack
+    substep ends the episode with - ``slack``; any other failure with - ``collapse``; ``success``
+    is added on success. ``tracking`` is unused in v1.
     """
 
     slack: float = 1.0
@@ -41,6 +42,7 @@ class RewardWeights:
     success: float = 50.0
     alive: float = 0.0
     ripple_cap: float = 1.0
+    saturation: float = 0.0
 
     def __post_init__(self) -> None:
         for f in fields(self):
@@ -56,14 +58,16 @@ class RewardWeights:
         return cls(**{**base, **overrides})
 
 
-# v1 defaults, per degree of true anomaly for the per-step terms. alive >= ripple + effort makes
-# every step's reward >= 0 before the length term, so ending an episode early never pays; slack >=
-# final_length x offset_limit_fraction makes failing worse than any length error still to come.
+# v1 defaults, per degree of true anomaly for the per-step terms. alive >= ripple + effort + 2
+# saturation makes every step's reward >= 0 before the length term, so ending an episode early never
+# pays; slack >= final_length x offset_limit_fraction makes failing worse than any length error
+# still to come.
 V1_REWARD = {
-    "alive": 0.1,
+    "alive": 0.2,
     "ripple": 0.05,
     "ripple_cap": 1.0,
     "effort": 0.02,
+    "saturation": 0.05,
     "tracking": 0.0,
     "final_length": 100.0,
     "slack": 50.0,
@@ -166,10 +170,11 @@ class TaskConfig:
 
 def _check_v1_reward(w: RewardWeights, offset_limit_fraction: float) -> None:
     """The v1 reward's guarantees (surviving never scores below failing) hold for ``w``."""
-    if w.alive < w.ripple + w.effort:
+    worst_step = w.ripple + w.effort + 2.0 * w.saturation
+    if w.alive < worst_step:
         raise ValueError(
-            f"reward.alive must be >= reward.ripple + reward.effort = {w.ripple + w.effort!r} in "
-            f"task version 1 (every step's reward stays >= 0), got {w.alive!r}"
+            f"reward.alive must be >= reward.ripple + reward.effort + 2 reward.saturation = "
+            f"{worst_step!r} in task version 1 (every step's reward stays >= 0), got {w.alive!r}"
         )
     worst_length = w.final_length * offset_limit_fraction
     for name in ("slack", "collapse"):

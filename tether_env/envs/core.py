@@ -39,8 +39,8 @@ P_LAW_KIND, P_LAW_START, P_LAW_SPAN, P_LI, P_LF = 6, 7, 8, 9, 12
 P_U, P_OFF_LIM, P_SPIN0, P_TAU, P_THETA_END, P_SPO, P_DTHETA = 15, 16, 17, 18, 19, 20, 21
 P_MAX_ETA, P_LEN_TOL, P_INERTIA0, P_TIDAL, P_SLOPE_MODE = 22, 23, 24, 25, 26
 P_W_SLACK, P_W_RIPPLE, P_W_TRACK, P_W_EFFORT, P_W_LEN, P_W_COLLAPSE, P_W_SUCCESS = range(27, 34)
-P_VERSION, P_W_ALIVE, P_RIPPLE_CAP = 34, 35, 36
-N_PRM = 37
+P_VERSION, P_W_ALIVE, P_RIPPLE_CAP, P_W_SATURATION = 34, 35, 36, 37
+N_PRM = 38
 # --- control state (ctrl) ----------------------------------------------------------------------
 C_OFFSET, C_RATE, C_SLOPE, C_THETA_K, C_PREV_ACTION = 0, 3, 6, 9, 10
 N_CTRL = 16
@@ -49,8 +49,10 @@ A_EVALS, A_SLACK, A_MIN, A_MAX, A_COLLAPSE, A_STEPS, A_NONFINITE = 0, 1, 2, 5, 8
 A_RIPPLE_MAX = 11
 N_ACC = 12
 # --- reward parts (per step) -------------------------------------------------------------------
-R_SLACK, R_RIPPLE, R_TRACK, R_EFFORT, R_LENGTH, R_COLLAPSE, R_SUCCESS, R_ALIVE = range(8)
-N_REWARD = 8
+R_SLACK, R_RIPPLE, R_TRACK, R_EFFORT, R_LENGTH, R_COLLAPSE, R_SUCCESS, R_ALIVE, R_SATURATION = (
+    range(9)
+)
+N_REWARD = 9
 REWARD_NAMES = (
     "slack",
     "ripple",
@@ -60,6 +62,7 @@ REWARD_NAMES = (
     "collapse",
     "success",
     "alive",
+    "saturation",
 )
 # --- termination codes -------------------------------------------------------------------------
 END_NONE, END_HORIZON, END_COLLAPSE, END_OUT_OF_PLANE, END_LENGTH, END_NONFINITE, END_SLACK = range(
@@ -426,7 +429,7 @@ def reward_parts(prm, ctrl, acc, istats, action, ripple, lengths, code, offset_b
         effort += action[j] * action[j] / action.shape[0]
     parts[R_EFFORT] = -prm[P_W_EFFORT] * effort
     if prm[P_VERSION] >= 1.0:
-        _reward_parts_v1(prm, ctrl, acc, ripple, lengths, code, offset_before, parts)
+        _reward_parts_v1(prm, ctrl, acc, action, ripple, lengths, code, offset_before, parts)
         return
     evals = max(istats[STAT_EVALS], 1.0)
     parts[R_SLACK] = -prm[P_W_SLACK] * istats[STAT_SLACK_EVALS] / evals
@@ -445,13 +448,19 @@ def reward_parts(prm, ctrl, acc, istats, action, ripple, lengths, code, offset_b
 
 
 @njit(cache=True, error_model="numpy")
-def _reward_parts_v1(prm, ctrl, acc, ripple, lengths, code, offset_before, parts):
+def _reward_parts_v1(prm, ctrl, acc, action, ripple, lengths, code, offset_before, parts):
     """Task version 1: bounded per-step terms, a telescoping length term, failure ends the episode.
 
     The length term pays the change of mean_j |o_j| / |l_f - l_i| each step; it sums to the final
     mean relative length error (the offset starts at 0), but arrives when the offset is made.
     """
     parts[R_ALIVE] = prm[P_W_ALIVE]
+    # the part of the action the offset limit cancelled (a rate into the limit does nothing, so
+    # without this term the policy has no gradient out of a parked offset)
+    wasted = 0.0
+    for j in range(3):
+        wasted += abs(action[j] - ctrl[C_RATE + j] / prm[P_U]) / 3.0
+    parts[R_SATURATION] = -prm[P_W_SATURATION] * wasted
     parts[R_RIPPLE] = -prm[P_W_RIPPLE] * min(ripple, prm[P_RIPPLE_CAP]) / prm[P_RIPPLE_CAP]
     if code == END_NONFINITE:
         parts[R_COLLAPSE] = -prm[P_W_COLLAPSE]

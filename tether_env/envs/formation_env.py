@@ -75,7 +75,7 @@ class TetherFormationEnv(gym.Env):
     +-``offset_limit_fraction`` |l_f - l_i|: the rate is reduced so the offset lands on the limit.
 
     ## Observation Space
-    ``Box(-100, 100, (33,) or (36,), float32)``; eps_bar is the mean equal-mass steady-spin strain
+    ``Box(-100, 100, (n,), float32)``, n = 33 (36 with value_slope) in v0 and 39 (42) in v1; eps_bar is the mean equal-mass steady-spin strain
     at the current lengths and measured spin (continuous form of Eqs 14-30). Every entry saturates
     at +-100 (only a collapsing formation, strain ~ -0.5, gets there).
 
@@ -97,6 +97,15 @@ class TetherFormationEnv(gym.Env):
     | 28 | nominal initial spin beta'_0 of the scenario | / 10 |
     | 29 | tau of the scenario | / 1.5 orbits |
     | 30-32 (35) | previous action | - |
+    | 33-35 (36-38) | v1 only: strain deviation (eps_j - eps_ss,j) / eps_bar | x 10 |
+    | 36-38 (39-41) | v1 only: its rate d eps_j/d theta / (eps_bar omega_j), omega_j = 3 sqrt(C/l_j) | x 10 |
+
+    The v1 pair is the phase plane of each tether's breathing mode (omega_j is the equal-mass
+    breathing frequency in 1/rad, so deviation and rate have the same size), with the steady-spin
+    and tidal strain removed: the signal a damping controller needs, which the raw strain (where
+    the tidal part is ~20x the ripple on Retrieve) and a single end-of-interval sample (2.7-3.8
+    samples per breathing period) do not give. Every entry is O(1) for a taut formation, so fixed
+    normalisation works (the v1 training configs use no running observation statistics).
 
     ## Rewards
     Per step k: r_k = -w_slack f_slack - w_ripple rho - w_tracking mean_j |o_j| / o_max
@@ -109,6 +118,33 @@ class TetherFormationEnv(gym.Env):
     episode's return does not depend on the control interval. The final-length weight makes ending
     15 % short (parking the offset at its clip) cost ~45 + the lost success bonus, far more than the
     slack it avoids. ``info["cost"]`` is the slack indicator for safe-RL users.
+
+    **Task version 1** (the ``-v1`` ids; ``version=1``). Per step k, with the per-step weights per
+    degree of true anomaly as above:
+    r_k = w_alive - w_ripple min(rho, rho_cap)/rho_cap - w_effort mean(a^2)
+    - w_saturation mean_j |a_j - u_j/U| - w_final_length (D_k+1 - D_k), where u_j is the offset
+    rate actually applied (it differs from a_j U only when the offset limit cuts the rate) and
+    D = mean_j |o_j| / |l_f,j - l_i,j| is the final-length error the episode would have if it
+    ended now (the offset o is the only departure from l_f once the law is done). The first slack
+    substep ends the episode with - w_slack (reason "slack"); collapse, out-of-plane, length or
+    non-finite ends with - w_collapse; a success adds w_success at the horizon. Defaults
+    (``RewardWeights.for_version(1)``): alive 0.2, ripple 0.05 (rho_cap 1), effort 0.02,
+    saturation 0.05, final_length 100, slack 50, collapse 50, success 20. Why:
+
+    * every per-step term is bounded, so exploration noise around a good policy costs at most
+      w_ripple + w_effort per degree (v0's ripple term is unbounded: slack tethers snap taut);
+    * the saturation term gives a parked offset a gradient back: a rate into the limit does
+      nothing, so without it every action beyond the limit scores the same;
+    * alive >= ripple + effort + 2 saturation keeps each step's reward >= 0 before the length
+      term, and slack,
+      collapse >= final_length x offset_limit_fraction (both checked by ``TaskConfig``), so from any
+      state surviving never scores below failing there;
+    * ending at the first slack makes the slack signal immediate and removes the v0 trap where
+      collapsing early was cheaper than a noisy survival;
+    * the length term telescopes: it sums to - w_final_length D_final (the offset starts at 0), so
+      parking the offset at its clip costs ~ w_final_length x offset_limit_fraction = 30 and the
+      success bonus, while its gradient reaches the step at which the offset is made, not only the
+      last of ~1000 steps.
 
     ## Starting State
     The orbit-consistent steady spin of Eqs 35-43 at perigee (satellite 1 on the local vertical,
@@ -127,7 +163,8 @@ class TetherFormationEnv(gym.Env):
     length), |eta_i| > ``max_out_of_plane_deg``, a length leaves [0.25 min, 2 max] of the manoeuvre,
     the state is non-finite, or theta reaches theta_r0 + 2 pi (tau + ``settle_orbits``). The horizon
     is part of the task (the final-length reward is paid there and the remaining time is observed),
-    so it is a termination, not a truncation: nothing is left to bootstrap. ``truncated`` is only
+    so it is a termination, not a truncation: nothing is left to bootstrap. In task version 1 the
+    first substep with a slack tether also ends the episode ("slack"). ``truncated`` is only
     set by wrappers such as ``TimeLimit``. ``info["termination_reason"]`` says which.
 
     ## Info
@@ -143,7 +180,12 @@ class TetherFormationEnv(gym.Env):
     ``render_mode`` in {None, "rgb_array"}.
 
     ## Version History
-    * v0: initial release.
+    * v1: bounded reward with a telescoping length term, termination at the first slack substep,
+      breathing-mode observations (strain deviation and rate), ``phase_per_step_rad`` 0.8 (strain
+      error 8.5e-5 of the mean strain against a 4x finer step, no baseline verdict changed on
+      100 seeds: ``python benchmarks/step_size.py``). Dynamics, scenarios, action, info keys and
+      the success definition are those of v0, so v1 and v0 numbers compare one for one.
+    * v0: initial release (frozen).
     """
 
     metadata = {"render_modes": ["rgb_array"], "render_fps": 30}
