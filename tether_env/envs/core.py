@@ -90,8 +90,9 @@ OBS_TAU_SCALE = 1.5
 OBS_LIMIT = 100.0
 PEAK_ANGLES = np.radians(np.array([30.0, 90.0, 150.0]))
 # Task version 1 appends (eps - eps_ss) / eps_bar and its rate per tether, both x
-# OBS_DEVIATION_SCALE (a damped formation keeps them ~0.3); the rate is divided by the breathing frequency 3 sqrt(C/l)
-# [1/rad] of the equal-mass triangle, so the pair is the phase plane of the breathing mode.
+# OBS_DEVIATION_SCALE (a damped formation keeps them ~0.3); the rate is divided by the breathing
+# frequency 3 sqrt(C/l) [1/rad] of the equal-mass triangle, so the pair is the phase plane of the
+# breathing mode.
 OBS_DEVIATION_SCALE = 10.0
 BREATHING_FREQUENCY_FACTOR = 3.0
 N_OBS_BASE = 30

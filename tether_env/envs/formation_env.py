@@ -76,8 +76,9 @@ class TetherFormationEnv(gym.Env):
 
     ## Observation Space
     ``Box(-100, 100, (n,), float32)``, n = 33 (36 with value_slope) in v0 and 39 (42) in v1;
-    eps_bar is the mean equal-mass steady-spin strain at the current lengths and measured spin (continuous form of Eqs 14-30). Every entry saturates
-    at +-100 (only a collapsing formation, strain ~ -0.5, gets there).
+    eps_bar is the mean equal-mass steady-spin strain at the current lengths and measured spin
+    (continuous form of Eqs 14-30). Every entry saturates at +-100 (only a collapsing formation,
+    strain ~ -0.5, gets there).
 
     | index | observation | unit / normalisation |
     |---|---|---|
@@ -101,8 +102,8 @@ class TetherFormationEnv(gym.Env):
     | 36-38 (39-41) | v1 only: its rate d eps_j/d theta / (eps_bar omega_j) | x 10 |
 
     The v1 pair is the phase plane of each tether's breathing mode (omega_j = 3 sqrt(C/l_j) is the
-    equal-mass breathing frequency in 1/rad, so deviation and rate have the same size), with the steady-spin
-    and tidal strain removed: the signal a damping controller needs, which the raw strain (where
+    equal-mass breathing frequency in 1/rad, so deviation and rate have the same size), with the
+    steady-spin and tidal strain removed: the signal a damping controller needs, which the raw strain (where
     the tidal part is ~20x the ripple on Retrieve) and a single end-of-interval sample (2.7-3.8
     samples per breathing period) do not give. Every entry is O(1) for a taut formation, so fixed
     normalisation works (the v1 training configs use no running observation statistics).
