@@ -101,12 +101,13 @@ class TetherFormationEnv(gym.Env):
     | 33-35 (36-38) | v1 only: strain deviation (eps_j - eps_ss,j) / eps_bar | x 10 |
     | 36-38 (39-41) | v1 only: its rate d eps_j/d theta / (eps_bar omega_j) | x 10 |
 
-    The v1 pair is the phase plane of each tether's breathing mode (omega_j = 3 sqrt(C/l_j) is the
-    equal-mass breathing frequency in 1/rad, so deviation and rate have the same size), with the
-    steady-spin and tidal strain removed: the signal a damping controller needs, which the raw strain (where
-    the tidal part is ~20x the ripple on Retrieve) and a single end-of-interval sample (2.7-3.8
-    samples per breathing period) do not give. Every entry is O(1) for a taut formation, so fixed
-    normalisation works (the v1 training configs use no running observation statistics).
+    The v1 pair is the phase plane of each tether's breathing mode (omega_j = 3 sqrt(C/l_j) is
+    the equal-mass breathing frequency in 1/rad, so deviation and rate have the same size), with
+    the steady-spin and tidal strain removed: the signal a damping controller needs, which the
+    raw strain (where the tidal part is ~20x the ripple on Retrieve) and a single
+    end-of-interval sample (2.7-3.8 samples per breathing period) do not give. Every entry is
+    O(1) for a taut formation, so fixed normalisation works (the v1 training configs use no
+    running observation statistics).
 
     ## Rewards
     Per step k: r_k = -w_slack f_slack - w_ripple rho - w_tracking mean_j |o_j| / o_max
