@@ -7,7 +7,7 @@ including the residual spec if any), ``command.txt``, ``run.json`` (seed, git re
 :func:`load_agent` loads either.
 
 >>> from agents import available_pretrained, load_pretrained
->>> agent = load_pretrained("tether_env/Deploy-v0", "ppo")
+>>> agent = load_pretrained("tether_env/Deploy-v1", "ppo")
 >>> action, _ = agent.predict(obs, deterministic=True)   # obs straight from the env
 """
 
@@ -36,10 +36,10 @@ def _sb3_class(algo: str):
     from stable_baselines3 import PPO, SAC, TD3
 
     classes = {"ppo": PPO, "sac": SAC, "td3": TD3}
-    base = algo.removeprefix("residual_")
+    base = algo.removeprefix("residual_").removeprefix("bc_")
     if base not in classes:
         raise PretrainedAgentError(
-            f"unknown algo {algo!r}; valid: {sorted(classes)} and their residual_ variants"
+            f"unknown algo {algo!r}; valid: {sorted(classes)} and their residual_ and bc_ variants"
         )
     return classes[base]
 
@@ -87,9 +87,38 @@ class PretrainedAgent:
             return obs.astype(np.float32)
         return np.clip((obs - self._mean) / self._std, -self._clip, self._clip).astype(np.float32)
 
+    @property
+    def observation_shape(self) -> tuple[int, ...]:
+        """Shape of one observation of the agent's training env."""
+        return tuple(self.model.observation_space.shape)
+
+    def check_env(self, env) -> None:
+        """Raise if ``env``'s observation or action space differs from the training env's (e.g. a
+        v0 agent on a v1 env), instead of acting on misread inputs."""
+        unwrapped = getattr(env, "unwrapped", env)
+        obs_space = getattr(unwrapped, "single_observation_space", None) or env.observation_space
+        act_space = getattr(unwrapped, "single_action_space", None) or env.action_space
+        spec = getattr(env, "spec", None) or getattr(unwrapped, "spec", None)
+        name = getattr(spec, "id", None) or type(unwrapped).__name__
+        for what, mine, theirs in (
+            ("observation", self.model.observation_space, obs_space),
+            ("action", self.model.action_space, act_space),
+        ):
+            if tuple(mine.shape) != tuple(theirs.shape):
+                raise PretrainedAgentError(
+                    f"{self!r} was trained on {self.env_id} with {what} space shape "
+                    f"{tuple(mine.shape)}; {name} has {what} space shape {tuple(theirs.shape)}"
+                )
+
     def predict(self, observation, state=None, episode_start=None, deterministic: bool = True):
-        """SB3 ``PolicyPredictor.predict`` on raw observations, shape (33,) or (n, 33)."""
+        """SB3 ``PolicyPredictor.predict`` on raw observations, shape (n_obs,) or (n, n_obs)."""
         obs = np.asarray(observation, dtype=np.float64)
+        if obs.shape[-1:] != self.observation_shape:
+            raise PretrainedAgentError(
+                f"{self!r} was trained on {self.env_id} with observations of shape "
+                f"{self.observation_shape}; got shape {obs.shape[-1:]} (an env of another task "
+                f"version?)"
+            )
         action, state = self.model.predict(self.normalize(obs), state, episode_start, deterministic)
         if self.residual is not None:
             base, _ = self._base.predict(obs)
@@ -233,7 +262,7 @@ def _env_dir_name(env_id: str) -> str:
 
 
 def available_pretrained() -> list[tuple[str, str]]:
-    """The shipped ``(env_id, algo)`` pairs, e.g. ``("tether_env/Deploy-v0", "ppo")``."""
+    """The shipped ``(env_id, algo)`` pairs, e.g. ``("tether_env/Deploy-v1", "ppo")``."""
     if not PRETRAINED_DIR.is_dir():
         return []
     return sorted(

@@ -1,9 +1,9 @@
 """Command line of ``python -m train`` (thin argparse over :func:`train.run.train`).
 
-With no arguments it runs the main job: PPO on ``tether_env/Deploy-v0`` with the budget of
-``train/hyperparams/ppo.yml`` (behaviour-cloning warm start + 1.5M PPO steps: about 3 minutes
-on 2 free CPU cores, progress bar included), then evaluates the agent against the three
-baselines on held-out seeds and writes the report into the run directory.
+With no arguments it runs the main job: PPO from scratch on ``tether_env/Deploy-v1`` with the
+budget of ``train/hyperparams/ppo.yml``, then evaluates the agent against the three baselines on
+200 held-out episodes, prints the table and writes the report into the run directory (the
+README gives the measured time).
 """
 
 from __future__ import annotations
@@ -25,7 +25,7 @@ def parser() -> argparse.ArgumentParser:
     )
     p.add_argument(
         "--env",
-        default="tether_env/Deploy-v0",
+        default=tether_env.DEFAULT_ENV_ID,
         choices=tether_env.ENV_IDS,
         metavar="ID",
         help=f"env id, one of {list(tether_env.ENV_IDS)}",
@@ -34,7 +34,8 @@ def parser() -> argparse.ArgumentParser:
         "--algo",
         default="ppo",
         choices=ALGOS,
-        help="algorithm (residual_ppo: PPO learning a correction on the damper)",
+        help="algorithm; a plain name learns from scratch, bc_* starts from a behaviour clone of "
+        "the damper, residual_ppo learns a correction on the damper",
     )
     p.add_argument(
         "--timesteps",
@@ -71,7 +72,11 @@ def parser() -> argparse.ArgumentParser:
         metavar="RUN_DIR",
         help="run directory (None: runs/ALGO/ENV_sSEED_TIMESTAMP)",
     )
-    p.add_argument("--no-progress", action="store_true", help="hide the progress bar")
+    p.add_argument(
+        "--no-progress",
+        action="store_true",
+        help="hide the progress display (a bar in a terminal, a line every 30 s otherwise)",
+    )
     p.add_argument(
         "--no-report", action="store_true", help="skip the held-out evaluation report at the end"
     )

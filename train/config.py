@@ -30,7 +30,19 @@ from typing import Any
 
 import yaml
 
-ALGOS = ("ppo", "sac", "td3", "residual_ppo")
+# Names say how an agent was made: a plain algorithm name ("ppo") learned with that algorithm
+# from scratch; "bc_" agents start from a behaviour clone of the damper; "residual_" agents learn a
+# correction on top of it. The config of each is checked against its name (``check_provenance``).
+ALGOS = ("ppo", "sac", "td3", "residual_ppo", "bc_ppo", "bc_sac")
+FROM_SCRATCH_ALGOS = ("ppo", "sac", "td3")
+PROVENANCE = {
+    "ppo": "PPO from scratch (no behaviour cloning, no classical controller in the policy or loop)",
+    "sac": "SAC from scratch (no behaviour cloning, no classical controller in the policy or loop)",
+    "td3": "TD3 from scratch (no behaviour cloning, no classical controller in the policy or loop)",
+    "residual_ppo": "residual PPO: a learned correction added to the shaping + damper controller",
+    "bc_ppo": "behaviour clone of the shaping + damper controller, fine-tuned with PPO",
+    "bc_sac": "behaviour clone of the shaping + damper controller, fine-tuned with SAC",
+}
 HYPERPARAMS_DIR = Path(__file__).parent / "hyperparams"
 DEFAULT_KEY = "default"
 RUN_KEYS = (
@@ -81,6 +93,21 @@ def load_hyperparams(algo: str, env_id: str, config_file: str | Path | None = No
         if isinstance(resolved.get(key), str):
             resolved[key] = parse_dict_string(resolved[key])
     return resolved
+
+
+def check_provenance(algo: str, hyperparams: dict) -> bool:
+    """True if the config learns from scratch; raises if it contradicts the algo's name."""
+    warm = bool(hyperparams.get("bc_warmstart"))
+    residual = bool(hyperparams.get("residual"))
+    if algo in FROM_SCRATCH_ALGOS and (warm or residual):
+        what = "bc_warmstart" if warm else "residual"
+        raise ValueError(
+            f"algo {algo!r} means learned from scratch, but the config sets {what!r}; use "
+            f"{'bc_' + algo if warm else 'residual_' + algo!r} for that agent"
+        )
+    if algo.startswith("bc_") and not warm:
+        raise ValueError(f"algo {algo!r} needs a bc_warmstart entry in its config")
+    return algo in FROM_SCRATCH_ALGOS
 
 
 def parse_dict_string(text: str) -> dict:

@@ -1,6 +1,6 @@
 """Held-out evaluation of baselines and trained agents: Markdown table, PNG plots, JSON.
 
-    python -m train.evaluate --env tether_env/Deploy-v0 --policy sine --policy smooth \\
+    python -m train.evaluate --env tether_env/Deploy-v1 --policy sine --policy smooth \\
         --policy damper --policy ppo --episodes 200 --seed 2000000 --out runs/eval/deploy
 
 ``--policy`` takes ``sine``, ``smooth``, ``damper``, a shipped agent's algo name (``ppo``,
@@ -101,6 +101,15 @@ def policy_names(env_id: str) -> list[str]:
     return [*BASELINES, *shipped]
 
 
+def how_made(algo: str) -> str:
+    """Short provenance label of an agent from its algo name (see train.config.PROVENANCE)."""
+    if algo.startswith("bc_"):
+        return "behaviour-cloned damper + RL fine-tuning"
+    if algo.startswith("residual_"):
+        return "residual on the damper"
+    return "from scratch"
+
+
 def resolve_policy(name: str, env_id: str, env):
     """(label, predictor) for a ``--policy`` value."""
     if name in BASELINES:
@@ -108,10 +117,12 @@ def resolve_policy(name: str, env_id: str, env):
     path = Path(name)
     if path.exists():
         agent = load_agent(path)
-        return f"{agent.algo} ({path})", agent
+        agent.check_env(env)
+        return f"{agent.algo} ({how_made(agent.algo)}, {path})", agent
     if any(env == env_id and algo == name for env, algo in available_pretrained()):
         agent = load_agent(pretrained_path(env_id, name))
-        return f"{name} (shipped)", agent
+        agent.check_env(env)
+        return f"{name} ({how_made(name)}, shipped)", agent
     raise PretrainedAgentError(
         f"unknown policy {name!r} for {env_id!r}; valid: {policy_names(env_id)} or a path to a "
         f"run directory, agent directory or model.zip"
@@ -355,7 +366,7 @@ def parser() -> argparse.ArgumentParser:
     )
     p.add_argument(
         "--env",
-        default="tether_env/Deploy-v0",
+        default=tether_env.DEFAULT_ENV_ID,
         metavar="ID",
         choices=tether_env.ENV_IDS,
         help=f"env id, one of {list(tether_env.ENV_IDS)}",

@@ -119,7 +119,7 @@ class RLlibPolicy:
         """The policy of an Algorithm checkpoint (``RUN_DIR/checkpoint``) or an RLModule dir."""
         from ray.rllib.core.rl_module.rl_module import RLModule
 
-        path = Path(checkpoint)
+        path = Path(checkpoint).resolve()
         if (path / Path(*MODULE_PATH)).is_dir():
             path = path / Path(*MODULE_PATH)
         if not (path / "module_state.pkl").exists() and not any(path.glob("module_state*")):

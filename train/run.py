@@ -34,12 +34,21 @@ from stable_baselines3.common.callbacks import (
 from stable_baselines3.common.noise import NormalActionNoise
 from stable_baselines3.common.vec_env import VecNormalize, unwrap_vec_normalize
 
+from tether_env import DEFAULT_ENV_ID
+
 from . import bc
-from .config import load_hyperparams, schedule, split, to_yaml
+from .config import PROVENANCE, check_provenance, load_hyperparams, schedule, split, to_yaml
 from .envs import freeze_obs_stats, make_eval_env, make_train_env
 from .seeds import HELD_OUT_SEED, check_train_seed, eval_callback_seed
 
-ALGO_CLASSES = {"ppo": PPO, "sac": SAC, "td3": TD3, "residual_ppo": PPO}
+ALGO_CLASSES = {
+    "ppo": PPO,
+    "sac": SAC,
+    "td3": TD3,
+    "residual_ppo": PPO,
+    "bc_ppo": PPO,
+    "bc_sac": SAC,
+}
 SCHEDULE_KEYS = ("learning_rate", "clip_range", "clip_range_vf")
 DEFAULTS = {
     "n_envs": 16,
@@ -58,7 +67,7 @@ MODEL_FILE, STATS_FILE, STATS_JSON = "model.zip", "vecnormalize.pkl", "vecnormal
 class RunSpec:
     """What to train (CLI options; None = take it from the config)."""
 
-    env_id: str = "tether_env/Deploy-v0"
+    env_id: str = DEFAULT_ENV_ID
     algo: str = "ppo"
     timesteps: int | None = None
     seed: int = 0
@@ -103,7 +112,13 @@ def resolve(spec: RunSpec) -> dict:
     if spec.algo == "residual_ppo" and not hp.get("residual"):
         hp["residual"] = {"base": "damper", "scale": 0.2}
     check_train_seed(spec.seed, hp["n_envs"])
-    return {"env_id": spec.env_id, "algo": spec.algo, "seed": int(spec.seed), "hyperparams": hp}
+    return {
+        "env_id": spec.env_id,
+        "algo": spec.algo,
+        "seed": int(spec.seed),
+        "from_scratch": check_provenance(spec.algo, hp),
+        "hyperparams": hp,
+    }
 
 
 def default_run_dir(env_id: str, algo: str, seed: int) -> Path:
@@ -206,7 +221,40 @@ class StatsOnNewBest(BaseCallback):
         return True
 
 
-def callbacks(config: dict, env, run_dir: Path) -> CallbackList:
+class ProgressLines(BaseCallback):
+    """A line every ``interval_s`` seconds (steps, steps/s, the latest EvalCallback success): the
+    progress display when stdout is not a terminal (a log file, CI), where a bar shows nothing."""
+
+    def __init__(self, total: int, interval_s: float = 30.0, evaluator=None, stream=None) -> None:
+        super().__init__()
+        self.total, self.interval_s, self.evaluator = int(total), float(interval_s), evaluator
+        self.stream = stream
+        self._start = self._last = 0.0
+        self._steps0 = 0
+
+    def _on_training_start(self) -> None:
+        self._start = self._last = time.time()
+        self._steps0 = self.num_timesteps
+
+    def _on_step(self) -> bool:
+        now = time.time()
+        if now - self._last >= self.interval_s:
+            self._last = now
+            print(self.line(now), file=self.stream or sys.stdout, flush=True)
+        return True
+
+    def line(self, now: float) -> str:
+        done = self.num_timesteps - self._steps0
+        rate = done / max(now - self._start, 1e-9)
+        successes = getattr(self.evaluator, "evaluations_successes", None) or []
+        latest = f"{100 * np.mean(successes[-1]):.1f} %" if successes else "none yet"
+        return (
+            f"[train] {done:,}/{self.total:,} steps ({100 * done / max(self.total, 1):.0f} %), "
+            f"{rate:,.0f} steps/s, {now - self._start:.0f} s, latest eval success {latest}"
+        )
+
+
+def callbacks(config: dict, env, run_dir: Path, progress_lines: bool = False) -> CallbackList:
     hp = config["hyperparams"]
     run, _ = split(hp)
     n_envs = hp["n_envs"]
@@ -235,6 +283,8 @@ def callbacks(config: dict, env, run_dir: Path) -> CallbackList:
     ]
     if hp.get("freeze_actor_steps"):
         cbs.append(FreezeActor(hp["freeze_actor_steps"]))
+    if progress_lines:
+        cbs.append(ProgressLines(hp["n_timesteps"], evaluator=cbs[0]))
     return CallbackList(cbs)
 
 
@@ -260,6 +310,8 @@ def update_metadata(run_dir: Path, config: dict, **extra) -> dict:
             "env_id": config["env_id"],
             "algo": config["algo"],
             "seed": config["seed"],
+            "from_scratch": bool(config.get("from_scratch", False)),
+            "made_by": PROVENANCE.get(config["algo"], config["algo"]),
             "git": git_revision(),
             "versions": {
                 "python": sys.version.split()[0],
@@ -325,10 +377,11 @@ def train(spec: RunSpec, resume: str | None = None, argv: list[str] | None = Non
             if norm is not None and hp.get("freeze_obs_stats", True):
                 freeze_obs_stats(norm)
             meta = update_metadata(run_dir, config, bc_warmstart=fit)
+    bar = spec.progress_bar and sys.stdout.isatty()  # a bar in a terminal, lines in a log
     model.learn(
         hp["n_timesteps"],
-        callback=callbacks(config, env, run_dir),
-        progress_bar=spec.progress_bar,
+        callback=callbacks(config, env, run_dir, progress_lines=spec.progress_bar and not bar),
+        progress_bar=bar,
         reset_num_timesteps=not resume,
         tb_log_name=config["algo"],
     )

@@ -1,14 +1,17 @@
-# PPO hyperparameters, keyed by env id (rl-baselines3-zoo layout); an env's entry is merged over
-# `default`. Budgets are sized for 2 CPU cores at ~10k env steps/s (torch 1 thread).
+# PPO from scratch (no behaviour cloning, no classical controller in the policy or the loop), keyed
+# by env id (rl-baselines3-zoo layout); an env's entry is merged over `default`. Budgets are sized
+# for 2 CPU cores (torch 1 thread). The v1 observations are O(1) by design, so the observation
+# normalisation is fixed (none) and only the reward is scaled; the initial action noise is small
+# (log_std -2: std 0.14 of the action range), since white noise pumps the undamped breathing mode.
 default:
   n_timesteps: 3000000
   n_envs: 16
   policy: MlpPolicy
-  normalize: {norm_obs: true, norm_reward: true, clip_obs: 10.0}
-  policy_kwargs: {net_arch: [64, 64], log_std_init: -1.0}
+  normalize: {norm_obs: false, norm_reward: true}
+  policy_kwargs: {net_arch: [64, 64], log_std_init: -2.0}
   env_kwargs: {}
-  n_steps: 512
-  batch_size: 2048
+  n_steps: 256
+  batch_size: 1024
   n_epochs: 10
   gamma: 0.995
   gae_lambda: 0.95
@@ -17,26 +20,7 @@ default:
   ent_coef: 0.0
   max_grad_norm: 0.5
   eval_freq: 250000
-  n_eval_episodes: 32
-  save_freq: 1000000
-  report_episodes: 200
-
-# Pure agent: the actor is warm-started by behaviour cloning of the shaping+damper controller
-# (train/bc.py; observation statistics then stay fixed), the critic is trained alone for the first
-# 200k steps, then PPO fine-tunes both on the task reward with small steps and little noise (the
-# task punishes noisy reel rates hard). EvalCallback keeps the best model. No classical
-# controller runs inside the shipped policy.
-tether_env/Deploy-v0: &bc
-  n_timesteps: 1500000
-  policy_kwargs: {net_arch: [128, 128], log_std_init: -4.0}
-  bc_warmstart: {expert: damper, rounds: 6, noise: 0.1, epochs: 100}
-  freeze_actor_steps: 200000
-  learning_rate: 3.0e-5
-  n_epochs: 5
-  clip_range: 0.1
-  target_kl: 0.02
   n_eval_episodes: 64
   n_eval_envs: 64
-  eval_freq: 150000
-
-tether_env/Retrieve-v0: *bc
+  save_freq: 1000000
+  report_episodes: 200

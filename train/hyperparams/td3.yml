@@ -1,4 +1,4 @@
-# TD3 hyperparameters keyed by env id (same budget logic as sac.yml).
+# TD3 from scratch, keyed by env id (same budget logic as sac.yml); not tuned.
 default:
   n_timesteps: 600000
   n_envs: 16
@@ -15,8 +15,6 @@ default:
   gamma: 0.995
   tau: 0.005
   action_noise_std: 0.02
-  bc_warmstart: {expert: damper, rounds: 6, noise: 0.1, epochs: 100}
-  freeze_actor_steps: 150000
   eval_freq: 75000
   n_eval_episodes: 64
   n_eval_envs: 64

@@ -1,5 +1,5 @@
 env_id: tether_env/Retrieve-v0
-algo: sac
+algo: bc_sac
 seed: 0
 hyperparams:
   n_envs: 16

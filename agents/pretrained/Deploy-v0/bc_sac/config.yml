@@ -1,5 +1,5 @@
-env_id: tether_env/Retrieve-v0
-algo: ppo
+env_id: tether_env/Deploy-v0
+algo: bc_sac
 seed: 0
 hyperparams:
   n_envs: 16
@@ -8,31 +8,32 @@ hyperparams:
     norm_obs: true
     norm_reward: true
     clip_obs: 10.0
-  eval_freq: 150000
+  eval_freq: 75000
   n_eval_episodes: 64
   n_eval_envs: 64
-  save_freq: 1000000
+  save_freq: 500000
   report_episodes: 200
-  n_timesteps: 1500000
+  n_timesteps: 600000
   policy_kwargs:
     net_arch:
     - 128
     - 128
-    log_std_init: -4.0
+    use_sde: false
   env_kwargs: {}
-  n_steps: 512
-  batch_size: 2048
-  n_epochs: 5
+  learning_rate: 0.0001
+  buffer_size: 300000
+  batch_size: 256
+  learning_starts: 2000
+  train_freq: 1
+  gradient_steps: 2
   gamma: 0.995
-  gae_lambda: 0.95
-  learning_rate: 3.0e-05
-  clip_range: 0.1
-  ent_coef: 0.0
-  max_grad_norm: 0.5
+  tau: 0.005
+  ent_coef: auto_0.001
+  target_entropy: -9.0
   bc_warmstart:
     expert: damper
     rounds: 6
     noise: 0.1
     epochs: 100
-  freeze_actor_steps: 200000
-  target_kl: 0.02
+    log_std: -4.0
+  freeze_actor_steps: 150000

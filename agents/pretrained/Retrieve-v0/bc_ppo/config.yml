@@ -1,5 +1,5 @@
-env_id: tether_env/Deploy-v0
-algo: ppo
+env_id: tether_env/Retrieve-v0
+algo: bc_ppo
 seed: 0
 hyperparams:
   n_envs: 16
