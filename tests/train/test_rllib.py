@@ -70,8 +70,9 @@ def test_rllib_resume_continues_from_the_checkpoint(rllib_run):
     assert len((rllib_run / "command.txt").read_text().splitlines()) == 2
 
 
-def test_rllib_deterministic_episode_is_reproducible(rllib_run):
-    policy = RLlibPolicy.from_checkpoint(rllib_run / CHECKPOINT, ENV_ID)
+def test_rllib_deterministic_episode_is_reproducible(rllib_run, monkeypatch):
+    monkeypatch.chdir(rllib_run.parent)  # a relative checkpoint path works too
+    policy = RLlibPolicy.from_checkpoint(f"{rllib_run.name}/{CHECKPOINT}", ENV_ID)
     first, _ = run_episodes(ENV_ID, policy, 1, 2_000_000, trace=False)
     second, _ = run_episodes(ENV_ID, policy, 1, 2_000_000, trace=False)
     assert first == second and math.isfinite(first[0]["episode_return"])
