@@ -291,6 +291,11 @@ def _fmt(value: Any) -> str:
     return json.dumps(value) if isinstance(value, (list, dict)) else str(value)
 
 
+def _number(value: float, fmt: str) -> str:
+    """A table cell: ``fmt`` of a finite number, "-" for a failed trial's NaN."""
+    return fmt.format(value) if math.isfinite(value) else "-"
+
+
 def markdown_table(spec: SweepSpec, rows: list[dict]) -> str:
     keys = sorted({k for row in rows for k in row["params"]})
     header = ["rank", "trial", "seed", *keys, "success (EvalCallback)", "return", "at step"]
@@ -304,9 +309,10 @@ def markdown_table(spec: SweepSpec, rows: list[dict]) -> str:
     for i, row in enumerate(rows, 1):
         cells = [str(i), row["trial_id"], str(row["seed"])]
         cells += [_fmt(row["params"].get(k, "")) for k in keys]
-        cells += [f"{100 * row['success']:.1f} %", f"{row['return']:.1f}"]
-        cells += [str(row["eval_timesteps"]), str(row["timesteps"])]
-        cells += [f"{row['train_wall_s']:.0f}", f"{row['trial_wall_s']:.0f}", row["error"] or "ok"]
+        cells += [_number(100 * row["success"], "{:.1f} %"), _number(row["return"], "{:.1f}")]
+        cells += [_number(row["eval_timesteps"], "{}"), _number(row["timesteps"], "{}")]
+        cells += [_number(row["train_wall_s"], "{:.0f}"), _number(row["trial_wall_s"], "{:.0f}")]
+        cells.append(row["error"] or "ok")
         lines.append("| " + " | ".join(cells) + " |")
     lines += [
         "",

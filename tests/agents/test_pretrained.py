@@ -24,11 +24,41 @@ EPISODES = 20
 SHIPPED = available_pretrained()
 
 
+REQUIRED = {
+    "tether_env/Deploy-v0": {"bc_ppo", "bc_sac", "residual_ppo"},
+    "tether_env/Retrieve-v0": {"bc_ppo", "bc_sac", "residual_ppo"},
+}
+
+
 def test_required_agents_are_shipped():
-    for env_id in ENVS:
+    for env_id, required in REQUIRED.items():
         algos = {algo for env, algo in SHIPPED if env == env_id}
-        assert {"ppo", "residual_ppo"} <= algos, (env_id, algos)
-        assert algos & {"sac", "td3"}, (env_id, algos)
+        assert required <= algos, (env_id, algos)
+
+
+@pytest.mark.parametrize(("env_id", "algo"), SHIPPED)
+def test_every_agent_says_how_it_was_made(env_id, algo):
+    """Plain algorithm names learned from scratch; bc_/residual_ agents say so in their files."""
+    agent = load_pretrained(env_id, algo)
+    scratch = not algo.startswith(("bc_", "residual_"))
+    assert agent.run_info["from_scratch"] is scratch
+    assert agent.run_info["algo"] == agent.config["algo"] == algo
+    hp = agent.config["hyperparams"]
+    assert bool(hp.get("bc_warmstart")) is algo.startswith("bc_")
+    assert bool(hp.get("residual")) is algo.startswith("residual_")
+    assert agent.run_info["made_by"]
+
+
+def test_an_agent_refuses_an_env_of_another_task_version():
+    import gymnasium as gym
+
+    agent = load_pretrained("tether_env/Deploy-v0", "bc_ppo")
+    env = gym.make("tether_env/Deploy-v1")
+    with pytest.raises(PretrainedAgentError, match=r"Deploy-v0.*\(33,\).*Deploy-v1.*\(39,\)"):
+        agent.check_env(env)
+    obs, _ = env.reset(seed=TEST_SEED)
+    with pytest.raises(PretrainedAgentError, match=r"trained on tether_env/Deploy-v0.*\(39,\)"):
+        agent.predict(obs)
 
 
 @pytest.fixture(scope="module")
@@ -83,7 +113,7 @@ def test_unknown_env_lists_the_envs_with_agents():
 def test_unknown_algo_lists_the_valid_algos():
     with pytest.raises(PretrainedAgentError, match="valid algos") as err:
         load_pretrained("tether_env/Deploy-v0", "dqn")
-    assert "'ppo'" in str(err.value) and "'residual_ppo'" in str(err.value)
+    assert "'bc_ppo'" in str(err.value) and "'residual_ppo'" in str(err.value)
 
 
 def test_corrupt_model_file_gives_a_clear_error(tmp_path):
@@ -93,7 +123,7 @@ def test_corrupt_model_file_gives_a_clear_error(tmp_path):
     (copy / "model.zip").write_bytes(b"this is not a zip file")
     with pytest.raises(PretrainedAgentError, match="corrupt") as err:
         load_agent(copy)
-    assert "Shipped agents" in str(err.value) and "'ppo'" in str(err.value)
+    assert "Shipped agents" in str(err.value) and "'residual_ppo'" in str(err.value)
 
 
 def test_missing_normalisation_stats_are_an_error(tmp_path):

@@ -42,6 +42,8 @@ def tiny_run(tmp_path_factory):
     assert (
         main(
             [
+                "--algo",
+                "bc_ppo",  # the tiny config exercises the opt-in behaviour-cloning warm start
                 "--config",
                 str(config),
                 "--out",
@@ -83,12 +85,13 @@ def test_run_directory_has_its_files(tiny_run):
     assert meta["seed"] == 7 and meta["total_timesteps"] == 1024
     assert meta["git"]["commit"] is None or len(meta["git"]["commit"]) == 40
     config = yaml.safe_load((run_dir / "config.yml").read_text())
-    assert config["env_id"] == "tether_env/Deploy-v0" and config["hyperparams"]["n_envs"] == 4
+    assert config["env_id"] == "tether_env/Deploy-v1" and config["hyperparams"]["n_envs"] == 4
+    assert config["from_scratch"] is False and meta["from_scratch"] is False
     assert "--seed 7" in (run_dir / "command.txt").read_text()
     evals = np.load(run_dir / "evaluations.npz")
     assert evals["timesteps"].tolist() == [512, 1024]
     report = (run_dir / "report/results.md").read_text()
-    assert "open-loop sine law" in report and "ppo (final model)" in report
+    assert "open-loop sine law" in report and "bc_ppo (final model)" in report
 
 
 def test_resume_continues_the_run(tiny_run):
@@ -117,7 +120,10 @@ def test_resume_continues_the_run(tiny_run):
 def test_existing_run_is_not_overwritten(tiny_run):
     run_dir, config = tiny_run
     with pytest.raises(FileExistsError, match="--resume"):
-        main(["--config", str(config), "--out", str(run_dir), "--no-progress", "-v", "0"])
+        main(
+            ["--algo", "bc_ppo", "--config", str(config), "--out", str(run_dir), "-v", "0"]
+            + ["--no-progress"]
+        )
 
 
 def test_every_option_has_help():
@@ -128,7 +134,7 @@ def test_every_option_has_help():
 def test_unknown_env_and_algo_list_the_valid_ones(capsys):
     with pytest.raises(SystemExit):
         main(["--env", "tether_env/Nope-v0"])
-    assert "tether_env/Deploy-v0" in capsys.readouterr().err
+    assert "tether_env/Deploy-v1" in capsys.readouterr().err
     with pytest.raises(SystemExit):
         main(["--algo", "dqn"])
     assert "ppo" in capsys.readouterr().err
@@ -141,8 +147,50 @@ def test_training_seeds_stay_below_the_evaluation_ranges():
         resolve(RunSpec(seed=999_990))
 
 
+def test_the_main_job_learns_from_scratch():
+    """``python -m train`` with no arguments: PPO from scratch on Deploy-v1 (no behaviour cloning,
+    no residual base, no loaded weights), recorded as such in the resolved config."""
+    args = parser().parse_args([])
+    assert (args.env, args.algo, args.resume) == ("tether_env/Deploy-v1", "ppo", None)
+    config = resolve(RunSpec(env_id=args.env, algo=args.algo, seed=args.seed))
+    assert config["from_scratch"] is True
+    hp = config["hyperparams"]
+    assert (
+        not hp.get("bc_warmstart") and not hp.get("residual") and not hp.get("freeze_actor_steps")
+    )
+
+
+def test_names_that_contradict_the_config_are_refused(tmp_path):
+    config = tmp_path / "c.yml"
+    config.write_text(yaml.safe_dump(TINY))
+    with pytest.raises(ValueError, match="use 'bc_ppo'"):
+        resolve(RunSpec(algo="ppo", config_file=str(config)))
+    plain = tmp_path / "plain.yml"
+    plain.write_text(yaml.safe_dump({"default": {"n_timesteps": 8}}))
+    with pytest.raises(ValueError, match="needs a bc_warmstart"):
+        resolve(RunSpec(algo="bc_ppo", config_file=str(plain)))
+
+
+def test_progress_lines_when_stdout_is_not_a_terminal():
+    import io
+
+    from train.run import ProgressLines
+
+    class Evaluator:
+        evaluations_successes = [[1.0, 0.0, 1.0, 1.0]]
+
+    stream = io.StringIO()
+    cb = ProgressLines(1000, interval_s=0.0, evaluator=Evaluator(), stream=stream)
+    cb.num_timesteps = 0
+    cb._on_training_start()
+    cb.num_timesteps = 250
+    cb._on_step()
+    line = stream.getvalue()
+    assert "250/1,000 steps (25 %)" in line and "steps/s" in line and "75.0 %" in line
+
+
 @pytest.mark.parametrize("algo", ALGOS)
 def test_shipped_configs_resolve_for_both_envs(algo):
-    for env_id in ("tether_env/Deploy-v0", "tether_env/Retrieve-v0"):
+    for env_id in ("tether_env/Deploy-v1", "tether_env/Retrieve-v1", "tether_env/Deploy-v0"):
         hp = resolve(RunSpec(env_id=env_id, algo=algo))["hyperparams"]
         assert hp["n_timesteps"] > 0 and hp["n_envs"] >= 1 and "normalize" in hp
