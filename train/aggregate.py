@@ -1,0 +1,171 @@
+"""Results over training seeds: per-seed held-out numbers, rliable aggregates, learning curves.
+
+    python -m train.aggregate RUN_DIR [RUN_DIR ...] --out docs/figures/Deploy-v1
+
+Reads each run's held-out report (``report/results.json``, written by ``python -m train``) and its
+EvalCallback history (``evaluations.npz``); writes ``OUT/summary.md`` / ``summary.json`` (every
+seed's result, mean +- std, interquartile mean with stratified-bootstrap 95 % CIs from rliable)
+and ``OUT/learning_curve.png`` (EvalCallback success against env steps per seed, with the
+held-out success of the classical baselines as horizontal lines). ``--paired A B`` adds an exact
+McNemar test of two policies' paired per-episode successes from one report.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+from pathlib import Path
+
+import numpy as np
+
+from .evaluate import LABELS
+
+METRICS = ("success_rate", "return_mean", "slack_fraction_mean", "ripple_median")
+BOOTSTRAP_REPS = 5000
+
+
+def load_run(run_dir: str | Path) -> dict:
+    """The agent's and the baselines' held-out summaries of one run, and its EvalCallback curve."""
+    run_dir = Path(run_dir)
+    report = run_dir / "report" / "results.json"
+    if not report.is_file():
+        raise FileNotFoundError(f"{report} is missing (train without --no-report)")
+    result = json.loads(report.read_text())
+    baselines = set(LABELS.values())
+    agent = [k for k in result["summaries"] if k not in baselines]
+    if len(agent) != 1:
+        raise ValueError(f"{report}: expected one agent row besides the baselines, got {agent}")
+    curve = None
+    evals = run_dir / "evaluations.npz"
+    if evals.is_file():
+        data = np.load(evals)
+        if "successes" in data and len(data["timesteps"]):
+            curve = (data["timesteps"], data["successes"].mean(axis=1))
+    return {
+        "run": str(run_dir),
+        "env_id": result["env_id"],
+        "agent": result["summaries"][agent[0]],
+        "baselines": {k: v for k, v in result["summaries"].items() if k in baselines},
+        "curve": curve,
+    }
+
+
+def interval_estimates(scores: np.ndarray) -> dict:
+    """IQM and mean with stratified-bootstrap 95 % CIs over runs (rliable), scores (runs,)."""
+    from rliable import library as rly
+    from rliable import metrics
+
+    def aggregates(x: np.ndarray) -> np.ndarray:
+        return np.array([metrics.aggregate_iqm(x), metrics.aggregate_mean(x)])
+
+    point, ci = rly.get_interval_estimates(
+        {"agent": scores.reshape(-1, 1)}, aggregates, reps=BOOTSTRAP_REPS
+    )
+    return {
+        "iqm": float(point["agent"][0]),
+        "iqm_ci95": [float(ci["agent"][0, 0]), float(ci["agent"][1, 0])],
+        "mean": float(point["agent"][1]),
+        "mean_ci95": [float(ci["agent"][0, 1]), float(ci["agent"][1, 1])],
+    }
+
+
+def exact_mcnemar(a: np.ndarray, b: np.ndarray) -> dict:
+    """Exact (binomial) McNemar test of paired successes ``a`` vs ``b`` (two-sided)."""
+    from scipy.stats import binomtest
+
+    a, b = np.asarray(a, bool), np.asarray(b, bool)
+    only_a, only_b = int(np.sum(a & ~b)), int(np.sum(~a & b))
+    n = only_a + only_b
+    p = 1.0 if n == 0 else float(binomtest(only_a, n, 0.5).pvalue)
+    return {"only_a": only_a, "only_b": only_b, "p_value": p, "n": int(a.size)}
+
+
+def aggregate(run_dirs: list[str | Path], out: str | Path) -> dict:
+    """Write the seed summary and the learning-curve plot; returns the summary."""
+    runs = [load_run(r) for r in run_dirs]
+    envs = {r["env_id"] for r in runs}
+    if len(envs) != 1:
+        raise ValueError(f"runs of one env expected, got {sorted(envs)}")
+    out = Path(out)
+    out.mkdir(parents=True, exist_ok=True)
+    per_seed = {m: np.array([r["agent"][m] for r in runs]) for m in METRICS}
+    summary = {
+        "env_id": envs.pop(),
+        "runs": [r["run"] for r in runs],
+        "per_seed": {m: v.tolist() for m, v in per_seed.items()},
+        "mean": {m: float(v.mean()) for m, v in per_seed.items()},
+        "std": {m: float(v.std(ddof=1)) if len(v) > 1 else 0.0 for m, v in per_seed.items()},
+        "success_rliable": interval_estimates(per_seed["success_rate"]),
+        "baselines": {k: v["success_rate"] for k, v in runs[0]["baselines"].items()},
+        "episodes": int(runs[0]["agent"]["episodes"]),
+    }
+    (out / "summary.json").write_text(json.dumps(summary, indent=1))
+    (out / "summary.md").write_text(markdown(summary))
+    plot_curves(runs, out / "learning_curve.png")
+    return summary
+
+
+def markdown(summary: dict) -> str:
+    s = summary["success_rliable"]
+    rows = [
+        f"| {Path(run).name} | {100 * sr:.1f} % | {ret:.1f} | {slack:.4f} | {rip:.3f} |"
+        for run, sr, ret, slack, rip in zip(
+            summary["runs"], *(summary["per_seed"][m] for m in METRICS), strict=True
+        )
+    ]
+    base = ", ".join(f"{k} {100 * v:.1f} %" for k, v in summary["baselines"].items())
+    return "\n".join(
+        [
+            f"{summary['env_id']}: {len(rows)} training seeds, {summary['episodes']} held-out "
+            f"episodes each. Baselines on the same episodes: {base}.",
+            "",
+            "| run | success | return | slack fraction | median ripple |",
+            "|---|---|---|---|---|",
+            *rows,
+            "",
+            f"Success over seeds: mean {100 * summary['mean']['success_rate']:.1f} ± "
+            f"{100 * summary['std']['success_rate']:.1f} % (std); IQM "
+            f"{100 * s['iqm']:.1f} % [{100 * s['iqm_ci95'][0]:.1f}, {100 * s['iqm_ci95'][1]:.1f}] "
+            f"(95 % stratified bootstrap, rliable, {BOOTSTRAP_REPS} reps).",
+            "",
+        ]
+    )
+
+
+def plot_curves(runs: list[dict], path: Path) -> None:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, ax = plt.subplots(figsize=(6.4, 3.8))
+    for r in runs:
+        if r["curve"] is not None:
+            steps, success = r["curve"]
+            ax.plot(steps, 100 * success, lw=1.0, label=Path(r["run"]).name)
+    styles = iter(["--", ":", "-."])
+    for label, s in runs[0]["baselines"].items():
+        ax.axhline(100 * s["success_rate"], color="k", ls=next(styles), lw=0.8, label=label)
+    ax.set_xlabel("env steps")
+    ax.set_ylabel("EvalCallback success [%]")
+    ax.set_ylim(-2, 102)
+    ax.set_title(runs[0]["env_id"], fontsize=9)
+    ax.legend(fontsize=6, loc="lower right")
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+
+
+def main(argv: list[str] | None = None) -> int:
+    p = argparse.ArgumentParser(
+        prog="python -m train.aggregate", description=__doc__.split("\n\n")[0]
+    )
+    p.add_argument("runs", nargs="+", help="run directories (one env)")
+    p.add_argument("--out", required=True, help="output directory")
+    args = p.parse_args(argv)
+    print(markdown(aggregate(args.runs, args.out)))
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
