@@ -6,8 +6,8 @@ import numpy as np
 import pytest
 
 from agents import ShapingDamperPolicy, SineLawPolicy, SmoothShapingPolicy
-from tether_env.envs.config import RewardWeights, TaskConfig
 from tests.envs.test_reward import ParkOffsetPolicy, _evaluate
+from tether_env.envs.config import RewardWeights, TaskConfig
 
 V1_SOFT = ("tether_env/Deploy-v1", "tether_env/Retrieve-v1")
 
