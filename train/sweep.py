@@ -373,7 +373,7 @@ def run_sweep(
         print(f"sweep {spec.name}: {mode}; output in {out}")
     try:
         if resume:
-            tuner = tune.Tuner.restore(str(out), trainable, restart_errored=True)
+            tuner = tune.Tuner.restore(str(out), trainable, resume_errored=True)
         else:
             tuner = tune.Tuner(
                 trainable,

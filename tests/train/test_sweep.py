@@ -46,7 +46,7 @@ def sweep_dir(tmp_path_factory):
     sweep.write_text(
         yaml.safe_dump(
             {
-                "env_id": "tether_env/Deploy-v0",
+                "env_id": "tether_env/Deploy-v1",
                 "algo": "ppo",
                 "config": str(hyperparams),
                 "seeds": [3, 4],
@@ -68,7 +68,7 @@ def test_sweep_writes_a_run_directory_per_trial(sweep_dir):
         config = yaml.safe_load((run / "config.yml").read_text())
         assert config["hyperparams"]["learning_rate"] == 1.0e-3
         assert config["hyperparams"]["policy_kwargs"]["net_arch"] == [8, 8]
-        assert "python -m train --env tether_env/Deploy-v0" in (run / "command.txt").read_text()
+        assert "python -m train --env tether_env/Deploy-v1" in (run / "command.txt").read_text()
 
 
 def test_sweep_results_table_holds_finite_numbers(sweep_dir):
@@ -148,3 +148,25 @@ def test_sweep_dotted_keys_and_thread_env():
     env = thread_env(1)
     assert env["NUMBA_NUM_THREADS"] == env["OMP_NUM_THREADS"] == "1"
     assert env["OMP_WAIT_POLICY"] == "PASSIVE"
+
+
+def test_sweep_resume_reruns_failed_trials(tmp_path):
+    # the base config is read inside each trial: missing at first, so both trials fail
+    hyperparams = tmp_path / "tiny.yml"
+    sweep = tmp_path / "late_config.yml"
+    sweep.write_text(
+        yaml.safe_dump(
+            {"env_id": "tether_env/Deploy-v1", "config": str(hyperparams), "seeds": [1, 2]}
+        )
+    )
+    out = tmp_path / "out"
+    assert main([str(sweep), "--out", str(out), "--num-cpus", "2", "-v", "0"]) == 0
+    failed = json.loads((out / "results.json").read_text())
+    assert [t["error"] is not None for t in failed["trials"]] == [True, True]
+    assert failed["best"] is None
+    hyperparams.write_text(yaml.safe_dump(TINY_HYPERPARAMS))
+    assert main(["--resume", str(out), "--num-cpus", "2", "-v", "0"]) == 0
+    resumed = json.loads((out / "results.json").read_text())
+    assert [t["error"] for t in resumed["trials"]] == [None, None]
+    assert all(math.isfinite(t["return"]) for t in resumed["trials"])
+    assert {t["trial_id"] for t in resumed["trials"]} == {t["trial_id"] for t in failed["trials"]}
