@@ -53,8 +53,9 @@ def case(e: float):
 
 
 def kernel_strain(params, state, steps_per_orbit, orbits=1.0):
-    traj = simulate(params, state, TWO_PI * orbits, output_step_deg=1.0,
-                    steps_per_orbit=steps_per_orbit)
+    traj = simulate(
+        params, state, TWO_PI * orbits, output_step_deg=1.0, steps_per_orbit=steps_per_orbit
+    )
     return traj.strain
 
 
@@ -65,6 +66,7 @@ def accuracy(strain, ref) -> float:
 def search_kernel_steps(params, state) -> tuple[int, float]:
     """Fewest steps/orbit (within STEP_RESOLUTION) with accuracy <= target vs a 4x-finer run:
     geometric growth until it passes, then bisection."""
+
     def error(steps: int) -> float:
         fine = kernel_strain(params, state, 4 * steps)
         return accuracy(kernel_strain(params, state, steps), fine)
@@ -137,12 +139,23 @@ def scipy_strain(params, state, method: str, rtol: float):
     t_end = TWO_PI  # one orbit: theta(2 pi) = 2 pi for any e
     from tether_env.physics import time_from_anomaly
 
-    t_eval = np.array([time_from_anomaly(th, params.eccentricity)
-                       for th in np.radians(np.arange(0.0, 361.0, 1.0))])
+    t_eval = np.array(
+        [
+            time_from_anomaly(th, params.eccentricity)
+            for th in np.radians(np.arange(0.0, 361.0, 1.0))
+        ]
+    )
     t_eval[-1] = t_end
     t0 = time.perf_counter()
-    sol = solve_ivp(make_rhs(params, lengths), (0.0, t_end), y0, method=method, t_eval=t_eval,
-                    rtol=rtol, atol=rtol * LENGTH_M)
+    sol = solve_ivp(
+        make_rhs(params, lengths),
+        (0.0, t_end),
+        y0,
+        method=method,
+        t_eval=t_eval,
+        rtol=rtol,
+        atol=rtol * LENGTH_M,
+    )
     wall = time.perf_counter() - t0
     pos = sol.y[:9].T.reshape(-1, 3, 3)
     d = pos[:, TETHER_B] - pos[:, TETHER_A]
@@ -153,8 +166,11 @@ def search_scipy(params, state, method, ref):
     for rtol in RTOLS:
         strain, wall, nfev = scipy_strain(params, state, method, rtol)
         err = accuracy(strain, ref)
-        print(f"    {method:6s} rtol={rtol:.0e}: accuracy {err:.2e}, {wall:.2f} s, "
-              f"{nfev} RHS evaluations", flush=True)
+        print(
+            f"    {method:6s} rtol={rtol:.0e}: accuracy {err:.2e}, {wall:.2f} s, "
+            f"{nfev} RHS evaluations",
+            flush=True,
+        )
         if err <= TARGET_ACCURACY:
             return rtol, err, wall
     return math.nan, err, wall
@@ -168,15 +184,25 @@ def main(argv=None) -> None:
     for e in (0.0, 0.1):
         params, state = case(e)
         default = default_steps_per_orbit(params, LENGTHS, SPIN_RATE)
-        default_err = accuracy(kernel_strain(params, state, default),
-                               kernel_strain(params, state, 4 * default))
+        default_err = accuracy(
+            kernel_strain(params, state, default), kernel_strain(params, state, 4 * default)
+        )
         steps, err = search_kernel_steps(params, state)
         per_orbit = time_kernel(params, state, steps)
-        print(f"e = {e}: kernel needs {steps} steps/orbit for accuracy {err:.2e} "
-              f"(default {default} steps/orbit gives {default_err:.2e})", flush=True)
-        row = {"e": e, "steps": steps, "err": err, "ms": 1e3 * per_orbit,
-               "steps_per_s": steps / per_orbit, "default": default,
-               "default_ms": 1e3 * time_kernel(params, state, default)}
+        print(
+            f"e = {e}: kernel needs {steps} steps/orbit for accuracy {err:.2e} "
+            f"(default {default} steps/orbit gives {default_err:.2e})",
+            flush=True,
+        )
+        row = {
+            "e": e,
+            "steps": steps,
+            "err": err,
+            "ms": 1e3 * per_orbit,
+            "steps_per_s": steps / per_orbit,
+            "default": default,
+            "default_ms": 1e3 * time_kernel(params, state, default),
+        }
         if not args.skip_scipy:
             ref = kernel_strain(params, state, 4 * steps)
             for method in ("DOP853", "LSODA"):
@@ -187,25 +213,33 @@ def main(argv=None) -> None:
 
 
 def print_table(rows) -> None:
-    print("\nSingle-threaded, C_t = 1e5, beta'_0 = 0.6, equal masses, accuracy target "
-          f"{TARGET_ACCURACY:g} (relative strain, 1 orbit)")
-    header = (f"{'e':>5} | {'steps/orbit':>11} | {'ms/orbit':>8} | {'Msteps/s':>8} | "
-              f"{'default spo':>11} | {'ms/orbit@def':>12} | {'DOP853 s/orbit (rtol)':>22} | "
-              f"{'x':>6} | {'LSODA s/orbit (rtol)':>21} | {'x':>6}")
+    print(
+        "\nSingle-threaded, C_t = 1e5, beta'_0 = 0.6, equal masses, accuracy target "
+        f"{TARGET_ACCURACY:g} (relative strain, 1 orbit)"
+    )
+    header = (
+        f"{'e':>5} | {'steps/orbit':>11} | {'ms/orbit':>8} | {'Msteps/s':>8} | "
+        f"{'default spo':>11} | {'ms/orbit@def':>12} | {'DOP853 s/orbit (rtol)':>22} | "
+        f"{'x':>6} | {'LSODA s/orbit (rtol)':>21} | {'x':>6}"
+    )
     print(header)
     print("-" * len(header))
     for r in rows:
-        cells = [f"{r['e']:>5g}", f"{r['steps']:>11d}", f"{r['ms']:>8.2f}",
-                 f"{r['steps_per_s'] / 1e6:>8.2f}", f"{r['default']:>11d}",
-                 f"{r['default_ms']:>12.2f}"]
+        cells = [
+            f"{r['e']:>5g}",
+            f"{r['steps']:>11d}",
+            f"{r['ms']:>8.2f}",
+            f"{r['steps_per_s'] / 1e6:>8.2f}",
+            f"{r['default']:>11d}",
+            f"{r['default_ms']:>12.2f}",
+        ]
         for method in ("DOP853", "LSODA"):
             if method in r:
                 rtol, _, wall = r[method]
                 # not reached down to the smallest rtol: the ratio is a lower bound
                 mark = ">" if math.isnan(rtol) else ""
                 tol_text = "not reached" if math.isnan(rtol) else f"{rtol:.0e}"
-                cells += [f"{wall:>9.2f} ({tol_text:>11})",
-                          f"{mark}{wall / (r['ms'] / 1e3):>5.0f}"]
+                cells += [f"{wall:>9.2f} ({tol_text:>11})", f"{mark}{wall / (r['ms'] / 1e3):>5.0f}"]
             else:
                 cells += [f"{'-':>22}", f"{'-':>6}"]
         print(" | ".join(cells))
