@@ -37,9 +37,8 @@ TINY_HYPERPARAMS = {
 }
 
 
-@pytest.fixture(scope="module")
-def sweep_dir(tmp_path_factory):
-    root = tmp_path_factory.mktemp("sweep")
+def run_tiny_sweep(root):
+    """Two trials (seeds 3 and 4) of the tiny config in a local Ray; returns the sweep dir."""
     hyperparams = root / "tiny.yml"
     hyperparams.write_text(yaml.safe_dump(TINY_HYPERPARAMS))
     sweep = root / "tiny_sweep.yml"
@@ -59,7 +58,7 @@ def sweep_dir(tmp_path_factory):
     return out
 
 
-def test_sweep_writes_a_run_directory_per_trial(sweep_dir):
+def check_run_directories(sweep_dir):
     runs = sorted((sweep_dir / "runs").iterdir())
     assert len(runs) == 2 and {r.name[-3:] for r in runs} == {"_s3", "_s4"}
     for run in runs:
@@ -71,7 +70,7 @@ def test_sweep_writes_a_run_directory_per_trial(sweep_dir):
         assert "python -m train --env tether_env/Deploy-v1" in (run / "command.txt").read_text()
 
 
-def test_sweep_results_table_holds_finite_numbers(sweep_dir):
+def check_results_table(sweep_dir):
     results = json.loads((sweep_dir / "results.json").read_text())
     trials = results["trials"]
     assert len(trials) == 2 and sorted(t["seed"] for t in trials) == [3, 4]
@@ -87,17 +86,22 @@ def test_sweep_results_table_holds_finite_numbers(sweep_dir):
     assert len(rows) == 3 and "success (EvalCallback)" in rows[0] and "nan" not in table
 
 
-def test_sweep_resume_keeps_finished_trials(sweep_dir):
+def test_sweep_two_trials_then_resume_keeps_them(tmp_path):
+    # one test, so that xdist does not run the sweep once per worker
+    sweep_dir = run_tiny_sweep(tmp_path)
+    check_run_directories(sweep_dir)
+    check_results_table(sweep_dir)
     before = {p.name: (p / "run.json").read_text() for p in (sweep_dir / "runs").iterdir()}
     assert main(["--resume", str(sweep_dir), "--num-cpus", "2", "-v", "0"]) == 0
     after = {p.name: (p / "run.json").read_text() for p in (sweep_dir / "runs").iterdir()}
     assert after == before  # nothing retrained
-    assert len(json.loads((sweep_dir / "results.json").read_text())["trials"]) == 2
+    check_results_table(sweep_dir)
 
 
-def test_sweep_refuses_to_overwrite(sweep_dir):
+def test_sweep_refuses_to_overwrite(tmp_path):
+    (tmp_path / "sweep.yml").write_text("name: earlier\n")
     with pytest.raises(FileExistsError, match="--resume"):
-        main(["ppo_deploy", "--out", str(sweep_dir), "-v", "0"])
+        main(["ppo_deploy", "--out", str(tmp_path), "-v", "0"])
 
 
 def test_sweep_rank_orders_by_success_then_return():
