@@ -43,11 +43,7 @@ from .seeds import HELD_OUT_SEED, check_train_seed
 RLLIB_ENV = "tether_env_rllib"
 CHECKPOINT, CHECKPOINTS = "checkpoint", "checkpoints"
 MODULE_PATH = ("learner_group", "learner", "rl_module", "default_policy")
-DEFAULT_ENV = (
-    "tether_env/Deploy-v1"
-    if "tether_env/Deploy-v1" in tether_env.ENV_IDS
-    else ("tether_env/Deploy-v0")
-)
+DEFAULT_ENV = "tether_env/Deploy-v1"
 
 
 def make_env(env_config: dict) -> gym.Env | gym.vector.VectorEnv:
