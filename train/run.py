@@ -187,9 +187,16 @@ def save_stats(env, run_dir: Path, stem: str = "vecnormalize") -> None:
 
 
 def stats_dict(norm: VecNormalize) -> dict:
+    """Plain observation statistics; identity (mean 0, var 1) when observations are not
+    normalised (the v1 configs: SB3 then keeps no ``obs_rms``)."""
+    if norm.norm_obs:
+        mean, var = norm.obs_rms.mean, norm.obs_rms.var
+    else:
+        mean = np.zeros(norm.observation_space.shape)
+        var = np.ones(norm.observation_space.shape)
     return {
-        "obs_mean": norm.obs_rms.mean.tolist(),
-        "obs_var": norm.obs_rms.var.tolist(),
+        "obs_mean": mean.tolist(),
+        "obs_var": var.tolist(),
         "clip_obs": float(norm.clip_obs),
         "epsilon": float(norm.epsilon),
         "norm_obs": bool(norm.norm_obs),
