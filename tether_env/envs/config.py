@@ -28,9 +28,10 @@ class RewardWeights:
     v1 (``RewardWeights.for_version(1)``). Per step: ``alive`` - ``ripple`` x min(rho,
     ``ripple_cap``) / ``ripple_cap`` - ``effort`` x mean action^2 - ``saturation`` x mean |action -
     applied rate / U| (the part the offset limit cancelled) - ``final_length`` x the increase of the
-    mean relative length offset (a telescoping form of the final-length error). The first slack
-    substep ends the episode with - ``slack``; any other failure with - ``collapse``; ``success``
-    is added on success. ``tracking`` is unused in v1.
+    mean relative length offset (a telescoping form of the final-length error) - ``tolerance`` x
+    the increase of mean_j min(1, |o_j| / (tolerance x l_f,j)) (the success tolerance as a ramp,
+    also telescoping). The first slack substep ends the episode with - ``slack``; any other failure
+    with - ``collapse``; ``success`` is added on success. ``tracking`` is unused in v1.
     """
 
     slack: float = 1.0
@@ -43,6 +44,7 @@ class RewardWeights:
     alive: float = 0.0
     ripple_cap: float = 1.0
     saturation: float = 0.0
+    tolerance: float = 0.0
 
     def __post_init__(self) -> None:
         for f in fields(self):
@@ -60,8 +62,8 @@ class RewardWeights:
 
 # v1 defaults, per degree of true anomaly for the per-step terms. alive >= ripple + effort + 2
 # saturation makes every step's reward >= 0 before the length term, so ending an episode early never
-# pays; slack >= final_length x offset_limit_fraction makes failing worse than any length error
-# still to come.
+# pays; slack >= final_length x offset_limit_fraction + tolerance makes failing worse than any
+# length error still to come.
 V1_REWARD = {
     "alive": 0.2,
     "ripple": 0.05,
@@ -69,10 +71,11 @@ V1_REWARD = {
     "effort": 0.02,
     "saturation": 0.05,
     "tracking": 0.0,
-    "final_length": 100.0,
-    "slack": 50.0,
-    "collapse": 50.0,
-    "success": 20.0,
+    "final_length": 300.0,
+    "tolerance": 100.0,
+    "slack": 200.0,
+    "collapse": 200.0,
+    "success": 50.0,
 }
 
 
@@ -176,11 +179,12 @@ def _check_v1_reward(w: RewardWeights, offset_limit_fraction: float) -> None:
             f"reward.alive must be >= reward.ripple + reward.effort + 2 reward.saturation = "
             f"{worst_step!r} in task version 1 (every step's reward stays >= 0), got {w.alive!r}"
         )
-    worst_length = w.final_length * offset_limit_fraction
+    worst_length = w.final_length * offset_limit_fraction + w.tolerance
     for name in ("slack", "collapse"):
         if getattr(w, name) < worst_length:
             raise ValueError(
-                f"reward.{name} must be >= reward.final_length x offset_limit_fraction = "
+                f"reward.{name} must be >= reward.final_length x offset_limit_fraction + "
+                f"reward.tolerance = "
                 f"{worst_length!r} in task version 1 (failing costs more than any length error), "
                 f"got {getattr(w, name)!r}"
             )
