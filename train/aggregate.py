@@ -24,17 +24,19 @@ METRICS = ("success_rate", "return_mean", "slack_fraction_mean", "ripple_median"
 BOOTSTRAP_REPS = 5000
 
 
-def load_run(run_dir: str | Path) -> dict:
-    """The agent's and the baselines' held-out summaries of one run, and its EvalCallback curve."""
+def load_run(run_dir: str | Path, model: str = "final") -> dict:
+    """The agent's (``model``: "final" or "best") and the baselines' held-out summaries of one
+    run, and its EvalCallback curve."""
     run_dir = Path(run_dir)
     report = run_dir / "report" / "results.json"
     if not report.is_file():
         raise FileNotFoundError(f"{report} is missing (train without --no-report)")
     result = json.loads(report.read_text())
     baselines = set(LABELS.values())
-    agent = [k for k in result["summaries"] if k not in baselines]
+    tag = "(final model)" if model == "final" else "(EvalCallback best)"
+    agent = [k for k in result["summaries"] if k not in baselines and k.endswith(tag)]
     if len(agent) != 1:
-        raise ValueError(f"{report}: expected one agent row besides the baselines, got {agent}")
+        raise ValueError(f"{report}: expected one {tag} row besides the baselines, got {agent}")
     curve = None
     evals = run_dir / "evaluations.npz"
     if evals.is_file():
@@ -80,9 +82,9 @@ def exact_mcnemar(a: np.ndarray, b: np.ndarray) -> dict:
     return {"only_a": only_a, "only_b": only_b, "p_value": p, "n": int(a.size)}
 
 
-def aggregate(run_dirs: list[str | Path], out: str | Path) -> dict:
+def aggregate(run_dirs: list[str | Path], out: str | Path, model: str = "final") -> dict:
     """Write the seed summary and the learning-curve plot; returns the summary."""
-    runs = [load_run(r) for r in run_dirs]
+    runs = [load_run(r, model) for r in run_dirs]
     envs = {r["env_id"] for r in runs}
     if len(envs) != 1:
         raise ValueError(f"runs of one env expected, got {sorted(envs)}")
@@ -91,6 +93,7 @@ def aggregate(run_dirs: list[str | Path], out: str | Path) -> dict:
     per_seed = {m: np.array([r["agent"][m] for r in runs]) for m in METRICS}
     summary = {
         "env_id": envs.pop(),
+        "model": model,
         "runs": [r["run"] for r in runs],
         "per_seed": {m: v.tolist() for m, v in per_seed.items()},
         "mean": {m: float(v.mean()) for m, v in per_seed.items()},
@@ -116,8 +119,8 @@ def markdown(summary: dict) -> str:
     base = ", ".join(f"{k} {100 * v:.1f} %" for k, v in summary["baselines"].items())
     return "\n".join(
         [
-            f"{summary['env_id']}: {len(rows)} training seeds, {summary['episodes']} held-out "
-            f"episodes each. Baselines on the same episodes: {base}.",
+            f"{summary['env_id']}, {summary['model']} model: {len(rows)} training seeds, "
+            f"{summary['episodes']} held-out episodes each. Baselines on the same episodes: {base}.",
             "",
             "| run | success | return | slack fraction | median ripple |",
             "|---|---|---|---|---|",
@@ -162,8 +165,9 @@ def main(argv: list[str] | None = None) -> int:
     )
     p.add_argument("runs", nargs="+", help="run directories (one env)")
     p.add_argument("--out", required=True, help="output directory")
+    p.add_argument("--model", choices=("final", "best"), default="final", help="which model")
     args = p.parse_args(argv)
-    print(markdown(aggregate(args.runs, args.out)))
+    print(markdown(aggregate(args.runs, args.out, args.model)))
     return 0
 
 

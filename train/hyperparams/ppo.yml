@@ -1,14 +1,16 @@
 # PPO from scratch (no behaviour cloning, no classical controller in the policy or the loop), keyed
 # by env id (rl-baselines3-zoo layout); an env's entry is merged over `default`. Budgets are sized
 # for 2 CPU cores (torch 1 thread). The v1 observations are O(1) by design, so the observation
-# normalisation is fixed (none) and only the reward is scaled; the initial action noise is small
-# (log_std -2: std 0.14 of the action range), since white noise pumps the undamped breathing mode.
+# normalisation is fixed (none) and only the reward is scaled. The initial action noise is small
+# (log_std -4.5: std 0.011 of the action range): white noise pumps the undamped breathing mode,
+# and at std >= 0.03 the policy learns to deploy short (a shorter, faster-spinning formation is
+# tauter, so it survives the noise) instead of damping.
 default:
   n_timesteps: 3000000
   n_envs: 16
   policy: MlpPolicy
   normalize: {norm_obs: false, norm_reward: true}
-  policy_kwargs: {net_arch: [64, 64], log_std_init: -2.0}
+  policy_kwargs: {net_arch: [64, 64], log_std_init: -4.5}
   env_kwargs: {}
   n_steps: 256
   batch_size: 1024
