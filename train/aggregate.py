@@ -120,7 +120,8 @@ def markdown(summary: dict) -> str:
     return "\n".join(
         [
             f"{summary['env_id']}, {summary['model']} model: {len(rows)} training seeds, "
-            f"{summary['episodes']} held-out episodes each. Baselines on the same episodes: {base}.",
+            f"{summary['episodes']} held-out episodes each. Baselines on the same episodes: "
+            f"{base}.",
             "",
             "| run | success | return | slack fraction | median ripple |",
             "|---|---|---|---|---|",

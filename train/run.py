@@ -228,6 +228,46 @@ class StatsOnNewBest(BaseCallback):
         return True
 
 
+class TaskCurriculum(BaseCallback):
+    """Anneal the training env's scenario ranges from easier ones to the task's own.
+
+    ``spec`` maps ``TaskConfig`` range fields to their starting (low, high), plus ``steps``: at
+    env step t each bound is (1 - f) start + f nominal with f = min(1, t / steps), set at every
+    rollout start on the native vector env (all sub-envs) through ``set_attr("task", ...)``.
+    EvalCallback and the held-out report always use the task itself.
+    """
+
+    def __init__(self, spec: dict) -> None:
+        super().__init__()
+        spec = dict(spec)
+        self.steps = int(spec.pop("steps"))
+        if self.steps < 1:
+            raise ValueError(f"curriculum.steps must be >= 1, got {self.steps}")
+        self.start = {k: tuple(float(x) for x in v) for k, v in spec.items()}
+        self.nominal = None
+
+    def _on_rollout_start(self) -> None:
+        from dataclasses import replace
+
+        task = self.training_env.get_attr("task")[0]
+        if self.nominal is None:
+            unknown = sorted(k for k in self.start if not hasattr(task, k))
+            if unknown:
+                raise ValueError(f"curriculum: unknown task field(s) {unknown}")
+            self.nominal = {k: getattr(task, k) for k in self.start}
+        f = min(1.0, self.num_timesteps / self.steps)
+        ranges = {
+            k: tuple(
+                (1 - f) * a + f * b for a, b in zip(self.start[k], self.nominal[k], strict=True)
+            )
+            for k in self.start
+        }
+        self.training_env.set_attr("task", replace(task, **ranges))
+
+    def _on_step(self) -> bool:
+        return True
+
+
 class ProgressLines(BaseCallback):
     """A line every ``interval_s`` seconds (steps, steps/s, the latest EvalCallback success): the
     progress display when stdout is not a terminal (a log file, CI), where a bar shows nothing."""
@@ -290,6 +330,8 @@ def callbacks(config: dict, env, run_dir: Path, progress_lines: bool = False) ->
     ]
     if hp.get("freeze_actor_steps"):
         cbs.append(FreezeActor(hp["freeze_actor_steps"]))
+    if hp.get("curriculum"):
+        cbs.append(TaskCurriculum(hp["curriculum"]))
     if progress_lines:
         cbs.append(ProgressLines(hp["n_timesteps"], evaluator=cbs[0]))
     return CallbackList(cbs)
