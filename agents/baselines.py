@@ -20,14 +20,21 @@ import math
 import numpy as np
 
 from tether_env.envs.config import TaskConfig
+from tether_env.envs.core import OBS_BASE, OBS_SPIN_SCALE, OBS_TAU_SCALE
+from tether_env.physics.steady_strain import PEAK_ANGLE_RAD
 
-# Observation indices (see TetherFormationEnv's docstring).
-OBS_STRAIN = slice(0, 3)
-OBS_REMAINING = slice(9, 12)
-OBS_OFFSET = slice(15, 18)
-OBS_PHASE, OBS_SIN2B, OBS_COS2B, OBS_SPIN, OBS_TAU = 18, 20, 21, 22, 29
-SPIN_SCALE, TAU_SCALE = 10.0, 1.5
-PEAK_ANGLES = np.radians([30.0, 90.0, 150.0])
+# Observation entries, by name from the env's one observation layout (the base entries are the
+# same in every task version and action mode).
+OBS_STRAIN = OBS_BASE["strain"]
+OBS_REMAINING = OBS_BASE["remaining_length"]
+OBS_OFFSET = OBS_BASE["offset"]
+OBS_PHASE = OBS_BASE.index.phase
+OBS_SIN2B = OBS_BASE.index.sin_2beta
+OBS_COS2B = OBS_BASE.index.cos_2beta
+OBS_SPIN = OBS_BASE.index.spin
+OBS_TAU = OBS_BASE.index.tau
+SPIN_SCALE, TAU_SCALE = OBS_SPIN_SCALE, OBS_TAU_SCALE
+PEAK_ANGLES = PEAK_ANGLE_RAD
 
 # Damper tuning: strain-error decay rate per radian of true anomaly, and the rate at which the
 # accumulated feedback offset is returned to the shaping offset [1/rad].

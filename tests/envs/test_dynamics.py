@@ -16,7 +16,7 @@ def test_zero_action_reproduces_the_sine_law_of_the_physics_api(env_id):
     env.reset(seed=3)
     scenario = env.scenario
     params, state = initial_state(scenario)
-    spo = int(env._batch.prm[0, core.P_SPO])
+    spo = int(env._batch.prm[0, core.P.steps_per_orbit])
     n_steps = 50
     strains = []
     for _ in range(n_steps):
@@ -43,7 +43,7 @@ def test_action_saturates_the_length_offset():
     env.reset(seed=0, options={"nominal": True})
     for _ in range(200):
         obs, *_ = env.step(-np.ones(3))
-    offset = obs[15:18]
+    offset = obs[core.OBS_BASE["offset"]]
     np.testing.assert_allclose(offset, -1.0, atol=1e-6)  # exactly at -limit, not beyond
 
 
@@ -124,33 +124,46 @@ def test_nonfinite_state_ends_the_episode_with_finite_outputs(env_id):
     assert np.isfinite(info["ripple"]) and not info["is_success"]
 
 
-def test_compiled_kinematics_match_the_physics_frame_conversion():
-    """The env core's compiled beta_1, beta'_1, eta_i, eta'_i (used for observations) agree with
-    tether_env.physics.paper_coordinates, and its spin with H_z / I_z, on a tilted eccentric
-    state."""
-    from tether_env.physics import angular_momentum, paper_coordinates
+def test_formation_kinematics_match_an_independent_rotation_and_hz_over_iz():
+    """physics.frames.formation_kinematics (the one frame conversion, used by the env's
+    observations and by paper_coordinates) against the orbital frame built from a numpy
+    rotation and the rate by finite differences of the angles, and its spin against H_z / I_z,
+    on a tilted eccentric state."""
+    from tether_env.physics import FormationState, angular_momentum
+    from tether_env.physics.frames import KINEMATICS, K, formation_kinematics
+    from tether_env.physics.orbit import anomaly_rate
 
     env = gym.make("tether_env/Deploy-v0").unwrapped
     env.reset(seed=8, options={"tilt_deg": 5.0, "eccentricity": 0.15, "out_of_plane_rate": 0.05})
     for _ in range(37):
         env.step(np.full(3, 0.2))
     b = env._batch
-    e = float(b.prm[0, core.P_E])
-    kin = np.empty(10)
-    core.formation_kinematics(
-        b.pos[0], b.vel[0], b.theta[0], e, b.prm[0, core.P_MU : core.P_MU + 3], kin
-    )
-    c = paper_coordinates(b.pos[:1], b.vel[:1], b.theta[:1], e)
-    np.testing.assert_allclose(
-        np.mod(kin[0] - c["beta"][0, 0] + np.pi, 2 * np.pi) - np.pi, 0.0, atol=1e-12
-    )
-    np.testing.assert_allclose(kin[1], c["beta_rate"][0, 0], rtol=1e-10)
-    np.testing.assert_allclose(kin[2:5], c["eta"][0], atol=1e-12)
-    np.testing.assert_allclose(kin[5:8], c["eta_rate"][0], rtol=1e-9, atol=1e-12)
-    params, _ = initial_state(env.scenario)
-    from tether_env.physics import FormationState
+    e = float(b.prm[0, core.P.e])
+    mu = b.prm[0, core.PRM["mu"]]
+    theta = float(b.theta[0])
 
-    state = FormationState(b.pos[0], b.vel[0], float(b.theta[0]), float(b.time[0]), np.ones(3))
+    def angles(pos, th):
+        c, s = np.cos(th), np.sin(th)
+        vert = pos[:, 0] * c + pos[:, 1] * s
+        along = -pos[:, 0] * s + pos[:, 1] * c
+        return np.arctan2(along, vert), np.arcsin(pos[:, 2] / np.linalg.norm(pos, axis=1))
+
+    kin = np.empty(KINEMATICS.size)
+    formation_kinematics(b.pos[0], b.vel[0], theta, e, mu, kin)
+    beta, eta = angles(b.pos[0], theta)
+    assert np.mod(kin[K.beta1] - beta[0] + np.pi, 2 * np.pi) - np.pi == pytest.approx(0, abs=1e-12)
+    np.testing.assert_allclose(kin[K.eta : K.eta + 3], eta, atol=1e-12)
+    # rates d/dtheta by central differences of the free-flight motion over +-dt
+    dt = 1e-6
+    rate = anomaly_rate(theta, e)
+    fwd = angles(b.pos[0] + dt * b.vel[0], theta + rate * dt)
+    bwd = angles(b.pos[0] - dt * b.vel[0], theta - rate * dt)
+    beta_rate = (fwd[0][0] - bwd[0][0]) / (2 * rate * dt)
+    eta_rate = (fwd[1] - bwd[1]) / (2 * rate * dt)
+    assert kin[K.beta1_rate] == pytest.approx(beta_rate, rel=1e-6)
+    np.testing.assert_allclose(kin[K.eta_rate : K.eta_rate + 3], eta_rate, rtol=1e-5, atol=1e-9)
+    params, _ = initial_state(env.scenario)
+    state = FormationState(b.pos[0], b.vel[0], theta, float(b.time[0]), np.ones(3))
     h = angular_momentum(params, state)[2]
     inertia = np.sum(params.mu * (b.pos[0, :, 0] ** 2 + b.pos[0, :, 1] ** 2))
-    assert kin[8] == pytest.approx(h / inertia, rel=1e-12)
+    assert kin[K.spin] == pytest.approx(h / inertia, rel=1e-12)

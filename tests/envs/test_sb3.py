@@ -7,6 +7,7 @@ pytest.importorskip("stable_baselines3")
 
 from stable_baselines3 import PPO  # noqa: E402
 
+from tether_env.envs import core  # noqa: E402
 from tether_env.envs.sb3 import TetherSB3VecEnv  # noqa: E402
 
 
@@ -24,7 +25,9 @@ def test_adapter_resets_in_the_same_step_and_keeps_the_terminal_observation():
             terminal = infos[i]["terminal_observation"]
             assert terminal.shape == (33,)
             assert terminal[19] <= 1e-9  # no episode time left in the terminal observation
-            assert obs[i, 19] == pytest.approx(1.0)  # the returned observation starts a new one
+            assert obs[i, core.O.remaining_time] == pytest.approx(
+                1.0
+            )  # the returned observation starts a new one
             assert "is_success" in infos[i]
             done_seen = True
             break

@@ -14,9 +14,13 @@ from ..physics import (
     default_steps_per_orbit,
     perturbed_equilibrium_state,
 )
+from ..physics.frames import KINEMATICS, formation_kinematics
 from ..physics.kernel import N_STATS
+from ..physics.topology import inertia_sum
 from . import core
 from .config import Scenario, TaskConfig
+
+KIN = KINEMATICS.index
 
 
 def initial_state(scenario: Scenario, damping: float = 0.0):
@@ -51,13 +55,34 @@ class EpisodeBatch:
     theta: np.ndarray
     prm: np.ndarray
     ctrl: np.ndarray
-    acc: np.ndarray
+    tally: np.ndarray
     istats: np.ndarray
     obs: np.ndarray
     parts: np.ndarray
     ripple_hist: np.ndarray
     codes: np.ndarray
     scenarios: list
+    work: np.ndarray
+    steps: np.ndarray
+
+    @property
+    def rows(self) -> tuple:
+        """The row arrays in the order the compiled step takes them (``core.step_batch_*``)."""
+        return (
+            self.pos,
+            self.vel,
+            self.time,
+            self.theta,
+            self.prm,
+            self.ctrl,
+            self.tally,
+            self.istats,
+            self.obs,
+            self.parts,
+            self.ripple_hist,
+            self.work,
+            self.steps,
+        )
 
     @classmethod
     def allocate(cls, n: int, task: TaskConfig) -> EpisodeBatch:
@@ -69,13 +94,15 @@ class EpisodeBatch:
             theta=np.zeros(n),
             prm=np.zeros((n, core.N_PRM)),
             ctrl=np.zeros((n, core.N_CTRL)),
-            acc=np.zeros((n, core.N_ACC)),
+            tally=np.zeros((n, core.N_TALLY)),
             istats=np.zeros((n, N_STATS)),
             obs=np.zeros((n, core.obs_size(task.action_dim, task.version))),
             parts=np.zeros((n, core.N_REWARD)),
             ripple_hist=np.zeros((n, max_steps + 1)),
             codes=np.zeros(n, dtype=np.int64),
             scenarios=[None] * n,
+            work=np.zeros((n, core.N_ROW_WORK)),
+            steps=np.zeros((n, 1), dtype=np.int64),
         )
 
     def reset_row(self, i: int, scenario: Scenario, task: TaskConfig) -> None:
@@ -87,71 +114,54 @@ class EpisodeBatch:
         self.theta[i] = state.anomaly_rad
         self.prm[i] = row_constants(scenario, task, params)
         self.ctrl[i] = 0.0
-        self.acc[i] = 0.0
-        self.acc[i, core.A_MIN : core.A_MIN + 3] = np.inf
-        self.acc[i, core.A_MAX : core.A_MAX + 3] = -np.inf
-        self.acc[i, core.A_COLLAPSE] = np.inf
+        core.reset_tally(self.tally[i])
         self.ripple_hist[i] = 0.0
         self.parts[i] = 0.0
         self.codes[i] = core.END_NONE
         self.scenarios[i] = scenario
         core.observe_row(
-            self.pos[i], self.vel[i], self.theta[i], self.prm[i], self.ctrl[i], self.obs[i]
+            self.pos[i],
+            self.vel[i],
+            self.theta[i],
+            self.prm[i],
+            self.ctrl[i],
+            self.work[i],
+            self.obs[i],
         )
 
     def step(self, action: np.ndarray, active: np.ndarray, parallel: bool) -> None:
         """Advance the ``active`` rows by one control interval (in place)."""
         fn = core.step_batch_parallel if parallel else core.step_batch_serial
-        fn(
-            self.pos,
-            self.vel,
-            self.time,
-            self.theta,
-            self.prm,
-            self.ctrl,
-            self.acc,
-            self.istats,
-            action,
-            self.obs,
-            self.parts,
-            self.ripple_hist,
-            self.codes,
-            active,
-        )
+        fn(*self.rows, action, self.codes, active)
 
     def episode_metrics(self, i: int) -> dict:
         """End-of-episode metrics of row ``i`` (see the env docstring, 'Info')."""
-        prm, acc = self.prm[i], self.acc[i]
+        prm, tally, T = self.prm[i], self.tally[i], core.T
         lengths, rates = np.empty(3), np.empty(3)
         core.unstretched_lengths(prm, self.ctrl[i], self.theta[i], lengths, rates)
         err_m, err_rel, within = core.final_length_error(prm, lengths)
-        steps = int(acc[core.A_STEPS])
+        steps = int(tally[T.steps])
         code = int(self.codes[i])
-        kin = np.empty(10)
-        core.formation_kinematics(
-            self.pos[i],
-            self.vel[i],
-            self.theta[i],
-            prm[core.P_E],
-            prm[core.P_MU : core.P_MU + 3],
-            kin,
+        kin = np.empty(KINEMATICS.size)
+        formation_kinematics(
+            self.pos[i], self.vel[i], self.theta[i], prm[core.P.e], prm[core.PRM["mu"]], kin
         )
         sc = self.scenarios[i]
         predicted = spin_rate_after_length_change(
             sc.mass_ratios, sc.spin_rate, sc.initial_lengths_m, sc.final_lengths_m
         )
-        slack = float(acc[core.A_SLACK] / max(acc[core.A_EVALS], 1.0))
-        collapsed = bool(np.isfinite(acc[core.A_COLLAPSE]))
+        slack = float(tally[T.slack_evals] / max(tally[T.evals], 1.0))
+        collapsed = bool(np.isfinite(tally[T.collapse_anomaly]))
         return {
-            "is_success": bool(code == core.END_HORIZON and within and acc[core.A_SLACK] == 0),
+            "is_success": bool(code == core.END_HORIZON and within and tally[T.slack_evals] == 0),
             "slack_fraction": slack,
-            "max_strain": float(np.max(acc[core.A_MAX : core.A_MAX + 3])),
-            "min_strain": float(np.min(acc[core.A_MIN : core.A_MIN + 3])),
+            "max_strain": float(np.max(tally[core.TALLY["max_strain"]])),
+            "min_strain": float(np.min(tally[core.TALLY["min_strain"]])),
             "ripple": float(np.median(self.ripple_hist[i, : max(steps, 1)])),
             "final_length_error_m": float(err_m),
             "final_length_error_relative": float(err_rel),
             "final_lengths_m": lengths.copy(),
-            "final_spin_rate": float(kin[1]),
+            "final_spin_rate": float(kin[KIN.beta1_rate]),
             "predicted_final_spin_rate": float(predicted),
             "collapsed": collapsed,
             "termination_reason": core.END_REASONS[code],
@@ -188,49 +198,47 @@ def row_constants(scenario: Scenario, task: TaskConfig, params: FormationParams)
         params, shortest, max(abs(scenario.spin_rate), abs(final_spin)), task.phase_per_step_rad
     )
     mu = params.mu
-    row = np.zeros(core.N_PRM)
-    row[core.P_E] = params.eccentricity
-    row[core.P_MU : core.P_MU + 3] = mu
-    row[core.P_C] = params.stiffness_m
-    row[core.P_DAMP] = params.damping
-    row[core.P_LAW_KIND] = law.kind
-    row[core.P_LAW_START] = law.start_anomaly_rad
-    row[core.P_LAW_SPAN] = law.span_rad
-    row[core.P_LI : core.P_LI + 3] = li
-    row[core.P_LF : core.P_LF + 3] = lf
-    row[core.P_U] = task.action_scale_factor * delta / (4.0 * scenario.duration_orbits)
-    row[core.P_OFF_LIM] = offset_limit
-    row[core.P_SPIN0] = scenario.spin_rate
-    row[core.P_TAU] = scenario.duration_orbits
-    row[core.P_THETA_END] = law.start_anomaly_rad + 2 * math.pi * (
-        scenario.duration_orbits + task.settle_orbits
-    )
-    row[core.P_SPO] = spo
-    row[core.P_DTHETA] = task.control_interval_rad
-    row[core.P_MAX_ETA] = math.radians(task.max_out_of_plane_deg)
-    row[core.P_LEN_TOL] = task.success_length_tolerance
-    row[core.P_INERTIA0] = (
-        mu[0] * mu[1] * li[0] ** 2 + mu[1] * mu[2] * li[1] ** 2 + mu[2] * mu[0] * li[2] ** 2
-    )
-    row[core.P_TIDAL] = 1.0
-    row[core.P_SLOPE_MODE] = 1.0 if task.action_mode == "value_slope" else 0.0
     w = task.reward
     # per-step terms are rates per degree of true anomaly, so returns do not depend on the
     # control interval (1 deg soft, 0.1 deg stiff)
     per_step = task.control_interval_deg / REWARD_REFERENCE_INTERVAL_DEG
-    # v1 ends the episode at the first slack substep: its slack weight is a one-off penalty
-    slack = w.slack if task.version >= 1 else w.slack * per_step
-    row[core.P_W_SLACK : core.P_W_SUCCESS + 1] = (
-        slack,
-        w.ripple * per_step,
-        w.tracking * per_step,
-        w.effort * per_step,
-        w.final_length,
-        w.collapse,
-        w.success,
-    )
-    row[core.P_VERSION] = task.version
-    row[core.P_W_ALIVE] = w.alive * per_step
-    row[core.P_RIPPLE_CAP] = w.ripple_cap
-    row[core.P_W_SATURATION] = w.saturation * per_step
+    values = {
+        "e": params.eccentricity,
+        "mu": mu,
+        "c": params.stiffness_m,
+        "damping": params.damping,
+        "law_kind": law.kind,
+        "law_start": law.start_anomaly_rad,
+        "law_span": law.span_rad,
+        "li": li,
+        "lf": lf,
+        "action_scale": task.action_scale_factor * delta / (4.0 * scenario.duration_orbits),
+        "offset_limit": offset_limit,
+        "spin0": scenario.spin_rate,
+        "tau": scenario.duration_orbits,
+        "theta_end": law.start_anomaly_rad
+        + 2 * math.pi * (scenario.duration_orbits + task.settle_orbits),
+        "steps_per_orbit": spo,
+        "dtheta": task.control_interval_rad,
+        "max_eta": math.radians(task.max_out_of_plane_deg),
+        "length_tolerance": task.success_length_tolerance,
+        "inertia0": inertia_sum(mu, li),
+        "slope_mode": 1.0 if task.action_mode == "value_slope" else 0.0,
+        # v1 ends the episode at the first slack substep: its slack weight is a one-off penalty
+        "w_slack": w.slack if task.version >= 1 else w.slack * per_step,
+        "w_ripple": w.ripple * per_step,
+        "w_track": w.tracking * per_step,
+        "w_effort": w.effort * per_step,
+        "w_length": w.final_length,
+        "w_collapse": w.collapse,
+        "w_success": w.success,
+        "version": task.version,
+        "w_alive": w.alive * per_step,
+        "ripple_cap": w.ripple_cap,
+        "w_saturation": w.saturation * per_step,
+        "w_tolerance": w.tolerance,
+    }
+    row = np.zeros(core.N_PRM)
+    for name in core.PRM:
+        row[core.PRM[name]] = values[name]
     return row

@@ -3,12 +3,15 @@
 The single env is a batch of one and the vector env a batch of many; both call the same functions,
 so they cannot drift apart. Per control step and per row:
 
-    apply_action (reel-rate offset, saturated)  ->  physics.kernel.advance  ->  accumulate
+    apply_action (reel-rate offset, saturated)  ->  physics.kernel.advance  ->  tally
     ->  observe  ->  reward terms  ->  termination
 
 Row layout: ``prm`` (B, N_PRM) episode constants, ``ctrl`` (B, N_CTRL) the reel offset and the
-previous action, ``acc`` (B, N_ACC) episode accumulators, ``istats`` (B, N_STATS) the kernel's
-statistics over the last control interval. Column indices are the ``P_*``, ``C_*``, ``A_*`` names.
+previous action, ``tally`` (B, N_TALLY) episode totals, ``istats`` (B, N_STATS) the kernel's
+statistics over the last control interval, ``work`` (B, N_ROW_WORK) scratch. Each layout is
+declared once below (``PRM``, ``CTRL``, ``TALLY``, ``ROW_WORK``, ``observation_layout``); compiled
+code reads the start columns through ``P``, ``C``, ``T``, ``RW``, ``O`` and Python code slices by
+name (``prm[PRM["mu"]]``).
 """
 
 from __future__ import annotations
@@ -18,36 +21,100 @@ import math
 import numpy as np
 from numba import njit, prange
 
-from ..physics.kernel import (
-    N_STATS,
-    STAT_COLLAPSE_ANOMALY,
-    STAT_EVALS,
-    STAT_MAX_STRAIN,
-    STAT_MIN_STRAIN,
-    STAT_NONFINITE,
-    STAT_SLACK_EVALS,
-    TETHER_A,
-    TETHER_B,
-    advance,
+from ..physics.frames import KINEMATICS, N_KINEMATICS, K, formation_kinematics, out_of_plane_angle
+from ..physics.kernel import N_STATS, N_WORK, S, advance, reset_stats
+from ..physics.layout import Layout
+from ..physics.orbit import TWO_PI, anomaly_rate, time_from_anomaly
+from ..physics.reel import offset_increment
+from ..physics.reel import unstretched_lengths as reel_lengths
+from ..physics.steady_strain import steady_strains
+from ..physics.topology import (
+    inertia_sum,
+    spin_rate_after_inertia_change,
+    tether_strain_rates,
+    tether_strains,
 )
-from ..physics.orbit import TWO_PI, anomaly_rate, tidal_factor, time_from_anomaly
-from ..physics.reel import law_shape
 
 # --- episode constants (prm) -------------------------------------------------------------------
-P_E, P_MU, P_C, P_DAMP = 0, 1, 4, 5
-P_LAW_KIND, P_LAW_START, P_LAW_SPAN, P_LI, P_LF = 6, 7, 8, 9, 12
-P_U, P_OFF_LIM, P_SPIN0, P_TAU, P_THETA_END, P_SPO, P_DTHETA = 15, 16, 17, 18, 19, 20, 21
-P_MAX_ETA, P_LEN_TOL, P_INERTIA0, P_TIDAL, P_SLOPE_MODE = 22, 23, 24, 25, 26
-P_W_SLACK, P_W_RIPPLE, P_W_TRACK, P_W_EFFORT, P_W_LEN, P_W_COLLAPSE, P_W_SUCCESS = range(27, 34)
-P_VERSION, P_W_ALIVE, P_RIPPLE_CAP, P_W_SATURATION = 34, 35, 36, 37
-N_PRM = 38
+PRM = Layout(
+    "Prm",
+    [
+        ("e", 1),
+        ("mu", 3),
+        ("c", 1),  # C [m]
+        ("damping", 1),
+        ("law_kind", 1),
+        ("law_start", 1),
+        ("law_span", 1),
+        ("li", 3),
+        ("lf", 3),
+        ("action_scale", 1),  # U [m/rad]
+        ("offset_limit", 1),  # [m]
+        ("spin0", 1),
+        ("tau", 1),
+        ("theta_end", 1),
+        ("steps_per_orbit", 1),
+        ("dtheta", 1),  # control interval [rad]
+        ("max_eta", 1),
+        ("length_tolerance", 1),
+        ("inertia0", 1),  # Eq 60 at the initial lengths [m^2]
+        ("slope_mode", 1),
+        ("w_slack", 1),
+        ("w_ripple", 1),
+        ("w_track", 1),
+        ("w_effort", 1),
+        ("w_length", 1),
+        ("w_collapse", 1),
+        ("w_success", 1),
+        ("version", 1),
+        ("w_alive", 1),
+        ("ripple_cap", 1),
+        ("w_saturation", 1),
+        ("w_tolerance", 1),
+    ],
+)
+P = PRM.index
+N_PRM = PRM.size
 # --- control state (ctrl) ----------------------------------------------------------------------
-C_OFFSET, C_RATE, C_SLOPE, C_THETA_K, C_PREV_ACTION = 0, 3, 6, 9, 10
-N_CTRL = 16
-# --- accumulators (acc) ------------------------------------------------------------------------
-A_EVALS, A_SLACK, A_MIN, A_MAX, A_COLLAPSE, A_STEPS, A_NONFINITE = 0, 1, 2, 5, 8, 9, 10
-A_RIPPLE_MAX = 11
-N_ACC = 12
+CTRL = Layout(
+    "Ctrl",
+    [("offset", 3), ("rate", 3), ("slope", 3), ("theta_k", 1), ("prev_action", 6)],
+)
+C = CTRL.index
+N_CTRL = CTRL.size
+# --- episode totals (tally) --------------------------------------------------------------------
+TALLY = Layout(
+    "Tally",
+    [
+        ("evals", 1),
+        ("slack_evals", 1),
+        ("min_strain", 3),
+        ("max_strain", 3),
+        ("collapse_anomaly", 1),
+        ("steps", 1),
+        ("nonfinite", 1),
+    ],
+)
+T = TALLY.index
+N_TALLY = TALLY.size
+# --- per-row scratch (work): kernel scratch, one target, kinematics and per-tether buffers -----
+ROW_WORK = Layout(
+    "RowWork",
+    [
+        ("kernel", N_WORK),
+        ("target", 1),
+        ("out_pos", 9),
+        ("out_vel", 9),
+        ("kinematics", KINEMATICS.size),
+        ("lengths", 3),
+        ("rates", 3),
+        ("strain", 3),
+        ("steady", 3),
+        ("strain_rate", 3),
+    ],
+)
+RW = ROW_WORK.index
+N_ROW_WORK = ROW_WORK.size
 # --- reward parts (per step) -------------------------------------------------------------------
 R_SLACK, R_RIPPLE, R_TRACK, R_EFFORT, R_LENGTH, R_COLLAPSE, R_SUCCESS, R_ALIVE, R_SATURATION = (
     range(9)
@@ -88,37 +155,80 @@ OBS_TAU_SCALE = 1.5
 # Normalised observations are saturated at +-OBS_LIMIT (documented in the env docstring); only a
 # collapsing formation (strain ~ -0.5, i.e. ~ -1000 eps_bar) reaches it.
 OBS_LIMIT = 100.0
-PEAK_ANGLES = np.radians(np.array([30.0, 90.0, 150.0]))
 # Task version 1 appends (eps - eps_ss) / eps_bar and its rate per tether, both x
 # OBS_DEVIATION_SCALE (a damped formation keeps them ~0.3); the rate is divided by the breathing
 # frequency 3 sqrt(C/l) [1/rad] of the equal-mass triangle, so the pair is the phase plane of the
 # breathing mode.
 OBS_DEVIATION_SCALE = 10.0
 BREATHING_FREQUENCY_FACTOR = 3.0
-N_OBS_BASE = 30
-N_OBS_V1_EXTRA = 6
+# Observation vector (see the env docstring's table): the base entries, the previous action
+# (3 or 6 numbers) and, in task version 1, the breathing-mode phase plane.
+OBS_BASE = Layout(
+    "Obs",
+    [
+        ("strain", 3),
+        ("min_strain", 3),
+        ("max_strain", 3),
+        ("remaining_length", 3),
+        ("reel_rate", 3),
+        ("offset", 3),
+        ("phase", 1),
+        ("remaining_time", 1),
+        ("sin_2beta", 1),
+        ("cos_2beta", 1),
+        ("spin", 1),
+        ("spin_error", 1),
+        ("eta", 2),
+        ("eta_rate", 2),
+        ("spin0", 1),
+        ("tau", 1),
+    ],
+)
+O = OBS_BASE.index
+N_OBS_BASE = OBS_BASE.size
+V1_OBS_FIELDS = (("strain_deviation", 3), ("strain_deviation_rate", 3))
+N_OBS_V1_EXTRA = sum(width for _, width in V1_OBS_FIELDS)
+
+
+def observation_layout(action_dim: int, version: int = 0) -> Layout:
+    """Named layout of the observation vector for an action of ``action_dim`` numbers."""
+    fields = [("prev_action", action_dim), *(V1_OBS_FIELDS if version >= 1 else ())]
+    return OBS_BASE.extended(f"ObsV{version}A{action_dim}", fields)
 
 
 def obs_size(action_dim: int, version: int = 0) -> int:
     """Length of the observation vector for an action of ``action_dim`` numbers."""
-    return N_OBS_BASE + action_dim + (N_OBS_V1_EXTRA if version >= 1 else 0)
+    return observation_layout(action_dim, version).size
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def law_of(prm):
+    """The reel law of a row as the kernel's tuple (kind, theta_r0, span, l_i, l_f)."""
+    return (
+        int(prm[P.law_kind]),
+        prm[P.law_start],
+        prm[P.law_span],
+        prm[P.li : P.li + 3],
+        prm[P.lf : P.lf + 3],
+    )
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def offset_of(ctrl):
+    """The reel-rate offset of a row as the kernel's tuple (o, u, s, theta_k)."""
+    return (
+        ctrl[C.offset : C.offset + 3],
+        ctrl[C.rate : C.rate + 3],
+        ctrl[C.slope : C.slope + 3],
+        ctrl[C.theta_k],
+    )
 
 
 @njit(cache=True, error_model="numpy")
 def unstretched_lengths(prm, ctrl, theta, out_len, out_rate):
-    """Law + offset lengths [m] and rates [m/rad] at ``theta`` for one row."""
-    span = prm[P_LAW_SPAN]
-    g, dg = law_shape(int(prm[P_LAW_KIND]), (theta - prm[P_LAW_START]) / span)
-    d = theta - ctrl[C_THETA_K]
-    for j in range(3):
-        delta = prm[P_LF + j] - prm[P_LI + j]
-        out_len[j] = (
-            prm[P_LI + j]
-            + g * delta
-            + ctrl[C_OFFSET + j]
-            + d * (ctrl[C_RATE + j] + 0.5 * ctrl[C_SLOPE + j] * d)
-        )
-        out_rate[j] = dg / span * delta + ctrl[C_RATE + j] + ctrl[C_SLOPE + j] * d
+    """Law + offset lengths [m] and rates [m/rad] at ``theta`` for one row
+    (:func:`tether_env.physics.reel.unstretched_lengths`)."""
+    reel_lengths(law_of(prm), offset_of(ctrl), theta, out_len, out_rate)
 
 
 @njit(cache=True, error_model="numpy")
@@ -128,217 +238,153 @@ def apply_action(prm, ctrl, action, theta):
     Value u = a U (m/rad); in value-slope mode the slope is a_slope U / dtheta. The offset at the
     end of the interval saturates at +-offset_limit (the rate is reduced to land on the limit).
     """
-    dth = prm[P_DTHETA]
-    scale = prm[P_U]
-    lim = prm[P_OFF_LIM]
-    slope_mode = prm[P_SLOPE_MODE] > 0.5
+    dth = prm[P.dtheta]
+    scale = prm[P.action_scale]
+    lim = prm[P.offset_limit]
+    slope_mode = prm[P.slope_mode] > 0.5
     for j in range(3):
         u = action[j] * scale
         s = action[3 + j] * scale / dth if slope_mode else 0.0
-        end = ctrl[C_OFFSET + j] + u * dth + 0.5 * s * dth * dth
+        end = ctrl[C.offset + j] + u * dth + 0.5 * s * dth * dth
         if end > lim:
             u -= (end - lim) / dth
         elif end < -lim:
             u += (-lim - end) / dth
-        ctrl[C_RATE + j] = u
-        ctrl[C_SLOPE + j] = s
-    ctrl[C_THETA_K] = theta
+        ctrl[C.rate + j] = u
+        ctrl[C.slope + j] = s
+    ctrl[C.theta_k] = theta
     n_act = 6 if slope_mode else 3
     for j in range(n_act):
-        ctrl[C_PREV_ACTION + j] = action[j]
+        ctrl[C.prev_action + j] = action[j]
 
 
 @njit(cache=True, error_model="numpy")
-def advance_row(pos, vel, time, theta, prm, ctrl, istats):
-    """Integrate one row over one control interval; returns (new time, new theta, ok)."""
-    e = prm[P_E]
-    theta_next = theta + prm[P_DTHETA]
-    targets = np.empty(1)
+def advance_row(pos, vel, time, theta, prm, ctrl, istats, work, steps):
+    """Integrate one row over one control interval; returns (new time, new theta, ok).
+
+    ``work`` (N_ROW_WORK,) and ``steps`` (1,) int64 are the row's scratch.
+    """
+    e = prm[P.e]
+    theta_next = theta + prm[P.dtheta]
+    targets = work[RW.target : RW.target + 1]
     targets[0] = time_from_anomaly(theta_next, e)
-    steps = np.empty(1, dtype=np.int64)
-    steps[0] = max(1, int(math.ceil((targets[0] - time) * prm[P_SPO] / TWO_PI - 1e-9)))
-    out_p = np.empty((1, 3, 3))
-    out_v = np.empty((1, 3, 3))
-    for k in range(N_STATS):
-        istats[k] = 0.0
-    for j in range(3):
-        istats[STAT_MIN_STRAIN + j] = np.inf
-        istats[STAT_MAX_STRAIN + j] = -np.inf
-    istats[STAT_COLLAPSE_ANOMALY] = np.inf
+    steps[0] = max(1, int(math.ceil((targets[0] - time) * prm[P.steps_per_orbit] / TWO_PI - 1e-9)))
+    out_p = work[RW.out_pos : RW.out_pos + 9].reshape((1, 3, 3))
+    out_v = work[RW.out_vel : RW.out_vel + 9].reshape((1, 3, 3))
+    reset_stats(istats)
+    formation = (e, prm[P.mu : P.mu + 3], prm[P.c], prm[P.damping], True)
     done = advance(
         pos,
         vel,
         time,
         targets,
         steps,
-        e,
-        prm[P_MU : P_MU + 3],
-        prm[P_C],
-        prm[P_DAMP],
-        prm[P_TIDAL] > 0.5,
-        int(prm[P_LAW_KIND]),
-        prm[P_LAW_START],
-        prm[P_LAW_SPAN],
-        prm[P_LI : P_LI + 3],
-        prm[P_LF : P_LF + 3],
-        ctrl[C_OFFSET : C_OFFSET + 3],
-        ctrl[C_RATE : C_RATE + 3],
-        ctrl[C_SLOPE : C_SLOPE + 3],
-        ctrl[C_THETA_K],
+        formation,
+        law_of(prm),
+        offset_of(ctrl),
         out_p,
         out_v,
         istats,
+        work[RW.kernel : RW.kernel + N_WORK],
     )
     # the offset at the end of the interval becomes the new base
-    d = theta_next - ctrl[C_THETA_K]
+    d = theta_next - ctrl[C.theta_k]
     for j in range(3):
-        ctrl[C_OFFSET + j] += d * (ctrl[C_RATE + j] + 0.5 * ctrl[C_SLOPE + j] * d)
-    ctrl[C_THETA_K] = theta_next
+        ctrl[C.offset + j] += offset_increment(ctrl[C.rate + j], ctrl[C.slope + j], d)
+    ctrl[C.theta_k] = theta_next
     return targets[0], theta_next, done == 1
 
 
 @njit(cache=True, error_model="numpy")
-def accumulate(acc, istats):
-    """Fold the interval statistics into the episode accumulators."""
-    acc[A_EVALS] += istats[STAT_EVALS]
-    acc[A_SLACK] += istats[STAT_SLACK_EVALS]
+def tally_interval(tally, istats):
+    """Fold the interval statistics into the episode totals."""
+    tally[T.evals] += istats[S.evals]
+    tally[T.slack_evals] += istats[S.slack_evals]
     for j in range(3):
-        acc[A_MIN + j] = min(acc[A_MIN + j], istats[STAT_MIN_STRAIN + j])
-        acc[A_MAX + j] = max(acc[A_MAX + j], istats[STAT_MAX_STRAIN + j])
-    acc[A_COLLAPSE] = min(acc[A_COLLAPSE], istats[STAT_COLLAPSE_ANOMALY])
-    acc[A_NONFINITE] = max(acc[A_NONFINITE], istats[STAT_NONFINITE])
-    acc[A_STEPS] += 1.0
+        tally[T.min_strain + j] = min(tally[T.min_strain + j], istats[S.min_strain + j])
+        tally[T.max_strain + j] = max(tally[T.max_strain + j], istats[S.max_strain + j])
+    tally[T.collapse_anomaly] = min(tally[T.collapse_anomaly], istats[S.collapse_anomaly])
+    tally[T.nonfinite] = max(tally[T.nonfinite], istats[S.nonfinite])
+    tally[T.steps] += 1.0
 
 
 @njit(cache=True, error_model="numpy")
-def out_of_plane_angle(p):
-    """eta of a satellite at ``p`` (3,) relative to the centre of mass: its elevation above the
-    orbital plane [rad]."""
-    r = math.sqrt(p[0] * p[0] + p[1] * p[1] + p[2] * p[2])
-    return math.asin(min(1.0, max(-1.0, p[2] / r)))
-
-
-@njit(cache=True, error_model="numpy")
-def formation_kinematics(pos, vel, theta, e, mu, out):
-    """Orbital-frame angles of the formation: out = (beta_1, beta'_1, eta_1..3, eta'_1..3,
-    inertial spin w [Omega], tidal factor n3). Rates are d/dtheta."""
-    c, s = math.cos(theta), math.sin(theta)
-    rate = anomaly_rate(theta, e)
-    h = 0.0
-    inertia = 0.0
-    for i in range(3):
-        x, y, z = pos[i, 0], pos[i, 1], pos[i, 2]
-        vx, vy, vz = vel[i, 0] + rate * y, vel[i, 1] - rate * x, vel[i, 2]  # rotating-frame rate
-        vert, along = x * c + y * s, -x * s + y * c
-        dvert, dalong = vx * c + vy * s, -vx * s + vy * c
-        rho2 = vert * vert + along * along
-        r = math.sqrt(rho2 + z * z)
-        if i == 0:
-            out[0] = math.atan2(along, vert)
-            out[1] = (vert * dalong - along * dvert) / rho2 / rate
-        r_dot = (vert * dvert + along * dalong + z * vz) / r
-        out[2 + i] = out_of_plane_angle(pos[i])
-        out[5 + i] = (vz * r - z * r_dot) / (r * math.sqrt(rho2)) / rate
-        h += mu[i] * (x * vel[i, 1] - y * vel[i, 0])
-        inertia += mu[i] * (x * x + y * y)
-    out[8] = h / inertia
-    out[9] = tidal_factor(theta, e)
-
-
-@njit(cache=True, error_model="numpy")
-def tether_strains(pos, lengths, out):
-    """Strain of each tether, |rho_b - rho_a| / l_j0 - 1, into ``out`` (3,)."""
+def reset_tally(tally):
+    """Episode totals at the start: counters 0, min strain +inf, max -inf, no collapse."""
+    for k in range(N_TALLY):
+        tally[k] = 0.0
     for j in range(3):
-        a, b = TETHER_A[j], TETHER_B[j]
-        d2 = 0.0
-        for c in range(3):
-            d2 += (pos[b, c] - pos[a, c]) ** 2
-        out[j] = math.sqrt(d2) / lengths[j] - 1.0
+        tally[T.min_strain + j] = np.inf
+        tally[T.max_strain + j] = -np.inf
+    tally[T.collapse_anomaly] = np.inf
 
 
 @njit(cache=True, error_model="numpy")
-def tether_strain_rates(pos, vel, lengths, rates, theta_dot, out):
-    """d eps_j / d theta [1/rad] of each tether: relative speed along the tether over l_j0, minus
-    the reel's share (1 + eps) l_j0' / l_j0; ``vel`` are d/dt, ``rates`` d l_j0 / d theta."""
+def length_potential(prm, ctrl):
+    """The v1 length penalty the episode would pay if it ended now: w_final_length mean_j |o_j| /
+    |l_f,j - l_i,j| + w_tolerance mean_j min(1, |o_j| / (tol l_f,j)). The offset o is the only
+    departure from l_f once the law is done; the second term is the success tolerance, smoothed
+    into a ramp, so the step that brings a length inside it is paid at once."""
+    linear = 0.0
+    outside = 0.0
     for j in range(3):
-        a, b = TETHER_A[j], TETHER_B[j]
-        d2 = 0.0
-        dv = 0.0
-        for c in range(3):
-            d = pos[b, c] - pos[a, c]
-            d2 += d * d
-            dv += d * (vel[b, c] - vel[a, c])
-        dist = math.sqrt(d2)
-        out[j] = (dv / dist / theta_dot - dist * rates[j] / lengths[j]) / lengths[j]
+        off = abs(ctrl[C.offset + j])
+        linear += off / abs(prm[P.lf + j] - prm[P.li + j]) / 3.0
+        outside += min(1.0, off / (prm[P.length_tolerance] * prm[P.lf + j])) / 3.0
+    return prm[P.w_length] * linear + prm[P.w_tolerance] * outside
 
 
 @njit(cache=True, error_model="numpy")
-def mean_relative_offset(prm, ctrl):
-    """mean_j |o_j| / |l_f,j - l_i,j|: the final-length error if the episode ended now."""
-    total = 0.0
-    for j in range(3):
-        total += abs(ctrl[C_OFFSET + j]) / abs(prm[P_LF + j] - prm[P_LI + j])
-    return total / 3.0
-
-
-@njit(cache=True, error_model="numpy")
-def steady_strains(prm, lengths, spin_w, beta1, n3, out):
-    """Equal-mass steady-spin strain of each tether at the current orientation (continuous Eqs
-    14-30, see tether_env.analysis.continuous_spin); returns the mean steady strain."""
-    c = prm[P_C]
-    mean = 0.0
-    for j in range(3):
-        k = (spin_w * spin_w + n3 * (0.5 + 3.0 * math.cos(2.0 * (beta1 - PEAK_ANGLES[j])))) / 9.0
-        out[j] = k * lengths[j] / (c - k * lengths[j])
-        kbar = (spin_w * spin_w + 0.5 * n3) / 9.0
-        mean += kbar * lengths[j] / (c - kbar * lengths[j]) / 3.0
-    return mean
-
-
-@njit(cache=True, error_model="numpy")
-def step_row(pos, vel, time, theta, prm, ctrl, acc, istats, action, obs, parts, ripple_hist):
+def step_row(
+    pos, vel, time, theta, prm, ctrl, tally, istats, action, obs, parts, ripple_hist, work, steps
+):
     """One control step of one row. Returns (time, theta, end code)."""
-    offset_before = mean_relative_offset(prm, ctrl)
+    offset_before = length_potential(prm, ctrl) if prm[P.version] >= 1.0 else 0.0
     apply_action(prm, ctrl, action, theta)
-    time, theta, ok = advance_row(pos, vel, time, theta, prm, ctrl, istats)
-    accumulate(acc, istats)
-    lengths = np.empty(3)
-    rates = np.empty(3)
+    time, theta, ok = advance_row(pos, vel, time, theta, prm, ctrl, istats, work, steps)
+    tally_interval(tally, istats)
+    lengths = work[RW.lengths : RW.lengths + 3]
+    rates = work[RW.rates : RW.rates + 3]
     unstretched_lengths(prm, ctrl, theta, lengths, rates)
-    step = int(acc[A_STEPS]) - 1
+    step = int(tally[T.steps]) - 1
     ripple = 0.0
     if ok:
-        ripple = observe_state(pos, vel, theta, prm, ctrl, istats, lengths, rates, obs)
+        ripple = observe_state(pos, vel, theta, prm, ctrl, istats, work, obs)
     else:  # no state to observe: a finite, neutral observation, and the episode ends
         obs[:] = 0.0
     if step < ripple_hist.shape[0]:
         ripple_hist[step] = ripple
-    acc[A_RIPPLE_MAX] = max(acc[A_RIPPLE_MAX], ripple)
-    code = termination(prm, acc, istats, theta, lengths, pos, vel, ok)
-    reward_parts(prm, ctrl, acc, istats, action, ripple, lengths, code, offset_before, parts)
+    code = termination(prm, tally, istats, theta, lengths, pos, vel, ok)
+    reward_parts(prm, ctrl, tally, istats, action, ripple, lengths, code, offset_before, parts)
     return time, theta, code
 
 
 @njit(cache=True, error_model="numpy")
-def observe_state(pos, vel, theta, prm, ctrl, istats, lengths, rates, obs):
-    """Fill ``obs`` from a finite state; returns the strain ripple rho (see the env docstring)."""
-    kin = np.empty(10)
-    strain = np.empty(3)
-    steady = np.empty(3)
-    formation_kinematics(pos, vel, theta, prm[P_E], prm[P_MU : P_MU + 3], kin)
+def observe_state(pos, vel, theta, prm, ctrl, istats, work, obs):
+    """Fill ``obs`` from a finite state; returns the strain ripple rho (see the env docstring).
+
+    ``work`` holds the row's current lengths and rates (``RW.lengths``, ``RW.rates``) and the
+    buffers for the kinematics and strains.
+    """
+    lengths = work[RW.lengths : RW.lengths + 3]
+    rates = work[RW.rates : RW.rates + 3]
+    kin = work[RW.kinematics : RW.kinematics + N_KINEMATICS]
+    strain = work[RW.strain : RW.strain + 3]
+    steady = work[RW.steady : RW.steady + 3]
+    formation_kinematics(pos, vel, theta, prm[P.e], prm[P.mu : P.mu + 3], kin)
     tether_strains(pos, lengths, strain)
-    mean_ss = steady_strains(prm, lengths, kin[8], kin[0], kin[9], steady)
+    mean_ss = steady_strains(prm[P.c], lengths, kin[K.spin], kin[K.beta1], kin[K.tidal], steady)
     ripple = 0.0
     for j in range(3):
         ripple += abs(strain[j] - steady[j]) / (3.0 * mean_ss)
     observe(prm, ctrl, istats, theta, lengths, rates, kin, strain, mean_ss, obs)
-    if prm[P_VERSION] >= 1.0:
-        strain_rate = np.empty(3)
-        theta_dot = anomaly_rate(theta, prm[P_E])
+    if prm[P.version] >= 1.0:
+        strain_rate = work[RW.strain_rate : RW.strain_rate + 3]
+        theta_dot = anomaly_rate(theta, prm[P.e])
         tether_strain_rates(pos, vel, lengths, rates, theta_dot, strain_rate)
-        base = obs.shape[0] - N_OBS_V1_EXTRA
+        base = obs.shape[0] - N_OBS_V1_EXTRA  # strain_deviation, then strain_deviation_rate
         for j in range(3):
-            omega = BREATHING_FREQUENCY_FACTOR * math.sqrt(prm[P_C] / lengths[j])
+            omega = BREATHING_FREQUENCY_FACTOR * math.sqrt(prm[P.c] / lengths[j])
             deviation = OBS_DEVIATION_SCALE * (strain[j] - steady[j]) / mean_ss
             rate = OBS_DEVIATION_SCALE * strain_rate[j] / (omega * mean_ss)
             obs[base + j] = min(OBS_LIMIT, max(-OBS_LIMIT, deviation))
@@ -349,58 +395,55 @@ def observe_state(pos, vel, theta, prm, ctrl, istats, lengths, rates, obs):
 @njit(cache=True, error_model="numpy")
 def observe(prm, ctrl, istats, theta, lengths, rates, kin, strain, mean_ss, obs):
     """Fill the normalised observation vector (see the env docstring's table)."""
-    span = prm[P_LAW_SPAN]
+    span = prm[P.law_span]
     for j in range(3):
-        dl = prm[P_LF + j] - prm[P_LI + j]
-        obs[j] = strain[j] / mean_ss
-        obs[3 + j] = istats[STAT_MIN_STRAIN + j] / mean_ss
-        obs[6 + j] = istats[STAT_MAX_STRAIN + j] / mean_ss
-        obs[9 + j] = (prm[P_LF + j] - lengths[j]) / dl
-        obs[12 + j] = rates[j] / prm[P_U]
-        obs[15 + j] = ctrl[C_OFFSET + j] / prm[P_OFF_LIM]
-    start = prm[P_LAW_START]
-    obs[18] = min(1.0, max(0.0, (theta - start) / span))
-    obs[19] = (prm[P_THETA_END] - theta) / (prm[P_THETA_END] - start)
-    obs[20] = math.sin(2.0 * kin[0])
-    obs[21] = math.cos(2.0 * kin[0])
-    obs[22] = kin[1] / OBS_SPIN_SCALE
-    inertia = 0.0
-    for j in range(3):
-        a, b = TETHER_A[j], TETHER_B[j]
-        inertia += prm[P_MU + a] * prm[P_MU + b] * lengths[j] * lengths[j]
-    expected = prm[P_INERTIA0] / inertia * (1.0 + prm[P_SPIN0]) - 1.0  # Eq 63
-    obs[23] = OBS_SPIN_ERROR_SCALE * ((1.0 + kin[1]) / (1.0 + expected) - 1.0)
-    max_eta = prm[P_MAX_ETA]
+        dl = prm[P.lf + j] - prm[P.li + j]
+        obs[O.strain + j] = strain[j] / mean_ss
+        obs[O.min_strain + j] = istats[S.min_strain + j] / mean_ss
+        obs[O.max_strain + j] = istats[S.max_strain + j] / mean_ss
+        obs[O.remaining_length + j] = (prm[P.lf + j] - lengths[j]) / dl
+        obs[O.reel_rate + j] = rates[j] / prm[P.action_scale]
+        obs[O.offset + j] = ctrl[C.offset + j] / prm[P.offset_limit]
+    start = prm[P.law_start]
+    obs[O.phase] = min(1.0, max(0.0, (theta - start) / span))
+    obs[O.remaining_time] = (prm[P.theta_end] - theta) / (prm[P.theta_end] - start)
+    obs[O.sin_2beta] = math.sin(2.0 * kin[K.beta1])
+    obs[O.cos_2beta] = math.cos(2.0 * kin[K.beta1])
+    obs[O.spin] = kin[K.beta1_rate] / OBS_SPIN_SCALE
+    inertia = inertia_sum(prm[P.mu : P.mu + 3], lengths)
+    expected = spin_rate_after_inertia_change(prm[P.spin0], prm[P.inertia0], inertia)  # Eq 63
+    obs[O.spin_error] = OBS_SPIN_ERROR_SCALE * ((1.0 + kin[K.beta1_rate]) / (1.0 + expected) - 1.0)
+    max_eta = prm[P.max_eta]
     for i in range(2):
-        obs[24 + i] = kin[2 + i] / max_eta
-        obs[26 + i] = kin[5 + i] / OBS_ETA_RATE_SCALE
-    obs[28] = prm[P_SPIN0] / OBS_SPIN_SCALE
-    obs[29] = prm[P_TAU] / OBS_TAU_SCALE
-    n_act = 6 if prm[P_SLOPE_MODE] > 0.5 else 3
+        obs[O.eta + i] = kin[K.eta + i] / max_eta
+        obs[O.eta_rate + i] = kin[K.eta_rate + i] / OBS_ETA_RATE_SCALE
+    obs[O.spin0] = prm[P.spin0] / OBS_SPIN_SCALE
+    obs[O.tau] = prm[P.tau] / OBS_TAU_SCALE
+    n_act = 6 if prm[P.slope_mode] > 0.5 else 3
     for j in range(n_act):
-        obs[N_OBS_BASE + j] = ctrl[C_PREV_ACTION + j]
+        obs[N_OBS_BASE + j] = ctrl[C.prev_action + j]
     for k in range(N_OBS_BASE + n_act):
         obs[k] = min(OBS_LIMIT, max(-OBS_LIMIT, obs[k]))
 
 
 @njit(cache=True, error_model="numpy")
-def termination(prm, acc, istats, theta, lengths, pos, vel, ok):
+def termination(prm, tally, istats, theta, lengths, pos, vel, ok):
     """End code for the row (END_NONE if the episode goes on)."""
-    if not ok or acc[A_NONFINITE] > 0:
+    if not ok or tally[T.nonfinite] > 0:
         return END_NONFINITE
-    if acc[A_COLLAPSE] < np.inf:
+    if tally[T.collapse_anomaly] < np.inf:
         return END_COLLAPSE
-    if prm[P_VERSION] >= 1.0 and istats[STAT_SLACK_EVALS] > 0:
+    if prm[P.version] >= 1.0 and istats[S.slack_evals] > 0:
         return END_SLACK
     for i in range(3):
-        if abs(out_of_plane_angle(pos[i])) > prm[P_MAX_ETA]:
+        if abs(out_of_plane_angle(pos[i])) > prm[P.max_eta]:
             return END_OUT_OF_PLANE
     for j in range(3):
-        short = min(prm[P_LI + j], prm[P_LF + j])
-        long = max(prm[P_LI + j], prm[P_LF + j])
+        short = min(prm[P.li + j], prm[P.lf + j])
+        long = max(prm[P.li + j], prm[P.lf + j])
         if lengths[j] < LENGTH_MIN_FACTOR * short or lengths[j] > LENGTH_MAX_FACTOR * long:
             return END_LENGTH
-    if theta >= prm[P_THETA_END] - 1e-9:
+    if theta >= prm[P.theta_end] - 1e-9:
         return END_HORIZON
     return END_NONE
 
@@ -412,73 +455,90 @@ def final_length_error(prm, lengths):
     err_rel = 0.0
     within = True
     for j in range(3):
-        e = abs(lengths[j] - prm[P_LF + j])
+        e = abs(lengths[j] - prm[P.lf + j])
         err_m = max(err_m, e)
-        err_rel = max(err_rel, e / abs(prm[P_LF + j] - prm[P_LI + j]))
-        if e > prm[P_LEN_TOL] * prm[P_LF + j]:
+        err_rel = max(err_rel, e / abs(prm[P.lf + j] - prm[P.li + j]))
+        if e > prm[P.length_tolerance] * prm[P.lf + j]:
             within = False
     return err_m, err_rel, within
 
 
 @njit(cache=True, error_model="numpy")
-def reward_parts(prm, ctrl, acc, istats, action, ripple, lengths, code, offset_before, parts):
+def reward_parts(prm, ctrl, tally, istats, action, ripple, lengths, code, offset_before, parts):
     """Signed reward terms of this step (their sum is the reward); see the env docstring."""
     for k in range(N_REWARD):
         parts[k] = 0.0
     effort = 0.0
     for j in range(action.shape[0]):
         effort += action[j] * action[j] / action.shape[0]
-    parts[R_EFFORT] = -prm[P_W_EFFORT] * effort
-    if prm[P_VERSION] >= 1.0:
-        _reward_parts_v1(prm, ctrl, acc, action, ripple, lengths, code, offset_before, parts)
+    parts[R_EFFORT] = -prm[P.w_effort] * effort
+    if prm[P.version] >= 1.0:
+        _reward_parts_v1(prm, ctrl, tally, action, ripple, lengths, code, offset_before, parts)
         return
-    evals = max(istats[STAT_EVALS], 1.0)
-    parts[R_SLACK] = -prm[P_W_SLACK] * istats[STAT_SLACK_EVALS] / evals
-    parts[R_RIPPLE] = -prm[P_W_RIPPLE] * ripple
+    evals = max(istats[S.evals], 1.0)
+    parts[R_SLACK] = -prm[P.w_slack] * istats[S.slack_evals] / evals
+    parts[R_RIPPLE] = -prm[P.w_ripple] * ripple
     track = 0.0
     for j in range(3):
-        track += abs(ctrl[C_OFFSET + j]) / (3.0 * prm[P_OFF_LIM])
-    parts[R_TRACK] = -prm[P_W_TRACK] * track
+        track += abs(ctrl[C.offset + j]) / (3.0 * prm[P.offset_limit])
+    parts[R_TRACK] = -prm[P.w_track] * track
     if code != END_NONE:
         _, err_rel, within = final_length_error(prm, lengths)
-        parts[R_LENGTH] = -prm[P_W_LEN] * min(err_rel, 1.0)
+        parts[R_LENGTH] = -prm[P.w_length] * min(err_rel, 1.0)
         if code == END_COLLAPSE or code == END_NONFINITE:
-            parts[R_COLLAPSE] = -prm[P_W_COLLAPSE]
-        if code == END_HORIZON and within and acc[A_SLACK] == 0.0:
-            parts[R_SUCCESS] = prm[P_W_SUCCESS]
+            parts[R_COLLAPSE] = -prm[P.w_collapse]
+        if code == END_HORIZON and within and tally[T.slack_evals] == 0.0:
+            parts[R_SUCCESS] = prm[P.w_success]
 
 
 @njit(cache=True, error_model="numpy")
-def _reward_parts_v1(prm, ctrl, acc, action, ripple, lengths, code, offset_before, parts):
+def _reward_parts_v1(prm, ctrl, tally, action, ripple, lengths, code, offset_before, parts):
     """Task version 1: bounded per-step terms, a telescoping length term, failure ends the episode.
 
     The length term pays the change of mean_j |o_j| / |l_f - l_i| each step; it sums to the final
     mean relative length error (the offset starts at 0), but arrives when the offset is made.
     """
-    parts[R_ALIVE] = prm[P_W_ALIVE]
+    parts[R_ALIVE] = prm[P.w_alive]
     # the part of the action the offset limit cancelled (a rate into the limit does nothing, so
     # without this term the policy has no gradient out of a parked offset)
     wasted = 0.0
     for j in range(3):
-        wasted += abs(action[j] - ctrl[C_RATE + j] / prm[P_U]) / 3.0
-    parts[R_SATURATION] = -prm[P_W_SATURATION] * wasted
-    parts[R_RIPPLE] = -prm[P_W_RIPPLE] * min(ripple, prm[P_RIPPLE_CAP]) / prm[P_RIPPLE_CAP]
+        wasted += abs(action[j] - ctrl[C.rate + j] / prm[P.action_scale]) / 3.0
+    parts[R_SATURATION] = -prm[P.w_saturation] * wasted
+    parts[R_RIPPLE] = -prm[P.w_ripple] * min(ripple, prm[P.ripple_cap]) / prm[P.ripple_cap]
     if code == END_NONFINITE:
-        parts[R_COLLAPSE] = -prm[P_W_COLLAPSE]
+        parts[R_COLLAPSE] = -prm[P.w_collapse]
         return
-    parts[R_LENGTH] = -prm[P_W_LEN] * (mean_relative_offset(prm, ctrl) - offset_before)
+    parts[R_LENGTH] = -(length_potential(prm, ctrl) - offset_before)
     if code == END_SLACK:
-        parts[R_SLACK] = -prm[P_W_SLACK]
+        parts[R_SLACK] = -prm[P.w_slack]
     elif code != END_NONE and code != END_HORIZON:
-        parts[R_COLLAPSE] = -prm[P_W_COLLAPSE]
+        parts[R_COLLAPSE] = -prm[P.w_collapse]
     elif code == END_HORIZON:
         _, _, within = final_length_error(prm, lengths)
-        if within and acc[A_SLACK] == 0.0:
-            parts[R_SUCCESS] = prm[P_W_SUCCESS]
+        if within and tally[T.slack_evals] == 0.0:
+            parts[R_SUCCESS] = prm[P.w_success]
 
 
 @njit(cache=True, error_model="numpy", inline="always")
-def _step_one(b, pos, vel, time, theta, prm, ctrl, acc, istats, action, obs, parts, ripple, codes):
+def _step_one(
+    b,
+    pos,
+    vel,
+    time,
+    theta,
+    prm,
+    ctrl,
+    tally,
+    istats,
+    obs,
+    parts,
+    ripple,
+    work,
+    steps,
+    action,
+    codes,
+):
     time[b], theta[b], codes[b] = step_row(
         pos[b],
         vel[b],
@@ -486,49 +546,113 @@ def _step_one(b, pos, vel, time, theta, prm, ctrl, acc, istats, action, obs, par
         theta[b],
         prm[b],
         ctrl[b],
-        acc[b],
+        tally[b],
         istats[b],
         action[b],
         obs[b],
         parts[b],
         ripple[b],
+        work[b],
+        steps[b],
     )
 
 
 # Two entry points, serial (single env: no thread start-up) and parallel (vector env). They are
 # separate functions, not two jit flavours of one: numba's on-disk cache keys a function by name
-# and signature only, so the flavours would overwrite each other's cached machine code.
+# and signature only, so the flavours would overwrite each other's cached machine code. The row
+# arrays come first, in the order of ``EpisodeBatch.rows``. (They are separate arguments, not one
+# tuple: a tuple of arrays read inside ``prange`` gave wrong results with numba 0.68.)
 @njit(cache=True, error_model="numpy")
 def step_batch_serial(
-    pos, vel, time, theta, prm, ctrl, acc, istats, action, obs, parts, ripple, codes, active
+    pos,
+    vel,
+    time,
+    theta,
+    prm,
+    ctrl,
+    tally,
+    istats,
+    obs,
+    parts,
+    ripple,
+    work,
+    steps,
+    action,
+    codes,
+    active,
 ):
     """Advance the active rows one control step, one after the other."""
     for b in range(pos.shape[0]):
         if active[b]:
             _step_one(
-                b, pos, vel, time, theta, prm, ctrl, acc, istats, action, obs, parts, ripple, codes
+                b,
+                pos,
+                vel,
+                time,
+                theta,
+                prm,
+                ctrl,
+                tally,
+                istats,
+                obs,
+                parts,
+                ripple,
+                work,
+                steps,
+                action,
+                codes,
             )
 
 
 @njit(cache=True, parallel=True, error_model="numpy")
 def step_batch_parallel(
-    pos, vel, time, theta, prm, ctrl, acc, istats, action, obs, parts, ripple, codes, active
+    pos,
+    vel,
+    time,
+    theta,
+    prm,
+    ctrl,
+    tally,
+    istats,
+    obs,
+    parts,
+    ripple,
+    work,
+    steps,
+    action,
+    codes,
+    active,
 ):
     """Advance the active rows one control step, in parallel over rows."""
     for b in prange(pos.shape[0]):
         if active[b]:
             _step_one(
-                b, pos, vel, time, theta, prm, ctrl, acc, istats, action, obs, parts, ripple, codes
+                b,
+                pos,
+                vel,
+                time,
+                theta,
+                prm,
+                ctrl,
+                tally,
+                istats,
+                obs,
+                parts,
+                ripple,
+                work,
+                steps,
+                action,
+                codes,
             )
 
 
 @njit(cache=True, error_model="numpy")
-def observe_row(pos, vel, theta, prm, ctrl, obs):
+def observe_row(pos, vel, theta, prm, ctrl, work, obs):
     """Observation of a freshly reset row (no interval statistics yet: min = max = strain)."""
-    lengths = np.empty(3)
-    rates = np.empty(3)
+    lengths = work[RW.lengths : RW.lengths + 3]
+    rates = work[RW.rates : RW.rates + 3]
     unstretched_lengths(prm, ctrl, theta, lengths, rates)
     istats = np.empty(N_STATS)
-    tether_strains(pos, lengths, istats[STAT_MIN_STRAIN : STAT_MIN_STRAIN + 3])
-    istats[STAT_MAX_STRAIN : STAT_MAX_STRAIN + 3] = istats[STAT_MIN_STRAIN : STAT_MIN_STRAIN + 3]
-    observe_state(pos, vel, theta, prm, ctrl, istats, lengths, rates, obs)
+    tether_strains(pos, lengths, istats[S.min_strain : S.min_strain + 3])
+    istats[S.max_strain : S.max_strain + 3] = istats[S.min_strain : S.min_strain + 3]
+    observe_state(pos, vel, theta, prm, ctrl, istats, work, obs)

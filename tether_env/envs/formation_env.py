@@ -259,10 +259,10 @@ def formation_state(batch: EpisodeBatch, i: int) -> tuple[FormationParams, Forma
     lengths, rates = np.empty(3), np.empty(3)
     core.unstretched_lengths(prm, batch.ctrl[i], batch.theta[i], lengths, rates)
     params = FormationParams(
-        mass_ratios=tuple(prm[core.P_MU : core.P_MU + 3]),
-        stiffness_m=float(prm[core.P_C]),
-        eccentricity=float(prm[core.P_E]),
-        damping=float(prm[core.P_DAMP]),
+        mass_ratios=tuple(prm[core.PRM["mu"]]),
+        stiffness_m=float(prm[core.P.c]),
+        eccentricity=float(prm[core.P.e]),
+        damping=float(prm[core.P.damping]),
     )
     state = FormationState(
         batch.pos[i].copy(),
@@ -277,8 +277,8 @@ def formation_state(batch: EpisodeBatch, i: int) -> tuple[FormationParams, Forma
 def step_info(batch: EpisodeBatch, i: int) -> dict:
     """Per-step info of row ``i``."""
     istats = batch.istats[i]
-    evals = max(istats[core.STAT_EVALS], 1.0)
-    slack = float(istats[core.STAT_SLACK_EVALS] / evals)
+    evals = max(istats[core.S.evals], 1.0)
+    slack = float(istats[core.S.slack_evals] / evals)
     info = {"cost": float(slack > 0.0), "slack_fraction_step": slack}
     for name, value in zip(core.REWARD_NAMES, batch.parts[i], strict=False):
         info[f"reward_{name}"] = float(value)

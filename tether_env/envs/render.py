@@ -16,8 +16,8 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 from matplotlib.backends.backend_agg import FigureCanvasAgg  # noqa: E402
 
-from ..physics.kernel import TETHER_A, TETHER_B  # noqa: E402
 from ..physics.state import to_orbital_frame  # noqa: E402
+from ..physics.topology import TETHER_ENDS, tether_strains  # noqa: E402
 from . import core  # noqa: E402
 
 FRAME_SIZE_IN = (6.4, 3.6)
@@ -36,7 +36,7 @@ def orbital_plane_positions(batch, i: int) -> np.ndarray:
         batch.pos[i][None],
         batch.vel[i][None],
         batch.theta[i : i + 1],
-        float(batch.prm[i, core.P_E]),
+        float(batch.prm[i, core.P.e]),
     )
     return pos[0][:, _DRAWING_AXES]
 
@@ -47,13 +47,14 @@ def render_frame(batch, i: int) -> np.ndarray:
     xy = orbital_plane_positions(batch, i)
     lengths, rates = np.empty(3), np.empty(3)
     core.unstretched_lengths(batch.prm[i], batch.ctrl[i], theta, lengths, rates)
-    strain = np.linalg.norm(xy[TETHER_B] - xy[TETHER_A], axis=1) / lengths - 1.0
+    strain = np.empty(3)
+    tether_strains(batch.pos[i], lengths, strain)
     fig = plt.figure(figsize=FRAME_SIZE_IN, dpi=FRAME_DPI)
     canvas = FigureCanvasAgg(fig)
     ax, bars = fig.add_axes((0.02, 0.05, 0.55, 0.88)), fig.add_axes((0.68, 0.15, 0.28, 0.7))
     _draw_formation(ax, xy, strain)
     _draw_bars(bars, strain)
-    phase = float(batch.obs[i, 18])
+    phase = float(batch.obs[i, core.O.phase])
     fig.suptitle(f"theta = {math.degrees(theta):7.1f} deg   phase = {phase:4.2f}", fontsize=10)
     canvas.draw()
     frame = np.asarray(canvas.buffer_rgba())[..., :3].copy()
@@ -64,8 +65,7 @@ def render_frame(batch, i: int) -> np.ndarray:
 def _draw_formation(ax, xy: np.ndarray, strain: np.ndarray) -> None:
     cmap = plt.get_cmap(STRAIN_CMAP)
     top = max(float(np.max(strain)), 1e-12)
-    for j in range(3):
-        a, b = TETHER_A[j], TETHER_B[j]
+    for j, (a, b) in enumerate(TETHER_ENDS):
         if strain[j] <= 0.0:
             ax.plot(xy[[a, b], 0], xy[[a, b], 1], "--", color=SLACK_COLOR, lw=2.5)
         else:

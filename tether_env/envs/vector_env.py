@@ -129,8 +129,8 @@ class TetherFormationVectorEnv(VectorEnv):
 
     def _step_infos(self) -> dict:
         batch, active = self._batch, self._active
-        evals = np.maximum(batch.istats[:, core.STAT_EVALS], 1.0)
-        slack = batch.istats[:, core.STAT_SLACK_EVALS] / evals
+        evals = np.maximum(batch.istats[:, core.S.evals], 1.0)
+        slack = batch.istats[:, core.S.slack_evals] / evals
         infos: dict[str, Any] = {
             "cost": (slack > 0).astype(np.float64),
             "slack_fraction_step": slack,

@@ -29,6 +29,7 @@ from .state import (
     make_state,
     paper_coordinates,
     state_from_paper,
+    to_orbital_frame,
 )
 
 _FIXED_POINT_ITER = 100
@@ -214,11 +215,18 @@ def perturbed_equilibrium_state(
     coords = paper_coordinates(
         base.position_m[None], base.velocity[None], np.array([theta]), params.eccentricity
     )
+    # beta through numpy's arctan2, not the compiled (libm) one: the two differ by 1 ulp for ~8 %
+    # of angles on AVX-512 machines, and a chaotic episode amplifies 1 ulp in the start to O(1),
+    # so this keeps the env's starting states bit-identical to those the agents were trained on.
+    axes, _ = to_orbital_frame(
+        base.position_m[None], base.velocity[None], np.array([theta]), params.eccentricity
+    )
+    beta = np.arctan2(axes[0, :2, 2], axes[0, :2, 1])
     pair = np.zeros(2)
     state = state_from_paper(
         params,
         coords["r"][0, :2],
-        coords["beta"][0, :2],
+        beta,
         pair,
         pair,
         spin_rate + _rate_pair("spin_rate_error", spin_rate_error),

@@ -32,8 +32,10 @@ import math
 import numpy as np
 from numba import njit
 
+from .layout import Layout
 from .orbit import anomaly_from_time, anomaly_rate
-from .reel import law_shape
+from .reel import unstretched_lengths
+from .topology import TETHER_A, TETHER_B, separation
 
 # Blanes & Moan (2002), J. Comput. Appl. Math. 142, 313-330, Table 3: SRKN6b (order 4).
 # Drift coefficients a_1..a_7 (symmetric) and kick coefficients b_1..b_6 (symmetric).
@@ -46,13 +48,32 @@ KICK = np.array([_B1, _B2, _B3, _B3, _B2, _B1])
 FORCE_EVALS_PER_STEP = 6
 
 # Layout of the running-statistics vector.
-STAT_MIN_STRAIN = 0  # 0..2: minimum strain of tethers 1..3
-STAT_MAX_STRAIN = 3  # 3..5: maximum strain of tethers 1..3
-STAT_EVALS = 6  # number of force evaluations (substeps)
-STAT_SLACK_EVALS = 7  # evaluations with at least one slack tether (eps <= 0)
-STAT_COLLAPSE_ANOMALY = 8  # first theta with a tether shorter than half its length (inf: never)
-STAT_NONFINITE = 9  # 1.0 if the state became non-finite
-N_STATS = 10
+STATS = Layout(
+    "Stats",
+    [
+        ("min_strain", 3),  # minimum strain of tethers 1..3
+        ("max_strain", 3),  # maximum strain of tethers 1..3
+        ("evals", 1),  # number of force evaluations (substeps)
+        ("slack_evals", 1),  # evaluations with at least one slack tether (eps <= 0)
+        (
+            "collapse_anomaly",
+            1,
+        ),  # first theta with a tether shorter than half its length (inf: never)
+        ("nonfinite", 1),  # 1.0 if the state became non-finite
+    ],
+)
+S = STATS.index
+STAT_MIN_STRAIN = S.min_strain
+STAT_MAX_STRAIN = S.max_strain
+STAT_EVALS = S.evals
+STAT_SLACK_EVALS = S.slack_evals
+STAT_COLLAPSE_ANOMALY = S.collapse_anomaly
+STAT_NONFINITE = S.nonfinite
+N_STATS = STATS.size
+# Scratch of one ``advance`` call: accelerations (3, 3), strains, unstretched lengths, reel rates.
+WORK = Layout("Work", [("accelerations", 9), ("strain", 3), ("lengths", 3), ("rates", 3)])
+W = WORK.index
+N_WORK = WORK.size
 
 COLLAPSE_STRAIN = -0.5
 # Spacing of Kepler solves [1/Omega of mean anomaly]: 1 deg / (perigee dtheta/dt), shortened
@@ -70,28 +91,37 @@ def kepler_node_spacing(e: float) -> float:
     return KEPLER_NODE_SPACING * min(1.0, KEPLER_NODE_REFERENCE_E / max(e, 1e-300)) / perigee_rate
 
 
-# Tether j joins satellites TETHER_A[j] and TETHER_B[j] (paper Eqs 1-3: 1-2, 2-3, 3-1).
-TETHER_A = np.array([0, 1, 2])
-TETHER_B = np.array([1, 2, 0])
+__all__ = ["TETHER_A", "TETHER_B", "advance", "accelerations", "new_stats", "reset_stats"]
+
+
+@njit(cache=True, error_model="numpy")
+def reset_stats(stats):
+    """Set a statistics vector to its start: min strain +inf, max -inf, counters 0, no collapse."""
+    for k in range(N_STATS):
+        stats[k] = 0.0
+    for j in range(3):
+        stats[S.min_strain + j] = np.inf
+        stats[S.max_strain + j] = -np.inf
+    stats[S.collapse_anomaly] = np.inf
 
 
 def new_stats() -> np.ndarray:
-    """A fresh statistics vector (min strain +inf, max -inf, counters 0, no collapse)."""
-    stats = np.zeros(N_STATS)
-    stats[STAT_MIN_STRAIN : STAT_MIN_STRAIN + 3] = np.inf
-    stats[STAT_MAX_STRAIN : STAT_MAX_STRAIN + 3] = -np.inf
-    stats[STAT_COLLAPSE_ANOMALY] = np.inf
+    """A fresh statistics vector (see :func:`reset_stats`)."""
+    stats = np.empty(N_STATS)
+    reset_stats(stats)
     return stats
 
 
 @njit(cache=True, error_model="numpy")
-def accelerations(pos, vel, theta, theta_dot, e, mu, stiffness, damping, tidal, reel, acc, strain):
+def accelerations(pos, vel, theta, theta_dot, formation, law, offset, acc, strain, lengths, rates):
     """Fill ``acc`` (3, 3) and ``strain`` (3,) for the state at anomaly ``theta``; return #slack.
 
-    ``reel`` = (law_kind, law_start, law_span, l_i (3,), l_f (3,), offset (3,), offset rate (3,),
-    offset slope (3,), offset anomaly): the unstretched-length law plus the rate offset.
+    ``formation`` = (e, mu (3,), C [m], damping [1/Omega], tidal); ``law`` = (kind, theta_r0,
+    span, l_i (3,), l_f (3,)) and ``offset`` = (o (3,), rate (3,), slope (3,), theta_k) give the
+    unstretched lengths (:func:`tether_env.physics.reel.unstretched_lengths`), written with their
+    reel rates into ``lengths`` and ``rates`` (3,).
     """
-    law_kind, law_start, law_span, li, lf, off0, off_u, off_s, off_th = reel
+    e, mu, stiffness, damping, tidal = formation
     if tidal:
         c = math.cos(theta)
         s = math.sin(theta)
@@ -107,20 +137,13 @@ def accelerations(pos, vel, theta, theta_dot, e, mu, stiffness, damping, tidal, 
             acc[i, 0] = 0.0
             acc[i, 1] = 0.0
             acc[i, 2] = 0.0
-    # unstretched lengths: law shape (one evaluation for all tethers) plus the rate offset
-    g, dg = law_shape(law_kind, (theta - law_start) / law_span)
-    dg /= law_span
-    d_off = theta - off_th
+    unstretched_lengths(law, offset, theta, lengths, rates)
     n_slack = 0
     for j in range(3):
         a = TETHER_A[j]
         b = TETHER_B[j]
-        dx = pos[b, 0] - pos[a, 0]
-        dy = pos[b, 1] - pos[a, 1]
-        dz = pos[b, 2] - pos[a, 2]
-        dist = math.sqrt(dx * dx + dy * dy + dz * dz)
-        delta = lf[j] - li[j]
-        l0 = li[j] + g * delta + off0[j] + d_off * (off_u[j] + 0.5 * off_s[j] * d_off)
+        dx, dy, dz, dist = separation(pos, j)
+        l0 = lengths[j]
         eps = dist / l0 - 1.0
         strain[j] = eps
         if eps <= 0.0:
@@ -134,8 +157,7 @@ def accelerations(pos, vel, theta, theta_dot, e, mu, stiffness, damping, tidal, 
                 + dy * (vel[b, 1] - vel[a, 1])
                 + dz * (vel[b, 2] - vel[a, 2])
             ) / dist
-            l0_rate = dg * delta + off_u[j] + off_s[j] * d_off
-            eps_rate = dv / l0 - dist / (l0 * l0) * l0_rate * theta_dot
+            eps_rate = dv / l0 - dist / (l0 * l0) * rates[j] * theta_dot
             tension = max(0.0, eps + damping * eps_rate)
         f = stiffness * tension / dist
         fa = f / mu[a]
@@ -171,54 +193,38 @@ def _hermite(x, span, theta_a, rate_a, theta_b, rate_b):
 @njit(cache=True, error_model="numpy", inline="always")
 def _record(stats, strain, n_slack, theta):
     """Fold one force evaluation into the running statistics."""
-    stats[STAT_EVALS] += 1.0
+    stats[S.evals] += 1.0
     if n_slack > 0:
-        stats[STAT_SLACK_EVALS] += 1.0
+        stats[S.slack_evals] += 1.0
     for j in range(3):
         eps = strain[j]
-        if eps < stats[STAT_MIN_STRAIN + j]:
-            stats[STAT_MIN_STRAIN + j] = eps
-        if eps > stats[STAT_MAX_STRAIN + j]:
-            stats[STAT_MAX_STRAIN + j] = eps
-        if eps < COLLAPSE_STRAIN and theta < stats[STAT_COLLAPSE_ANOMALY]:
-            stats[STAT_COLLAPSE_ANOMALY] = theta
+        if eps < stats[S.min_strain + j]:
+            stats[S.min_strain + j] = eps
+        if eps > stats[S.max_strain + j]:
+            stats[S.max_strain + j] = eps
+        if eps < COLLAPSE_STRAIN and theta < stats[S.collapse_anomaly]:
+            stats[S.collapse_anomaly] = theta
 
 
 @njit(cache=True, error_model="numpy")
 def advance(
-    pos,
-    vel,
-    t0,
-    t_targets,
-    n_steps,
-    e,
-    mu,
-    stiffness,
-    damping,
-    tidal,
-    law_kind,
-    law_start,
-    law_span,
-    li,
-    lf,
-    off0,
-    off_u,
-    off_s,
-    off_th,
-    out_pos,
-    out_vel,
-    stats,
+    pos, vel, t0, t_targets, n_steps, formation, law, offset, out_pos, out_vel, stats, work
 ):
     """Integrate one formation from time ``t0`` through the times ``t_targets`` (K,).
+
+    ``formation``, ``law`` and ``offset`` are the tuples of :func:`accelerations`; ``work``
+    (N_WORK,) is scratch (see ``WORK``), so the call allocates nothing.
 
     Segment k (from the previous target to ``t_targets[k]``) takes ``n_steps[k]`` equal steps; the
     state at each target is written to ``out_pos[k]``, ``out_vel[k]`` (K, 3, 3). ``pos``/``vel`` are
     updated in place to the last state reached. ``stats`` (N_STATS,) is updated (not reset).
     Returns the number of targets completed; fewer than K means the state became non-finite.
     """
-    acc = np.empty((3, 3))
-    strain = np.empty(3)
-    reel = (law_kind, law_start, law_span, li, lf, off0, off_u, off_s, off_th)
+    e = formation[0]
+    acc = work[W.accelerations : W.accelerations + 9].reshape((3, 3))
+    strain = work[W.strain : W.strain + 3]
+    lengths = work[W.lengths : W.lengths + 3]
+    rates = work[W.rates : W.rates + 3]
     t = t0
     theta_a = anomaly_from_time(t, e)
     rate_a = anomaly_rate(theta_a, e)
@@ -258,7 +264,7 @@ def advance(
                         local / node_len, node_len, theta_a, rate_a, theta_b, rate_b
                     )
                 n_slack = accelerations(
-                    pos, vel, theta, theta_dot, e, mu, stiffness, damping, tidal, reel, acc, strain
+                    pos, vel, theta, theta_dot, formation, law, offset, acc, strain, lengths, rates
                 )
                 _record(stats, strain, n_slack, theta)
                 dk = KICK[stage] * h
@@ -278,7 +284,7 @@ def advance(
                 if not (math.isfinite(pos[i, c]) and math.isfinite(vel[i, c])):
                     finite = False
         if not finite:
-            stats[9] = 1.0
+            stats[S.nonfinite] = 1.0
             return k
         out_pos[k] = pos
         out_vel[k] = vel

@@ -55,6 +55,61 @@ def law_shape(kind: int, phi: float) -> tuple[float, float]:
     return p2 * phi * (10.0 + phi * (-15.0 + 6.0 * phi)), 30.0 * p2 * (1.0 - phi) * (1.0 - phi)
 
 
+@njit(cache=True, error_model="numpy", inline="always")
+def offset_increment(rate, slope, d):
+    """Change of the length offset [m] over ``d`` rad of a rate ``rate`` + ``slope`` (theta -
+    theta_k) [m/rad]: d (u + s d / 2)."""
+    return d * (rate + 0.5 * slope * d)
+
+
+@njit(cache=True, error_model="numpy")
+def unstretched_lengths(law, offset, theta, out_len, out_rate):
+    """Unstretched lengths l_j0 [m] and reel rates d l_j0/d theta [m/rad] at ``theta``, (3,) each.
+
+    ``law`` = (kind, theta_r0, span, l_i (3,), l_f (3,)) (see :meth:`_ShapedLaw.kernel_args`) and
+    ``offset`` = (o (3,), u (3,), s (3,), theta_k) (:meth:`ReelRateOffset.kernel_args`):
+    l_j0 = l_i + (l_f - l_i) g(phi) + o + (theta - theta_k) (u + s (theta - theta_k) / 2).
+    The one definition used by the integrator kernel, the env core and the Python wrappers.
+    """
+    kind, start, span, li, lf = law
+    off0, off_u, off_s, off_th = offset
+    g, dg = law_shape(kind, (theta - start) / span)
+    dg /= span
+    d = theta - off_th
+    for j in range(3):
+        delta = lf[j] - li[j]
+        out_len[j] = li[j] + g * delta + off0[j] + offset_increment(off_u[j], off_s[j], d)
+        out_rate[j] = dg * delta + off_u[j] + off_s[j] * d
+
+
+@njit(cache=True, error_model="numpy")
+def _unstretched_lengths_v(law, offset, theta, out_len, out_rate):
+    for n in range(theta.shape[0]):
+        unstretched_lengths(law, offset, theta[n], out_len[n], out_rate[n])
+
+
+_NO_OFFSET = (np.zeros(3), np.zeros(3), np.zeros(3), 0.0)
+
+
+def law_lengths(law: tuple, offset: tuple | None, anomaly_rad) -> tuple[np.ndarray, np.ndarray]:
+    """Lengths [m] and d/dtheta [m/rad] of ``law`` plus ``offset`` (kernel tuples, offset None =
+    zero), each of shape ``(*anomaly.shape, 3)``: :func:`unstretched_lengths` per anomaly."""
+    theta = np.asarray(anomaly_rad, dtype=np.float64)
+    flat = np.ascontiguousarray(theta.reshape(-1))
+    lengths = np.empty((flat.shape[0], 3))
+    rates = np.empty((flat.shape[0], 3))
+    kind, start, span, li, lf = law
+    law = (
+        int(kind),
+        float(start),
+        float(span),
+        np.asarray(li, np.float64),
+        np.asarray(lf, np.float64),
+    )
+    _unstretched_lengths_v(law, offset or _NO_OFFSET, flat, lengths, rates)
+    return lengths.reshape(*theta.shape, 3), rates.reshape(*theta.shape, 3)
+
+
 @dataclass(frozen=True)
 class _ShapedLaw:
     """Common part of the length laws: l = l_i + (l_f - l_i) g((theta - theta_r0)/(2 pi tau))."""
@@ -101,27 +156,11 @@ class _ShapedLaw:
 
     def lengths(self, anomaly_rad: np.ndarray | float) -> np.ndarray:
         """Unstretched lengths [m], shape ``(*anomaly.shape, 3)``."""
-        return law_lengths(*self.kernel_args(), anomaly_rad)[0]
+        return law_lengths(self.kernel_args(), None, anomaly_rad)[0]
 
     def rates(self, anomaly_rad: np.ndarray | float) -> np.ndarray:
         """Reel rates d l_j0 / d theta [m/rad], shape ``(*anomaly.shape, 3)``."""
-        return law_lengths(*self.kernel_args(), anomaly_rad)[1]
-
-
-def law_lengths(
-    kind: int, start: float, span: float, li: np.ndarray, lf: np.ndarray, anomaly_rad
-) -> tuple[np.ndarray, np.ndarray]:
-    """Lengths and d/dtheta of a law given its kernel arguments, vectorised over ``anomaly_rad``."""
-    theta = np.asarray(anomaly_rad, dtype=np.float64)
-    flat = theta.reshape(-1)
-    g = np.empty_like(flat)
-    dg = np.empty_like(flat)
-    for n, th in enumerate(flat):
-        g[n], dg[n] = law_shape(kind, (th - start) / span)
-    delta = lf - li
-    lengths = li + g[:, None] * delta
-    rates = (dg / span)[:, None] * delta
-    return lengths.reshape(*theta.shape, 3), rates.reshape(*theta.shape, 3)
+        return law_lengths(self.kernel_args(), None, anomaly_rad)[1]
 
 
 @dataclass(frozen=True)
@@ -209,4 +248,4 @@ class ReelRateOffset:
         """Length offset [m] at ``anomaly_rad``, shape ``(*anomaly.shape, 3)``."""
         o, u, s, th0 = self.kernel_args()
         d = np.asarray(anomaly_rad, dtype=np.float64)[..., None] - th0
-        return o + u * d + 0.5 * s * d * d
+        return o + offset_increment(u, s, d)

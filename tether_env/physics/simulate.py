@@ -10,6 +10,7 @@ import numpy as np
 
 from .. import _validation as check
 from .kernel import (
+    N_WORK,
     STAT_COLLAPSE_ANOMALY,
     STAT_EVALS,
     STAT_MAX_STRAIN,
@@ -21,7 +22,7 @@ from .kernel import (
 )
 from .orbit import TWO_PI, anomaly_rate, time_from_anomaly_v
 from .params import FormationParams
-from .reel import ConstantLengths, ReelLaw, ReelRateOffset
+from .reel import ConstantLengths, ReelLaw, ReelRateOffset, law_lengths
 from .state import FormationState, paper_coordinates, strains, to_orbital_frame
 
 # Phase advance of the fastest mode per integrator step [rad]. 0.30 rad gives < 1e-6 relative strain
@@ -140,10 +141,9 @@ def default_steps_per_orbit(
     )
 
 
-def law_kernel_args(reel: ReelLaw, offset: ReelRateOffset | None):
-    """Kernel arguments for a reel law plus an optional rate offset."""
-    offset = offset or ReelRateOffset()
-    return (*reel.kernel_args(), *offset.kernel_args())
+def law_kernel_args(reel: ReelLaw, offset: ReelRateOffset | None) -> tuple[tuple, tuple]:
+    """The kernel's (law, offset) tuples for a reel law plus an optional rate offset."""
+    return reel.kernel_args(), (offset or ReelRateOffset()).kernel_args()
 
 
 def simulate(
@@ -214,15 +214,12 @@ def simulate(
         state.time,
         targets,
         n_steps,
-        e,
-        params.mu,
-        params.stiffness_m,
-        params.damping,
-        params.gravity_gradient,
+        (e, params.mu, params.stiffness_m, params.damping, params.gravity_gradient),
         *law_kernel_args(reel, offset),
         out_pos,
         out_vel,
         stats,
+        np.empty(N_WORK),
     )
     if done < n_out:
         warnings.warn(
@@ -250,9 +247,7 @@ def _trajectory(params, state, anomalies, times, pos, vel, reel, offset, stats, 
     time = np.concatenate([[state.time], times])
     pos = np.concatenate([state.position_m[None], pos])
     vel = np.concatenate([state.velocity[None], vel])
-    lengths = reel.lengths(anomaly)
-    if offset is not None:
-        lengths = lengths + offset.lengths(anomaly)
+    lengths = law_lengths(*law_kernel_args(reel, offset), anomaly)[0]
     coords = paper_coordinates(pos, vel, anomaly, params.eccentricity)
     orbital_pos, _ = to_orbital_frame(pos, vel, anomaly, params.eccentricity)
     return Trajectory(

@@ -20,11 +20,13 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
+from numba import njit
 
 from .. import _validation as check
-from .kernel import TETHER_A, TETHER_B
-from .orbit import anomaly_rate, anomaly_rate_v, tidal_factor, time_from_anomaly
+from .frames import COORDINATES, from_paper_axes, paper_coordinates_v, to_paper_axes_v
+from .orbit import anomaly_rate, tidal_factor, time_from_anomaly
 from .params import FormationParams
+from .topology import tether_strains
 
 
 @dataclass(frozen=True)
@@ -81,24 +83,27 @@ def make_state(
     )
 
 
+@njit(cache=True, error_model="numpy")
+def _strains_v(pos, lengths, out):
+    for n in range(pos.shape[0]):
+        tether_strains(pos[n], lengths[n], out[n])
+
+
 def strains(position_m: np.ndarray, lengths_m: np.ndarray) -> np.ndarray:
-    """Strains (N, 3) from positions (N, 3, 3) and unstretched lengths (N, 3)."""
-    d = position_m[:, TETHER_B] - position_m[:, TETHER_A]
-    return np.linalg.norm(d, axis=-1) / lengths_m - 1.0
+    """Strains (N, 3) from positions (N, 3, 3) and unstretched lengths (N, 3):
+    :func:`tether_env.physics.topology.tether_strains` per sample."""
+    pos = np.ascontiguousarray(position_m, dtype=np.float64)
+    lengths = np.ascontiguousarray(np.broadcast_to(lengths_m, (pos.shape[0], 3)), dtype=np.float64)
+    out = np.empty((pos.shape[0], 3))
+    _strains_v(pos, lengths, out)
+    return out
 
 
-def _rotation_z(theta: np.ndarray) -> np.ndarray:
-    c, s = np.cos(theta), np.sin(theta)
-    zero, one = np.zeros_like(c), np.ones_like(c)
-    return np.stack(
-        [np.stack([c, -s, zero], -1), np.stack([s, c, zero], -1), np.stack([zero, zero, one], -1)],
-        -2,
-    )
-
-
-# Inertial axes of the rotated frame (R, S, Z) -> paper axes (x0, y0, z0) = (Z, R, S).
-_TO_PAPER_AXES = np.array([2, 0, 1])
-_FROM_PAPER_AXES = np.array([1, 2, 0])
+def _samples(position_m, velocity, anomaly_rad):
+    pos = np.ascontiguousarray(position_m, dtype=np.float64)
+    vel = np.ascontiguousarray(velocity, dtype=np.float64)
+    theta = np.ascontiguousarray(np.broadcast_to(anomaly_rad, pos.shape[:1]), dtype=np.float64)
+    return pos, vel, theta
 
 
 def to_orbital_frame(
@@ -106,59 +111,43 @@ def to_orbital_frame(
 ) -> tuple[np.ndarray, np.ndarray]:
     """Inertial (N, 3, 3) positions/velocities -> orbital-frame (x0, y0, z0) positions/velocities.
 
-    The velocity returned is the rate of change seen in the rotating frame, per 1/Omega.
+    The velocity returned is the rate of change seen in the rotating frame, per 1/Omega
+    (:func:`tether_env.physics.frames.to_paper_axes` per sample).
     """
-    theta = np.asarray(anomaly_rad, dtype=np.float64)
-    rot = _rotation_z(theta)  # columns: R-hat, S-hat, Z-hat in inertial axes
-    rate = anomaly_rate_v(theta, e)
-    omega_cross_r = (
-        np.stack([-position_m[..., 1], position_m[..., 0], np.zeros_like(position_m[..., 0])], -1)
-        * rate[:, None, None]
-    )
-    pos_rot = np.einsum("nki,nsk->nsi", rot, position_m)
-    vel_rot = np.einsum("nki,nsk->nsi", rot, velocity - omega_cross_r)
-    return pos_rot[..., _TO_PAPER_AXES], vel_rot[..., _TO_PAPER_AXES]
+    pos, vel, theta = _samples(position_m, velocity, anomaly_rad)
+    out_pos, out_vel = np.empty_like(pos), np.empty_like(vel)
+    to_paper_axes_v(pos, vel, theta, float(e), out_pos, out_vel)
+    return out_pos, out_vel
 
 
 def from_orbital_frame(
     position_m: np.ndarray, velocity: np.ndarray, anomaly_rad: float, e: float
 ) -> tuple[np.ndarray, np.ndarray]:
     """Inverse of :func:`to_orbital_frame` for one state: (3, 3) paper-axes -> inertial."""
-    theta = float(anomaly_rad)
-    rot = _rotation_z(np.array(theta))
-    pos = position_m[:, _FROM_PAPER_AXES] @ rot.T
-    vel = velocity[:, _FROM_PAPER_AXES] @ rot.T
-    rate = anomaly_rate(theta, e)
-    vel = vel + rate * np.stack([-pos[:, 1], pos[:, 0], np.zeros(3)], -1)
+    pos, vel = np.empty((3, 3)), np.empty((3, 3))
+    from_paper_axes(
+        np.ascontiguousarray(position_m, dtype=np.float64),
+        np.ascontiguousarray(velocity, dtype=np.float64),
+        float(anomaly_rad),
+        float(e),
+        pos,
+        vel,
+    )
     return pos, vel
 
 
 def paper_coordinates(
     position_m: np.ndarray, velocity: np.ndarray, anomaly_rad: np.ndarray, e: float
 ) -> dict[str, np.ndarray]:
-    """The paper's r, beta, eta and their d/dtheta rates, each (N, 3), from inertial arrays."""
-    theta = np.asarray(anomaly_rad, dtype=np.float64)
-    p, v = to_orbital_frame(position_m, velocity, theta, e)
-    x0, y0, z0 = p[..., 0], p[..., 1], p[..., 2]
-    vx, vy, vz = v[..., 0], v[..., 1], v[..., 2]
-    r = np.linalg.norm(p, axis=-1)
-    rho2 = y0 * y0 + z0 * z0
-    r_dot = (x0 * vx + y0 * vy + z0 * vz) / r
-    beta = np.arctan2(z0, y0)
-    if beta.shape[0] > 1:
-        beta = np.unwrap(beta, axis=0)
-    eta = np.arcsin(np.clip(x0 / r, -1.0, 1.0))
-    beta_dot = (y0 * vz - z0 * vy) / rho2
-    eta_dot = (vx * r - x0 * r_dot) / (r * np.sqrt(rho2))
-    rate = anomaly_rate_v(theta, e)[:, None]
-    return {
-        "r": r,
-        "beta": beta,
-        "eta": eta,
-        "r_rate": r_dot / rate,
-        "beta_rate": beta_dot / rate,
-        "eta_rate": eta_dot / rate,
-    }
+    """The paper's r, beta, eta and their d/dtheta rates, each (N, 3), from inertial arrays
+    (:func:`tether_env.physics.frames.paper_coordinates_of` per sample; beta unwrapped)."""
+    pos, vel, theta = _samples(position_m, velocity, anomaly_rad)
+    out = np.empty((pos.shape[0], 6, 3))
+    paper_coordinates_v(pos, vel, theta, float(e), out)
+    coords = {name: out[:, k, :] for k, name in enumerate(COORDINATES)}
+    if coords["beta"].shape[0] > 1:
+        coords["beta"] = np.unwrap(coords["beta"], axis=0)
+    return coords
 
 
 def state_from_paper(
