@@ -194,3 +194,30 @@ def test_shipped_configs_resolve_for_both_envs(algo):
     for env_id in ("tether_env/Deploy-v1", "tether_env/Retrieve-v1", "tether_env/Deploy-v0"):
         hp = resolve(RunSpec(env_id=env_id, algo=algo))["hyperparams"]
         assert hp["n_timesteps"] > 0 and hp["n_envs"] >= 1 and "normalize" in hp
+
+
+def test_task_curriculum_anneals_the_training_ranges_to_the_task():
+    from tether_env.envs.sb3 import TetherSB3VecEnv
+    from train.run import TaskCurriculum
+
+    env = TetherSB3VecEnv("tether_env/Retrieve-v1", num_envs=2, seed=0)
+    nominal = env.get_attr("task")[0].duration_orbits_range
+
+    class Model:  # what BaseCallback reads its training env and step count from
+        num_timesteps = 0
+
+        def get_env(self):
+            return env
+
+    model = Model()
+    cb = TaskCurriculum({"duration_orbits_range": [6.0, 8.0], "steps": 1000})
+    cb.init_callback(model)
+    for steps, expected in ((0, (6.0, 8.0)), (500, (3.25, 4.75)), (5000, nominal)):
+        cb.num_timesteps = steps
+        cb._on_rollout_start()
+        np.testing.assert_allclose(env.get_attr("task")[0].duration_orbits_range, expected)
+    env.reset()
+    with pytest.raises(ValueError, match="unknown task field"):
+        bad = TaskCurriculum({"duration_range": [1, 2], "steps": 10})
+        bad.init_callback(model)
+        bad._on_rollout_start()
