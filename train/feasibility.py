@@ -1,0 +1,184 @@
+"""Is every scenario feasible? Search for any action sequence that saves the damper's failures.
+
+    python -m train.feasibility --env tether_env/Retrieve-v1 --episodes 200
+
+For each held-out seed on which :class:`agents.ShapingDamperPolicy` fails, (1) tries the 27
+corner actions {-1, 0, 1}^3 held over the first control interval: if every one of them has a
+slack substep in that interval, no action can save the start ("infeasible at once"); (2) runs the
+cross-entropy method over an additive correction to the damper's first ``--horizon`` actions
+(then the damper alone), scored by success and return, on a batch of identical copies of the
+scenario. Reports the feasible fraction: seeds saved by some sequence, and the ceiling it implies
+for any policy on those seeds.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+from dataclasses import asdict
+from pathlib import Path
+
+import gymnasium as gym
+import numpy as np
+
+from agents import ShapingDamperPolicy
+
+from .seeds import HELD_OUT_SEED
+
+
+def scenario_options(env_id: str, seed: int) -> dict:
+    """The reset options that reproduce held-out seed ``seed``'s scenario in any row."""
+    env = gym.make(env_id)
+    _, info = env.reset(seed=seed)
+    return asdict(info["scenario"])
+
+
+def damper_failures(env_id: str, episodes: int, seed: int) -> tuple[list[int], float]:
+    """Seeds (of ``seed .. seed + episodes - 1``) on which the damper fails; its success rate."""
+    venv = gym.make_vec(env_id, num_envs=episodes, vectorization_mode="vector_entry_point")
+    policy = ShapingDamperPolicy(venv.unwrapped)
+    obs, _ = venv.reset(seed=seed)
+    done = np.zeros(episodes, dtype=bool)
+    success = np.zeros(episodes, dtype=bool)
+    while not done.all():
+        obs, _, terminated, truncated, info = venv.step(policy.predict(obs)[0])
+        end = (terminated | truncated) & ~done
+        if end.any():
+            success[end] = info["is_success"][end]
+        done |= end
+    return [seed + int(i) for i in np.flatnonzero(~success)], float(success.mean())
+
+
+def rollout(env_id: str, options: dict, corrections: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """(success, return) of each row: the damper plus ``corrections[row, k]`` for k < horizon."""
+    n, horizon = corrections.shape[:2]
+    venv = gym.make_vec(env_id, num_envs=n, vectorization_mode="vector_entry_point")
+    policy = ShapingDamperPolicy(venv.unwrapped)
+    obs, _ = venv.reset(seed=0, options=options)
+    done = np.zeros(n, dtype=bool)
+    success = np.zeros(n, dtype=bool)
+    ret = np.zeros(n)
+    k = 0
+    while not done.all():
+        action = policy.predict(obs)[0]
+        if k < horizon:
+            action = np.clip(action + corrections[:, k], -1.0, 1.0)
+        obs, reward, terminated, truncated, info = venv.step(action)
+        ret += np.where(done, 0.0, reward)
+        end = (terminated | truncated) & ~done
+        if end.any():
+            success[end] = info["is_success"][end]
+        done |= end
+        k += 1
+    venv.close()
+    return success, ret
+
+
+def slack_in_first_interval(env_id: str, options: dict) -> bool:
+    """True if every corner action {-1, 0, 1}^3 has a slack substep in the first interval."""
+    corners = np.array(np.meshgrid(*[[-1.0, 0.0, 1.0]] * 3)).reshape(3, -1).T
+    venv = gym.make_vec(env_id, num_envs=len(corners), vectorization_mode="vector_entry_point")
+    venv.reset(seed=0, options=options)
+    _, _, _, _, info = venv.step(corners.astype(np.float32))
+    return bool(np.all(info["cost"] > 0))
+
+
+def cem(
+    env_id: str,
+    options: dict,
+    horizon: int,
+    population: int,
+    iterations: int,
+    sigma: float,
+    rng: np.random.Generator,
+) -> dict:
+    """Cross-entropy search over damper corrections; stops at the first successful sequence."""
+    mean = np.zeros((horizon, 3))
+    std = np.full((horizon, 3), sigma)
+    elite_n = max(2, population // 8)
+    best = -np.inf
+    for it in range(iterations):
+        samples = mean + std * rng.standard_normal((population, horizon, 3))
+        samples[0] = mean  # keep the current mean in the population
+        success, ret = rollout(env_id, options, samples)
+        best = max(best, float(ret.max()))
+        if success.any():
+            return {"saved": True, "iterations": it + 1, "best_return": best}
+        elite = samples[np.argsort(ret)[-elite_n:]]
+        mean, std = elite.mean(axis=0), elite.std(axis=0) + 0.02
+    return {"saved": False, "iterations": iterations, "best_return": best}
+
+
+def study(
+    env_id: str,
+    episodes: int,
+    seed: int,
+    horizon: int,
+    population: int,
+    iterations: int,
+    sigma: float,
+) -> dict:
+    failed, damper_success = damper_failures(env_id, episodes, seed)
+    rng = np.random.default_rng(0)
+    per_seed = {}
+    for s in failed:
+        options = scenario_options(env_id, s)
+        at_once = slack_in_first_interval(env_id, options)
+        result = {"slack_in_first_interval_for_every_action": at_once}
+        if not at_once:
+            result.update(cem(env_id, options, horizon, population, iterations, sigma, rng))
+        else:
+            result["saved"] = False
+        per_seed[s] = result
+    saved = sum(r["saved"] for r in per_seed.values())
+    at_once = sum(r["slack_in_first_interval_for_every_action"] for r in per_seed.values())
+    return {
+        "env_id": env_id,
+        "seeds": [seed, seed + episodes - 1],
+        "damper_success": damper_success,
+        "damper_failures": len(failed),
+        "saved_by_search": saved,
+        "infeasible_at_once": at_once,
+        "feasible_fraction": 1.0 - (len(failed) - saved) / episodes,
+        "search": {
+            "horizon": horizon,
+            "population": population,
+            "iterations": iterations,
+            "sigma": sigma,
+        },
+        "per_seed": per_seed,
+    }
+
+
+def main(argv: list[str] | None = None) -> int:
+    p = argparse.ArgumentParser(
+        prog="python -m train.feasibility", description=__doc__.split("\n\n")[0]
+    )
+    p.add_argument("--env", default="tether_env/Retrieve-v1", help="env id")
+    p.add_argument("--episodes", type=int, default=200, help="held-out seeds to study")
+    p.add_argument("--seed", type=int, default=HELD_OUT_SEED, help="first held-out seed")
+    p.add_argument("--horizon", type=int, default=20, help="corrected first actions")
+    p.add_argument("--population", type=int, default=64, help="CEM population")
+    p.add_argument("--iterations", type=int, default=10, help="CEM iterations")
+    p.add_argument("--sigma", type=float, default=0.3, help="initial CEM std")
+    p.add_argument("--out", default=None, help="write the result as JSON here")
+    args = p.parse_args(argv)
+    result = study(
+        args.env,
+        args.episodes,
+        args.seed,
+        args.horizon,
+        args.population,
+        args.iterations,
+        args.sigma,
+    )
+    text = json.dumps(result, indent=1)
+    if args.out:
+        Path(args.out).write_text(text)
+    summary = {k: v for k, v in result.items() if k != "per_seed"}
+    print(json.dumps(summary, indent=1))
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
