@@ -26,3 +26,12 @@ default:
   n_eval_envs: 64
   save_freq: 1000000
   report_episodes: 200
+
+# Retrieve starts with a tether only ~0.5 m stretched, and the sine law's initial rate jump slackens
+# it within 3 steps whatever a policy with small noise tries, so nothing is learned at the nominal
+# tau. The curriculum starts at tau ~ U[6, 8] orbits (where the sine law itself stays taut) and
+# anneals tau to the task's U[0.5, 1.5] over 3M steps.
+tether_env/Retrieve-v1:
+  n_timesteps: 4000000
+  policy_kwargs: {net_arch: [64, 64], log_std_init: -3.5}
+  curriculum: {duration_orbits_range: [6.0, 8.0], steps: 3000000}
