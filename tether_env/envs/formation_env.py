@@ -124,29 +124,31 @@ class TetherFormationEnv(gym.Env):
     **Task version 1** (the ``-v1`` ids; ``version=1``). Per step k, with the per-step weights per
     degree of true anomaly as above:
     r_k = w_alive - w_ripple min(rho, rho_cap)/rho_cap - w_effort mean(a^2)
-    - w_saturation mean_j |a_j - u_j/U| - w_final_length (D_k+1 - D_k), where u_j is the offset
-    rate actually applied (it differs from a_j U only when the offset limit cuts the rate) and
-    D = mean_j |o_j| / |l_f,j - l_i,j| is the final-length error the episode would have if it
-    ended now (the offset o is the only departure from l_f once the law is done). The first slack
+    - w_saturation mean_j |a_j - u_j/U| - (L_k+1 - L_k), where u_j is the offset rate actually
+    applied (it differs from a_j U only when the offset limit cuts the rate) and
+    L = w_final_length mean_j |o_j| / |l_f,j - l_i,j| + w_tolerance mean_j min(1, |o_j| / (tol
+    l_f,j)) is the length penalty the episode would pay if it ended now (the offset o is the only
+    departure from l_f once the law is done; tol = ``success_length_tolerance``). The first slack
     substep ends the episode with - w_slack (reason "slack"); collapse, out-of-plane, length or
     non-finite ends with - w_collapse; a success adds w_success at the horizon. Defaults
     (``RewardWeights.for_version(1)``): alive 0.2, ripple 0.05 (rho_cap 1), effort 0.02,
-    saturation 0.05, final_length 100, slack 50, collapse 50, success 20. Why:
+    saturation 0.05, final_length 300, tolerance 100, slack 200, collapse 200, success 50. Why:
 
     * every per-step term is bounded, so exploration noise around a good policy costs at most
       w_ripple + w_effort per degree (v0's ripple term is unbounded: slack tethers snap taut);
     * the saturation term gives a parked offset a gradient back: a rate into the limit does
       nothing, so without it every action beyond the limit scores the same;
     * alive >= ripple + effort + 2 saturation keeps each step's reward >= 0 before the length
-      term, and slack,
-      collapse >= final_length x offset_limit_fraction (both checked by ``TaskConfig``), so from any
-      state surviving never scores below failing there;
+      term, and slack, collapse >= final_length x offset_limit_fraction + tolerance (both checked
+      by ``TaskConfig``), so from any state surviving never scores below failing there;
     * ending at the first slack makes the slack signal immediate and removes the v0 trap where
       collapsing early was cheaper than a noisy survival;
-    * the length term telescopes: it sums to - w_final_length D_final (the offset starts at 0), so
-      parking the offset at its clip costs ~ w_final_length x offset_limit_fraction = 30 and the
-      success bonus, while its gradient reaches the step at which the offset is made, not only the
-      last of ~1000 steps.
+    * the length term telescopes: it sums to - L_final (the offset starts at 0), so parking the
+      offset at its clip costs w_final_length x offset_limit_fraction + w_tolerance = 190 plus
+      the success bonus, while its gradient reaches the step at which the offset is made, not
+      only the last of ~1000 steps. The tolerance ramp is the success criterion made dense: in
+      PPO pilots without it the agent settled 15-60 m short (a shorter formation spins faster and
+      is tauter) and succeeded in 0-22 % of training episodes; with it, 80-93 %.
 
     ## Starting State
     The orbit-consistent steady spin of Eqs 35-43 at perigee (satellite 1 on the local vertical,
