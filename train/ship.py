@@ -68,7 +68,7 @@ def ship(
     agent = load_agent(dest)
     result = evaluate(
         config["env_id"],
-        [],
+        ["damper"],
         episodes,
         seed,
         dest / "eval",
@@ -84,6 +84,8 @@ def ship(
                 "seed_range": result["seed_range"],
                 "summary": summary,
                 "sine_law": result["summaries"]["open-loop sine law"],
+                "damper": result["summaries"]["shaping + damper"],
+                "from_scratch": bool(config.get("from_scratch", False)),
             },
             indent=1,
         )
