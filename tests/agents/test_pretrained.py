@@ -25,6 +25,7 @@ SHIPPED = available_pretrained()
 
 
 REQUIRED = {
+    "tether_env/Deploy-v1": {"ppo"},
     "tether_env/Deploy-v0": {"bc_ppo", "bc_sac", "residual_ppo"},
     "tether_env/Retrieve-v0": {"bc_ppo", "bc_sac", "residual_ppo"},
 }
@@ -61,26 +62,51 @@ def test_an_agent_refuses_an_env_of_another_task_version():
         agent.predict(obs)
 
 
+# How far below the damper (on the same TEST_SEED episodes) each kind of agent may fall: the
+# residual and behaviour-cloned agents start from the damper; the from-scratch PPO on Deploy-v1
+# reached 90 % held out against the damper's 100 % (docs/results.md).
+DAMPER_MARGIN = {"residual_ppo": 0.1, "bc_ppo": 0.15, "bc_sac": 0.15, "ppo": 0.25}
+
+
 @pytest.fixture(scope="module")
-def sine_summary():
+def baseline_summaries():
     import gymnasium as gym
 
+    from agents import ShapingDamperPolicy
+
     out = {}
-    for env_id in ENVS:
-        policy = SineLawPolicy(gym.make(env_id).unwrapped)
-        out[env_id] = summarize(run_episodes(env_id, policy, EPISODES, TEST_SEED, trace=False)[0])
+    for env_id in sorted({env for env, _ in SHIPPED}):
+        env = gym.make(env_id).unwrapped
+        out[env_id] = {}
+        for name, cls in (("sine", SineLawPolicy), ("damper", ShapingDamperPolicy)):
+            episodes, _ = run_episodes(env_id, cls(env), EPISODES, TEST_SEED, trace=False)
+            out[env_id][name] = {**summarize(episodes), "slack_episodes": _slack_episodes(episodes)}
     return out
 
 
+def _slack_episodes(episodes) -> float:
+    """Fraction of episodes that end at a slack substep (task v1)."""
+    return float(np.mean([e["termination_reason"] == "slack" for e in episodes]))
+
+
 @pytest.mark.parametrize(("env_id", "algo"), SHIPPED)
-def test_shipped_agent_beats_the_sine_law(env_id, algo, sine_summary):
+def test_shipped_agent_beats_the_sine_law_and_stays_near_the_damper(
+    env_id, algo, baseline_summaries
+):
     agent = load_pretrained(env_id, algo)
     assert agent.env_id == env_id
     episodes, _ = run_episodes(env_id, agent, EPISODES, TEST_SEED, trace=False)
-    ours, sine = summarize(episodes), sine_summary[env_id]
+    ours = summarize(episodes)
+    sine, damper = baseline_summaries[env_id]["sine"], baseline_summaries[env_id]["damper"]
     assert ours["success_rate"] > sine["success_rate"] + 0.5, (ours, sine)
     assert ours["return_mean"] > sine["return_mean"], (ours, sine)
-    assert ours["slack_fraction_mean"] < sine["slack_fraction_mean"]
+    if env_id.endswith("-v0"):
+        assert ours["slack_fraction_mean"] < sine["slack_fraction_mean"]
+    else:  # v1 stops at the first slack substep, so the slack fraction of the steps run is
+        # ~0.04 for the sine law however early it fails: compare how many episodes go slack
+        assert _slack_episodes(episodes) < sine["slack_episodes"] - 0.5
+    assert ours["ripple_median"] < sine["ripple_median"]
+    assert ours["success_rate"] >= damper["success_rate"] - DAMPER_MARGIN[algo], (ours, damper)
 
 
 def test_predict_takes_raw_observations_single_and_batched():
