@@ -1,5 +1,5 @@
 # rl-baselines3-zoo-compatible PPO entries (zoo keys only: no BC warm start, no residual), for
-#   python -m rl_zoo3.train --gym-packages tether_env --env tether_env/Deploy-v0 --algo ppo \
+#   python -m rl_zoo3.train --gym-packages tether_env --env tether_env/Deploy-v1 --algo ppo \
 #       -conf train/hyperparams/ppo_zoo.yml
 # zoo builds a DummyVecEnv of gym.make envs (~3k env steps/s with 16 envs here) instead of the native
 # vector env that `python -m train` uses (~11k env steps/s): use it for comparisons, not budgets.
@@ -19,3 +19,20 @@ tether_env/Deploy-v0: &ppo
   ent_coef: 0.0
   max_grad_norm: 0.5
 tether_env/Retrieve-v0: *ppo
+# v1: the settings of train/hyperparams/ppo.yml (PPO from scratch, fixed observation scale)
+tether_env/Deploy-v1: &ppo_v1
+  n_timesteps: !!float 3e6
+  policy: MlpPolicy
+  n_envs: 16
+  normalize: "{'norm_obs': False, 'norm_reward': True, 'gamma': 0.995}"
+  policy_kwargs: "dict(net_arch=[64, 64], log_std_init=-4.5)"
+  n_steps: 256
+  batch_size: 1024
+  n_epochs: 10
+  gamma: 0.995
+  gae_lambda: 0.95
+  learning_rate: !!float 3e-4
+  clip_range: 0.2
+  ent_coef: 0.0
+  max_grad_norm: 0.5
+tether_env/Retrieve-v1: *ppo_v1
