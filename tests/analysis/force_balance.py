@@ -13,7 +13,7 @@ from __future__ import annotations
 
 import numpy as np
 
-TETHER_ENDS = ((0, 1), (1, 2), (2, 0))
+from tether_env.physics.topology import TETHER_ENDS
 
 
 def triangle_positions(mu, lengths, beta1_deg=0.0):

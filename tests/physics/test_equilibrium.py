@@ -15,6 +15,7 @@ from tether_env.physics import (
     steady_spin_unstretched_l30,
 )
 from tether_env.physics.equilibrium import steady_spin_geometry, steady_spin_tension_coefficients
+from tether_env.physics.topology import TETHER_ENDS
 
 TWO_PI = 2 * np.pi
 # Equal masses: lambda_j/l_j = [(1 + beta')^2 + c_j] / 9 (Eqs 14-15 and 21-30), rows beta1 = 0..150.
@@ -41,9 +42,8 @@ def test_force_balance_residual_is_zero_for_unequal_masses():
     mu = np.array([2 / 6, 1 / 6, 3 / 6])
     pos = steady_spin_geometry(mu, (1000.0, 1000.0))
     k = steady_spin_tension_coefficients(mu, pos, 2.0, 1.0)
-    pairs = ((0, 1), (1, 2), (2, 0))
     force = np.zeros((3, 2))
-    for j, (a, b) in enumerate(pairs):
+    for j, (a, b) in enumerate(TETHER_ENDS):
         force[a] += k[j] * (pos[b] - pos[a])
         force[b] -= k[j] * (pos[b] - pos[a])
     demand = -mu[:, None] * pos * np.array([4.0 + 2.0, 4.0 - 1.0])

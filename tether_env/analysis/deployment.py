@@ -12,26 +12,17 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 
-import numpy as np
-
 from tether_env import _validation as check
 from tether_env.analysis.steady_spin import _critical_inertial_spin
+from tether_env.physics.topology import inertia_sum, spin_rate_after_inertia_change
 
 
-def _inertia_sum(mu: np.ndarray, lengths: np.ndarray) -> float:
-    """sum_i mu_i r_i^2 = mu_1 mu_2 l_1^2 + mu_2 mu_3 l_2^2 + mu_3 mu_1 l_3^2 (Eq 60), m^2."""
-    return float(
-        mu[0] * mu[1] * lengths[0] ** 2
-        + mu[1] * mu[2] * lengths[1] ** 2
-        + mu[2] * mu[0] * lengths[2] ** 2
-    )
-
-
-def _length_ratio(mu, initial_lengths_m, final_lengths_m) -> float:
-    """I_f / I_i, the final over initial in-plane moment of inertia about the mass centre."""
+def _inertias(mu, initial_lengths_m, final_lengths_m) -> tuple[float, float]:
+    """(I_i, I_f) / m, the initial and final in-plane moments of inertia about the mass centre
+    (Eq 60) [m^2]."""
     l_i = check.triple("initial_lengths_m", initial_lengths_m)
     l_f = check.triple("final_lengths_m", final_lengths_m)
-    return _inertia_sum(mu, l_f) / _inertia_sum(mu, l_i)
+    return inertia_sum(mu, l_i), inertia_sum(mu, l_f)
 
 
 def spin_rate_after_length_change(
@@ -46,8 +37,9 @@ def spin_rate_after_length_change(
     with I = mu_1 mu_2 l_1^2 + mu_2 mu_3 l_2^2 + mu_3 mu_1 l_3^2 (times m). Dimensionless.
     """
     mu = check.mass_ratios(mass_ratios)
-    w0 = 1.0 + check.finite_float("spin_rate", spin_rate)
-    return w0 / _length_ratio(mu, initial_lengths_m, final_lengths_m) - 1.0
+    spin = check.finite_float("spin_rate", spin_rate)
+    inertia_i, inertia_f = _inertias(mu, initial_lengths_m, final_lengths_m)
+    return float(spin_rate_after_inertia_change(spin, inertia_i, inertia_f))
 
 
 def deployment_critical_spin_rate(
@@ -68,6 +60,7 @@ def deployment_critical_spin_rate(
     (56), as the paper states after Eq 65. Dimensionless. Eq 55 must hold as well.
     """
     mu = check.mass_ratios(mass_ratios)
-    ratio = max(1.0, _length_ratio(mu, initial_lengths_m, final_lengths_m))
+    inertia_i, inertia_f = _inertias(mu, initial_lengths_m, final_lengths_m)
+    ratio = max(1.0, inertia_f / inertia_i)
     w_cr = ratio * _critical_inertial_spin(mu)
     return -w_cr - 1.0 if retrograde else w_cr - 1.0

@@ -35,12 +35,10 @@ from collections.abc import Sequence
 import numpy as np
 
 from tether_env import _validation as check
+from tether_env.physics.topology import OPPOSITE, TETHER_ENDS
 
 TABULATED_ANGLE_STEP_DEG = 30.0
 ANGLE_MULTIPLE_TOL = 1e-9
-
-# Tether j (0-based) joins satellites _TETHER_ENDS[j]; the satellite opposite it is j+2 mod 3.
-_TETHER_ENDS = ((0, 1), (1, 2), (2, 0))
 
 # beta_1e / 30 deg -> (satellite on an axis (0-based), axis, paper equations). Equal masses: the
 # satellites sit at beta_1e, beta_1e + 120, beta_1e + 240 deg from the local vertical.
@@ -52,11 +50,6 @@ _ORIENTATIONS = (
     (2, "vertical", "Eqs 27-28 / 50-51"),
     (1, "horizontal", "Eqs 29-30 / 52-53"),
 )
-
-
-def _opposite_tether(vertex: int) -> int:
-    """Index of the tether not touching satellite ``vertex`` (0-based)."""
-    return (vertex + 1) % 3
 
 
 def principal_orientation_tensions(
@@ -73,8 +66,8 @@ def principal_orientation_tensions(
         inertial_spin_sq - 1.0 - shift if axis == "vertical" else inertial_spin_sq + 2.0 + shift
     )
     k = np.empty(3)
-    for j, (a, b) in enumerate(_TETHER_ENDS):
-        k[j] = mu[a] * mu[b] * (opposite_term if j == _opposite_tether(vertex) else adjacent_term)
+    for j, (a, b) in enumerate(TETHER_ENDS):
+        k[j] = mu[a] * mu[b] * (opposite_term if OPPOSITE[j] == vertex else adjacent_term)
     return k
 
 
@@ -153,8 +146,8 @@ def max_steady_spin_tensions(mass_ratios: Sequence[float], spin_rate: float) -> 
     mu = check.mass_ratios(mass_ratios)
     w = 1.0 + check.finite_float("spin_rate", spin_rate)
     k = np.empty(3)
-    for j, (a, b) in enumerate(_TETHER_ENDS):
-        o = 3 - a - b
+    for j, (a, b) in enumerate(TETHER_ENDS):
+        o = OPPOSITE[j]
         k[j] = mu[a] * mu[b] * (w * w + 2.0 + 3.0 * mu[o] / (1.0 - mu[o]))
     return k
 

@@ -25,9 +25,9 @@ import scipy.linalg
 
 from tether_env import _validation as check
 from tether_env.errors import InfeasibleConfigurationError
+from tether_env.physics.topology import TETHER_ENDS
 
 ORBIT_AVERAGED_TIDAL_COEFF = 0.5  # mean of the in-plane gravity-gradient eigenvalues (2, -1)
-_TETHER_ENDS = ((0, 1), (1, 2), (2, 0))
 _J = np.array([[0.0, -1.0], [1.0, 0.0]])
 
 
@@ -42,7 +42,7 @@ def _triangle(mu: np.ndarray, lengths: np.ndarray) -> np.ndarray:
 def _equilibrium(mu, l0, c, w):
     """Tensions k (3,), stretched lengths (3,) and positions (3, 2) in the averaged field."""
     field = w * w + ORBIT_AVERAGED_TIDAL_COEFF
-    k = np.array([mu[a] * mu[b] * field for a, b in _TETHER_ENDS])
+    k = np.array([mu[a] * mu[b] * field for a, b in TETHER_ENDS])
     factor = 1.0 - k * l0 / c
     if np.any(factor <= 0.0):
         raise InfeasibleConfigurationError(
@@ -59,7 +59,7 @@ def _equilibrium(mu, l0, c, w):
 def _stiffness(k, l0, c, pos) -> np.ndarray:
     """Tangent stiffness (6, 6) of the three tethers, normalised by m Omega^2."""
     stiff = np.zeros((6, 6))
-    for j, (a, b) in enumerate(_TETHER_ENDS):
+    for j, (a, b) in enumerate(TETHER_ENDS):
         d = pos[b] - pos[a]
         e = d / np.linalg.norm(d)
         block = (c / l0[j]) * np.outer(e, e) + k[j] * (np.eye(2) - np.outer(e, e))

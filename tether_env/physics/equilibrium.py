@@ -31,6 +31,7 @@ from .state import (
     state_from_paper,
     to_orbital_frame,
 )
+from .topology import TETHER_ENDS
 
 _FIXED_POINT_ITER = 100
 _FIXED_POINT_TOL = 1e-14
@@ -65,9 +66,8 @@ def steady_spin_tension_coefficients(
 ) -> np.ndarray:
     """Normalised tensions k_j (3,) that hold ``positions`` (3, 2) in rigid spin."""
     demand = -mu[:, None] * positions * np.array([inertial_spin**2 + 2 * n3, inertial_spin**2 - n3])
-    pairs = ((0, 1), (1, 2), (2, 0))
     matrix = np.zeros((6, 3))
-    for j, (a, b) in enumerate(pairs):
+    for j, (a, b) in enumerate(TETHER_ENDS):
         d = positions[b] - positions[a]
         matrix[2 * a : 2 * a + 2, j] += d
         matrix[2 * b : 2 * b + 2, j] -= d

@@ -24,6 +24,7 @@ from .orbit import TWO_PI, anomaly_rate, time_from_anomaly_v
 from .params import FormationParams
 from .reel import ConstantLengths, ReelLaw, ReelRateOffset, law_lengths
 from .state import FormationState, paper_coordinates, strains, to_orbital_frame
+from .topology import inverse_length_sums
 
 # Phase advance of the fastest mode per integrator step [rad]. 0.30 rad gives < 1e-6 relative strain
 # error over an orbit at C_t = 1e5 (see benchmarks/bench_physics.py and tests/physics).
@@ -120,8 +121,8 @@ def fastest_frequency(params: FormationParams, min_lengths_m, spin_rate: float =
     """
     mu = params.mu
     lengths = check.triple("min_lengths_m", min_lengths_m)
-    inv = 1.0 / lengths
-    at_sat = np.array([inv[0] + inv[2], inv[0] + inv[1], inv[1] + inv[2]])
+    at_sat = np.empty(3)
+    inverse_length_sums(lengths, at_sat)
     elastic = float(np.max(2.0 * params.stiffness_m * at_sat / mu))
     e = params.eccentricity
     orbit = anomaly_rate(0.0, e) * (1.0 + abs(spin_rate))

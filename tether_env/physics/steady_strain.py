@@ -60,3 +60,10 @@ def equal_mass_tensions_v(inertial_spin, beta1_rad, tidal_factor, out):
     for n in range(inertial_spin.shape[0]):
         for j in range(3):
             out[n, j] = equal_mass_tension(inertial_spin[n], beta1_rad[n], tidal_factor[n], j)
+
+
+@njit(cache=True, error_model="numpy")
+def strains_from_tensions_v(tension, unstretched_length_m, stiffness_m, out):
+    """:func:`strain_from_tension` over flat arrays (N,) into ``out`` (N,)."""
+    for n in range(tension.shape[0]):
+        out[n] = strain_from_tension(tension[n], unstretched_length_m[n], stiffness_m[n])
