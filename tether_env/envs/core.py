@@ -22,7 +22,7 @@ import numpy as np
 from numba import njit, prange
 
 from ..physics.frames import KINEMATICS, N_KINEMATICS, K, formation_kinematics, out_of_plane_angle
-from ..physics.kernel import N_STATS, N_WORK, S, advance, reset_stats
+from ..physics.kernel import N_STATS, N_WORK, S, advance, reset_statistics, reset_stats
 from ..physics.layout import Layout
 from ..physics.orbit import TWO_PI, anomaly_rate, time_from_anomaly
 from ..physics.reel import offset_increment
@@ -310,13 +310,8 @@ def tally_interval(tally, istats):
 
 @njit(cache=True, error_model="numpy")
 def reset_tally(tally):
-    """Episode totals at the start: counters 0, min strain +inf, max -inf, no collapse."""
-    for k in range(N_TALLY):
-        tally[k] = 0.0
-    for j in range(3):
-        tally[T.min_strain + j] = np.inf
-        tally[T.max_strain + j] = -np.inf
-    tally[T.collapse_anomaly] = np.inf
+    """Episode totals (``TALLY``) at the start (see :func:`physics.kernel.reset_statistics`)."""
+    reset_statistics(tally, T.min_strain, T.max_strain, T.collapse_anomaly)
 
 
 @njit(cache=True, error_model="numpy")

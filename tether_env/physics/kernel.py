@@ -91,18 +91,34 @@ def kepler_node_spacing(e: float) -> float:
     return KEPLER_NODE_SPACING * min(1.0, KEPLER_NODE_REFERENCE_E / max(e, 1e-300)) / perigee_rate
 
 
-__all__ = ["TETHER_A", "TETHER_B", "advance", "accelerations", "new_stats", "reset_stats"]
+__all__ = [
+    "TETHER_A",
+    "TETHER_B",
+    "advance",
+    "accelerations",
+    "new_stats",
+    "reset_statistics",
+    "reset_stats",
+]
+
+
+@njit(cache=True, error_model="numpy")
+def reset_statistics(vec, min_strain, max_strain, collapse_anomaly):
+    """Set a vector of strain statistics to its start, whatever its layout: counters 0, the three
+    minimum strains from index ``min_strain`` +inf, the three maxima from ``max_strain`` -inf and
+    the collapse anomaly at ``collapse_anomaly`` +inf (no collapse)."""
+    for k in range(vec.shape[0]):
+        vec[k] = 0.0
+    for j in range(3):
+        vec[min_strain + j] = np.inf
+        vec[max_strain + j] = -np.inf
+    vec[collapse_anomaly] = np.inf
 
 
 @njit(cache=True, error_model="numpy")
 def reset_stats(stats):
-    """Set a statistics vector to its start: min strain +inf, max -inf, counters 0, no collapse."""
-    for k in range(N_STATS):
-        stats[k] = 0.0
-    for j in range(3):
-        stats[S.min_strain + j] = np.inf
-        stats[S.max_strain + j] = -np.inf
-    stats[S.collapse_anomaly] = np.inf
+    """Set a statistics vector (``STATS``) to its start (see :func:`reset_statistics`)."""
+    reset_statistics(stats, S.min_strain, S.max_strain, S.collapse_anomaly)
 
 
 def new_stats() -> np.ndarray:
