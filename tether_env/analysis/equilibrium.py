@@ -24,6 +24,7 @@ import numpy as np
 from tether_env import _validation as check
 from tether_env.analysis.steady_spin import steady_spin_tensions
 from tether_env.errors import InfeasibleConfigurationError
+from tether_env.physics.steady_strain import unstretched_from_stretched
 
 EQ42_RELATIVE_TOL = 1e-6
 
@@ -131,7 +132,7 @@ def third_tether_length(
         )
     l3 = math.sqrt(l3_sq)
     _check_triangle(np.array([l1, l2, l3]), "stretched lengths")
-    return l3 / (1.0 + k[2] * l3 / c)
+    return float(unstretched_from_stretched(l3, k[2], c))
 
 
 def equilibrium_geometry(

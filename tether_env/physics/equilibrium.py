@@ -31,6 +31,7 @@ from .state import (
     state_from_paper,
     to_orbital_frame,
 )
+from .steady_strain import unstretched_from_stretched
 from .topology import TETHER_ENDS
 
 _FIXED_POINT_ITER = 100
@@ -131,7 +132,7 @@ def equilibrium_state(
     rate = anomaly_rate(theta, e)
     inertial_spin, n3 = _spin_and_tide(params, spin, theta, orbit_consistent)
     positions, k, stretched = _solve_equilibrium(params, spin, lengths, inertial_spin, n3)
-    implied_l30 = stretched[2] / (1.0 + k[2] * stretched[2] / params.stiffness_m)
+    implied_l30 = unstretched_from_stretched(stretched[2], k[2], params.stiffness_m)
     if abs(implied_l30 - lengths[2]) > EQ43_RELATIVE_TOL * lengths[2]:
         raise InfeasibleConfigurationError(
             f"unstretched_lengths_m={tuple(lengths.tolist())!r} violate the steady-spin length "
@@ -179,7 +180,7 @@ def steady_spin_unstretched_l30(
     theta = check.finite_float("anomaly_rad", anomaly_rad)
     inertial_spin, n3 = _spin_and_tide(params, spin, theta, orbit_consistent)
     _, k, stretched = _solve_equilibrium(params, spin, lengths, inertial_spin, n3)
-    return float(stretched[2] / (1.0 + k[2] * stretched[2] / params.stiffness_m))
+    return float(unstretched_from_stretched(stretched[2], k[2], params.stiffness_m))
 
 
 def perturbed_equilibrium_state(

@@ -42,6 +42,13 @@ def strain_from_tension(tension, unstretched_length_m, stiffness_m):
 
 
 @njit(cache=True, error_model="numpy")
+def unstretched_from_stretched(stretched_length_m, tension, stiffness_m):
+    """Unstretched length l0 = l / (1 + k l / C) [m] of a tether of stretched length l [m] under
+    normalised tension k (the inverse of Eq 17, corrected; used to close Eq 43)."""
+    return stretched_length_m / (1.0 + tension * stretched_length_m / stiffness_m)
+
+
+@njit(cache=True, error_model="numpy")
 def steady_strains(stiffness_m, lengths, inertial_spin, beta1_rad, tidal_factor, out):
     """Equal-mass steady-spin strain of each tether into ``out`` (3,) at the current orientation;
     returns the mean steady strain eps_bar (the mean tension's strain, averaged over tethers)."""
