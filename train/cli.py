@@ -100,5 +100,8 @@ def main(argv: list[str] | None = None) -> int:
         verbose=args.verbose,
     )
     run_dir = train(spec, resume=args.resume, argv=argv)
+    report = run_dir / "report" / "results.md"
+    if report.is_file() and args.verbose:
+        print(report.read_text())
     print(f"run directory: {run_dir}")
     return 0
