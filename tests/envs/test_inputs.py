@@ -97,3 +97,23 @@ def test_fuzzed_valid_options_give_finite_observations(
         if term:
             assert info["termination_reason"]
             break
+
+
+@pytest.mark.parametrize("phase", [0.0, -0.1, 1.5, 6.0, 20.0, 50.0, math.nan])
+def test_integration_step_beyond_what_the_integrator_resolves_is_refused(phase):
+    """6-20 rad per step used to run with wrong physics, 50 rad to go non-finite."""
+    import gymnasium as gym
+
+    with pytest.raises(
+        ValueError, match=r"phase_per_step_rad must (lie in \(0, 1.0\]|be a finite)"
+    ):
+        gym.make("tether_env/Deploy-v1", phase_per_step_rad=phase)
+
+
+def test_the_step_bound_holds_in_the_physics_api_too():
+    from tether_env.physics import FormationParams, default_steps_per_orbit
+
+    params = FormationParams(mass_ratios=(1 / 3,) * 3, stiffness_m=1e6, eccentricity=0.0)
+    assert default_steps_per_orbit(params, (500.0,) * 3, 7.0, 1.0) > 0
+    with pytest.raises(ValueError, match="phase_per_step_rad must lie in"):
+        default_steps_per_orbit(params, (500.0,) * 3, 7.0, 6.0)

@@ -9,6 +9,7 @@ import numpy as np
 
 from .. import _validation as check
 from ..analysis import critical_spin_rate
+from ..physics.simulate import check_phase_per_step
 
 ACTION_MODES = ("hold", "value_slope")
 
@@ -135,7 +136,6 @@ class TaskConfig:
             "offset_limit_fraction",
             "max_out_of_plane_deg",
             "success_length_tolerance",
-            "phase_per_step_rad",
         ):
             check.positive_float(name, getattr(self, name))
         for name in (
@@ -148,6 +148,7 @@ class TaskConfig:
         ):
             if check.finite_float(name, getattr(self, name)) < 0:
                 raise ValueError(f"{name} must be >= 0, got {getattr(self, name)!r}")
+        check_phase_per_step(self.phase_per_step_rad)
         check.in_range("stiffness_spread", self.stiffness_spread, 0.0, 1.0)
         check.in_range("mass_ratio_spread", self.mass_ratio_spread, 0.0, 1.0 / 6.0)
         if self.action_mode not in ACTION_MODES:

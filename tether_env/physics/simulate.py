@@ -29,6 +29,23 @@ from .topology import inverse_length_sums
 # Phase advance of the fastest mode per integrator step [rad]. 0.30 rad gives < 1e-6 relative strain
 # error over an orbit at C_t = 1e5 (see benchmarks/bench_physics.py and tests/physics).
 PHASE_PER_STEP_RAD = 0.30
+# Largest accepted phase advance of the fastest mode per integrator step. The strain error scales
+# as h^4: 8.5e-5 of the mean strain at 0.8 rad against a 4x finer step (benchmarks/step_size.py),
+# so ~2e-4 at 1.0; beyond it the results drift from the physics without any sign (6-20 rad run
+# and are wrong, 50 rad goes non-finite), so larger values are refused.
+MAX_PHASE_PER_STEP_RAD = 1.0
+
+
+def check_phase_per_step(value: float) -> float:
+    """``phase_per_step_rad`` as float, in (0, MAX_PHASE_PER_STEP_RAD]; the error names it."""
+    out = check.finite_float("phase_per_step_rad", value)
+    if not 0.0 < out <= MAX_PHASE_PER_STEP_RAD:
+        raise ValueError(
+            f"phase_per_step_rad must lie in (0, {MAX_PHASE_PER_STEP_RAD}] (the phase of the "
+            f"fastest mode per integrator step the SRKN6b integrator resolves to ~1e-4 of the "
+            f"strain), got {value!r}"
+        )
+    return out
 
 
 @dataclass(frozen=True)
@@ -137,6 +154,7 @@ def default_steps_per_orbit(
 ) -> int:
     """Integrator steps per orbit chosen from the stiffness: the fastest mode advances
     ``phase_per_step_rad`` per step (scales as sqrt(C_t))."""
+    phase_per_step_rad = check_phase_per_step(phase_per_step_rad)
     return int(
         math.ceil(TWO_PI * fastest_frequency(params, min_lengths_m, spin_rate) / phase_per_step_rad)
     )
