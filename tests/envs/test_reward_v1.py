@@ -84,8 +84,11 @@ def test_the_length_term_telescopes_to_the_final_length_error(env_id):
     assert last["termination_reason"] == "horizon"
     total = sum(i["reward_final_length"] for i in infos)
     lf = np.asarray(task.final_lengths_m)
-    rel = np.abs(last["final_lengths_m"] - lf) / np.abs(lf - np.asarray(task.initial_lengths_m))
-    assert total == pytest.approx(-task.reward.final_length * rel.mean(), rel=1e-9, abs=1e-12)
+    off = np.abs(last["final_lengths_m"] - lf)
+    rel = off / np.abs(lf - np.asarray(task.initial_lengths_m))
+    outside = np.minimum(1.0, off / (task.success_length_tolerance * lf))
+    expected = task.reward.final_length * rel.mean() + task.reward.tolerance * outside.mean()
+    assert total == pytest.approx(-expected, rel=1e-9, abs=1e-12)
 
 
 def test_failing_costs_more_than_any_length_error_to_come():
@@ -93,7 +96,8 @@ def test_failing_costs_more_than_any_length_error_to_come():
     limit) is less than the failure penalty: measured with the parked offset, checked by config."""
     infos, _, task = _rollout("tether_env/Deploy-v1", ParkOffsetPolicy, 2_000_004)
     worst = -min(np.cumsum([i["reward_final_length"] for i in infos]))
-    assert worst <= task.reward.final_length * task.offset_limit_fraction + 1e-9
+    bound = task.reward.final_length * task.offset_limit_fraction + task.reward.tolerance
+    assert worst <= bound + 1e-9
     assert worst < task.reward.slack and worst < task.reward.collapse
     with pytest.raises(ValueError, match="reward.slack must be >="):
         TaskConfig(version=1, reward={"slack": 10.0})
