@@ -21,7 +21,7 @@ import numpy as np
 
 from tether_env.envs.config import TaskConfig
 from tether_env.envs.core import OBS_BASE, OBS_SPIN_SCALE, OBS_TAU_SCALE
-from tether_env.physics.steady_strain import PEAK_ANGLE_RAD
+from tether_env.physics.steady_strain import equal_mass_tensions_v, mean_equal_mass_tension
 
 # Observation entries, by name from the env's one observation layout (the base entries are the
 # same in every task version and action mode).
@@ -34,7 +34,6 @@ OBS_COS2B = OBS_BASE.index.cos_2beta
 OBS_SPIN = OBS_BASE.index.spin
 OBS_TAU = OBS_BASE.index.tau
 SPIN_SCALE, TAU_SCALE = OBS_SPIN_SCALE, OBS_TAU_SCALE
-PEAK_ANGLES = PEAK_ANGLE_RAD
 
 # Damper tuning: strain-error decay rate per radian of true anomaly, and the rate at which the
 # accumulated feedback offset is returned to the shaping offset [1/rad].
@@ -173,11 +172,12 @@ class ShapingDamperPolicy(SmoothShapingPolicy):
         100 % success on Deploy-v0 and 94 % on Retrieve-v0, mean returns 44.97 / 44.97 / 44.97
         and 41.87 / 41.87 / 41.88, median ripple 0.0332 and 0.0335 in all three.
         """
-        spin = 1.0 + obs[:, OBS_SPIN] * SPIN_SCALE
-        two_beta = np.arctan2(obs[:, OBS_SIN2B], obs[:, OBS_COS2B])
-        w2 = spin[:, None] ** 2
-        k = (w2 + 0.5 + 3.0 * np.cos(two_beta[:, None] - 2.0 * PEAK_ANGLES)) / 9.0
-        kbar = (w2 + 0.5) / 9.0
+        spin = np.ascontiguousarray(1.0 + obs[:, OBS_SPIN] * SPIN_SCALE)
+        beta1 = 0.5 * np.arctan2(obs[:, OBS_SIN2B], obs[:, OBS_COS2B])
+        circular = np.ones_like(spin)  # tidal factor n3 = 1: the reference's circular orbit
+        k = np.empty((spin.shape[0], 3))
+        equal_mass_tensions_v(spin, beta1, circular, k)
+        kbar = mean_equal_mass_tension(spin, circular)[:, None]
         lengths = self.final - obs[:, OBS_REMAINING] * self.delta
         eps_bar = kbar * lengths / self.task.stiffness_m
         return (obs[:, OBS_STRAIN] - k / kbar) * eps_bar, lengths
