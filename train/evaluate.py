@@ -129,12 +129,22 @@ def resolve_policy(name: str, env_id: str, env):
     )
 
 
-def run_episodes(env_id: str, policy, episodes: int, seed: int, trace: bool = True):
-    """One episode per sub-env (sub-env i seeded with ``seed + i``); returns (per-episode dicts,
-    Trace of episode 0 or None)."""
-    env = gym.make_vec(env_id, num_envs=episodes, vectorization_mode="vector_entry_point")
+def run_episodes(
+    env_id: str,
+    policy,
+    episodes: int,
+    seed: int,
+    trace: bool = True,
+    options: dict | None = None,
+    **env_kwargs,
+):
+    """One episode per sub-env (sub-env i seeded with ``seed + i``, reset with ``options``, env
+    built with ``env_kwargs``); returns (per-episode dicts, Trace of episode 0 or None)."""
+    env = gym.make_vec(
+        env_id, num_envs=episodes, vectorization_mode="vector_entry_point", **env_kwargs
+    )
     formation = env.unwrapped  # its formation_state() feeds the trace plots
-    obs, _ = env.reset(seed=seed)
+    obs, _ = env.reset(seed=seed, options=options)
     done = np.zeros(episodes, dtype=bool)
     returns = np.zeros(episodes)
     out: list[dict] = [{} for _ in range(episodes)]

@@ -23,6 +23,7 @@ import numpy as np
 
 from agents import ShapingDamperPolicy
 
+from .evaluate import run_episodes
 from .seeds import HELD_OUT_SEED
 
 
@@ -35,43 +36,33 @@ def scenario_options(env_id: str, seed: int) -> dict:
 
 def damper_failures(env_id: str, episodes: int, seed: int) -> tuple[list[int], float]:
     """Seeds (of ``seed .. seed + episodes - 1``) on which the damper fails; its success rate."""
-    venv = gym.make_vec(env_id, num_envs=episodes, vectorization_mode="vector_entry_point")
-    policy = ShapingDamperPolicy(venv.unwrapped)
-    obs, _ = venv.reset(seed=seed)
-    done = np.zeros(episodes, dtype=bool)
-    success = np.zeros(episodes, dtype=bool)
-    while not done.all():
-        obs, _, terminated, truncated, info = venv.step(policy.predict(obs)[0])
-        end = (terminated | truncated) & ~done
-        if end.any():
-            success[end] = info["is_success"][end]
-        done |= end
-    return [seed + int(i) for i in np.flatnonzero(~success)], float(success.mean())
+    policy = ShapingDamperPolicy(gym.make(env_id).unwrapped)
+    out, _ = run_episodes(env_id, policy, episodes, seed, trace=False)
+    success = np.array([e["is_success"] for e in out])
+    return [e["seed"] for e in out if not e["is_success"]], float(success.mean())
+
+
+class CorrectedDamper(ShapingDamperPolicy):
+    """The damper plus ``corrections[row, k]`` on its action k < horizon (one row per sub-env)."""
+
+    def __init__(self, env, corrections: np.ndarray) -> None:
+        super().__init__(env)
+        self.corrections, self.k = corrections, 0
+
+    def predict(self, observation, state=None, episode_start=None, deterministic=True):
+        action, state = super().predict(observation, state, episode_start, deterministic)
+        if self.k < self.corrections.shape[1]:
+            action = np.clip(action + self.corrections[:, self.k], -1.0, 1.0)
+        self.k += 1
+        return action, state
 
 
 def rollout(env_id: str, options: dict, corrections: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """(success, return) of each row: the damper plus ``corrections[row, k]`` for k < horizon."""
-    n, horizon = corrections.shape[:2]
-    venv = gym.make_vec(env_id, num_envs=n, vectorization_mode="vector_entry_point")
-    policy = ShapingDamperPolicy(venv.unwrapped)
-    obs, _ = venv.reset(seed=0, options=options)
-    done = np.zeros(n, dtype=bool)
-    success = np.zeros(n, dtype=bool)
-    ret = np.zeros(n)
-    k = 0
-    while not done.all():
-        action = policy.predict(obs)[0]
-        if k < horizon:
-            action = np.clip(action + corrections[:, k], -1.0, 1.0)
-        obs, reward, terminated, truncated, info = venv.step(action)
-        ret += np.where(done, 0.0, reward)
-        end = (terminated | truncated) & ~done
-        if end.any():
-            success[end] = info["is_success"][end]
-        done |= end
-        k += 1
-    venv.close()
-    return success, ret
+    policy = CorrectedDamper(gym.make(env_id).unwrapped, corrections)
+    out, _ = run_episodes(env_id, policy, corrections.shape[0], 0, trace=False, options=options)
+    success = np.array([e["is_success"] for e in out])
+    return success, np.array([e["episode_return"] for e in out])
 
 
 def slack_in_first_interval(env_id: str, options: dict) -> bool:
