@@ -19,6 +19,7 @@ import numpy as np
 
 import tether_env  # noqa: F401 - registers the ids
 from agents import ShapingDamperPolicy, SineLawPolicy, SmoothShapingPolicy
+from train.evaluate import run_episodes
 
 HELD_OUT = 2_000_000
 POLICIES = {"sine": SineLawPolicy, "smooth": SmoothShapingPolicy, "damper": ShapingDamperPolicy}
@@ -56,24 +57,13 @@ def strain_error(env_id: str, phase: float, seeds) -> float:
 
 
 def verdicts(env_id: str, phase: float, policy_cls, n: int) -> tuple[np.ndarray, float]:
-    venv = gym.make_vec(
-        env_id, num_envs=n, vectorization_mode="vector_entry_point", phase_per_step_rad=phase
-    )
-    policy = policy_cls(venv.unwrapped)
-    obs, _ = venv.reset(seed=HELD_OUT)
-    done = np.zeros(n, dtype=bool)
-    success = np.zeros(n, dtype=bool)
+    """Per-seed success on ``n`` held-out seeds at ``phase`` and the env steps per second."""
+    policy = policy_cls(gym.make(env_id, phase_per_step_rad=phase).unwrapped)
     start = time.perf_counter()
-    steps = 0
-    while not done.all():
-        action, _ = policy.predict(obs)
-        obs, _, terminated, truncated, info = venv.step(action)
-        steps += int((~done).sum())
-        end = (terminated | truncated) & ~done
-        if end.any():
-            success[end] = info["is_success"][end]
-        done |= end
-    return success, steps / (time.perf_counter() - start)
+    out, _ = run_episodes(env_id, policy, n, HELD_OUT, trace=False, phase_per_step_rad=phase)
+    elapsed = time.perf_counter() - start
+    steps = sum(e["episode_steps"] for e in out)
+    return np.array([e["is_success"] for e in out]), steps / elapsed
 
 
 def main() -> None:

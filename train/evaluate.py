@@ -32,6 +32,7 @@ from agents.pretrained import (
 )
 from tether_env.physics.state import to_orbital_frame
 
+from .config import how_made
 from .seeds import HELD_OUT_SEED
 
 BASELINES = {"sine": SineLawPolicy, "smooth": SmoothShapingPolicy, "damper": ShapingDamperPolicy}
@@ -99,15 +100,6 @@ def policy_names(env_id: str) -> list[str]:
     """Valid ``--policy`` names for ``env_id`` (paths are accepted too)."""
     shipped = [algo for env, algo in available_pretrained() if env == env_id]
     return [*BASELINES, *shipped]
-
-
-def how_made(algo: str) -> str:
-    """Short provenance label of an agent from its algo name (see train.config.PROVENANCE)."""
-    if algo.startswith("bc_"):
-        return "behaviour-cloned damper + RL fine-tuning"
-    if algo.startswith("residual_"):
-        return "residual on the damper"
-    return "from scratch"
 
 
 def resolve_policy(name: str, env_id: str, env):

@@ -7,7 +7,8 @@ corner actions {-1, 0, 1}^3 held over the first control interval: if every one o
 slack substep in that interval, no action can save the start ("infeasible at once"); (2) runs the
 cross-entropy method over an additive correction to the damper's first ``--horizon`` actions
 (then the damper alone), scored by success and return, on a batch of identical copies of the
-scenario. Reports the feasible fraction: seeds saved by some sequence, and the ceiling it implies
+scenario; (3) counts the corner sequences that stay taut over the first 1..``--corner-depth``
+intervals. Reports the feasible fraction: seeds saved by some sequence, and the ceiling it implies
 for any policy on those seeds.
 """
 
@@ -74,6 +75,28 @@ def slack_in_first_interval(env_id: str, options: dict) -> bool:
     return bool(np.all(info["cost"] > 0))
 
 
+def taut_corner_sequences(env_id: str, options: dict, depth: int) -> list[int]:
+    """For k = 1 .. ``depth``: how many of the 27^k sequences of corner actions {-1, 0, 1}^3 keep
+    every tether taut through the first k intervals (stops early at 0)."""
+    corners = np.array(np.meshgrid(*[[-1.0, 0.0, 1.0]] * 3)).reshape(3, -1).T.astype(np.float32)
+    counts = []
+    for k in range(1, depth + 1):
+        sequences = np.array(np.meshgrid(*[np.arange(27)] * k, indexing="ij")).reshape(k, -1).T
+        venv = gym.make_vec(
+            env_id, num_envs=len(sequences), vectorization_mode="vector_entry_point"
+        )
+        venv.reset(seed=0, options=options)
+        taut = np.ones(len(sequences), dtype=bool)
+        for step in range(k):
+            _, _, terminated, truncated, info = venv.step(corners[sequences[:, step]])
+            taut &= ~(terminated | truncated) & (info["cost"] == 0)
+        venv.close()
+        counts.append(int(taut.sum()))
+        if counts[-1] == 0:
+            break
+    return counts
+
+
 def cem(
     env_id: str,
     options: dict,
@@ -108,14 +131,29 @@ def study(
     population: int,
     iterations: int,
     sigma: float,
+    corner_depth: int = 2,
 ) -> dict:
+    for name, value in (
+        ("episodes", episodes),
+        ("horizon", horizon),
+        ("population", population),
+        ("iterations", iterations),
+        ("corner_depth", corner_depth),
+    ):
+        if int(value) != value or value < 1:
+            raise ValueError(f"--{name.replace('_', '-')} must be an integer >= 1, got {value!r}")
+    if not (np.isfinite(sigma) and sigma > 0):
+        raise ValueError(f"--sigma must be finite and > 0, got {sigma!r}")
     failed, damper_success = damper_failures(env_id, episodes, seed)
     rng = np.random.default_rng(0)
     per_seed = {}
     for s in failed:
         options = scenario_options(env_id, s)
         at_once = slack_in_first_interval(env_id, options)
-        result = {"slack_in_first_interval_for_every_action": at_once}
+        result = {
+            "slack_in_first_interval_for_every_action": at_once,
+            "taut_corner_sequences": taut_corner_sequences(env_id, options, corner_depth),
+        }
         if not at_once:
             result.update(cem(env_id, options, horizon, population, iterations, sigma, rng))
         else:
@@ -136,6 +174,7 @@ def study(
             "population": population,
             "iterations": iterations,
             "sigma": sigma,
+            "corner_depth": corner_depth,
         },
         "per_seed": per_seed,
     }
@@ -152,6 +191,12 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--population", type=int, default=64, help="CEM population")
     p.add_argument("--iterations", type=int, default=10, help="CEM iterations")
     p.add_argument("--sigma", type=float, default=0.3, help="initial CEM std")
+    p.add_argument(
+        "--corner-depth",
+        type=int,
+        default=2,
+        help="count the taut corner-action sequences over the first 1..N intervals (27^N rows)",
+    )
     p.add_argument("--out", default=None, help="write the result as JSON here")
     args = p.parse_args(argv)
     result = study(
@@ -162,6 +207,7 @@ def main(argv: list[str] | None = None) -> int:
         args.population,
         args.iterations,
         args.sigma,
+        args.corner_depth,
     )
     text = json.dumps(result, indent=1)
     if args.out:

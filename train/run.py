@@ -19,7 +19,7 @@ import shlex
 import subprocess
 import sys
 import time
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 
 import numpy as np
@@ -247,8 +247,6 @@ class TaskCurriculum(BaseCallback):
         self.nominal = None
 
     def _on_rollout_start(self) -> None:
-        from dataclasses import replace
-
         task = self.training_env.get_attr("task")[0]
         if self.nominal is None:
             unknown = sorted(k for k in self.start if not hasattr(task, k))
