@@ -6,8 +6,10 @@ Reads each run's held-out report (``report/results.json``, written by ``python -
 EvalCallback history (``evaluations.npz``); writes ``OUT/summary.md`` / ``summary.json`` (every
 seed's result, mean +- std, interquartile mean with stratified-bootstrap 95 % CIs from rliable)
 and ``OUT/learning_curve.png`` (EvalCallback success against env steps per seed, with the
-held-out success of the classical baselines as horizontal lines). ``--paired A B`` adds an exact
-McNemar test of two policies' paired per-episode successes from one report.
+held-out success of the classical baselines as horizontal lines). ``--paired A B`` adds, for
+each run, an exact McNemar test of two policies' per-episode successes on the report's shared
+held-out seeds; A and B name a report row, a baseline (``sine``, ``smooth``, ``damper``) or the
+agent (``final``, ``best``).
 """
 
 from __future__ import annotations
@@ -48,6 +50,7 @@ def load_run(run_dir: str | Path, model: str = "final") -> dict:
         "env_id": result["env_id"],
         "agent": result["summaries"][agent[0]],
         "baselines": {k: v for k, v in result["summaries"].items() if k in baselines},
+        "per_episode": result.get("per_episode", {}),
         "curve": curve,
     }
 
@@ -82,8 +85,49 @@ def exact_mcnemar(a: np.ndarray, b: np.ndarray) -> dict:
     return {"only_a": only_a, "only_b": only_b, "p_value": p, "n": int(a.size)}
 
 
-def aggregate(run_dirs: list[str | Path], out: str | Path, model: str = "final") -> dict:
-    """Write the seed summary and the learning-curve plot; returns the summary."""
+AGENT_TAGS = {"final": "(final model)", "best": "(EvalCallback best)"}
+
+
+def policy_label(labels: list[str], name: str) -> str:
+    """The report row ``name`` means: a row label, a baseline name or ``final`` / ``best``."""
+    if name in labels:
+        return name
+    if name in LABELS and LABELS[name] in labels:
+        return LABELS[name]
+    tagged = [k for k in labels if name in AGENT_TAGS and k.endswith(AGENT_TAGS[name])]
+    if len(tagged) == 1:
+        return tagged[0]
+    raise ValueError(
+        f"--paired: no report row {name!r}; valid: {[*LABELS, *AGENT_TAGS]} or one of {labels}"
+    )
+
+
+def paired_comparison(per_episode: dict[str, list[dict]], a: str, b: str) -> dict:
+    """Exact McNemar test of policies ``a`` and ``b`` on one report's per-episode successes;
+    the two rows must hold the same held-out seeds in the same order."""
+    label_a, label_b = policy_label(list(per_episode), a), policy_label(list(per_episode), b)
+    rows_a, rows_b = per_episode[label_a], per_episode[label_b]
+    if [e["seed"] for e in rows_a] != [e["seed"] for e in rows_b]:
+        raise ValueError(f"--paired: {label_a!r} and {label_b!r} ran on different seeds")
+    success_a = np.array([e["is_success"] for e in rows_a], bool)
+    success_b = np.array([e["is_success"] for e in rows_b], bool)
+    return {
+        "a": label_a,
+        "b": label_b,
+        "success_a": float(success_a.mean()),
+        "success_b": float(success_b.mean()),
+        **exact_mcnemar(success_a, success_b),
+    }
+
+
+def aggregate(
+    run_dirs: list[str | Path],
+    out: str | Path,
+    model: str = "final",
+    paired: tuple[str, str] | None = None,
+) -> dict:
+    """Write the seed summary and the learning-curve plot; returns the summary. ``paired``:
+    two policies compared per run with :func:`paired_comparison`."""
     runs = [load_run(r, model) for r in run_dirs]
     envs = {r["env_id"] for r in runs}
     if len(envs) != 1:
@@ -102,6 +146,10 @@ def aggregate(run_dirs: list[str | Path], out: str | Path, model: str = "final")
         "baselines": {k: v["success_rate"] for k, v in runs[0]["baselines"].items()},
         "episodes": int(runs[0]["agent"]["episodes"]),
     }
+    if paired:
+        summary["paired"] = [
+            {"run": r["run"], **paired_comparison(r["per_episode"], *paired)} for r in runs
+        ]
     (out / "summary.json").write_text(json.dumps(summary, indent=1))
     (out / "summary.md").write_text(markdown(summary))
     plot_curves(runs, out / "learning_curve.png")
@@ -132,8 +180,19 @@ def markdown(summary: dict) -> str:
             f"{100 * s['iqm']:.1f} % [{100 * s['iqm_ci95'][0]:.1f}, {100 * s['iqm_ci95'][1]:.1f}] "
             f"(95 % stratified bootstrap, rliable, {BOOTSTRAP_REPS} reps).",
             "",
+            *paired_lines(summary.get("paired", [])),
         ]
     )
+
+
+def paired_lines(tests: list[dict]) -> list[str]:
+    """One sentence per run's exact McNemar test (empty without ``--paired``)."""
+    return [
+        f"{Path(t['run']).name}: {t['a']} {100 * t['success_a']:.1f} % vs {t['b']} "
+        f"{100 * t['success_b']:.1f} % on {t['n']} paired episodes; discordant: {t['only_a']} "
+        f"only {t['a']}, {t['only_b']} only {t['b']}; exact McNemar p = {t['p_value']:.3g}.\n"
+        for t in tests
+    ]
 
 
 def plot_curves(runs: list[dict], path: Path) -> None:
@@ -167,8 +226,20 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("runs", nargs="+", help="run directories (one env)")
     p.add_argument("--out", required=True, help="output directory")
     p.add_argument("--model", choices=("final", "best"), default="final", help="which model")
+    p.add_argument(
+        "--paired",
+        nargs=2,
+        metavar=("A", "B"),
+        default=None,
+        help="exact McNemar test of policies A and B per run (a report row, sine, smooth, "
+        "damper, final or best)",
+    )
     args = p.parse_args(argv)
-    print(markdown(aggregate(args.runs, args.out, args.model)))
+    try:
+        summary = aggregate(args.runs, args.out, args.model, args.paired)
+    except ValueError as exc:
+        p.error(str(exc))
+    print(markdown(summary))
     return 0
 
 
