@@ -21,6 +21,7 @@ from pathlib import Path
 import numpy as np
 
 from .evaluate import LABELS
+from .tables import markdown_table
 
 METRICS = ("success_rate", "return_mean", "slack_fraction_mean", "ripple_median")
 BOOTSTRAP_REPS = 5000
@@ -159,7 +160,7 @@ def aggregate(
 def markdown(summary: dict) -> str:
     s = summary["success_rliable"]
     rows = [
-        f"| {Path(run).name} | {100 * sr:.1f} % | {ret:.1f} | {slack:.4f} | {rip:.3f} |"
+        [Path(run).name, f"{100 * sr:.1f} %", f"{ret:.1f}", f"{slack:.4f}", f"{rip:.3f}"]
         for run, sr, ret, slack, rip in zip(
             summary["runs"], *(summary["per_seed"][m] for m in METRICS), strict=True
         )
@@ -171,9 +172,7 @@ def markdown(summary: dict) -> str:
             f"{summary['episodes']} held-out episodes each. Baselines on the same episodes: "
             f"{base}.",
             "",
-            "| run | success | return | slack fraction | median ripple |",
-            "|---|---|---|---|---|",
-            *rows,
+            markdown_table(["run", "success", "return", "slack fraction", "median ripple"], rows),
             "",
             f"Success over seeds: mean {100 * summary['mean']['success_rate']:.1f} ± "
             f"{100 * summary['std']['success_rate']:.1f} % (std); IQM "

@@ -13,29 +13,15 @@ from pathlib import Path
 
 from agents.pretrained import available_pretrained
 
-from .evaluate import evaluate
+from .evaluate import SUMMARY_HEADERS, evaluate, summary_cells
 from .seeds import HELD_OUT_SEED
-
-HEADER = (
-    "| env | policy | success [95 % CI] | return (mean ± std) | slack fraction | median ripple "
-    "| max strain | final length error [m] |\n|---|---|---|---|---|---|---|---|"
-)
-
-
-def row(env_id: str, label: str, s: dict) -> str:
-    low, high = s["success_ci95"]
-    return (
-        f"| {env_id.split('/')[-1]} | {label} | {100 * s['success_rate']:.1f} % "
-        f"[{100 * low:.1f}, {100 * high:.1f}] | {s['return_mean']:.1f} ± {s['return_std']:.1f} "
-        f"| {s['slack_fraction_mean']:.4f} | {s['ripple_median']:.3f} "
-        f"| {s['max_strain_mean']:.2e} | {s['final_length_error_m_mean']:.2f} |"
-    )
+from .tables import markdown_table
 
 
 def benchmark(episodes: int, seed: int, out: str | Path, verbose: int = 0) -> str:
     out = Path(out)
     envs = sorted({env for env, _ in available_pretrained()})
-    lines = [HEADER]
+    rows = []
     for env_id in envs:
         algos = [algo for env, algo in available_pretrained() if env == env_id]
         result = evaluate(
@@ -46,8 +32,9 @@ def benchmark(episodes: int, seed: int, out: str | Path, verbose: int = 0) -> st
             out / env_id.split("/")[-1],
             verbose,
         )
-        lines += [row(env_id, label, s) for label, s in result["summaries"].items()]
-    table = "\n".join(lines)
+        name = env_id.split("/")[-1]
+        rows += [[name, label, *summary_cells(s)] for label, s in result["summaries"].items()]
+    table = markdown_table(["env", "policy", *SUMMARY_HEADERS], rows)
     (out / "benchmark.md").write_text(
         f"{episodes} held-out episodes per policy (seeds {seed}..{seed + episodes - 1}).\n\n"
         f"{table}\n"

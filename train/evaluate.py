@@ -15,7 +15,6 @@ from __future__ import annotations
 
 import argparse
 import json
-import math
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -34,6 +33,7 @@ from tether_env.physics.state import to_orbital_frame
 
 from .config import how_made
 from .seeds import HELD_OUT_SEED
+from .tables import markdown_table
 
 BASELINES = {"sine": SineLawPolicy, "smooth": SmoothShapingPolicy, "damper": ShapingDamperPolicy}
 LABELS = {
@@ -41,7 +41,6 @@ LABELS = {
     "smooth": "smooth open loop (1 - cos)",
     "damper": "shaping + damper",
 }
-Z_95 = 1.959963984540054
 EPISODE_KEYS = (
     "is_success",
     "slack_fraction",
@@ -85,15 +84,15 @@ class Trace:
         return {k: np.asarray(getattr(self, k)) for k in ("theta", "lengths", "strain", "position")}
 
 
-def wilson_interval(successes: int, n: int, z: float = Z_95) -> tuple[float, float]:
-    """Wilson score interval of a binomial proportion (95 % for the default z)."""
+def wilson_interval(successes: int, n: int, confidence: float = 0.95) -> tuple[float, float]:
+    """Wilson score interval of a binomial proportion (scipy's ``proportion_ci``); (0, 1) for
+    no trials."""
+    from scipy.stats import binomtest
+
     if n == 0:
         return (0.0, 1.0)
-    p = successes / n
-    denom = 1.0 + z * z / n
-    centre = (p + z * z / (2 * n)) / denom
-    half = z * math.sqrt(p * (1 - p) / n + z * z / (4 * n * n)) / denom
-    return (max(0.0, centre - half), min(1.0, centre + half))
+    ci = binomtest(int(successes), int(n)).proportion_ci(confidence, method="wilson")
+    return (float(ci.low), float(ci.high))
 
 
 def policy_names(env_id: str) -> list[str]:
@@ -183,23 +182,38 @@ def summarize(episodes: list[dict]) -> dict:
     }
 
 
-def markdown_table(env_id: str, summaries: dict[str, dict], seed: int) -> str:
+SUMMARY_HEADERS = (
+    "success [95 % CI]",
+    "return (mean ± std)",
+    "slack fraction",
+    "median ripple",
+    "max strain",
+    "final length error [m]",
+)
+
+
+def summary_cells(s: dict) -> list[str]:
+    """The table cells of one policy's summary, in the order of ``SUMMARY_HEADERS``."""
+    low, high = s["success_ci95"]
+    return [
+        f"{100 * s['success_rate']:.1f} % [{100 * low:.1f}, {100 * high:.1f}]",
+        f"{s['return_mean']:.1f} ± {s['return_std']:.1f}",
+        f"{s['slack_fraction_mean']:.4f}",
+        f"{s['ripple_median']:.3f}",
+        f"{s['max_strain_mean']:.2e}",
+        f"{s['final_length_error_m_mean']:.2f}",
+    ]
+
+
+def results_table(env_id: str, summaries: dict[str, dict], seed: int) -> str:
+    """The held-out report: one row per policy, with a note on what each column averages."""
     n = next(iter(summaries.values()))["episodes"]
+    rows = [[label, *summary_cells(s)] for label, s in summaries.items()]
     lines = [
         f"### {env_id}: {n} held-out episodes (seeds {seed}..{seed + n - 1})",
         "",
-        "| policy | success [95 % CI] | return (mean ± std) | slack fraction | median ripple "
-        "| max strain | final length error [m] |",
-        "|---|---|---|---|---|---|---|",
+        markdown_table(["policy", *SUMMARY_HEADERS], rows),
     ]
-    for label, s in summaries.items():
-        low, high = s["success_ci95"]
-        lines.append(
-            f"| {label} | {100 * s['success_rate']:.1f} % [{100 * low:.1f}, {100 * high:.1f}] "
-            f"| {s['return_mean']:.1f} ± {s['return_std']:.1f} | {s['slack_fraction_mean']:.4f} "
-            f"| {s['ripple_median']:.3f} | {s['max_strain_mean']:.2e} "
-            f"| {s['final_length_error_m_mean']:.2f} |"
-        )
     lines += [
         "",
         "slack fraction: mean over episodes of the fraction of substeps with a slack "
@@ -318,7 +332,7 @@ def evaluate(
                 f"{s['ripple_median']:.3f}  length error {s['final_length_error_m_mean']:.2f} m"
             )
     agent_label = next((k for k in resolved if k not in LABELS.values()), None)
-    table = markdown_table(env_id, summaries, seed)
+    table = results_table(env_id, summaries, seed)
     (out / "results.md").write_text(table)
     plots = plot_all(out, env_id, summaries, traces, agent_label)
     result = {

@@ -46,6 +46,7 @@ import tether_env
 
 from .config import ALGOS, load_hyperparams, to_yaml
 from .run import RunSpec, train
+from .tables import markdown_table
 
 SWEEPS_DIR = Path(__file__).parent / "sweeps"
 SWEEP_FILE, RESULTS_MD, RESULTS_JSON = "sweep.yml", "results.md", "results.json"
@@ -296,16 +297,11 @@ def _number(value: float, fmt: str) -> str:
     return fmt.format(value) if math.isfinite(value) else "-"
 
 
-def markdown_table(spec: SweepSpec, rows: list[dict]) -> str:
+def results_table(spec: SweepSpec, rows: list[dict]) -> str:
     keys = sorted({k for row in rows for k in row["params"]})
     header = ["rank", "trial", "seed", *keys, "success (EvalCallback)", "return", "at step"]
     header += ["steps", "train wall [s]", "trial wall [s]", "status"]
-    lines = [
-        f"### Sweep {spec.name}: {spec.algo} on {spec.env_id}, {len(rows)} trials",
-        "",
-        "| " + " | ".join(header) + " |",
-        "|---" * len(header) + "|",
-    ]
+    cells_of_rows = []
     for i, row in enumerate(rows, 1):
         cells = [str(i), row["trial_id"], str(row["seed"])]
         cells += [_fmt(row["params"].get(k, "")) for k in keys]
@@ -313,8 +309,11 @@ def markdown_table(spec: SweepSpec, rows: list[dict]) -> str:
         cells += [_number(row["eval_timesteps"], "{}"), _number(row["timesteps"], "{}")]
         cells += [_number(row["train_wall_s"], "{:.0f}"), _number(row["trial_wall_s"], "{:.0f}")]
         cells.append(row["error"] or "ok")
-        lines.append("| " + " | ".join(cells) + " |")
-    lines += [
+        cells_of_rows.append(cells)
+    lines = [
+        f"### Sweep {spec.name}: {spec.algo} on {spec.env_id}, {len(rows)} trials",
+        "",
+        markdown_table(header, cells_of_rows),
         "",
         "success and return: the run's last EvalCallback evaluation (deterministic policy, the "
         "run's fixed EvalCallback seeds, see train/seeds.py), at the step shown. Ranked by "
@@ -328,7 +327,7 @@ def write_results(out: Path, spec: SweepSpec, rows: list[dict]) -> dict:
     best = next((r for r in rows if r["error"] is None and math.isfinite(r["success"])), None)
     summary = {"sweep": asdict(spec), "best": best, "trials": rows}
     (out / RESULTS_JSON).write_text(json.dumps(summary, indent=1, default=str))
-    (out / RESULTS_MD).write_text(markdown_table(spec, rows))
+    (out / RESULTS_MD).write_text(results_table(spec, rows))
     return summary
 
 
