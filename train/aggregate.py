@@ -20,6 +20,8 @@ from pathlib import Path
 
 import numpy as np
 
+from tether_env.figures import agg_figure
+
 from .evaluate import LABELS
 from .tables import markdown_table
 
@@ -195,12 +197,8 @@ def paired_lines(tests: list[dict]) -> list[str]:
 
 
 def plot_curves(runs: list[dict], path: Path) -> None:
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    fig, ax = plt.subplots(figsize=(6.4, 3.8))
+    fig = agg_figure((6.4, 3.8))
+    ax = fig.subplots()
     for r in runs:
         if r["curve"] is not None:
             steps, success = r["curve"]
@@ -215,7 +213,6 @@ def plot_curves(runs: list[dict], path: Path) -> None:
     ax.legend(fontsize=6, loc="lower right")
     fig.tight_layout()
     fig.savefig(path, dpi=110)
-    plt.close(fig)
 
 
 def main(argv: list[str] | None = None) -> int:

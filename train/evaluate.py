@@ -29,6 +29,7 @@ from agents.pretrained import (
     load_agent,
     pretrained_path,
 )
+from tether_env.figures import agg_figure
 from tether_env.physics.state import to_orbital_frame
 
 from .config import how_made
@@ -229,16 +230,12 @@ def plot_all(
     out: Path, env_id: str, summaries: dict, traces: dict, agent_label: str | None
 ) -> list:
     """Three PNGs: strain/length vs theta, formation path, success bars. Returns their paths."""
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
     sine = LABELS["sine"]
     other = agent_label or next((k for k in traces if k != sine), None)
     shown = [k for k in (sine, other) if k is not None and traces.get(k) is not None]
     paths = []
-    fig, axes = plt.subplots(2, 1, figsize=(9, 7), sharex=True)
+    fig = agg_figure((9, 7))
+    axes = fig.subplots(2, 1, sharex=True)
     for label in shown:
         t = traces[label].arrays()
         deg = np.degrees(t["theta"] - t["theta"][0])
@@ -253,7 +250,8 @@ def plot_all(
     fig.suptitle(f"{env_id}: strain and unstretched length, same seed")
     paths.append(_save(fig, out / "strain_length.png"))
 
-    fig, axes = plt.subplots(1, len(shown), figsize=(5 * len(shown), 5), squeeze=False)
+    fig = agg_figure((5 * len(shown), 5))
+    axes = fig.subplots(1, len(shown), squeeze=False)
     for ax, label in zip(axes[0], shown, strict=True):
         pos = traces[label].arrays()["position"]
         for i in range(3):
@@ -266,7 +264,8 @@ def plot_all(
     fig.suptitle(f"{env_id}: satellite paths in the orbital frame")
     paths.append(_save(fig, out / "formation_path.png"))
 
-    fig, ax = plt.subplots(figsize=(max(6, 1.6 * len(summaries)), 4))
+    fig = agg_figure((max(6, 1.6 * len(summaries)), 4))
+    ax = fig.subplots()
     labels = list(summaries)
     rates = np.array([100 * summaries[k]["success_rate"] for k in labels])
     ci = np.array(
@@ -293,9 +292,6 @@ def plot_all(
 def _save(fig, path: Path) -> Path:
     fig.tight_layout()
     fig.savefig(path, dpi=110)
-    import matplotlib.pyplot as plt
-
-    plt.close(fig)
     return path
 
 

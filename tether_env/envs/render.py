@@ -1,4 +1,5 @@
-"""Headless ``rgb_array`` rendering of a formation (matplotlib Agg).
+"""Headless ``rgb_array`` rendering of a formation (a matplotlib ``Figure`` on its own Agg canvas:
+no ``pyplot``, the user's backend is left alone).
 
 Left: the triangle in the orbital plane (along-track horizontal, local vertical up, with an arrow
 for the local vertical), tethers coloured by strain, slack tethers drawn dashed in red. Right:
@@ -10,15 +11,12 @@ from __future__ import annotations
 import math
 
 import matplotlib
+import numpy as np
 
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
-from matplotlib.backends.backend_agg import FigureCanvasAgg  # noqa: E402
-
-from ..physics.state import to_orbital_frame  # noqa: E402
-from ..physics.topology import TETHER_ENDS, tether_strains  # noqa: E402
-from . import core  # noqa: E402
+from ..figures import agg_figure
+from ..physics.state import to_orbital_frame
+from ..physics.topology import TETHER_ENDS, tether_strains
+from . import core
 
 FRAME_SIZE_IN = (6.4, 3.6)
 FRAME_DPI = 100
@@ -49,21 +47,18 @@ def render_frame(batch, i: int) -> np.ndarray:
     core.unstretched_lengths(batch.prm[i], batch.ctrl[i], theta, lengths, rates)
     strain = np.empty(3)
     tether_strains(batch.pos[i], lengths, strain)
-    fig = plt.figure(figsize=FRAME_SIZE_IN, dpi=FRAME_DPI)
-    canvas = FigureCanvasAgg(fig)
+    fig = agg_figure(FRAME_SIZE_IN, FRAME_DPI)
     ax, bars = fig.add_axes((0.02, 0.05, 0.55, 0.88)), fig.add_axes((0.68, 0.15, 0.28, 0.7))
     _draw_formation(ax, xy, strain)
     _draw_bars(bars, strain)
     phase = float(batch.obs[i, core.O.phase])
     fig.suptitle(f"theta = {math.degrees(theta):7.1f} deg   phase = {phase:4.2f}", fontsize=10)
-    canvas.draw()
-    frame = np.asarray(canvas.buffer_rgba())[..., :3].copy()
-    plt.close(fig)
-    return frame
+    fig.canvas.draw()
+    return np.asarray(fig.canvas.buffer_rgba())[..., :3].copy()
 
 
 def _draw_formation(ax, xy: np.ndarray, strain: np.ndarray) -> None:
-    cmap = plt.get_cmap(STRAIN_CMAP)
+    cmap = matplotlib.colormaps[STRAIN_CMAP]
     top = max(float(np.max(strain)), 1e-12)
     for j, (a, b) in enumerate(TETHER_ENDS):
         if strain[j] <= 0.0:

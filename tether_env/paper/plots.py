@@ -7,6 +7,7 @@ from pathlib import Path
 
 import numpy as np
 
+from ..figures import agg_figure
 from .studies import MASS_MARGIN, TWO_PI
 
 
@@ -114,19 +115,13 @@ def plot_eccentricity(data: dict, path: Path) -> None:
 
 
 def _figure(rows: int, title: str):
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    fig, axes = plt.subplots(rows, 1, figsize=(9, 2.6 * rows), sharex=True)
+    fig = agg_figure((9, 2.6 * rows))
+    axes = fig.subplots(rows, 1, sharex=True)
     fig.suptitle(title)
     return fig, np.atleast_1d(axes)
 
 
 def _label(axes, ylabels: Sequence[str], path: Path, xlabel: str | None = "true anomaly [deg]"):
-    import matplotlib.pyplot as plt
-
     for ax, ylabel in zip(axes, ylabels, strict=False):
         ax.set_ylabel(ylabel)
         ax.grid(alpha=0.3)
@@ -136,4 +131,3 @@ def _label(axes, ylabels: Sequence[str], path: Path, xlabel: str | None = "true 
     fig = axes[0].figure
     fig.tight_layout()
     fig.savefig(path, dpi=90)
-    plt.close(fig)
