@@ -17,21 +17,28 @@ RETRIEVE = {
 SOFT = {"stiffness_m": 1e6, "control_interval_deg": 1.0, "spin_rate_error_scale": 1e-2}
 STIFF = {"stiffness_m": 1e8, "control_interval_deg": 0.1, "spin_rate_error_scale": 1e-3}
 
-V0_KWARGS = {
+TASKS = {
     "Deploy": {**SOFT, **DEPLOY},
     "Retrieve": {**SOFT, **RETRIEVE},
     "DeployStiff": {**STIFF, **DEPLOY},
     "RetrieveStiff": {**STIFF, **RETRIEVE},
 }
-# v1: same dynamics, scenarios and action; the v1 reward, termination and observation (see the
-# env docstring's Version History). v0 stays registered unchanged so its results reproduce.
-V1 = {"version": 1, "phase_per_step_rad": 0.8}
+# Every version has the same dynamics, scenarios, action and success; the reward, termination and
+# observations are the version's (``tether_env.envs.tasks``; the env docstring's Version History).
+# Released versions stay registered unchanged so their results reproduce; each pins its version and
+# integration step rather than taking the class defaults (the newest version).
+VERSION_KWARGS = {
+    2: {"version": 2, "phase_per_step_rad": 0.8},
+    1: {"version": 1, "phase_per_step_rad": 0.8},
+    0: {"version": 0, "phase_per_step_rad": 0.5},
+}
 ENV_KWARGS = {
-    **{f"tether_env/{name}-v1": {**kwargs, **V1} for name, kwargs in V0_KWARGS.items()},
-    **{f"tether_env/{name}-v0": dict(kwargs) for name, kwargs in V0_KWARGS.items()},
+    f"tether_env/{name}-v{version}": {**kwargs, **extra}
+    for version, extra in VERSION_KWARGS.items()
+    for name, kwargs in TASKS.items()
 }
 ENV_IDS = tuple(ENV_KWARGS)
-DEFAULT_ENV_ID = "tether_env/Deploy-v1"
+DEFAULT_ENV_ID = "tether_env/Deploy-v2"
 
 
 def register_envs() -> None:

@@ -17,8 +17,9 @@ from ..physics import (
 from ..physics.frames import KINEMATICS, formation_kinematics
 from ..physics.kernel import N_STATS
 from ..physics.topology import inertia_sum
-from . import core
+from . import core, tasks
 from .config import Scenario, TaskConfig
+from .tasks.common import final_length_error
 
 KIN = KINEMATICS.index
 
@@ -54,6 +55,7 @@ class EpisodeBatch:
     time: np.ndarray
     theta: np.ndarray
     prm: np.ndarray
+    wts: np.ndarray
     ctrl: np.ndarray
     tally: np.ndarray
     istats: np.ndarray
@@ -74,6 +76,7 @@ class EpisodeBatch:
             self.time,
             self.theta,
             self.prm,
+            self.wts,
             self.ctrl,
             self.tally,
             self.istats,
@@ -93,6 +96,10 @@ class EpisodeBatch:
             time=np.zeros(n),
             theta=np.zeros(n),
             prm=np.zeros((n, core.N_PRM)),
+            wts=np.tile(
+                tasks.task_weights_row(task.version, task.reward, task.control_interval_deg),
+                (n, 1),
+            ),
             ctrl=np.zeros((n, core.N_CTRL)),
             tally=np.zeros((n, core.N_TALLY)),
             istats=np.zeros((n, N_STATS)),
@@ -108,6 +115,7 @@ class EpisodeBatch:
     def reset_row(self, i: int, scenario: Scenario, task: TaskConfig) -> None:
         """Load ``scenario`` into row ``i`` and compute its first observation."""
         params, state = initial_state(scenario, task.damping)
+        self._fit_ripple_history(episode_steps(scenario, task))
         self.pos[i] = state.position_m
         self.vel[i] = state.velocity
         self.time[i] = state.time
@@ -119,15 +127,26 @@ class EpisodeBatch:
         self.parts[i] = 0.0
         self.codes[i] = core.END_NONE
         self.scenarios[i] = scenario
-        core.observe_row(
+        finite = core.observe_row(
             self.pos[i],
             self.vel[i],
             self.theta[i],
             self.prm[i],
+            self.wts[i],
             self.ctrl[i],
             self.work[i],
             self.obs[i],
         )
+        if not finite:
+            raise FloatingPointError(f"the initial observation of {scenario!r} is not finite")
+
+    def _fit_ripple_history(self, steps: int) -> None:
+        """Grow the per-step ripple history (for the episode's median ripple) to ``steps`` + 1
+        entries; reset options and curricula can lengthen episodes beyond the task's range."""
+        if self.ripple_hist.shape[1] <= steps:
+            grown = np.zeros((self.ripple_hist.shape[0], steps + 1))
+            grown[:, : self.ripple_hist.shape[1]] = self.ripple_hist
+            self.ripple_hist = grown
 
     def step(self, action: np.ndarray, active: np.ndarray, parallel: bool) -> None:
         """Advance the ``active`` rows by one control interval (in place)."""
@@ -139,7 +158,7 @@ class EpisodeBatch:
         prm, tally, T = self.prm[i], self.tally[i], core.T
         lengths, rates = np.empty(3), np.empty(3)
         core.unstretched_lengths(prm, self.ctrl[i], self.theta[i], lengths, rates)
-        err_m, err_rel, within = core.final_length_error(prm, lengths)
+        err_m, err_rel, within = final_length_error(prm, lengths)
         steps = int(tally[T.steps])
         code = int(self.codes[i])
         kin = np.empty(KINEMATICS.size)
@@ -169,13 +188,19 @@ class EpisodeBatch:
         }
 
 
-REWARD_REFERENCE_INTERVAL_DEG = 1.0
+def _steps(duration_orbits: float, task: TaskConfig) -> int:
+    orbits = duration_orbits + task.settle_orbits
+    return int(math.ceil(orbits * 360.0 / task.control_interval_deg)) + 1
 
 
 def max_episode_steps(task: TaskConfig) -> int:
-    """Upper bound on control steps per episode for ``task``."""
-    orbits = task.duration_orbits_range[1] + task.settle_orbits
-    return int(math.ceil(orbits * 360.0 / task.control_interval_deg)) + 1
+    """Upper bound on control steps per episode for ``task``'s scenario range."""
+    return _steps(task.duration_orbits_range[1], task)
+
+
+def episode_steps(scenario: Scenario, task: TaskConfig) -> int:
+    """Upper bound on the control steps of one episode of ``scenario``."""
+    return _steps(scenario.duration_orbits, task)
 
 
 def row_constants(scenario: Scenario, task: TaskConfig, params: FormationParams) -> np.ndarray:
@@ -198,10 +223,6 @@ def row_constants(scenario: Scenario, task: TaskConfig, params: FormationParams)
         params, shortest, max(abs(scenario.spin_rate), abs(final_spin)), task.phase_per_step_rad
     )
     mu = params.mu
-    w = task.reward
-    # per-step terms are rates per degree of true anomaly, so returns do not depend on the
-    # control interval (1 deg soft, 0.1 deg stiff)
-    per_step = task.control_interval_deg / REWARD_REFERENCE_INTERVAL_DEG
     values = {
         "e": params.eccentricity,
         "mu": mu,
@@ -224,19 +245,6 @@ def row_constants(scenario: Scenario, task: TaskConfig, params: FormationParams)
         "length_tolerance": task.success_length_tolerance,
         "inertia0": inertia_sum(mu, li),
         "slope_mode": 1.0 if task.action_mode == "value_slope" else 0.0,
-        # v1 ends the episode at the first slack substep: its slack weight is a one-off penalty
-        "w_slack": w.slack if task.version >= 1 else w.slack * per_step,
-        "w_ripple": w.ripple * per_step,
-        "w_track": w.tracking * per_step,
-        "w_effort": w.effort * per_step,
-        "w_length": w.final_length,
-        "w_collapse": w.collapse,
-        "w_success": w.success,
-        "version": task.version,
-        "w_alive": w.alive * per_step,
-        "ripple_cap": w.ripple_cap,
-        "w_saturation": w.saturation * per_step,
-        "w_tolerance": w.tolerance,
     }
     row = np.zeros(core.N_PRM)
     for name in core.PRM:

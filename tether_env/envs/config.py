@@ -10,74 +10,12 @@ import numpy as np
 from .. import _validation as check
 from ..analysis import critical_spin_rate
 from ..physics.simulate import check_phase_per_step
+from .tasks import NEWEST_VERSION, TASK_VERSIONS, RewardWeights, task_module
 
 ACTION_MODES = ("hold", "value_slope")
-
-
-TASK_VERSIONS = (0, 1)
-
-
-@dataclass(frozen=True)
-class RewardWeights:
-    """Weights of the reward terms (see the env docstring for the formula of each task version).
-
-    v0 (``RewardWeights()``). Per step: ``slack`` x fraction of substeps with a slack tether,
-    ``ripple`` x mean relative strain ripple, ``tracking`` x mean |length offset| / offset limit,
-    ``effort`` x mean action^2. At the episode end: ``final_length`` x max relative final-length
-    error (of |l_f - l_i|), ``collapse`` if the formation collapsed, ``success`` added on success.
-
-    v1 (``RewardWeights.for_version(1)``). Per step: ``alive`` - ``ripple`` x min(rho,
-    ``ripple_cap``) / ``ripple_cap`` - ``effort`` x mean action^2 - ``saturation`` x mean |action -
-    applied rate / U| (the part the offset limit cancelled) - ``final_length`` x the increase of the
-    mean relative length offset (a telescoping form of the final-length error) - ``tolerance`` x
-    the increase of mean_j min(1, |o_j| / (tolerance x l_f,j)) (the success tolerance as a ramp,
-    also telescoping). The first slack substep ends the episode with - ``slack``; any other failure
-    with - ``collapse``; ``success`` is added on success. ``tracking`` is unused in v1.
-    """
-
-    slack: float = 1.0
-    ripple: float = 0.05
-    tracking: float = 0.02
-    effort: float = 0.01
-    final_length: float = 300.0
-    collapse: float = 100.0
-    success: float = 50.0
-    alive: float = 0.0
-    ripple_cap: float = 1.0
-    saturation: float = 0.0
-    tolerance: float = 0.0
-
-    def __post_init__(self) -> None:
-        for f in fields(self):
-            value = check.finite_float(f"reward.{f.name}", getattr(self, f.name))
-            if value < 0:
-                raise ValueError(f"reward.{f.name} must be >= 0, got {value!r}")
-        check.positive_float("reward.ripple_cap", self.ripple_cap)
-
-    @classmethod
-    def for_version(cls, version: int, **overrides: float) -> RewardWeights:
-        """The default weights of task ``version`` with ``overrides`` applied."""
-        base = V1_REWARD if version >= 1 else {}
-        return cls(**{**base, **overrides})
-
-
-# v1 defaults, per degree of true anomaly for the per-step terms. alive >= ripple + effort + 2
-# saturation makes every step's reward >= 0 before the length term, so ending an episode early never
-# pays; slack >= final_length x offset_limit_fraction + tolerance makes failing worse than any
-# length error still to come.
-V1_REWARD = {
-    "alive": 0.2,
-    "ripple": 0.05,
-    "ripple_cap": 1.0,
-    "effort": 0.02,
-    "saturation": 0.05,
-    "tracking": 0.0,
-    "final_length": 300.0,
-    "tolerance": 100.0,
-    "slack": 200.0,
-    "collapse": 200.0,
-    "success": 50.0,
-}
+# The largest eccentricity a scenario may have (the Kepler solver and the step-size rule are
+# validated up to it); ``eccentricity_range`` is refused at construction beyond it.
+MAX_ECCENTRICITY = 0.9
 
 
 @dataclass(frozen=True)
@@ -105,9 +43,9 @@ class TaskConfig:
     action_mode: str = "hold"
     max_out_of_plane_deg: float = 30.0
     success_length_tolerance: float = 0.01
-    phase_per_step_rad: float = 0.5
+    phase_per_step_rad: float = 0.8
     damping: float = 0.0
-    version: int = 0
+    version: int = NEWEST_VERSION
     reward: RewardWeights | dict | None = None
 
     def __post_init__(self) -> None:
@@ -127,8 +65,10 @@ class TaskConfig:
             raise ValueError(
                 f"duration_orbits_range must be > 0, got {self.duration_orbits_range!r}"
             )
-        check.in_range("eccentricity_range[1]", self.eccentricity_range[1], 0.0, 1.0)
-        check.in_range("eccentricity_range[0]", self.eccentricity_range[0], 0.0, 1.0)
+        for k in (0, 1):
+            check.in_range(
+                f"eccentricity_range[{k}]", self.eccentricity_range[k], 0.0, MAX_ECCENTRICITY
+            )
         for name in (
             "settle_orbits",
             "control_interval_deg",
@@ -153,15 +93,33 @@ class TaskConfig:
         check.in_range("mass_ratio_spread", self.mass_ratio_spread, 0.0, 1.0 / 6.0)
         if self.action_mode not in ACTION_MODES:
             raise ValueError(f"action_mode must be one of {ACTION_MODES}, got {self.action_mode!r}")
-        if self.version not in TASK_VERSIONS:
+        if isinstance(self.version, bool) or self.version not in TASK_VERSIONS:
             raise ValueError(f"version must be one of {TASK_VERSIONS}, got {self.version!r}")
+        object.__setattr__(self, "version", int(self.version))
         if self.reward is None:
             object.__setattr__(self, "reward", RewardWeights.for_version(self.version))
         elif not isinstance(self.reward, RewardWeights):
             reward = RewardWeights.for_version(self.version, **dict(self.reward))
             object.__setattr__(self, "reward", reward)
-        if self.version >= 1:
-            _check_v1_reward(self.reward, self.offset_limit_fraction)
+        task_module(self.version).check_weights(self.reward, self.offset_limit_fraction)
+        self._check_spin_above_critical()
+
+    def _check_spin_above_critical(self) -> None:
+        """Every drawable spin exceeds the critical spin (Eq 54) of every drawable mass ratio."""
+        worst = max(
+            critical_spin_rate((mu1, 0.5 * (1.0 - mu1), 0.5 * (1.0 - mu1)))
+            for mu1 in (
+                1.0 / 3.0 - self.mass_ratio_spread,
+                1.0 / 3.0,
+                1.0 / 3.0 + self.mass_ratio_spread,
+            )
+        )
+        if self.spin_rate_range[0] <= worst:
+            raise ValueError(
+                f"spin_rate_range must lie above the critical spin {worst:.4f} (paper Eq 54) of "
+                f"every mass ratio mu_1 = 1/3 +- mass_ratio_spread={self.mass_ratio_spread!r}, "
+                f"got {self.spin_rate_range!r}"
+            )
 
     @property
     def control_interval_rad(self) -> float:
@@ -172,30 +130,14 @@ class TaskConfig:
         return 3 if self.action_mode == "hold" else 6
 
 
-def _check_v1_reward(w: RewardWeights, offset_limit_fraction: float) -> None:
-    """The v1 reward's guarantees (surviving never scores below failing) hold for ``w``."""
-    worst_step = w.ripple + w.effort + 2.0 * w.saturation
-    if w.alive < worst_step:
-        raise ValueError(
-            f"reward.alive must be >= reward.ripple + reward.effort + 2 reward.saturation = "
-            f"{worst_step!r} in task version 1 (every step's reward stays >= 0), got {w.alive!r}"
-        )
-    worst_length = w.final_length * offset_limit_fraction + w.tolerance
-    for name in ("slack", "collapse"):
-        if getattr(w, name) < worst_length:
-            raise ValueError(
-                f"reward.{name} must be >= reward.final_length x offset_limit_fraction + "
-                f"reward.tolerance = "
-                f"{worst_length!r} in task version 1 (failing costs more than any length error), "
-                f"got {getattr(w, name)!r}"
-            )
-
-
 def _check_range(name: str, value) -> None:
     try:
-        low, high = (check.finite_float(name, v) for v in value)
+        pair = [check.finite_float(name, v) for v in value]
     except TypeError as exc:
         raise ValueError(f"{name} must be a (low, high) pair, got {value!r}") from exc
+    if len(pair) != 2:
+        raise ValueError(f"{name} must be a (low, high) pair, got {len(pair)} values: {value!r}")
+    low, high = pair
     if low > high:
         raise ValueError(f"{name} must have low <= high, got {value!r}")
 
@@ -302,7 +244,7 @@ def validate_scenario(values: dict, task: TaskConfig) -> Scenario:
     return Scenario(
         spin_rate=spin,
         duration_orbits=check.positive_float("duration_orbits", values["duration_orbits"]),
-        eccentricity=check.in_range("eccentricity", values["eccentricity"], 0.0, 0.9),
+        eccentricity=check.in_range("eccentricity", values["eccentricity"], 0.0, MAX_ECCENTRICITY),
         out_of_plane_rate=_pair("out_of_plane_rate", values["out_of_plane_rate"]),
         tilt_deg=tilt,
         spin_rate_error=_pair("spin_rate_error", values["spin_rate_error"]),

@@ -1,0 +1,73 @@
+"""Task version 1 (frozen): bounded per-step terms, a telescoping length term, and the first slack
+substep ends the episode.
+
+Per step: alive - capped ripple - effort - saturation - (L_k+1 - L_k), L the length potential
+(:func:`common.length_potential`, paid when the offset is made and kept at any end). The first
+slack substep ends the episode with - w_slack; any other failure costs - w_collapse; success adds
+w_success. Observations add the breathing-mode phase plane (its rate in d/d theta units).
+"""
+
+from __future__ import annotations
+
+from numba import njit
+
+from ..rows import END_HORIZON, END_NONE, END_NONFINITE, END_SLACK, R
+from .common import BREATHING_FIELDS, bounded_per_step, length_potential, succeeded
+from .weights import RewardWeights, W
+
+VERSION = 1
+# Per degree of true anomaly for the per-step terms. alive >= ripple + effort + 2 saturation makes
+# every step's reward >= 0 before the length term, so ending an episode early never pays;
+# slack, collapse >= final_length x offset_limit_fraction + tolerance makes failing worse than
+# any length error still to come.
+DEFAULT_WEIGHTS = {
+    "alive": 0.2,
+    "ripple": 0.05,
+    "ripple_cap": 1.0,
+    "effort": 0.02,
+    "saturation": 0.05,
+    "tracking": 0.0,
+    "final_length": 300.0,
+    "tolerance": 100.0,
+    "slack": 200.0,  # a one-off penalty: the first slack substep ends the episode
+    "collapse": 200.0,
+    "success": 50.0,
+}
+PER_STEP = ("alive", "ripple", "tracking", "effort", "saturation")
+OBS_FIELDS = BREATHING_FIELDS
+ENDS_AT_SLACK = True
+
+
+def check_weights(w: RewardWeights, offset_limit_fraction: float) -> None:
+    """The v1 reward's guarantees (surviving never scores below failing) hold for ``w``."""
+    worst_step = w.ripple + w.effort + 2.0 * w.saturation
+    if w.alive < worst_step:
+        raise ValueError(
+            f"reward.alive must be >= reward.ripple + reward.effort + 2 reward.saturation = "
+            f"{worst_step!r} in task version 1 (every step's reward stays >= 0), got {w.alive!r}"
+        )
+    worst_length = w.final_length * offset_limit_fraction + w.tolerance
+    for name in ("slack", "collapse"):
+        if getattr(w, name) < worst_length:
+            raise ValueError(
+                f"reward.{name} must be >= reward.final_length x offset_limit_fraction + "
+                f"reward.tolerance = "
+                f"{worst_length!r} in task version 1 (failing costs more than any length error), "
+                f"got {getattr(w, name)!r}"
+            )
+
+
+@njit(cache=True, error_model="numpy")
+def reward_parts(wts, prm, ctrl, tally, istats, action, ripple, lengths, code, before, work, parts):
+    """Signed reward terms of this step; ``before`` is L at the start of the step."""
+    bounded_per_step(wts, prm, ctrl, action, ripple, parts)
+    if code == END_NONFINITE:
+        parts[R.collapse] = -wts[W.collapse]
+        return
+    parts[R.final_length] = -(length_potential(wts, prm, ctrl) - before)
+    if code == END_SLACK:
+        parts[R.slack] = -wts[W.slack]
+    elif code != END_NONE and code != END_HORIZON:
+        parts[R.collapse] = -wts[W.collapse]
+    elif succeeded(prm, tally, lengths, code):
+        parts[R.success] = wts[W.success]

@@ -1,0 +1,118 @@
+"""Task version 2: a reward along which a learner started at the zero action (the sine law) is
+pulled towards the solution.
+
+Per step k (per-step weights per degree of true anomaly):
+
+    r_k = w_alive - w_ripple min(rho, rho_cap)/rho_cap - w_effort mean(a^2)
+          - w_saturation mean_j |a_j - u_j/U| - w_slack f_slack - w_slack_depth d/(1 + d)
+          + F_k,
+
+with f_slack the fraction of the interval's substeps with a slack tether, d = max(0, -min_j
+min-strain over the interval) / eps_bar the depth of the slack in units of the steady-spin strain
+(0 while taut), and F_k = Phi_k+1 - Phi_k the length shaping, Phi = -L (the v1 length potential)
+and Phi = 0 at a failure terminal. A failure (collapse, out-of-plane, length, non-finite) costs
+- w_collapse; success adds w_success at the horizon. Episodes do not end at slack.
+
+Why the graded slack signal cannot be gamed by failing earlier:
+
+* The episode runs on through a slack event, so every interval of it pays its own depth and
+  duration, each measured over all of its substeps. In v1 the first slack substep ended the
+  episode, so the depth reached depended on where in the interval the slack began, and slackening
+  late in an interval hid most of it; here nothing is cut off.
+* Every per-step term is bounded and w_alive >= w_ripple + w_effort + 2 w_saturation + w_slack +
+  w_slack_depth, so each step's reward before the shaping is >= 0: a step survived never scores
+  below the step not lived.
+* The shaping nets to zero on a failed episode (Phi = 0 at a failure terminal) and to - L_final
+  >= -(w_final_length o_max/|l_f - l_i| + w_tolerance) on one that reaches the horizon, and
+  w_collapse >= that bound + w_alive (the most a failing step can still earn). So from any state,
+  surviving to the horizon scores more than failing at any later step: ending an episode early
+  never avoids a slack penalty for less than it costs.
+* Potential-based shaping (Ng, Harada & Russell 1999) changes no optimum: the length term only
+  moves the final-length penalty to the step at which the offset is made.
+"""
+
+from __future__ import annotations
+
+from numba import njit
+
+from ...physics.kernel import S
+from ..rows import END_HORIZON, END_NONE, END_NONFINITE, RW, R
+from .common import BREATHING_FIELDS, bounded_per_step, length_potential, succeeded
+from .weights import RewardWeights, W
+
+VERSION = 2
+DEFAULT_WEIGHTS = {
+    "ripple": 0.05,
+    "ripple_cap": 1.0,
+    "effort": 0.02,
+    "saturation": 0.05,
+    "slack": 2.0,
+    "slack_depth": 20.0,
+    "alive": 22.2,
+    "tracking": 0.0,
+    "final_length": 300.0,
+    "tolerance": 100.0,
+    "collapse": 250.0,
+    "success": 50.0,
+}
+PER_STEP = ("alive", "ripple", "tracking", "effort", "saturation", "slack", "slack_depth")
+OBS_FIELDS = BREATHING_FIELDS
+ENDS_AT_SLACK = False
+
+
+def worst_step_cost(w: RewardWeights) -> float:
+    """The largest per-step cost before the shaping (per degree of true anomaly)."""
+    return w.ripple + w.effort + 2.0 * w.saturation + w.slack + w.slack_depth
+
+
+def worst_length_penalty(w: RewardWeights, offset_limit_fraction: float) -> float:
+    """The largest final-length penalty L_final an episode can end with."""
+    return w.final_length * offset_limit_fraction + w.tolerance
+
+
+def check_weights(w: RewardWeights, offset_limit_fraction: float) -> None:
+    """The v2 guarantees (see the module docstring) hold for ``w``."""
+    if w.alive < worst_step_cost(w):
+        raise ValueError(
+            f"reward.alive must be >= reward.ripple + reward.effort + 2 reward.saturation + "
+            f"reward.slack + reward.slack_depth = {worst_step_cost(w)!r} in task version 2 "
+            f"(every step's reward before the shaping stays >= 0), got {w.alive!r}"
+        )
+    bound = worst_length_penalty(w, offset_limit_fraction) + w.alive
+    if w.collapse < bound:
+        raise ValueError(
+            f"reward.collapse must be >= reward.final_length x offset_limit_fraction + "
+            f"reward.tolerance + reward.alive = {bound!r} in task version 2 (failing costs more "
+            f"than any length error and any step), got {w.collapse!r}"
+        )
+
+
+@njit(cache=True, error_model="numpy")
+def slack_depth(istats, work):
+    """d = max(0, -min_j min-strain) / eps_bar over the interval (0 while taut or unobserved)."""
+    mean_ss = work[RW.mean_steady_strain]
+    lowest = min(istats[S.min_strain], istats[S.min_strain + 1], istats[S.min_strain + 2])
+    if not mean_ss > 0.0 or not lowest < 0.0:
+        return 0.0
+    return -lowest / mean_ss
+
+
+@njit(cache=True, error_model="numpy")
+def reward_parts(wts, prm, ctrl, tally, istats, action, ripple, lengths, code, before, work, parts):
+    """Signed reward terms of this step; ``before`` is L at the start of the step."""
+    bounded_per_step(wts, prm, ctrl, action, ripple, parts)
+    if code == END_NONFINITE:  # no state to measure: the step is a failure, the shaping is undone
+        parts[R.final_length] = before
+        parts[R.collapse] = -wts[W.collapse]
+        return
+    evals = max(istats[S.evals], 1.0)
+    parts[R.slack] = -wts[W.slack] * istats[S.slack_evals] / evals
+    depth = slack_depth(istats, work)
+    parts[R.slack_depth] = -wts[W.slack_depth] * depth / (1.0 + depth)
+    if code == END_NONE or code == END_HORIZON:
+        parts[R.final_length] = -(length_potential(wts, prm, ctrl) - before)
+        if succeeded(prm, tally, lengths, code):
+            parts[R.success] = wts[W.success]
+    else:  # a failure terminal: Phi = 0, so the shaping gives back what it charged
+        parts[R.final_length] = before
+        parts[R.collapse] = -wts[W.collapse]
