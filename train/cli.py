@@ -41,8 +41,8 @@ def parser() -> argparse.ArgumentParser:
         "--timesteps",
         type=int,
         default=None,
-        help="env steps to train (None: n_timesteps of the config); with --resume, "
-        "the number of additional steps",
+        help="env steps to train (None: n_timesteps of the config); not with --resume, which "
+        "trains to the budget of the run's config.yml",
     )
     p.add_argument(
         "--seed",
@@ -64,7 +64,8 @@ def parser() -> argparse.ArgumentParser:
         "--resume",
         default=None,
         metavar="RUN_DIR",
-        help="continue training the model in RUN_DIR (its config is reused)",
+        help="continue the interrupted run in RUN_DIR from its latest checkpoint (model and "
+        "VecNormalize statistics) up to its budget (its config is reused)",
     )
     p.add_argument(
         "--out",

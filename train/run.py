@@ -7,7 +7,8 @@ Run directory layout (``RUN_DIR``)::
     run.json              seed, git revision, library versions, seed ranges, wall time
     model.zip             final model            vecnormalize.pkl / .json  its obs statistics
     best_model.zip        EvalCallback's best    evaluations.npz           EvalCallback results
-    checkpoints/          periodic model + VecNormalize checkpoints
+    checkpoints/          periodic model + VecNormalize checkpoints (``--resume`` starts from
+                          the latest one, or from model.zip, and trains to the budget)
     tb/                   TensorBoard logs
     report/               held-out evaluation vs the baselines (results.md, results.json, *.png)
 """
@@ -15,6 +16,7 @@ Run directory layout (``RUN_DIR``)::
 from __future__ import annotations
 
 import json
+import re
 import shlex
 import subprocess
 import sys
@@ -34,6 +36,7 @@ from stable_baselines3.common.callbacks import (
 from stable_baselines3.common.noise import NormalActionNoise
 from stable_baselines3.common.vec_env import VecNormalize, unwrap_vec_normalize
 
+from agents.pretrained import stats_for
 from tether_env import DEFAULT_ENV_ID
 
 from . import bc
@@ -60,7 +63,8 @@ DEFAULTS = {
     "save_freq": 1_000_000,
     "report_episodes": 200,
 }
-MODEL_FILE, STATS_FILE, STATS_JSON = "model.zip", "vecnormalize.pkl", "vecnormalize.json"
+MODEL_FILE = "model.zip"
+CHECKPOINT_NAME = re.compile(r"model_(\d+)_steps\.zip")
 
 
 @dataclass
@@ -267,8 +271,9 @@ class TaskCurriculum(BaseCallback):
 
 
 class ProgressLines(BaseCallback):
-    """A line every ``interval_s`` seconds (steps, steps/s, the latest EvalCallback success): the
-    progress display when stdout is not a terminal (a log file, CI), where a bar shows nothing."""
+    """A line every ``interval_s`` seconds (steps of the run's budget ``total``, steps/s, the latest
+    EvalCallback success): the progress display when stdout is not a terminal (a log file, CI),
+    where a bar shows nothing."""
 
     def __init__(self, total: int, interval_s: float = 30.0, evaluator=None, stream=None) -> None:
         super().__init__()
@@ -289,8 +294,8 @@ class ProgressLines(BaseCallback):
         return True
 
     def line(self, now: float) -> str:
-        done = self.num_timesteps - self._steps0
-        rate = done / max(now - self._start, 1e-9)
+        done = self.num_timesteps
+        rate = (done - self._steps0) / max(now - self._start, 1e-9)
         successes = getattr(self.evaluator, "evaluations_successes", None) or []
         latest = f"{100 * np.mean(successes[-1]):.1f} %" if successes else "none yet"
         return (
@@ -299,7 +304,11 @@ class ProgressLines(BaseCallback):
         )
 
 
-def callbacks(config: dict, env, run_dir: Path, progress_lines: bool = False) -> CallbackList:
+def callbacks(
+    config: dict, env, run_dir: Path, progress_lines: bool = False, resumed_at: int = 0
+) -> CallbackList:
+    """EvalCallback, checkpoints and the configured extras; ``resumed_at`` (env steps of the
+    model a resume starts from) keeps the EvalCallback history up to that step."""
     hp = config["hyperparams"]
     run, _ = split(hp)
     n_envs = hp["n_envs"]
@@ -312,17 +321,20 @@ def callbacks(config: dict, env, run_dir: Path, progress_lines: bool = False) ->
     )
     per_env = lambda steps: max(1, int(steps) // n_envs)  # noqa: E731 - SB3 counts calls
     (run_dir / "checkpoints").mkdir(parents=True, exist_ok=True)
+    evaluator = EvalCallback(
+        eval_env,
+        n_eval_episodes=hp["n_eval_episodes"],
+        eval_freq=per_env(hp["eval_freq"]),
+        log_path=str(run_dir),
+        best_model_save_path=str(run_dir),
+        deterministic=True,
+        verbose=0,
+        callback_on_new_best=StatsOnNewBest(run_dir),
+    )
+    if resumed_at:
+        restore_eval_history(evaluator, run_dir / "evaluations.npz", resumed_at)
     cbs = [
-        EvalCallback(
-            eval_env,
-            n_eval_episodes=hp["n_eval_episodes"],
-            eval_freq=per_env(hp["eval_freq"]),
-            log_path=str(run_dir),
-            best_model_save_path=str(run_dir),
-            deterministic=True,
-            verbose=0,
-            callback_on_new_best=StatsOnNewBest(run_dir),
-        ),
+        evaluator,
         CheckpointCallback(per_env(hp["save_freq"]), str(run_dir / "checkpoints"), "model"),
         StatsCheckpoint(per_env(hp["save_freq"]), run_dir / "checkpoints"),
     ]
@@ -331,8 +343,25 @@ def callbacks(config: dict, env, run_dir: Path, progress_lines: bool = False) ->
     if hp.get("curriculum"):
         cbs.append(TaskCurriculum(hp["curriculum"]))
     if progress_lines:
-        cbs.append(ProgressLines(hp["n_timesteps"], evaluator=cbs[0]))
+        cbs.append(ProgressLines(hp["n_timesteps"], evaluator=evaluator))
     return CallbackList(cbs)
+
+
+def restore_eval_history(evaluator: EvalCallback, path: Path, upto: int) -> None:
+    """Reload the EvalCallback results of ``path`` up to env step ``upto`` (the resumed
+    checkpoint), so the resumed callback appends to them and its best-model bar is their best
+    mean return; later results (after the checkpoint, from the interrupted attempt) are dropped."""
+    if not path.is_file():
+        return
+    data = np.load(path)
+    keep = [i for i, t in enumerate(data["timesteps"]) if t <= upto]
+    evaluator.evaluations_timesteps = [int(data["timesteps"][i]) for i in keep]
+    evaluator.evaluations_results = [data["results"][i].tolist() for i in keep]
+    evaluator.evaluations_length = [data["ep_lengths"][i].tolist() for i in keep]
+    if "successes" in data:
+        evaluator.evaluations_successes = [data["successes"][i].tolist() for i in keep]
+    if keep:
+        evaluator.best_mean_reward = max(float(np.mean(r)) for r in evaluator.evaluations_results)
 
 
 def append_command(run_dir: Path, argv: list[str] | None = None) -> None:
@@ -381,18 +410,25 @@ def update_metadata(run_dir: Path, config: dict, **extra) -> dict:
 
 
 def train(spec: RunSpec, resume: str | None = None, argv: list[str] | None = None) -> Path:
-    """Train (or resume) a run; returns its directory."""
+    """Train a run, or resume an interrupted one up to its budget; returns its directory."""
     th.set_num_threads(1)
     if resume:
         run_dir = Path(resume)
         config = load_run_config(run_dir)
         if spec.timesteps is not None:
-            config["hyperparams"]["n_timesteps"] = int(spec.timesteps)
+            raise ValueError(
+                f"--timesteps with --resume: a resumed run trains to the budget of its "
+                f"config.yml ({config['hyperparams']['n_timesteps']} steps)"
+            )
+        checkpoint, done = latest_checkpoint(run_dir)
+        if done >= config["hyperparams"]["n_timesteps"]:
+            raise ValueError(f"{run_dir} is finished: {checkpoint.name} holds {done} steps")
     else:
         config = resolve(spec)
         run_dir = Path(spec.out) if spec.out else default_run_dir(spec.env_id, spec.algo, spec.seed)
-        if (run_dir / MODEL_FILE).exists():
-            raise FileExistsError(f"{run_dir} already holds a model; use --resume {run_dir}")
+        if (run_dir / MODEL_FILE).exists() or (run_dir / "config.yml").exists():
+            raise FileExistsError(f"{run_dir} already holds a run; use --resume {run_dir}")
+        checkpoint, done = None, 0
     hp = config["hyperparams"]
     run, _ = split(hp)
     append_command(run_dir, argv)
@@ -400,20 +436,14 @@ def train(spec: RunSpec, resume: str | None = None, argv: list[str] | None = Non
     resumes = previous.get("resumes", -1) + 1
     # each resume continues on a fresh block of training seeds (still below the EvalCallback range)
     seed = check_train_seed(config["seed"] + resumes * hp["n_envs"], hp["n_envs"])
-    meta = update_metadata(run_dir, config, resumes=resumes)
-    stats = run_dir / STATS_FILE
-    env = make_train_env(
-        config["env_id"],
-        hp["n_envs"],
-        seed,
-        run,
-        hp.get("gamma"),
-        str(stats) if resume and stats.exists() else None,
-    )
+    extra = {"resumed_from": {"model": str(checkpoint), "timesteps": done}} if resume else {}
+    meta = update_metadata(run_dir, config, resumes=resumes, **extra)
+    stats = checkpoint_stats(checkpoint, run) if resume else None
+    env = make_train_env(config["env_id"], hp["n_envs"], seed, run, hp.get("gamma"), stats)
     start = time.time()
     if resume:
         model = ALGO_CLASSES[config["algo"]].load(
-            run_dir / MODEL_FILE, env=env, device="cpu", tensorboard_log=str(run_dir / "tb")
+            checkpoint, env=env, device="cpu", tensorboard_log=str(run_dir / "tb")
         )
         model.set_random_seed(seed)
     else:
@@ -425,9 +455,10 @@ def train(spec: RunSpec, resume: str | None = None, argv: list[str] | None = Non
                 freeze_obs_stats(norm)
             meta = update_metadata(run_dir, config, bc_warmstart=fit)
     bar = spec.progress_bar and sys.stdout.isatty()  # a bar in a terminal, lines in a log
+    lines = spec.progress_bar and not bar
     model.learn(
-        hp["n_timesteps"],
-        callback=callbacks(config, env, run_dir, progress_lines=spec.progress_bar and not bar),
+        hp["n_timesteps"] - model.num_timesteps,  # counted on from the checkpoint when resuming
+        callback=callbacks(config, env, run_dir, lines, resumed_at=model.num_timesteps),
         progress_bar=bar,
         reset_num_timesteps=not resume,
         tb_log_name=config["algo"],
@@ -454,6 +485,32 @@ def load_run_config(run_dir: Path) -> dict:
     path = Path(run_dir) / "config.yml"
     if not path.is_file():
         raise FileNotFoundError(f"{run_dir} is not a run directory (no config.yml)")
-    if not (Path(run_dir) / MODEL_FILE).is_file():
-        raise FileNotFoundError(f"{run_dir} has no {MODEL_FILE} to resume from")
     return yaml.safe_load(path.read_text())
+
+
+def latest_checkpoint(run_dir: Path) -> tuple[Path, int]:
+    """The newest model of a run and its env steps: ``model.zip`` once the run has finished
+    (steps from run.json), else the checkpoint in ``checkpoints/`` with the most steps."""
+    final = run_dir / MODEL_FILE
+    if final.is_file():
+        meta = json.loads((run_dir / "run.json").read_text())
+        return final, int(meta["total_timesteps"])
+    found = [
+        (int(match.group(1)), path)
+        for path in (run_dir / "checkpoints").glob("model_*_steps.zip")
+        if (match := CHECKPOINT_NAME.fullmatch(path.name))
+    ]
+    if not found:
+        raise FileNotFoundError(f"{run_dir} has no {MODEL_FILE} and no checkpoint to resume from")
+    steps, path = max(found)
+    return path, steps
+
+
+def checkpoint_stats(checkpoint: Path, run: dict) -> str | None:
+    """The VecNormalize pickle saved with ``checkpoint`` (None when the run is not normalised)."""
+    if not run.get("normalize"):
+        return None
+    path = stats_for(checkpoint).with_suffix(".pkl")
+    if not path.is_file():
+        raise FileNotFoundError(f"{path} (the VecNormalize statistics of {checkpoint}) is missing")
+    return str(path)

@@ -1,4 +1,5 @@
-"""End-to-end smoke test of ``python -m train`` with a tiny budget, including ``--resume``."""
+"""End-to-end smoke test of ``python -m train`` with a tiny budget, including ``--resume`` of an
+interrupted run."""
 
 from __future__ import annotations
 
@@ -7,7 +8,9 @@ import json
 import numpy as np
 import pytest
 import yaml
+from stable_baselines3.common.callbacks import BaseCallback, CallbackList
 
+from tether_env import DEFAULT_ENV_ID
 from train.cli import main, parser
 from train.config import ALGOS, load_hyperparams
 from train.run import RunSpec, resolve
@@ -85,7 +88,7 @@ def test_run_directory_has_its_files(tiny_run):
     assert meta["seed"] == 7 and meta["total_timesteps"] == 1024
     assert meta["git"]["commit"] is None or len(meta["git"]["commit"]) == 40
     config = yaml.safe_load((run_dir / "config.yml").read_text())
-    assert config["env_id"] == "tether_env/Deploy-v1" and config["hyperparams"]["n_envs"] == 4
+    assert config["env_id"] == DEFAULT_ENV_ID and config["hyperparams"]["n_envs"] == 4
     assert config["from_scratch"] is False and meta["from_scratch"] is False
     assert "--seed 7" in (run_dir / "command.txt").read_text()
     evals = np.load(run_dir / "evaluations.npz")
@@ -94,27 +97,61 @@ def test_run_directory_has_its_files(tiny_run):
     assert "open-loop sine law" in report and "bc_ppo (final model)" in report
 
 
-def test_resume_continues_the_run(tiny_run):
-    run_dir, _ = tiny_run
-    assert (
-        main(
-            [
-                "--resume",
-                str(run_dir),
-                "--timesteps",
-                "512",
-                "--no-progress",
-                "--no-report",
-                "-v",
-                "0",
-            ]
-        )
-        == 0
+class Interrupt(BaseCallback):
+    """Stop a run the way Ctrl-C does, once it has passed ``steps`` env steps."""
+
+    def __init__(self, steps: int) -> None:
+        super().__init__()
+        self.steps = steps
+
+    def _on_step(self) -> bool:
+        if self.num_timesteps >= self.steps:
+            raise KeyboardInterrupt
+        return True
+
+
+def test_resume_continues_an_interrupted_run_to_its_budget(tmp_path, monkeypatch):
+    import pickle
+
+    import train.run
+
+    config = tmp_path / "tiny.yml"
+    plain = {
+        k: v for k, v in TINY["default"].items() if k not in ("bc_warmstart", "freeze_actor_steps")
+    }
+    config.write_text(yaml.safe_dump({"default": {**plain, "save_freq": 256}}))
+    run_dir = tmp_path / "run"
+    original = train.run.callbacks
+    monkeypatch.setattr(
+        train.run,
+        "callbacks",
+        lambda *a, **k: CallbackList([original(*a, **k), Interrupt(640)]),
     )
+    args = ["--config", str(config), "--out", str(run_dir), "--no-progress", "-v", "0"]
+    with pytest.raises(KeyboardInterrupt):
+        main([*args, "--no-report"])
+    monkeypatch.setattr(train.run, "callbacks", original)
+    assert not (run_dir / "model.zip").exists()
+    config_text = (run_dir / "config.yml").read_text()
+    with open(run_dir / "checkpoints" / "vecnormalize_512_steps.pkl", "rb") as f:
+        saved = pickle.load(f)
+    resume = ["--resume", str(run_dir), "--no-progress", "--no-report", "-v", "0"]
+    with pytest.raises(ValueError, match="budget of its config.yml"):
+        main([*resume, "--timesteps", "512"])
+    assert main(resume) == 0
     meta = json.loads((run_dir / "run.json").read_text())
-    assert meta["total_timesteps"] == 1024 + 512
-    assert meta["resumes"] == 1
-    assert len((run_dir / "command.txt").read_text().splitlines()) == 2
+    assert meta["total_timesteps"] == 1024 and meta["resumes"] == 1  # the budget, not 1024 more
+    assert meta["resumed_from"]["timesteps"] == 512
+    assert meta["resumed_from"]["model"].endswith("model_512_steps.zip")
+    assert (run_dir / "config.yml").read_text() == config_text
+    assert np.load(run_dir / "evaluations.npz")["timesteps"].tolist() == [512, 1024]
+    with open(run_dir / "vecnormalize.pkl", "rb") as f:
+        final = pickle.load(f)
+    # the statistics went on from the checkpoint's: 512 more observations on top of its count
+    assert final.obs_rms.count >= saved.obs_rms.count + 512
+    assert final.ret_rms.count >= saved.ret_rms.count + 512
+    with pytest.raises(ValueError, match="is finished"):
+        main(resume)
 
 
 def test_existing_run_is_not_overwritten(tiny_run):
@@ -148,10 +185,10 @@ def test_training_seeds_stay_below_the_evaluation_ranges():
 
 
 def test_the_main_job_learns_from_scratch():
-    """``python -m train`` with no arguments: PPO from scratch on Deploy-v1 (no behaviour cloning,
-    no residual base, no loaded weights), recorded as such in the resolved config."""
+    """``python -m train`` with no arguments: PPO from scratch on the default env (no behaviour
+    cloning, no residual base, no loaded weights), recorded as such in the resolved config."""
     args = parser().parse_args([])
-    assert (args.env, args.algo, args.resume) == ("tether_env/Deploy-v1", "ppo", None)
+    assert (args.env, args.algo, args.resume) == (DEFAULT_ENV_ID, "ppo", None)
     config = resolve(RunSpec(env_id=args.env, algo=args.algo, seed=args.seed))
     assert config["from_scratch"] is True
     hp = config["hyperparams"]
