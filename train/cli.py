@@ -48,7 +48,8 @@ def parser() -> argparse.ArgumentParser:
         "--seed",
         type=int,
         default=0,
-        help="training seed; sub-env i uses seed+i (must stay below 1_000_000)",
+        help="training seed; the sub-env seeds are spawned from SeedSequence(seed), see "
+        "train/seeds.py (must stay below 1_000_000)",
     )
     p.add_argument(
         "--n-envs", type=int, default=None, help="parallel envs (None: the config's n_envs)"

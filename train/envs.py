@@ -1,4 +1,5 @@
-"""Training and EvalCallback envs: native vector env -> SB3 adapter -> residual -> VecNormalize."""
+"""Training and EvalCallback envs: native vector env -> SB3 adapter -> spawned sub-env seeds ->
+residual -> VecNormalize."""
 
 from __future__ import annotations
 
@@ -10,6 +11,33 @@ from stable_baselines3.common.vec_env import VecEnv, VecEnvWrapper, VecMonitor, 
 
 from agents.residual import ResidualSpec, ResidualVecEnv
 from tether_env.envs.sb3 import TetherSB3VecEnv
+
+from .seeds import sub_env_seeds
+
+
+class SpawnedSeeds(VecEnvWrapper):
+    """Seed sub-env i from the ``first + i``-th child of ``SeedSequence(seed)``
+    (:func:`train.seeds.sub_env_seeds`) whenever the env is seeded with an int ``seed``.
+
+    SB3 models reseed their env with their own int seed (``set_random_seed`` calls
+    ``env.seed(seed)``), which the plain adapter would turn into the overlapping streams
+    seed + i; this wrapper is why a run's streams stay disjoint from every other run's.
+    """
+
+    def __init__(self, venv: VecEnv, first: int = 0) -> None:
+        super().__init__(venv)
+        self.first = int(first)
+
+    def seed(self, seed: int | None = None):
+        if seed is None:
+            return self.venv.seed(None)
+        return self.venv.seed(sub_env_seeds(seed, self.num_envs, self.first))
+
+    def reset(self) -> np.ndarray:
+        return self.venv.reset()
+
+    def step_wait(self):
+        return self.venv.step_wait()
 
 
 class ReseedOnReset(VecEnvWrapper):
@@ -52,9 +80,13 @@ def make_raw_env(
     seed: int,
     env_kwargs: dict | None = None,
     residual: dict | None = None,
+    first: int = 0,
 ) -> VecEnv:
-    """Vector env (with episode statistics for the logger), residual wrapper if configured."""
-    venv: VecEnv = TetherSB3VecEnv(env_id, num_envs=n_envs, seed=seed, **(env_kwargs or {}))
+    """Vector env (with episode statistics for the logger), residual wrapper if configured;
+    sub-env i seeded from child ``first + i`` of ``SeedSequence(seed)``."""
+    venv: VecEnv = TetherSB3VecEnv(env_id, num_envs=n_envs, **(env_kwargs or {}))
+    venv = SpawnedSeeds(venv, first)
+    venv.seed(seed)
     venv = VecMonitor(venv, info_keywords=("is_success",))
     if residual:
         venv = ResidualVecEnv(venv, ResidualSpec(**residual))
@@ -78,9 +110,11 @@ def make_train_env(
     run: dict,
     gamma: float | None,
     stats_path: str | None = None,
+    first: int = 0,
 ) -> VecEnv:
-    """The training env; loads VecNormalize statistics from ``stats_path`` when resuming."""
-    venv = make_raw_env(env_id, n_envs, seed, run.get("env_kwargs"), run.get("residual"))
+    """The training env; loads VecNormalize statistics from ``stats_path`` when resuming (then
+    ``first`` > 0 starts a fresh block of seed children, see :mod:`train.seeds`)."""
+    venv = make_raw_env(env_id, n_envs, seed, run.get("env_kwargs"), run.get("residual"), first)
     kwargs = normalize_kwargs(run.get("normalize"), gamma)
     if kwargs is None:
         return venv

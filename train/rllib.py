@@ -19,8 +19,9 @@ env runner steps ``--num-envs`` formations through the native vector env (Gymnas
 
 Evaluation uses ``train.evaluate`` unchanged: the deterministic policy (the Gaussian's mean) of
 the checkpoint's RLModule runs the held-out seeds (2_000_000 + i) next to the three baselines.
-Env runner w seeds sub-env i with seed + w + i (RLlib's convention); with the default
-``--num-env-runners 0`` all sampling is in the driver and seeds are seed .. seed + num_envs - 1.
+RLlib resets env runner w with the seed ``seed + w``; :class:`SpawnedSeeds` turns that into
+children w n .. w n + n - 1 of ``SeedSequence(seed)`` (n = ``--num-envs``, see
+:mod:`train.seeds`), so no two runs or runners share a scenario stream.
 """
 
 from __future__ import annotations
@@ -38,7 +39,7 @@ import numpy as np
 
 import tether_env
 
-from .seeds import HELD_OUT_SEED, check_train_seed
+from .seeds import HELD_OUT_SEED, check_train_seed, sub_env_seeds
 
 RLLIB_ENV = "tether_env_rllib"
 CHECKPOINT, CHECKPOINTS = "checkpoint", "checkpoints"
@@ -46,16 +47,38 @@ MODULE_PATH = ("learner_group", "learner", "rl_module", "default_policy")
 DEFAULT_ENV = "tether_env/Deploy-v1"
 
 
+class SpawnedSeeds(gym.vector.VectorWrapper):
+    """Seed the sub-envs of RLlib env runner w from children w n .. w n + n - 1 of
+    ``SeedSequence(run_seed)`` (:func:`train.seeds.sub_env_seeds`).
+
+    RLlib resets runner w's vector env with the int seed ``run_seed + w``, which the native
+    vector env would turn into the streams run_seed + w + i, shared with other runs' runners.
+    """
+
+    def __init__(self, env: gym.vector.VectorEnv, run_seed: int) -> None:
+        super().__init__(env)
+        self.run_seed = int(run_seed)
+
+    def reset(self, *, seed=None, options=None):
+        if isinstance(seed, (int, np.integer)):
+            runner = int(seed) - self.run_seed
+            if runner < 0:
+                raise ValueError(f"reset seed {seed} lies below the run seed {self.run_seed}")
+            seed = sub_env_seeds(self.run_seed, self.num_envs, runner * self.num_envs)
+        return self.env.reset(seed=seed, options=options)
+
+
 def make_env(env_config: dict) -> gym.Env | gym.vector.VectorEnv:
-    """Env creator of :data:`RLLIB_ENV`: ``{"env_id": ID, **kwargs}``; RLlib adds ``num_envs``
-    when it builds a vector env, which is then the native vector env."""
+    """Env creator of :data:`RLLIB_ENV`: ``{"env_id": ID, "seed": S, **kwargs}``; RLlib adds
+    ``num_envs`` when it builds a vector env, which is then the native vector env with
+    :class:`SpawnedSeeds` (when ``seed`` is given)."""
     kwargs = dict(env_config)
     env_id, num_envs = kwargs.pop("env_id"), kwargs.pop("num_envs", None)
+    run_seed = kwargs.pop("seed", None)
     if num_envs is None:
         return gym.make(env_id, **kwargs)
-    return gym.make_vec(
-        env_id, num_envs=num_envs, vectorization_mode="vector_entry_point", **kwargs
-    )
+    env = gym.make_vec(env_id, num_envs=num_envs, vectorization_mode="vector_entry_point", **kwargs)
+    return env if run_seed is None else SpawnedSeeds(env, run_seed)
 
 
 def register() -> None:
@@ -72,7 +95,7 @@ def ppo_config(args: argparse.Namespace):
 
     return (
         PPOConfig()
-        .environment(env=RLLIB_ENV, env_config={"env_id": args.env})
+        .environment(env=RLLIB_ENV, env_config={"env_id": args.env, "seed": args.seed})
         .framework("torch")
         .env_runners(
             num_env_runners=args.num_env_runners,
@@ -196,9 +219,7 @@ def train_rllib(args: argparse.Namespace):
             setattr(args, key, saved[key])
         algo = Algorithm.from_checkpoint(str((run_dir / CHECKPOINT).resolve()))
     else:
-        check_train_seed(
-            args.seed, args.num_envs * max(1, args.num_env_runners) + args.num_env_runners
-        )
+        check_train_seed(args.seed)
         run_dir = Path(args.out) if args.out else default_run_dir(args.env, args.seed)
         if (run_dir / CHECKPOINT).exists():
             raise FileExistsError(f"{run_dir} already holds a checkpoint; use --resume {run_dir}")
@@ -271,7 +292,9 @@ def parser() -> argparse.ArgumentParser:
     p.add_argument(
         "--timesteps", type=int, default=200_000, help="env steps to train (more, with --resume)"
     )
-    p.add_argument("--seed", type=int, default=0, help="training seed (sub-env i uses seed+i)")
+    p.add_argument(
+        "--seed", type=int, default=0, help="training seed (sub-env seeds spawned from it)"
+    )
     p.add_argument(
         "--num-envs", type=int, default=16, help="formations per env runner (native vector env)"
     )

@@ -34,6 +34,7 @@ from stable_baselines3.common.callbacks import (
     EvalCallback,
 )
 from stable_baselines3.common.noise import NormalActionNoise
+from stable_baselines3.common.utils import set_random_seed
 from stable_baselines3.common.vec_env import VecNormalize, unwrap_vec_normalize
 
 from agents.pretrained import stats_for
@@ -42,7 +43,7 @@ from tether_env import DEFAULT_ENV_ID
 from . import bc
 from .config import PROVENANCE, check_provenance, load_hyperparams, schedule, split, to_yaml
 from .envs import freeze_obs_stats, make_eval_env, make_train_env
-from .seeds import HELD_OUT_SEED, check_train_seed, eval_callback_seed
+from .seeds import HELD_OUT_SEED, check_train_seed, eval_callback_seed, sub_env_seeds
 
 ALGO_CLASSES = {
     "ppo": PPO,
@@ -115,7 +116,7 @@ def resolve(spec: RunSpec) -> dict:
         )
     if spec.algo == "residual_ppo" and not hp.get("residual"):
         hp["residual"] = {"base": "damper", "scale": 0.2}
-    check_train_seed(spec.seed, hp["n_envs"])
+    check_train_seed(spec.seed)
     return {
         "env_id": spec.env_id,
         "algo": spec.algo,
@@ -396,9 +397,9 @@ def update_metadata(run_dir: Path, config: dict, **extra) -> dict:
                 "gymnasium": gymnasium.__version__,
                 "tether_env": tether_env.__version__,
             },
-            "seed_ranges": {
-                "train": [config["seed"], config["seed"] + config["hyperparams"]["n_envs"]],
-                "eval_callback": eval_callback_seed(config["seed"]),
+            "seed_ranges": {  # see train/seeds.py
+                "train": f"SeedSequence({config['seed']}) children, n_envs per block",
+                "eval_callback": f"SeedSequence({eval_callback_seed(config['seed'])}) children",
                 "held_out_report": HELD_OUT_SEED,
             },
             **extra,
@@ -434,18 +435,20 @@ def train(spec: RunSpec, resume: str | None = None, argv: list[str] | None = Non
     append_command(run_dir, argv)
     previous = json.loads((run_dir / "run.json").read_text()) if resume else {}
     resumes = previous.get("resumes", -1) + 1
-    # each resume continues on a fresh block of training seeds (still below the EvalCallback range)
-    seed = check_train_seed(config["seed"] + resumes * hp["n_envs"], hp["n_envs"])
+    # each resume continues on a fresh block of seed children (train/seeds.py)
+    seed, first = check_train_seed(config["seed"]), resumes * hp["n_envs"]
     extra = {"resumed_from": {"model": str(checkpoint), "timesteps": done}} if resume else {}
     meta = update_metadata(run_dir, config, resumes=resumes, **extra)
     stats = checkpoint_stats(checkpoint, run) if resume else None
-    env = make_train_env(config["env_id"], hp["n_envs"], seed, run, hp.get("gamma"), stats)
+    env = make_train_env(config["env_id"], hp["n_envs"], seed, run, hp.get("gamma"), stats, first)
     start = time.time()
     if resume:
         model = ALGO_CLASSES[config["algo"]].load(
             checkpoint, env=env, device="cpu", tensorboard_log=str(run_dir / "tb")
         )
-        model.set_random_seed(seed)
+        # load() seeded the env (this resume's block of seed children) and the global RNGs with
+        # the run seed; this attempt gets global RNG states of its own
+        set_random_seed(sub_env_seeds(seed, 1, first)[0] % 2**32)
     else:
         model = build_model(config, env, run_dir)
         if hp.get("bc_warmstart"):

@@ -15,7 +15,8 @@ Sweep file keys (``train/sweeps/ppo_deploy.yml`` is an example):
 
 * ``env_id``, ``algo`` (as in ``python -m train``), ``config`` (base hyperparameter YAML;
   default ``train/hyperparams/ALGO.yml``), ``timesteps``, ``n_envs`` (None: the config's);
-* ``seeds``: training seeds, always a grid (every configuration runs with every seed);
+* ``seeds``: training seeds, always a grid (every configuration runs with every seed; no two
+  seeds share a sub-env scenario stream, see :mod:`train.seeds`);
 * ``space``: hyperparameter -> ``{grid: [...]}``, ``{choice: [...]}``, ``{uniform: [lo, hi]}``,
   ``{loguniform: [lo, hi]}``, ``{randint: [lo, hi]}`` or a fixed value; a dotted key
   (``policy_kwargs.net_arch``) sets an entry of a nested dict;
@@ -46,6 +47,7 @@ import tether_env
 
 from .config import ALGOS, load_hyperparams, to_yaml
 from .run import RunSpec, train
+from .seeds import check_train_seed
 from .tables import markdown_table
 
 SWEEPS_DIR = Path(__file__).parent / "sweeps"
@@ -82,6 +84,8 @@ class SweepSpec:
             raise ValueError(f"sweep {self.name!r}: unknown algo {self.algo!r}; valid: {ALGOS}")
         if not self.seeds or not all(isinstance(s, int) for s in self.seeds):
             raise ValueError(f"sweep {self.name!r}: seeds must be a non-empty list of integers")
+        for seed in self.seeds:
+            check_train_seed(seed)
         for name, value in (
             ("num_samples", self.num_samples),
             ("cpus_per_trial", self.cpus_per_trial),

@@ -181,7 +181,7 @@ def test_unknown_env_and_algo_list_the_valid_ones(capsys):
 
 def test_training_seeds_stay_below_the_evaluation_ranges():
     with pytest.raises(ValueError, match="1000000"):
-        resolve(RunSpec(seed=999_990))
+        resolve(RunSpec(seed=1_000_000))
 
 
 def test_the_main_job_learns_from_scratch():

@@ -16,6 +16,7 @@ all of them: ``set_attr`` and ``env_method`` act once on the whole vector env an
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from typing import Any
 
 import gymnasium as gym
@@ -59,7 +60,7 @@ class TetherSB3VecEnv(VecEnv):
         return self.venv.task
 
     def reset(self) -> np.ndarray:
-        seed = self._seeds[0] if self._seeds and self._seeds[0] is not None else None
+        seed = self._seeds if self._seeds and self._seeds[0] is not None else None
         options = self._options[0] if self._options else None
         obs, _ = self.venv.reset(seed=seed, options=options or None)
         self._reset_seeds()
@@ -90,10 +91,19 @@ class TetherSB3VecEnv(VecEnv):
                 info[key] = value[i]
         return info
 
-    def seed(self, seed: int | None = None):
+    def seed(self, seed: int | Sequence[int] | None = None):
+        """Seeds of the next ``reset``: sub-env i gets ``seed + i`` for an int (the vector env's
+        convention), ``seed[i]`` for a list of one seed per sub-env."""
         if seed is None:
             return [None] * self.num_envs
-        self._seeds = [seed + i for i in range(self.num_envs)]
+        if isinstance(seed, (int, np.integer)):
+            self._seeds = [int(seed) + i for i in range(self.num_envs)]
+        else:
+            self._seeds = [int(s) for s in seed]
+            if len(self._seeds) != self.num_envs:
+                raise ValueError(
+                    f"seed list must have {self.num_envs} entries, got {len(self._seeds)}"
+                )
         return self._seeds
 
     def close(self) -> None:
