@@ -4,12 +4,12 @@ pulled towards the solution.
 Per step k (per-step weights per degree of true anomaly):
 
     r_k = w_alive - w_ripple min(rho, rho_cap)/rho_cap - w_effort mean(a^2)
-          - w_saturation mean_j |a_j - u_j/U| - w_slack f_slack - w_slack_depth d/(1 + d)
+          - w_saturation mean_j |a_j - u_j/U| - w_slack f_slack - w_slack_depth d/(d + d_0)
           + F_k,
 
 with f_slack the fraction of the interval's substeps with a slack tether, d = max(0, -min_j
 min-strain over the interval) / eps_bar the depth of the slack in units of the steady-spin strain
-(0 while taut), and F_k = Phi_k+1 - Phi_k the length shaping, Phi = -L (the v1 length potential)
+(0 while taut), d_0 = ``slack_depth_scale``, and F_k = Phi_k+1 - Phi_k the length shaping, Phi = -L (the v1 length potential)
 and Phi = 0 at a failure terminal. A failure (collapse, out-of-plane, length, non-finite) costs
 - w_collapse; success adds w_success at the horizon. Episodes do not end at slack.
 
@@ -46,14 +46,15 @@ DEFAULT_WEIGHTS = {
     "ripple_cap": 1.0,
     "effort": 0.02,
     "saturation": 0.05,
-    "slack": 2.0,
-    "slack_depth": 20.0,
-    "alive": 22.2,
+    "slack": 1.0,
+    "slack_depth": 5.0,
+    "slack_depth_scale": 0.25,
+    "alive": 6.2,
     "tracking": 0.0,
     "final_length": 300.0,
     "tolerance": 100.0,
     "collapse": 250.0,
-    "success": 50.0,
+    "success": 100.0,
 }
 PER_STEP = ("alive", "ripple", "tracking", "effort", "saturation", "slack", "slack_depth")
 OBS_FIELDS = BREATHING_FIELDS
@@ -108,7 +109,7 @@ def reward_parts(wts, prm, ctrl, tally, istats, action, ripple, lengths, code, b
     evals = max(istats[S.evals], 1.0)
     parts[R.slack] = -wts[W.slack] * istats[S.slack_evals] / evals
     depth = slack_depth(istats, work)
-    parts[R.slack_depth] = -wts[W.slack_depth] * depth / (1.0 + depth)
+    parts[R.slack_depth] = -wts[W.slack_depth] * depth / (depth + wts[W.slack_depth_scale])
     if code == END_NONE or code == END_HORIZON:
         parts[R.final_length] = -(length_potential(wts, prm, ctrl) - before)
         if succeeded(prm, tally, lengths, code):

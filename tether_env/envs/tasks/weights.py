@@ -32,6 +32,7 @@ class RewardWeights:
     saturation: float = 0.0
     tolerance: float = 0.0
     slack_depth: float = 0.0
+    slack_depth_scale: float = 1.0
 
     def __post_init__(self) -> None:
         for f in fields(self):
@@ -39,6 +40,7 @@ class RewardWeights:
             if value < 0:
                 raise ValueError(f"reward.{f.name} must be >= 0, got {value!r}")
         check.positive_float("reward.ripple_cap", self.ripple_cap)
+        check.positive_float("reward.slack_depth_scale", self.slack_depth_scale)
 
     @classmethod
     def for_version(cls, version: int, **overrides: float) -> RewardWeights:

@@ -1,0 +1,36 @@
+"""Learnability: along the straight path from the zero action (the sine law) to each baseline,
+a = alpha x baseline(obs), the v2 return rises, with no plateau on [0, 0.6]."""
+
+import pytest
+
+from train.homotopy import PathPoint, path_returns, rise_report, table
+
+ALPHAS = (0.0, 0.2, 0.4, 0.6, 0.8, 1.0)
+
+
+@pytest.mark.parametrize("env_id", ["tether_env/Deploy-v2", "tether_env/Retrieve-v2"])
+@pytest.mark.parametrize("path", ["smooth", "damper"])
+def test_the_v2_return_rises_along_the_path_from_the_zero_action(env_id, path):
+    points = path_returns(env_id, path, ALPHAS, episodes=24)
+    monotone, graded, total = rise_report(points, min_step_share=0.005, upto=0.6)
+    assert total > 0.0
+    assert monotone, table(env_id, {path: points})
+    assert graded, table(env_id, {path: points})
+
+
+def _points(returns):
+    return [PathPoint(a, r, 1.0, 0.0, 0.0) for a, r in zip(ALPHAS, returns, strict=True)]
+
+
+def test_rise_report_flags_a_dip_and_a_plateau():
+    assert rise_report(_points([0, 10, 20, 30, 40, 50]))[:2] == (True, True)
+    assert rise_report(_points([0, -10, 20, 30, 40, 50]))[:2] == (False, False)  # v1's dip
+    assert rise_report(_points([0, 0, 0, 0.1, 40, 50]))[:2] == (True, False)  # v1's plateau
+    assert rise_report(_points([0, 10, 20, 30, 40, 50]))[2] == 50
+
+
+def test_bad_arguments_are_refused():
+    with pytest.raises(ValueError, match="path must be one of"):
+        path_returns("tether_env/Deploy-v2", "pid")
+    with pytest.raises(ValueError, match="episodes must be >= 1"):
+        path_returns("tether_env/Deploy-v2", "smooth", episodes=0)

@@ -1,0 +1,149 @@
+"""The learnability landscape: the return along the straight path from the zero action (the sine
+law) to a classical controller, a = alpha x baseline(obs), alpha in [0, 1].
+
+A local learner started at the zero action (PPO from a fresh policy) follows this path; where the
+mean return falls or stays flat along it, small exploration sees no way towards the solution.
+
+    python -m train.homotopy --env tether_env/Retrieve-v2 --compare tether_env/Retrieve-v1
+
+prints, per env id and baseline path, the mean return over ``--episodes`` scenarios (episode i
+uses seed ``--seed`` + i; the default range lies outside training, EvalCallback and held-out
+seeds), the median episode length in steps and the mean slack fraction.
+"""
+
+from __future__ import annotations
+
+import argparse
+from dataclasses import dataclass
+
+import numpy as np
+
+import tether_env  # noqa: F401  (registers the ids)
+from agents import ShapingDamperPolicy, SmoothShapingPolicy
+
+from .evaluate import run_episodes
+
+PATHS = {"smooth": SmoothShapingPolicy, "damper": ShapingDamperPolicy}
+DEFAULT_ALPHAS = (0.0, 0.2, 0.4, 0.6, 0.8, 0.9, 1.0)
+HOMOTOPY_SEED = 4_000_000  # outside the training, EvalCallback, held-out and test seed ranges
+
+
+class ScaledPolicy:
+    """alpha x ``policy``'s action (SB3 ``predict`` interface); alpha = 0 is the sine law."""
+
+    def __init__(self, policy, alpha: float) -> None:
+        if not np.isfinite(alpha):
+            raise ValueError(f"alpha must be finite, got {alpha!r}")
+        self.policy = policy
+        self.alpha = float(alpha)
+
+    def predict(self, observation, state=None, episode_start=None, deterministic: bool = True):
+        action, state = self.policy.predict(observation, state, episode_start, deterministic)
+        return (self.alpha * np.asarray(action)).astype(np.float32), state
+
+
+@dataclass(frozen=True)
+class PathPoint:
+    """Mean return, median episode steps and mean slack fraction at one alpha."""
+
+    alpha: float
+    return_mean: float
+    steps_median: float
+    slack_fraction_mean: float
+    success_rate: float
+
+
+def path_returns(
+    env_id: str,
+    path: str,
+    alphas=DEFAULT_ALPHAS,
+    episodes: int = 24,
+    seed: int = HOMOTOPY_SEED,
+    **env_kwargs,
+) -> list[PathPoint]:
+    """The return along ``path`` (a key of ``PATHS``) on the same ``episodes`` scenarios at each
+    alpha."""
+    if path not in PATHS:
+        raise ValueError(f"path must be one of {sorted(PATHS)}, got {path!r}")
+    if int(episodes) < 1:
+        raise ValueError(f"episodes must be >= 1, got {episodes!r}")
+    import gymnasium as gym
+
+    probe = gym.make(env_id, **env_kwargs)
+    baseline = PATHS[path](probe)
+    probe.close()
+    points = []
+    for alpha in alphas:
+        eps, _ = run_episodes(
+            env_id, ScaledPolicy(baseline, alpha), int(episodes), seed, trace=False, **env_kwargs
+        )
+        col = lambda k: np.array([e[k] for e in eps], dtype=float)  # noqa: E731
+        points.append(
+            PathPoint(
+                alpha=float(alpha),
+                return_mean=float(col("episode_return").mean()),
+                steps_median=float(np.median(col("episode_steps"))),
+                slack_fraction_mean=float(col("slack_fraction").mean()),
+                success_rate=float(col("is_success").mean()),
+            )
+        )
+    return points
+
+
+def rise_report(points: list[PathPoint], min_step_share: float = 0.005, upto: float = 0.6):
+    """(non-decreasing, every step on [0, ``upto``] rises by >= ``min_step_share`` of the total
+    rise, the total rise) of a path."""
+    ret = np.array([p.return_mean for p in points])
+    alpha = np.array([p.alpha for p in points])
+    total = float(ret[-1] - ret[0])
+    monotone = bool(np.all(np.diff(ret) >= 0.0))
+    early = np.flatnonzero(alpha <= upto + 1e-12)
+    steps = np.diff(ret[early])
+    graded = bool(total > 0 and np.all(steps >= min_step_share * total))
+    return monotone, graded, total
+
+
+def table(env_id: str, rows: dict[str, list[PathPoint]]) -> str:
+    """Markdown table: one row per path, one column per alpha."""
+    alphas = [p.alpha for p in next(iter(rows.values()))]
+    head = "| " + env_id + ", path | " + " | ".join(f"α = {a:g}" for a in alphas) + " |"
+    lines = [head, "|---" * (len(alphas) + 1) + "|"]
+    for name, points in rows.items():
+        cells = [
+            f"{p.return_mean:.1f} ({p.steps_median:.0f}; {p.slack_fraction_mean:.3f})"
+            for p in points
+        ]
+        mono, graded, total = rise_report(points)
+        lines.append(f"| {name} | " + " | ".join(cells) + " |")
+        lines.append(
+            f"| {name}: rises | non-decreasing {mono}, graded on [0, 0.6] {graded}, "
+            f"total rise {total:.1f} |" + " |" * (len(alphas) - 1)
+        )
+    return "\n".join(lines)
+
+
+def parser() -> argparse.ArgumentParser:
+    p = argparse.ArgumentParser(prog="python -m train.homotopy", description=__doc__.split("\n")[0])
+    p.add_argument("--env", action="append", required=True, help="env id (repeatable)")
+    p.add_argument("--compare", action="append", default=[], help="more env ids, e.g. the v1 id")
+    p.add_argument("--path", action="append", choices=sorted(PATHS), help="default: both")
+    p.add_argument("--alphas", type=float, nargs="+", default=list(DEFAULT_ALPHAS))
+    p.add_argument("--episodes", type=int, default=24)
+    p.add_argument("--seed", type=int, default=HOMOTOPY_SEED)
+    return p
+
+
+def main(argv: list[str] | None = None) -> int:
+    args = parser().parse_args(argv)
+    print("cells: mean return (median episode steps; mean slack fraction)")
+    for env_id in [*args.env, *args.compare]:
+        rows = {
+            name: path_returns(env_id, name, args.alphas, args.episodes, args.seed)
+            for name in (args.path or sorted(PATHS, reverse=True))
+        }
+        print(table(env_id, rows), "\n", flush=True)
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
