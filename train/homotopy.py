@@ -77,14 +77,18 @@ def path_returns(
         eps, _ = run_episodes(
             env_id, ScaledPolicy(baseline, alpha), int(episodes), seed, trace=False, **env_kwargs
         )
-        col = lambda k: np.array([e[k] for e in eps], dtype=float)  # noqa: E731
+        col = {
+            k: np.array([e[k] for e in eps], dtype=float)
+            for k in eps[0]
+            if k != "termination_reason"
+        }
         points.append(
             PathPoint(
                 alpha=float(alpha),
-                return_mean=float(col("episode_return").mean()),
-                steps_median=float(np.median(col("episode_steps"))),
-                slack_fraction_mean=float(col("slack_fraction").mean()),
-                success_rate=float(col("is_success").mean()),
+                return_mean=float(col["episode_return"].mean()),
+                steps_median=float(np.median(col["episode_steps"])),
+                slack_fraction_mean=float(col["slack_fraction"].mean()),
+                success_rate=float(col["is_success"].mean()),
             )
         )
     return points
