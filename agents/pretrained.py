@@ -69,16 +69,24 @@ class PretrainedAgent:
         hp = config.get("hyperparams", {})
         self.residual = None
         if hp.get("residual"):
-            from tether_env._registration import ENV_KWARGS
-            from tether_env.envs.formation_env import make_task
-
             from .residual import ResidualSpec
 
             self.residual = ResidualSpec(**hp["residual"])
-            env_kwargs = {k: v for k, v in (hp.get("env_kwargs") or {}).items() if k != "reward"}
-            self._base = self.residual.make_base(
-                make_task({**ENV_KWARGS[self.env_id], **env_kwargs})
+            self._base = self.residual.make_base(self.training_task())
+
+    def training_task(self):
+        """The ``TaskConfig`` of the training env (registered kwargs of ``env_id`` and the
+        config's ``env_kwargs``, without reward weights)."""
+        from tether_env._registration import ENV_KWARGS
+        from tether_env.envs.formation_env import make_task
+
+        if self.env_id not in ENV_KWARGS:
+            raise PretrainedAgentError(
+                f"{self!r}: unknown training env id {self.env_id!r}; valid: {sorted(ENV_KWARGS)}"
             )
+        hp = self.config.get("hyperparams", {})
+        env_kwargs = {k: v for k, v in (hp.get("env_kwargs") or {}).items() if k != "reward"}
+        return make_task({**ENV_KWARGS[self.env_id], **env_kwargs})
 
     def normalize(self, observation: np.ndarray) -> np.ndarray:
         """VecNormalize's obs transform: clip((obs - mean) / sqrt(var + eps), +-clip_obs)."""
@@ -92,14 +100,17 @@ class PretrainedAgent:
         """Shape of one observation of the agent's training env."""
         return tuple(self.model.observation_space.shape)
 
-    def check_env(self, env) -> None:
-        """Raise if ``env``'s observation or action space differs from the training env's (e.g. a
-        v0 agent on a v1 env), instead of acting on misread inputs."""
+    def check_env(self, env, allow_other_task: bool = False) -> None:
+        """Raise unless ``env`` is the training env's task and version: its observation and action
+        spaces (always), and the task name and version of its env id ("tether_env/Deploy-v1" ->
+        ("Deploy", 1)); an env without an id (a vector env built directly) is compared by its
+        ``TaskConfig`` (lengths, stiffness, version). ``allow_other_task`` skips the task check
+        (e.g. a Deploy agent scored on Retrieve on purpose), never the space check."""
         unwrapped = getattr(env, "unwrapped", env)
         obs_space = getattr(unwrapped, "single_observation_space", None) or env.observation_space
         act_space = getattr(unwrapped, "single_action_space", None) or env.action_space
-        spec = getattr(env, "spec", None) or getattr(unwrapped, "spec", None)
-        name = getattr(spec, "id", None) or type(unwrapped).__name__
+        env_id = _env_id(env)
+        name = env_id or type(unwrapped).__name__
         for what, mine, theirs in (
             ("observation", self.model.observation_space, obs_space),
             ("action", self.model.action_space, act_space),
@@ -109,6 +120,27 @@ class PretrainedAgent:
                     f"{self!r} was trained on {self.env_id} with {what} space shape "
                     f"{tuple(mine.shape)}; {name} has {what} space shape {tuple(theirs.shape)}"
                 )
+        if allow_other_task:
+            return
+        override = "pass allow_other_task=True (--allow-other-task) to run it there anyway"
+        if env_id is not None:
+            if task_and_version(env_id) != task_and_version(self.env_id):
+                raise PretrainedAgentError(
+                    f"{self!r} was trained on {self.env_id}, not on {env_id}; {override}"
+                )
+            return
+        task = getattr(unwrapped, "task", None)
+        if task is None:
+            raise PretrainedAgentError(
+                f"cannot tell the task of {name} (no env id, no task); {override}"
+            )
+        mine = self.training_task()
+        differ = [k for k in TASK_IDENTITY if getattr(task, k) != getattr(mine, k)]
+        if differ:
+            raise PretrainedAgentError(
+                f"{self!r} was trained on {self.env_id}; {name}'s task differs in {differ} "
+                f"({', '.join(f'{k}={getattr(task, k)!r}' for k in differ)}); {override}"
+            )
 
     def predict(self, observation, state=None, episode_start=None, deterministic: bool = True):
         """SB3 ``PolicyPredictor.predict`` on raw observations, shape (n_obs,) or (n, n_obs)."""
@@ -129,6 +161,28 @@ class PretrainedAgent:
         return (
             f"PretrainedAgent(env_id={self.env_id!r}, algo={self.algo!r}, path={str(self.path)!r})"
         )
+
+
+# the TaskConfig fields that tell the tasks apart when an env carries no id
+TASK_IDENTITY = ("initial_lengths_m", "final_lengths_m", "stiffness_m", "version")
+
+
+def task_and_version(env_id: str) -> tuple[str, int | None]:
+    """("Deploy", 1) for "tether_env/Deploy-v1" (Gymnasium's id grammar)."""
+    from gymnasium.envs.registration import parse_env_id
+
+    try:
+        _, name, version = parse_env_id(env_id)
+    except Exception as exc:  # gymnasium raises its own error types for a malformed id
+        raise PretrainedAgentError(f"{env_id!r} is not an env id ({exc})") from exc
+    return name, version
+
+
+def _env_id(env) -> str | None:
+    """The env id of a Gymnasium env / vector env (its spec) or of the SB3 adapter, else None."""
+    unwrapped = getattr(env, "unwrapped", env)
+    spec = getattr(env, "spec", None) or getattr(unwrapped, "spec", None)
+    return getattr(spec, "id", None) or getattr(unwrapped, "env_id", None)
 
 
 def load_agent(path: str | Path) -> PretrainedAgent:

@@ -102,18 +102,19 @@ def policy_names(env_id: str) -> list[str]:
     return [*BASELINES, *shipped]
 
 
-def resolve_policy(name: str, env_id: str, env):
-    """(label, predictor) for a ``--policy`` value."""
+def resolve_policy(name: str, env_id: str, env, allow_other_task: bool = False):
+    """(label, predictor) for a ``--policy`` value; an agent must have been trained on ``env``'s
+    task and version unless ``allow_other_task``."""
     if name in BASELINES:
         return LABELS[name], BASELINES[name](env)
     path = Path(name)
     if path.exists():
         agent = load_agent(path)
-        agent.check_env(env)
+        agent.check_env(env, allow_other_task)
         return f"{agent.algo} ({how_made(agent.algo)}, {path})", agent
     if any(env == env_id and algo == name for env, algo in available_pretrained()):
         agent = load_agent(pretrained_path(env_id, name))
-        agent.check_env(env)
+        agent.check_env(env, allow_other_task)
         return f"{name} ({how_made(name)}, shipped)", agent
     raise PretrainedAgentError(
         f"unknown policy {name!r} for {env_id!r}; valid: {policy_names(env_id)} or a path to a "
@@ -303,8 +304,10 @@ def evaluate(
     out: str | Path,
     verbose: int = 1,
     named: dict | None = None,
+    allow_other_task: bool = False,
 ) -> dict:
-    """Evaluate ``policies`` (names, paths) and ``named`` ({label: predictor}); write the report."""
+    """Evaluate ``policies`` (names, paths) and ``named`` ({label: predictor}); write the report.
+    ``allow_other_task``: score agents trained on another task or version too."""
     if env_id not in tether_env.ENV_IDS:
         raise ValueError(f"unknown env id {env_id!r}; valid ids: {list(tether_env.ENV_IDS)}")
     if episodes < 1:
@@ -313,7 +316,7 @@ def evaluate(
     out.mkdir(parents=True, exist_ok=True)
     probe = gym.make(env_id)
     names = ["sine", *[p for p in policies if p != "sine"]]
-    resolved = dict(resolve_policy(n, env_id, probe.unwrapped) for n in names)
+    resolved = dict(resolve_policy(n, env_id, probe, allow_other_task) for n in names)
     resolved.update(named or {})
     probe.close()
     per_episode, summaries, traces = {}, {}, {}
@@ -399,6 +402,11 @@ def parser() -> argparse.ArgumentParser:
         help="first seed (episode i uses seed+i); keep it >= 2_000_000 (held-out range)",
     )
     p.add_argument("--out", default="runs/eval", metavar="DIR", help="output directory")
+    p.add_argument(
+        "--allow-other-task",
+        action="store_true",
+        help="score an agent on --env although it was trained on another task or version",
+    )
     p.add_argument("-v", "--verbose", type=int, default=1, help="verbosity (0 = quiet)")
     return p
 
@@ -413,6 +421,7 @@ def main(argv: list[str] | None = None) -> int:
             args.seed,
             args.out,
             args.verbose,
+            allow_other_task=args.allow_other_task,
         )
     except PretrainedAgentError as exc:
         parser().error(str(exc))

@@ -195,6 +195,21 @@ def write_metadata(run_dir: Path, args: argparse.Namespace, **extra: Any) -> dic
     return meta
 
 
+def checkpoint_env_id(checkpoint: str | Path) -> str:
+    """The env id a checkpoint was trained on, from its run's metadata: ``run.json`` (or the
+    options in ``config.json``) of the run directory holding ``checkpoint/`` or
+    ``checkpoints/iter_N/``."""
+    path = Path(checkpoint).resolve()
+    for run_dir in (path, *path.parents[:2]):
+        if (run_dir / "run.json").is_file():
+            return json.loads((run_dir / "run.json").read_text())["env_id"]
+        if (run_dir / "config.json").is_file():
+            return json.loads((run_dir / "config.json").read_text())["options"]["env"]
+    raise FileNotFoundError(
+        f"no run.json or config.json of a train.rllib run above {checkpoint}; pass --env"
+    )
+
+
 def iteration_summary(result: dict) -> dict:
     """The few numbers of an RLlib training result worth a progress line."""
     runners = result.get("env_runners", {})
@@ -284,10 +299,11 @@ def parser() -> argparse.ArgumentParser:
     )
     p.add_argument(
         "--env",
-        default=DEFAULT_ENV,
+        default=None,
         choices=tether_env.ENV_IDS,
         metavar="ID",
-        help=f"env id, one of {list(tether_env.ENV_IDS)}",
+        help=f"env id, one of {list(tether_env.ENV_IDS)} (None: {DEFAULT_ENV} for training, "
+        "the checkpoint's env with --evaluate)",
     )
     p.add_argument(
         "--timesteps", type=int, default=200_000, help="env steps to train (more, with --resume)"
@@ -356,9 +372,11 @@ def main(argv: list[str] | None = None) -> int:
     args.argv = argv
     set_threads(1)
     if args.evaluate:
+        env_id = args.env or checkpoint_env_id(args.evaluate)
         out = Path(args.out or Path(args.evaluate).parent / "report")
-        report(args.evaluate, args.env, args.episodes, out, args.verbose)
+        report(args.evaluate, env_id, args.episodes, out, args.verbose)
         return 0
+    args.env = args.env or DEFAULT_ENV
     init_ray(args.address, args.num_cpus, 1)
     try:
         algo, run_dir = train_rllib(args)

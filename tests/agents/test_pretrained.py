@@ -62,6 +62,31 @@ def test_an_agent_refuses_an_env_of_another_task_version():
         agent.predict(obs)
 
 
+def test_an_agent_refuses_another_task_of_the_same_shapes():
+    import gymnasium as gym
+
+    from tether_env._registration import ENV_KWARGS
+    from tether_env.envs.vector_env import TetherFormationVectorEnv
+
+    agent = load_pretrained("tether_env/Deploy-v1", "ppo")
+    agent.check_env(gym.make("tether_env/Deploy-v1"))
+    retrieve = gym.make("tether_env/Retrieve-v1")  # same spaces as Deploy-v1
+    with pytest.raises(PretrainedAgentError, match="not on tether_env/Retrieve-v1.*allow_other"):
+        agent.check_env(retrieve)
+    agent.check_env(retrieve, allow_other_task=True)
+    vector = gym.make_vec("tether_env/Retrieve-v1", 2, vectorization_mode="vector_entry_point")
+    with pytest.raises(PretrainedAgentError, match="not on tether_env/Retrieve-v1"):
+        agent.check_env(vector)
+    # no spec: the TaskConfig tells the tasks apart (lengths, stiffness, version)
+    raw = TetherFormationVectorEnv(num_envs=2, **ENV_KWARGS["tether_env/Retrieve-v1"])
+    with pytest.raises(PretrainedAgentError, match="initial_lengths_m.*final_lengths_m"):
+        agent.check_env(raw)
+    agent.check_env(TetherFormationVectorEnv(num_envs=2, **ENV_KWARGS["tether_env/Deploy-v1"]))
+    stiff = TetherFormationVectorEnv(num_envs=2, **ENV_KWARGS["tether_env/DeployStiff-v1"])
+    with pytest.raises(PretrainedAgentError, match=r"\['stiffness_m'\]"):
+        agent.check_env(stiff)
+
+
 # How far below the damper (on the same TEST_SEED episodes) each kind of agent may fall: the
 # residual and behaviour-cloned agents start from the damper; the from-scratch PPO on Deploy-v1
 # reached 90 % held out against the damper's 100 % (docs/results.md).

@@ -93,3 +93,16 @@ def test_unknown_policy_lists_the_valid_ones(tmp_path, capsys):
     assert "unknown policy 'nope'" in err
     for valid in ("sine", "smooth", "damper"):
         assert valid in err
+
+
+def test_an_agent_of_another_task_needs_allow_other_task(tmp_path, capsys):
+    from agents.pretrained import pretrained_path
+
+    agent = str(pretrained_path("tether_env/Deploy-v1", "ppo"))
+    args = ["--env", "tether_env/Retrieve-v1", "--policy", agent, "--episodes", "1", "-v", "0"]
+    with pytest.raises(SystemExit):
+        main([*args, "--out", str(tmp_path / "refused")])
+    assert "not on tether_env/Retrieve-v1" in capsys.readouterr().err
+    assert main([*args, "--out", str(tmp_path / "scored"), "--allow-other-task"]) == 0
+    rows = json.loads((tmp_path / "scored" / "results.json").read_text())["per_episode"]
+    assert len(rows) == 2 and all(len(r) == 1 for r in rows.values())
