@@ -101,9 +101,6 @@ def main(argv: list[str] | None = None) -> int:
         report=not args.no_report,
         verbose=args.verbose,
     )
-    run_dir = train(spec, resume=args.resume, argv=argv)
-    report = run_dir / "report" / "results.md"
-    if report.is_file() and args.verbose:
-        print(report.read_text())
+    run_dir = train(spec, resume=args.resume, argv=argv)  # the report prints its own table
     print(f"run directory: {run_dir}")
     return 0

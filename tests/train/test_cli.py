@@ -163,6 +163,16 @@ def test_existing_run_is_not_overwritten(tiny_run):
         )
 
 
+def test_the_held_out_table_is_printed_once(tmp_path, capsys):
+    config = tmp_path / "tiny.yml"
+    plain = {k: v for k, v in TINY["default"].items() if "bc_" not in k and "freeze" not in k}
+    config.write_text(yaml.safe_dump({"default": {**plain, "n_timesteps": 512}}))
+    assert main(["--config", str(config), "--out", str(tmp_path / "run"), "--no-progress"]) == 0
+    out = capsys.readouterr().out
+    assert out.count("held-out episodes (seeds") == 1 and out.count("| open-loop sine law |") == 1
+    assert out.rstrip().endswith(f"run directory: {tmp_path / 'run'}")
+
+
 def test_every_option_has_help():
     for action in parser()._actions:
         assert action.help, action.dest
