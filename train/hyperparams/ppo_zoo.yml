@@ -19,7 +19,10 @@ tether_env/Deploy-v0: &ppo
   ent_coef: 0.0
   max_grad_norm: 0.5
 tether_env/Retrieve-v0: *ppo
-# v1: the settings of train/hyperparams/ppo.yml (PPO from scratch, fixed observation scale)
+# v1: Deploy-v1 has the settings of train/hyperparams/ppo.yml (PPO from scratch, fixed observation
+# scale). Retrieve-v1 reuses that Deploy-v1 entry, not ppo.yml's Retrieve-v1 one (4M steps,
+# log_std_init -3.5 and a curriculum on tau, which zoo keys cannot express; at the nominal tau
+# nothing is learned, see ppo.yml).
 tether_env/Deploy-v1: &ppo_v1
   n_timesteps: !!float 3e6
   policy: MlpPolicy
