@@ -82,7 +82,11 @@ def main(argv: Sequence[str] | None = None) -> int:
         description="Reproduce the paper's studies and check its claims."
     )
     parser.add_argument("--out", type=Path, required=True, help="output directory")
-    parser.add_argument("--quick", action="store_true", help="short runs, for CI (52 s of CPU time on one core, measured 2026-12-18)")
+    parser.add_argument(
+        "--quick",
+        action="store_true",
+        help="short runs, for CI (52 s of CPU time on one core, measured 2026-12-18)",
+    )
     args = parser.parse_args(argv)
     cfg = QUICK_CONFIG if args.quick else DEFAULT_CONFIG
     rows = run_all(args.out, cfg)
