@@ -15,7 +15,7 @@ from tether_env.envs.tasks import NEWEST_VERSION, v2
 from tether_env.physics.orbit import anomaly_rate
 
 V2_SOFT = ("tether_env/Deploy-v2", "tether_env/Retrieve-v2")
-PER_STEP = ("alive", "ripple", "effort", "saturation", "slack", "slack_depth")
+PER_STEP = ("ripple", "effort", "saturation", "slack", "slack_depth")
 
 
 def _rollout(env_id, policy, seed, options=None, **kwargs):
@@ -83,13 +83,14 @@ def test_the_slack_signal_is_graded_in_the_action():
 @pytest.mark.parametrize(
     "policy", [NoisyDamper, SmoothShapingPolicy, SineLawPolicy, ConstantPolicy(-1.0)]
 )
-def test_every_step_is_nonnegative_and_bounded_before_the_shaping(env_id, policy):
+def test_every_step_costs_at_most_the_alive_forfeit_before_the_shaping(env_id, policy):
     infos, _, task = _rollout(env_id, policy, 2_000_001)
     per_degree = task.control_interval_deg
     w = task.reward
     for info in infos:
         base = sum(info[f"reward_{name}"] for name in PER_STEP)
-        assert 0.0 <= base <= w.alive * per_degree + 1e-12
+        assert -w.alive * per_degree - 1e-12 <= base <= 0.0
+        assert info["reward_alive"] == 0.0  # surviving steps forfeit nothing
         assert info["reward_slack_depth"] >= -w.slack_depth * per_degree - 1e-12
         assert info["reward_slack"] >= -w.slack * per_degree - 1e-12
 
@@ -131,19 +132,26 @@ def test_the_length_shaping_nets_to_zero_on_a_failed_episode(reason):
     assert accrued > 50.0  # the parked offset had charged a real penalty
     assert sum(i["reward_final_length"] for i in infos) == pytest.approx(0.0, abs=1e-9)
     assert infos[-1]["reward_collapse"] == -env.task.reward.collapse
+    steps_left = infos[-1]["reward_alive"] / -env.task.reward.alive
+    horizon = env._batch.prm[0, core.P.theta_end]
+    expected = (horizon - env._batch.theta[0]) / env.task.control_interval_rad
+    assert steps_left == pytest.approx(expected) and steps_left > 100
 
 
 @pytest.mark.parametrize("env_id", V2_SOFT)
 def test_surviving_from_any_step_scores_above_failing_there(env_id):
     """From step k on, a surviving episode earns more than failing at step k would (the step's
-    bounded terms at most, the accrued potential given back, the failure penalty): so neither a
-    slack penalty nor a length error is ever avoided by failing earlier."""
+    own terms at most 0, the accrued potential given back, the failure penalty and the forfeit of
+    the steps left): so neither a slack penalty nor a length error is ever avoided by failing
+    earlier."""
     for policy in (ShapingDamperPolicy, SmoothShapingPolicy, SineLawPolicy, NoisyDamper):
         infos, rewards, task = _rollout(env_id, policy, 2_000_005)
         assert infos[-1]["termination_reason"] == "horizon"
         w = task.reward
         suffix = np.cumsum(rewards[::-1])[::-1]
-        failing = _potential_before(infos) + w.alive * task.control_interval_deg - w.collapse
+        steps_after = np.arange(len(infos) - 1, -1, -1)
+        forfeit = w.alive * task.control_interval_deg * steps_after
+        failing = _potential_before(infos) - w.collapse - forfeit
         assert np.all(suffix > failing)
 
 

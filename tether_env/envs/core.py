@@ -357,7 +357,7 @@ def step_row(
         ripple_hist[step] = ripple
     code = termination(prm, wts, tally, istats, theta, lengths, pos, ok)
     tasks.reward_parts(
-        wts, prm, ctrl, tally, istats, action, ripple, lengths, code, before, work, parts
+        wts, prm, ctrl, tally, istats, action, ripple, lengths, code, before, work, parts, theta
     )
     return time, theta, code
 

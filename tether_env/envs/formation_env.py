@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import numbers
 from dataclasses import fields
 from typing import Any
 
@@ -10,9 +11,11 @@ import numpy as np
 from gymnasium import spaces
 
 from ..physics import FormationParams, FormationState
-from . import core
+from . import core, infos
 from .batch import EpisodeBatch
 from .config import TaskConfig, sample_scenario
+
+RENDER_MODES = (None, "rgb_array")
 
 
 def observation_space(task: TaskConfig) -> spaces.Box:
@@ -45,6 +48,23 @@ def validate_action(action, dim: int, batch: int | None = None) -> np.ndarray:
     return np.clip(arr, -1.0, 1.0)
 
 
+def check_render_mode(render_mode: str | None) -> str | None:
+    """``render_mode`` if it is one of :data:`RENDER_MODES`; ``ValueError`` naming it if not."""
+    if render_mode not in RENDER_MODES:
+        raise ValueError(f"render_mode must be None or 'rgb_array', got {render_mode!r}")
+    return render_mode
+
+
+def as_seed(seed: numbers.Integral | None, name: str = "seed") -> int | None:
+    """``seed`` as a Python int (any integer type, e.g. ``np.int64``) or None; ``TypeError``
+    naming ``name`` for anything else (Gymnasium's seeding takes Python ints only)."""
+    if seed is None:
+        return None
+    if isinstance(seed, numbers.Integral) and not isinstance(seed, bool):
+        return int(seed)
+    raise TypeError(f"{name} must be an integer or None, got {seed!r}")
+
+
 class TetherFormationEnv(gym.Env):
     r"""Deploy or retrieve the three tethers of a spinning triangular formation.
 
@@ -75,10 +95,11 @@ class TetherFormationEnv(gym.Env):
     +-``offset_limit_fraction`` |l_f - l_i|: the rate is reduced so the offset lands on the limit.
 
     ## Observation Space
-    ``Box(-100, 100, (n,), float32)``, n = 33 (36 with value_slope) in v0 and 39 (42) in v1;
-    eps_bar is the mean equal-mass steady-spin strain at the current lengths and measured spin
+    ``Box(-100, 100, (n,), float32)``, n = 33 (36 with value_slope) in v0 and 39 (42) in v1 and
+    v2; eps_bar is the mean equal-mass steady-spin strain at the current lengths and measured spin
     (continuous form of Eqs 14-30). Every entry saturates at +-100 (only a collapsing formation,
-    strain ~ -0.5, gets there).
+    strain ~ -0.5, gets there); a non-finite entry is never clamped: it ends the episode
+    ("nonfinite") with an all-zero observation.
 
     | index | observation | unit / normalisation |
     |---|---|---|
@@ -98,16 +119,18 @@ class TetherFormationEnv(gym.Env):
     | 28 | nominal initial spin beta'_0 of the scenario | / 10 |
     | 29 | tau of the scenario | / 1.5 orbits |
     | 30-32 (35) | previous action | - |
-    | 33-35 (36-38) | v1 only: strain deviation (eps_j - eps_ss,j) / eps_bar | x 10 |
-    | 36-38 (39-41) | v1 only: its rate d eps_j/d theta / (eps_bar omega_j) | x 10 |
+    | 33-35 (36-38) | v1, v2: strain deviation (eps_j - eps_ss,j) / eps_bar | x 10 |
+    | 36-38 (39-41) | v1, v2: its rate d eps_j/dt / (eps_bar omega_j) (v1: d eps_j/d theta) | x 10 |
 
-    The v1 pair is the phase plane of each tether's breathing mode (omega_j = 3 sqrt(C/l_j) is
+    The v1/v2 pair is the phase plane of each tether's breathing mode (omega_j = 3 sqrt(C/l_j) is
     the equal-mass breathing frequency in 1/rad, so deviation and rate have the same size), with
     the steady-spin and tidal strain removed: the signal a damping controller needs, which the
     raw strain (where the tidal part is ~20x the ripple on Retrieve) and a single
     end-of-interval sample (2.7-3.8 samples per breathing period) do not give. Every entry is
     O(1) for a taut formation, so fixed normalisation works (the v1 training configs use no
-    running observation statistics).
+    running observation statistics). v2 takes the rate per unit time, the unit of omega_j; v1
+    divides the d/d theta rate by it, which is off by the factor theta' (+-4 % at e = 0.02), and
+    stays so because released versions are frozen.
 
     ## Rewards
     Per step k: r_k = -w_slack f_slack - w_ripple rho - w_tracking mean_j |o_j| / o_max
@@ -150,6 +173,35 @@ class TetherFormationEnv(gym.Env):
       PPO pilots without it the agent settled 15-60 m short (a shorter formation spins faster and
       is tauter) and succeeded in 0-22 % of training episodes; with it, 80-93 %.
 
+    **Task version 2** (the ``-v2`` ids, the default; ``tether_env.envs.tasks.v2``). The return
+    rises along the straight path from the zero action (the sine law) to each baseline, so a
+    learner started at the zero action is pulled towards the solution (``python -m
+    train.homotopy``; v1 falls first, then stays flat on Retrieve). Per step k:
+    r_k = w_alive - w_ripple min(rho, rho_cap)/rho_cap - w_effort mean(a^2) - w_saturation
+    mean_j |a_j - u_j/U| - w_slack f_slack - w_slack_depth d/(d + d_0) + (Phi_k+1 - Phi_k), with
+    d = max(0, -min_j min-strain over the interval)/eps_bar the depth of the slack, d_0 =
+    ``slack_depth_scale``, Phi = -L (L the v1 length potential) and Phi = 0 at a failure terminal.
+    Slack does not end the episode; collapse, out-of-plane, length or non-finite cost
+    - w_collapse; success adds w_success. Defaults (``RewardWeights.for_version(2)``): alive 6.2,
+    ripple 0.05 (rho_cap 1), effort 0.02, saturation 0.05, slack 1, slack_depth 5 (d_0 0.25, so
+    the slope at zero depth is 20 per unit of d), final_length 300, tolerance 100, collapse 250,
+    success 100. Why (full argument in the module docstring, each point tested):
+
+    * the depth of a slack event is the strong, graded signal (holding back Retrieve's reel-in by
+      0, 0.1, ..., 0.4 makes the first slack steadily shallower), and it is measured over the
+      whole event, every interval and substep of it, because the episode runs on: v1's
+      termination let a policy hide depth by slackening late in an interval;
+    * w_alive >= every per-step cost (0.17 + w_slack + w_slack_depth), so each step's reward
+      before the shaping is in [0, w_alive], and w_collapse >= the worst length penalty (190) +
+      w_alive: from any state, surviving scores more than failing at any later step, so no slack
+      penalty or length error is avoided by failing earlier;
+    * the length term is potential-based shaping (Ng, Harada & Russell 1999), so it changes no
+      optimum: it nets to zero on a failed episode and to - L_final at the horizon, and arrives
+      when the offset is made; v1 kept it on failure, so surviving longer with an offset scored
+      below failing at once;
+    * returns rank sine < smooth < damper, and constant +-1 or a parked offset score below the
+      smooth open loop.
+
     ## Starting State
     The orbit-consistent steady spin of Eqs 35-43 at perigee (satellite 1 on the local vertical,
     rigid rotation at beta'_0), then per reset, from ``np_random`` only:
@@ -168,7 +220,8 @@ class TetherFormationEnv(gym.Env):
     the state is non-finite, or theta reaches theta_r0 + 2 pi (tau + ``settle_orbits``). The horizon
     is part of the task (the final-length reward is paid there and the remaining time is observed),
     so it is a termination, not a truncation: nothing is left to bootstrap. In task version 1 the
-    first substep with a slack tether also ends the episode ("slack"). ``truncated`` is only
+    first substep with a slack tether also ends the episode ("slack"); v0 and v2 run on through
+    slack. ``truncated`` is only
     set by wrappers such as ``TimeLimit``. ``info["termination_reason"]`` says which.
 
     ## Info
@@ -184,6 +237,10 @@ class TetherFormationEnv(gym.Env):
     ``render_mode`` in {None, "rgb_array"}.
 
     ## Version History
+    * v2: the v1 bounded terms plus a graded slack duration and depth signal over whole slack
+      events (slack no longer ends the episode), the length term as potential-based shaping
+      given back at a failure, success 100, and the breathing rate per unit time. Dynamics,
+      scenarios, action, integration step and success are those of v1.
     * v1: bounded reward with a telescoping length term, termination at the first slack substep,
       breathing-mode observations (strain deviation and rate), ``phase_per_step_rad`` 0.8 (strain
       error 8.5e-5 of the mean strain against a 4x finer step, no baseline verdict changed on
@@ -195,10 +252,8 @@ class TetherFormationEnv(gym.Env):
     metadata = {"render_modes": ["rgb_array"], "render_fps": 30}
 
     def __init__(self, render_mode: str | None = None, **kwargs: Any) -> None:
-        if render_mode not in (None, "rgb_array"):
-            raise ValueError(f"render_mode must be None or 'rgb_array', got {render_mode!r}")
+        self.render_mode = check_render_mode(render_mode)
         self.task = make_task(kwargs)
-        self.render_mode = render_mode
         self.observation_space = observation_space(self.task)
         self.action_space = action_space(self.task)
         self._batch = EpisodeBatch.allocate(1, self.task)
@@ -206,12 +261,12 @@ class TetherFormationEnv(gym.Env):
         self._needs_reset = True
 
     # -- Gymnasium API -----------------------------------------------------------------------------
-    def reset(self, *, seed: int | None = None, options: dict | None = None):
-        super().reset(seed=seed)
+    def reset(self, *, seed: numbers.Integral | None = None, options: dict | None = None):
+        super().reset(seed=as_seed(seed))
         scenario = sample_scenario(self.np_random, self.task, options)
         self._batch.reset_row(0, scenario, self.task)
         self._needs_reset = False
-        return self._obs(), {"scenario": scenario}
+        return self._obs(), infos.reset_info(self._batch, 0)
 
     def step(self, action):
         if self._needs_reset:
@@ -220,11 +275,12 @@ class TetherFormationEnv(gym.Env):
         self._batch.step(act[None], self._active, parallel=False)
         code = int(self._batch.codes[0])
         reward = float(self._batch.parts[0].sum())
-        info = step_info(self._batch, 0)
         terminated = code != core.END_NONE
         if terminated:
-            info.update(self._batch.episode_metrics(0))
+            info = infos.last_info(self._batch, 0)
             self._needs_reset = True
+        else:
+            info = infos.step_info(self._batch, 0)
         return self._obs(), reward, terminated, False, info
 
     def render(self):
@@ -274,14 +330,3 @@ def formation_state(batch: EpisodeBatch, i: int) -> tuple[FormationParams, Forma
         lengths,
     )
     return params, state
-
-
-def step_info(batch: EpisodeBatch, i: int) -> dict:
-    """Per-step info of row ``i``."""
-    istats = batch.istats[i]
-    evals = max(istats[core.S.evals], 1.0)
-    slack = float(istats[core.S.slack_evals] / evals)
-    info = {"cost": float(slack > 0.0), "slack_fraction_step": slack}
-    for name, value in zip(core.REWARD_NAMES, batch.parts[i], strict=False):
-        info[f"reward_{name}"] = float(value)
-    return info

@@ -76,21 +76,23 @@ def potential(wts, prm, ctrl):
 
 
 @njit(cache=True, error_model="numpy")
-def reward_parts(wts, prm, ctrl, tally, istats, action, ripple, lengths, code, before, work, parts):
+def reward_parts(
+    wts, prm, ctrl, tally, istats, action, ripple, lengths, code, before, work, parts, theta
+):
     """This step's signed reward terms into ``parts`` (their sum is the reward)."""
     parts[:] = 0.0
     version = int(wts[W.version])
     if version == 0:
         v0.reward_parts(
-            wts, prm, ctrl, tally, istats, action, ripple, lengths, code, before, work, parts
+            wts, prm, ctrl, tally, istats, action, ripple, lengths, code, before, work, parts, theta
         )
     elif version == 1:
         v1.reward_parts(
-            wts, prm, ctrl, tally, istats, action, ripple, lengths, code, before, work, parts
+            wts, prm, ctrl, tally, istats, action, ripple, lengths, code, before, work, parts, theta
         )
     else:
         v2.reward_parts(
-            wts, prm, ctrl, tally, istats, action, ripple, lengths, code, before, work, parts
+            wts, prm, ctrl, tally, istats, action, ripple, lengths, code, before, work, parts, theta
         )
 
 

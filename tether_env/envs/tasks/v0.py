@@ -27,7 +27,9 @@ def check_weights(weights: RewardWeights, offset_limit_fraction: float) -> None:
 
 
 @njit(cache=True, error_model="numpy")
-def reward_parts(wts, prm, ctrl, tally, istats, action, ripple, lengths, code, before, work, parts):
+def reward_parts(
+    wts, prm, ctrl, tally, istats, action, ripple, lengths, code, before, work, parts, theta
+):
     """Signed reward terms of this step (their sum is the reward)."""
     parts[R.effort] = -wts[W.effort] * effort(action)
     evals = max(istats[S.evals], 1.0)

@@ -58,7 +58,9 @@ def check_weights(w: RewardWeights, offset_limit_fraction: float) -> None:
 
 
 @njit(cache=True, error_model="numpy")
-def reward_parts(wts, prm, ctrl, tally, istats, action, ripple, lengths, code, before, work, parts):
+def reward_parts(
+    wts, prm, ctrl, tally, istats, action, ripple, lengths, code, before, work, parts, theta
+):
     """Signed reward terms of this step; ``before`` is L at the start of the step."""
     bounded_per_step(wts, prm, ctrl, action, ripple, parts)
     if code == END_NONFINITE:

@@ -3,15 +3,16 @@ pulled towards the solution.
 
 Per step k (per-step weights per degree of true anomaly):
 
-    r_k = w_alive - w_ripple min(rho, rho_cap)/rho_cap - w_effort mean(a^2)
-          - w_saturation mean_j |a_j - u_j/U| - w_slack f_slack - w_slack_depth d/(d + d_0)
-          + F_k,
+    r_k = - w_ripple min(rho, rho_cap)/rho_cap - w_effort mean(a^2) - w_saturation mean_j |a_j -
+          u_j/U| - w_slack f_slack - w_slack_depth d/(d + d_0) + F_k,
 
 with f_slack the fraction of the interval's substeps with a slack tether, d = max(0, -min_j
 min-strain over the interval) / eps_bar the depth of the slack in units of the steady-spin strain
-(0 while taut), d_0 = ``slack_depth_scale``, and F_k = Phi_k+1 - Phi_k the length shaping, Phi = -L (the v1 length potential)
-and Phi = 0 at a failure terminal. A failure (collapse, out-of-plane, length, non-finite) costs
-- w_collapse; success adds w_success at the horizon. Episodes do not end at slack.
+(0 while taut), d_0 = ``slack_depth_scale``, and F_k = Phi_k+1 - Phi_k the length shaping, Phi = -L
+(the v1 length potential) and Phi = 0 at a failure terminal. A failure (collapse, out-of-plane,
+length, non-finite) costs w_collapse + w_alive x the degrees left to the horizon (``reward_alive``:
+the most the rest of the episode could have cost); success adds w_success at the horizon.
+Episodes do not end at slack.
 
 Why the graded slack signal cannot be gamed by failing earlier:
 
@@ -19,14 +20,18 @@ Why the graded slack signal cannot be gamed by failing earlier:
   duration, each measured over all of its substeps. In v1 the first slack substep ended the
   episode, so the depth reached depended on where in the interval the slack began, and slackening
   late in an interval hid most of it; here nothing is cut off.
-* Every per-step term is bounded and w_alive >= w_ripple + w_effort + 2 w_saturation + w_slack +
-  w_slack_depth, so each step's reward before the shaping is >= 0: a step survived never scores
-  below the step not lived.
+* Every per-step term is bounded: w_alive >= w_ripple + w_effort + 2 w_saturation + w_slack +
+  w_slack_depth, so each step costs at most w_alive per degree, and a failure forfeits w_alive
+  for every degree it does not live, which is at least what those degrees could have cost.
 * The shaping nets to zero on a failed episode (Phi = 0 at a failure terminal) and to - L_final
   >= -(w_final_length o_max/|l_f - l_i| + w_tolerance) on one that reaches the horizon, and
-  w_collapse >= that bound + w_alive (the most a failing step can still earn). So from any state,
+  w_collapse >= that bound + w_alive (the failing step's own cost at most). So from any state,
   surviving to the horizon scores more than failing at any later step: ending an episode early
-  never avoids a slack penalty for less than it costs.
+  never avoids a slack penalty or a length error for less than it costs.
+* This is v1's alive credit paid the other way round: an alive credit of w_alive per degree would
+  add w_alive x the horizon, a constant of the scenario, to every return, and change nothing
+  else (undiscounted); charging the forfeit at failure keeps returns and values O(100) instead
+  of O(w_alive x 1000), so value errors do not swamp the slack signal.
 * Potential-based shaping (Ng, Harada & Russell 1999) changes no optimum: the length term only
   moves the final-length penalty to the step at which the offset is made.
 """
@@ -36,7 +41,7 @@ from __future__ import annotations
 from numba import njit
 
 from ...physics.kernel import S
-from ..rows import END_HORIZON, END_NONE, END_NONFINITE, RW, R
+from ..rows import END_HORIZON, END_NONE, END_NONFINITE, RW, P, R
 from .common import BREATHING_FIELDS, bounded_per_step, length_potential, succeeded
 from .weights import RewardWeights, W
 
@@ -49,7 +54,7 @@ DEFAULT_WEIGHTS = {
     "slack": 1.0,
     "slack_depth": 5.0,
     "slack_depth_scale": 0.25,
-    "alive": 6.2,
+    "alive": 6.2,  # the forfeit per degree not lived (>= every per-step cost, 6.17)
     "tracking": 0.0,
     "final_length": 300.0,
     "tolerance": 100.0,
@@ -76,8 +81,8 @@ def check_weights(w: RewardWeights, offset_limit_fraction: float) -> None:
     if w.alive < worst_step_cost(w):
         raise ValueError(
             f"reward.alive must be >= reward.ripple + reward.effort + 2 reward.saturation + "
-            f"reward.slack + reward.slack_depth = {worst_step_cost(w)!r} in task version 2 "
-            f"(every step's reward before the shaping stays >= 0), got {w.alive!r}"
+            f"reward.slack + reward.slack_depth = {worst_step_cost(w)!r} in task version 2 (a "
+            f"failure forfeits at least what the degrees not lived could cost), got {w.alive!r}"
         )
     bound = worst_length_penalty(w, offset_limit_fraction) + w.alive
     if w.collapse < bound:
@@ -99,12 +104,14 @@ def slack_depth(istats, work):
 
 
 @njit(cache=True, error_model="numpy")
-def reward_parts(wts, prm, ctrl, tally, istats, action, ripple, lengths, code, before, work, parts):
+def reward_parts(
+    wts, prm, ctrl, tally, istats, action, ripple, lengths, code, before, work, parts, theta
+):
     """Signed reward terms of this step; ``before`` is L at the start of the step."""
     bounded_per_step(wts, prm, ctrl, action, ripple, parts)
+    parts[R.alive] = 0.0  # no credit per step: a failure forfeits it for the degrees not lived
     if code == END_NONFINITE:  # no state to measure: the step is a failure, the shaping is undone
-        parts[R.final_length] = before
-        parts[R.collapse] = -wts[W.collapse]
+        fail(wts, prm, theta, before, parts)
         return
     evals = max(istats[S.evals], 1.0)
     parts[R.slack] = -wts[W.slack] * istats[S.slack_evals] / evals
@@ -114,6 +121,15 @@ def reward_parts(wts, prm, ctrl, tally, istats, action, ripple, lengths, code, b
         parts[R.final_length] = -(length_potential(wts, prm, ctrl) - before)
         if succeeded(prm, tally, lengths, code):
             parts[R.success] = wts[W.success]
-    else:  # a failure terminal: Phi = 0, so the shaping gives back what it charged
-        parts[R.final_length] = before
-        parts[R.collapse] = -wts[W.collapse]
+    else:
+        fail(wts, prm, theta, before, parts)
+
+
+@njit(cache=True, error_model="numpy")
+def fail(wts, prm, theta, before, parts):
+    """A failure terminal: Phi = 0, so the shaping gives back what it charged; the failure costs
+    w_collapse plus w_alive for each control step left to the horizon."""
+    parts[R.final_length] = before
+    parts[R.collapse] = -wts[W.collapse]
+    steps_left = max(0.0, (prm[P.theta_end] - theta) / prm[P.dtheta])
+    parts[R.alive] = -wts[W.alive] * steps_left
