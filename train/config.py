@@ -8,7 +8,8 @@ retrains a shipped agent.
 merged over ``default`` (one level; ``policy_kwargs``, ``env_kwargs``, ``normalize`` are replaced
 whole, not merged). Keys (zoo names where zoo has one):
 
-* ``n_timesteps``, ``n_envs``, ``policy``, ``normalize`` (bool or VecNormalize kwargs),
+* ``n_timesteps``, ``n_envs``, ``policy``, ``normalize`` (bool or VecNormalize kwargs, also as
+  zoo's string),
   ``policy_kwargs`` (dict, or a zoo-style ``"dict(...)"`` string), ``env_kwargs`` (constructor
   kwargs of the env, e.g. ``reward: {slack: 2.0}``);
 * ``residual`` (``{base: damper, scale: 0.2}``: learn a correction on a classical controller,
@@ -96,6 +97,8 @@ def load_hyperparams(algo: str, env_id: str, config_file: str | Path | None = No
     for key in ("policy_kwargs", "env_kwargs"):
         if isinstance(resolved.get(key), str):
             resolved[key] = parse_dict_string(resolved[key])
+    if isinstance(resolved.get("normalize"), str):  # zoo: "{'norm_obs': True, ...}"
+        resolved["normalize"] = parse_dict_string(resolved["normalize"])
     return resolved
 
 
@@ -124,7 +127,8 @@ def check_provenance(algo: str, hyperparams: dict) -> bool:
 
 
 def parse_dict_string(text: str) -> dict:
-    """A zoo-style ``"dict(net_arch=[64, 64], activation_fn=nn.Tanh)"`` string -> dict."""
+    """A zoo-style ``"dict(net_arch=[64, 64], activation_fn=nn.Tanh)"`` or ``"{'a': 1}"`` string
+    -> dict."""
     import torch.nn as nn
 
     namespace = {"dict": dict, "nn": nn, "__builtins__": {}}

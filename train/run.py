@@ -237,9 +237,10 @@ class TaskCurriculum(BaseCallback):
     """Anneal the training env's scenario ranges from easier ones to the task's own.
 
     ``spec`` maps ``TaskConfig`` range fields to their starting (low, high), plus ``steps``: at
-    env step t each bound is (1 - f) start + f nominal with f = min(1, t / steps), set at every
-    rollout start on the native vector env (all sub-envs) through ``set_attr("task", ...)``.
-    EvalCallback and the held-out report always use the task itself.
+    env step t each bound is (1 - f) start + f nominal with f = min(1, t / steps), set on the
+    native vector env (all sub-envs) through ``set_attr("task", ...)`` by :meth:`apply`: once
+    before training (the first episodes are drawn when ``learn`` starts, before any callback
+    runs) and at every rollout start. EvalCallback and the held-out report always use the task.
     """
 
     def __init__(self, spec: dict) -> None:
@@ -251,21 +252,25 @@ class TaskCurriculum(BaseCallback):
         self.start = {k: tuple(float(x) for x in v) for k, v in spec.items()}
         self.nominal = None
 
-    def _on_rollout_start(self) -> None:
-        task = self.training_env.get_attr("task")[0]
+    def apply(self, env, steps: int) -> None:
+        """Set ``env``'s task ranges to those of env step ``steps``."""
+        task = env.get_attr("task")[0]
         if self.nominal is None:
             unknown = sorted(k for k in self.start if not hasattr(task, k))
             if unknown:
                 raise ValueError(f"curriculum: unknown task field(s) {unknown}")
             self.nominal = {k: getattr(task, k) for k in self.start}
-        f = min(1.0, self.num_timesteps / self.steps)
+        f = min(1.0, steps / self.steps)
         ranges = {
             k: tuple(
                 (1 - f) * a + f * b for a, b in zip(self.start[k], self.nominal[k], strict=True)
             )
             for k in self.start
         }
-        self.training_env.set_attr("task", replace(task, **ranges))
+        env.set_attr("task", replace(task, **ranges))
+
+    def _on_rollout_start(self) -> None:
+        self.apply(self.training_env, self.num_timesteps)
 
     def _on_step(self) -> bool:
         return True
@@ -342,7 +347,9 @@ def callbacks(
     if hp.get("freeze_actor_steps"):
         cbs.append(FreezeActor(hp["freeze_actor_steps"]))
     if hp.get("curriculum"):
-        cbs.append(TaskCurriculum(hp["curriculum"]))
+        curriculum = TaskCurriculum(hp["curriculum"])
+        curriculum.apply(env, resumed_at)  # before learn() draws the first episodes
+        cbs.append(curriculum)
     if progress_lines:
         cbs.append(ProgressLines(hp["n_timesteps"], evaluator=evaluator))
     return CallbackList(cbs)

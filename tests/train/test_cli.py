@@ -12,7 +12,7 @@ from stable_baselines3.common.callbacks import BaseCallback, CallbackList
 
 from tether_env import DEFAULT_ENV_ID
 from train.cli import main, parser
-from train.config import ALGOS, load_hyperparams
+from train.config import ALGOS, HYPERPARAMS_DIR, load_hyperparams, split
 from train.run import RunSpec, resolve
 
 TINY = {
@@ -236,35 +236,108 @@ def test_progress_lines_when_stdout_is_not_a_terminal():
     assert "250/1,000 steps (25 %)" in line and "steps/s" in line and "75.0 %" in line
 
 
-@pytest.mark.parametrize("algo", ALGOS)
-def test_shipped_configs_resolve_for_both_envs(algo):
-    for env_id in ("tether_env/Deploy-v1", "tether_env/Retrieve-v1", "tether_env/Deploy-v0"):
-        hp = resolve(RunSpec(env_id=env_id, algo=algo))["hyperparams"]
-        assert hp["n_timesteps"] > 0 and hp["n_envs"] >= 1 and "normalize" in hp
+def yaml_entries() -> list[tuple[str, str, str]]:
+    """(file, algo, env id) of every env entry of every hyperparameter YAML, the algo named from
+    the file and what the entry does (``ppo_sde.yml``, a behaviour-cloned start: bc_ppo)."""
+    entries = []
+    for path in sorted(HYPERPARAMS_DIR.glob("*.yml")):
+        table = yaml.safe_load(path.read_text())
+        algo = path.stem if path.stem in ALGOS else path.stem.split("_")[0]
+        if (table.get("default") or {}).get("bc_warmstart") and algo in ("ppo", "sac"):
+            algo = "bc_" + algo
+        env_ids = [k for k in table if k != "default"]
+        # a default entry on its own is a full config in a file without env entries, and in
+        # ppo.yml, whose default is the main job's (elsewhere it is only merged under them)
+        if "default" in table and (not env_ids or path.stem == "ppo"):
+            env_ids.append(DEFAULT_ENV_ID)
+        entries += [(path.name, algo, env_id) for env_id in env_ids]
+    return entries
 
 
-def test_task_curriculum_anneals_the_training_ranges_to_the_task():
-    from tether_env.envs.sb3 import TetherSB3VecEnv
+def build_entry(name: str, algo: str, env_id: str, run_dir):
+    """The entry's model, training env and callbacks as ``train`` builds them (on 2 sub-envs;
+    a bc_ entry without its warm start)."""
+    from train.envs import make_train_env
+    from train.run import build_model, callbacks
+
+    config = resolve(RunSpec(env_id, algo, config_file=str(HYPERPARAMS_DIR / name), n_envs=2))
+    hp = config["hyperparams"]
+    run, _ = split(hp)
+    env = make_train_env(env_id, 2, 0, run, hp.get("gamma"))
+    model = build_model(config, env, run_dir)
+    net_arch = (run.get("policy_kwargs") or {}).get("net_arch")
+    if net_arch and hasattr(model.policy, "mlp_extractor"):
+        layers = model.policy.mlp_extractor.policy_net
+        assert [m.out_features for m in layers if hasattr(m, "out_features")] == list(net_arch)
+    return model, env, callbacks(config, env, run_dir)
+
+
+@pytest.mark.parametrize(("name", "algo", "env_id"), yaml_entries())
+def test_every_yaml_entry_builds_its_model_envs_and_callbacks(name, algo, env_id, tmp_path):
+    model, env, _ = build_entry(name, algo, env_id, tmp_path)
+    assert model.env is not None and model.n_envs == 2
+    env.close()
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize(("name", "algo", "env_id"), yaml_entries())
+def test_every_yaml_entry_takes_a_learn_step(name, algo, env_id, tmp_path):
+    """One update of each entry's model (off-policy ones learning from the first step)."""
+    model, env, cbs = build_entry(name, algo, env_id, tmp_path)
+    if hasattr(model, "learning_starts"):
+        model.learning_starts = 0
+    model.learn(1, callback=cbs)
+    assert model.num_timesteps >= 1 and model._n_updates >= 1
+    env.close()
+
+
+def first_taus(env) -> np.ndarray:
+    """Manoeuvre durations [orbits] of the episodes a reset of ``env`` draws, from the raw
+    observations (tau is part of every version's observation)."""
+    from agents.baselines import OBS_TAU, TAU_SCALE
+
+    return env.reset()[:, OBS_TAU] * TAU_SCALE
+
+
+def test_task_curriculum_ranges_show_in_the_drawn_scenarios():
+    from train.envs import make_train_env
     from train.run import TaskCurriculum
 
-    env = TetherSB3VecEnv("tether_env/Retrieve-v1", num_envs=2, seed=0)
+    env = make_train_env("tether_env/Retrieve-v1", 64, 0, {"normalize": False}, None)
     nominal = env.get_attr("task")[0].duration_orbits_range
-
-    class Model:  # what BaseCallback reads its training env and step count from
-        num_timesteps = 0
-
-        def get_env(self):
-            return env
-
-    model = Model()
     cb = TaskCurriculum({"duration_orbits_range": [6.0, 8.0], "steps": 1000})
-    cb.init_callback(model)
-    for steps, expected in ((0, (6.0, 8.0)), (500, (3.25, 4.75)), (5000, nominal)):
-        cb.num_timesteps = steps
-        cb._on_rollout_start()
-        np.testing.assert_allclose(env.get_attr("task")[0].duration_orbits_range, expected)
-    env.reset()
+    for steps, (low, high) in ((0, (6.0, 8.0)), (500, (3.25, 4.75)), (5000, nominal)):
+        cb.apply(env, steps)
+        taus = first_taus(env)
+        span = high - low
+        assert low <= taus.min() < low + 0.2 * span and high - 0.2 * span < taus.max() <= high
     with pytest.raises(ValueError, match="unknown task field"):
-        bad = TaskCurriculum({"duration_range": [1, 2], "steps": 10})
-        bad.init_callback(model)
-        bad._on_rollout_start()
+        TaskCurriculum({"duration_range": [1, 2], "steps": 10}).apply(env, 0)
+
+
+def test_the_first_episodes_of_a_run_follow_the_curriculum(tmp_path):
+    """learn() draws the first episodes before any callback runs: the curriculum must already be
+    applied by then."""
+    from train.envs import make_train_env
+    from train.run import build_model, callbacks
+
+    class Record(BaseCallback):
+        taus: list = []
+
+        def _on_training_start(self) -> None:
+            from agents.baselines import OBS_TAU, TAU_SCALE
+
+            self.taus.append(self.model._last_obs[:, OBS_TAU] * TAU_SCALE)
+
+        def _on_step(self) -> bool:
+            return True
+
+    hp = {**TINY["default"], "n_steps": 32, "env_kwargs": {}, "normalize": False}
+    hp = {k: v for k, v in hp.items() if k not in ("bc_warmstart", "freeze_actor_steps")}
+    hp["curriculum"] = {"duration_orbits_range": [6.0, 8.0], "steps": 10**9}
+    config = {"env_id": "tether_env/Retrieve-v1", "algo": "ppo", "seed": 0, "hyperparams": hp}
+    env = make_train_env(config["env_id"], 4, 0, split(hp)[0], None)
+    model = build_model(config, env, tmp_path)
+    model.learn(128, callback=CallbackList([callbacks(config, env, tmp_path), Record()]))
+    taus = Record.taus[0]
+    assert taus.shape == (4,) and np.all((taus >= 6.0) & (taus <= 8.0)), taus
