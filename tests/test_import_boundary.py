@@ -1,5 +1,6 @@
-"""The library boundary: ``import tether_env`` and ``gym.make`` of every id load no deep-learning
-stack (torch, Stable-Baselines3); only ``tether_env.envs.sb3`` does, on request."""
+"""The library boundary: ``import tether_env``, ``gym.make`` of every id and the benchmark's
+evaluation protocol (``tether_env.benchmark``) load no deep-learning stack (torch,
+Stable-Baselines3); only ``tether_env.envs.sb3`` does, on request."""
 
 from __future__ import annotations
 
@@ -19,6 +20,14 @@ for env_id in tether_env.ENV_IDS:
     env.step(env.action_space.sample())
     gym.make_vec(env_id, num_envs=2, vectorization_mode="vector_entry_point").reset(seed=0)
 import tether_env.physics, tether_env.analysis, tether_env.envs, tether_env.paper
+import numpy as np
+from tether_env.benchmark import HELD_OUT_SEED, run_episodes, summarize
+
+class Zero:  # the sine law, through the benchmark's own protocol
+    def predict(self, obs, deterministic=True):
+        return np.zeros((obs.shape[0], 3), np.float32), None
+
+summarize(run_episodes("tether_env/Deploy-v0", Zero(), 2, HELD_OUT_SEED)[0])
 loaded = sorted(m for m in %r if m in sys.modules)
 print(json.dumps({"ids": list(tether_env.ENV_IDS), "loaded": loaded}))
 """

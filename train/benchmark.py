@@ -12,9 +12,9 @@ import argparse
 from pathlib import Path
 
 from agents.pretrained import available_pretrained
+from tether_env.benchmark import HELD_OUT_SEED
 
 from .evaluate import SUMMARY_HEADERS, evaluate, summary_cells
-from .seeds import HELD_OUT_SEED
 from .tables import markdown_table
 
 

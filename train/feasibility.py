@@ -23,9 +23,7 @@ import gymnasium as gym
 import numpy as np
 
 from agents import ShapingDamperPolicy
-
-from .evaluate import run_episodes
-from .seeds import HELD_OUT_SEED
+from tether_env.benchmark import HELD_OUT_SEED, run_episodes
 
 
 def scenario_options(env_id: str, seed: int) -> dict:

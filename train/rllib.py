@@ -38,8 +38,9 @@ import gymnasium as gym
 import numpy as np
 
 import tether_env
+from tether_env.benchmark import HELD_OUT_SEED
 
-from .seeds import HELD_OUT_SEED, check_train_seed, sub_env_seeds
+from .seeds import check_train_seed, sub_env_seeds
 
 RLLIB_ENV = "tether_env_rllib"
 CHECKPOINT, CHECKPOINTS = "checkpoint", "checkpoints"

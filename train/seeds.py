@@ -23,10 +23,10 @@ from __future__ import annotations
 
 import numpy as np
 
+from tether_env.benchmark import HELD_OUT_SEED, TEST_SEED  # noqa: F401 - the benchmark's ranges
+
 TRAIN_SEED_LIMIT = 1_000_000
 EVAL_CALLBACK_SEED = 1_000_000
-HELD_OUT_SEED = 2_000_000
-TEST_SEED = 3_000_000
 
 
 def sub_env_seeds(entropy: int, n_envs: int, first: int = 0) -> list[int]:

@@ -17,9 +17,9 @@ import shutil
 from pathlib import Path
 
 from agents.pretrained import PRETRAINED_DIR, load_agent, stats_for
+from tether_env.benchmark import HELD_OUT_SEED
 
 from .evaluate import evaluate
-from .seeds import HELD_OUT_SEED
 
 MAX_FILE_BYTES = 2_000_000
 

@@ -16,8 +16,7 @@ from agents import (
     load_pretrained,
 )
 from agents.pretrained import pretrained_path
-from train.evaluate import run_episodes, summarize
-from train.seeds import TEST_SEED
+from tether_env.benchmark import TEST_SEED, run_episodes, summarize
 
 ENVS = ("tether_env/Deploy-v0", "tether_env/Retrieve-v0")
 EPISODES = 20

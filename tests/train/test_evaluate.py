@@ -9,7 +9,8 @@ import numpy as np
 import pytest
 from PIL import Image
 
-from train.evaluate import main, wilson_interval
+from tether_env.benchmark import wilson_interval
+from train.evaluate import main
 
 
 def test_wilson_interval_known_values():

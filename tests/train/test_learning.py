@@ -6,9 +6,8 @@ import gymnasium as gym
 import pytest
 
 from agents import SineLawPolicy, load_agent
-from train.evaluate import run_episodes, summarize
+from tether_env.benchmark import TEST_SEED, run_episodes, summarize
 from train.run import RunSpec, train
-from train.seeds import TEST_SEED
 
 EPISODES = 32
 BUDGET = 300_000  # ~1 min at 5k env steps/s; the main job trains 3M
