@@ -18,8 +18,8 @@ whole, not merged). Keys (zoo names where zoo has one):
   ``freeze_actor_steps`` (critic-only steps after it), ``freeze_obs_stats`` (default true with a
   warm start: the observation statistics stay those the actor was cloned with);
 * ``curriculum`` (``{duration_orbits_range: [6, 8], steps: 1500000}``: start the training env's
-  scenario ranges there and anneal them linearly to the task's own, :class:`train.run.
-  TaskCurriculum`);
+  scenario ranges there and anneal them linearly to the task's own,
+  :class:`train.callbacks.TaskCurriculum`);
 * ``eval_freq``, ``n_eval_episodes``, ``save_freq``, ``report_episodes`` (run bookkeeping, in
   env steps summed over sub-envs / episodes);
 * everything else is passed to the SB3 algorithm's constructor (``learning_rate: lin_3e-4`` is a

@@ -28,7 +28,6 @@ from __future__ import annotations
 
 import argparse
 import json
-import shlex
 import sys
 import time
 from pathlib import Path
@@ -40,6 +39,7 @@ import numpy as np
 import tether_env
 from tether_env.benchmark import HELD_OUT_SEED
 
+from .rundir import append_command, default_run_dir, git_revision, library_versions, merge_run_json
 from .seeds import check_train_seed, sub_env_seeds
 
 RLLIB_ENV = "tether_env_rllib"
@@ -162,38 +162,17 @@ class RLlibPolicy:
         return action.reshape(*obs.shape[:-1], -1), state
 
 
-def default_run_dir(env_id: str, seed: int) -> Path:
-    return (
-        Path("runs") / "rllib" / f"{env_id.split('/')[-1]}_s{seed}_{time.strftime('%Y%m%d-%H%M%S')}"
-    )
-
-
 def write_metadata(run_dir: Path, args: argparse.Namespace, **extra: Any) -> dict:
     """run.json, merged with ``extra`` (seed, git revision, versions, progress)."""
-    import ray
-    import torch
-
-    from .run import git_revision
-
-    run_dir.mkdir(parents=True, exist_ok=True)
-    meta_path = run_dir / "run.json"
-    meta = json.loads(meta_path.read_text()) if meta_path.exists() else {}
-    meta.update(
+    return merge_run_json(
+        run_dir,
         env_id=args.env,
         algo="rllib_ppo",
         seed=args.seed,
         git=git_revision(),
-        versions={
-            "python": sys.version.split()[0],
-            "ray": ray.__version__,
-            "torch": torch.__version__,
-            "gymnasium": gym.__version__,
-            "tether_env": tether_env.__version__,
-        },
+        versions=library_versions("ray", "torch", "gymnasium", "tether_env"),
         **extra,
     )
-    meta_path.write_text(json.dumps(meta, indent=1))
-    return meta
 
 
 def checkpoint_env_id(checkpoint: str | Path) -> str:
@@ -236,7 +215,7 @@ def train_rllib(args: argparse.Namespace):
         algo = Algorithm.from_checkpoint(str((run_dir / CHECKPOINT).resolve()))
     else:
         check_train_seed(args.seed)
-        run_dir = Path(args.out) if args.out else default_run_dir(args.env, args.seed)
+        run_dir = Path(args.out) if args.out else default_run_dir(args.env, "rllib", args.seed)
         if (run_dir / CHECKPOINT).exists():
             raise FileExistsError(f"{run_dir} already holds a checkpoint; use --resume {run_dir}")
         config = ppo_config(args)
@@ -246,8 +225,7 @@ def train_rllib(args: argparse.Namespace):
             json.dumps({"options": options, "rllib": config.to_dict()}, indent=1, default=str)
         )
         algo = config.build_algo()
-    with open(run_dir / "command.txt", "a") as f:
-        f.write(shlex.join(["python", "-m", "train.rllib", *args.argv]) + "\n")
+    append_command(run_dir, args.argv, "train.rllib")
     meta = write_metadata(run_dir, args)
     start_steps = meta.get("env_steps", 0)
     start, steps, summary = time.time(), start_steps, None

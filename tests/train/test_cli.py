@@ -221,7 +221,7 @@ def test_names_that_contradict_the_config_are_refused(tmp_path):
 def test_progress_lines_when_stdout_is_not_a_terminal():
     import io
 
-    from train.run import ProgressLines
+    from train.callbacks import ProgressLines
 
     class Evaluator:
         evaluations_successes = [[1.0, 0.0, 1.0, 1.0]]
@@ -257,8 +257,9 @@ def yaml_entries() -> list[tuple[str, str, str]]:
 def build_entry(name: str, algo: str, env_id: str, run_dir):
     """The entry's model, training env and callbacks as ``train`` builds them (on 2 sub-envs;
     a bc_ entry without its warm start)."""
+    from train.callbacks import callbacks
     from train.envs import make_train_env
-    from train.run import build_model, callbacks
+    from train.run import build_model
 
     config = resolve(RunSpec(env_id, algo, config_file=str(HYPERPARAMS_DIR / name), n_envs=2))
     hp = config["hyperparams"]
@@ -300,8 +301,8 @@ def first_taus(env) -> np.ndarray:
 
 
 def test_task_curriculum_ranges_show_in_the_drawn_scenarios():
+    from train.callbacks import TaskCurriculum
     from train.envs import make_train_env
-    from train.run import TaskCurriculum
 
     env = make_train_env("tether_env/Retrieve-v1", 64, 0, {"normalize": False}, None)
     nominal = env.get_attr("task")[0].duration_orbits_range
@@ -318,8 +319,9 @@ def test_task_curriculum_ranges_show_in_the_drawn_scenarios():
 def test_the_first_episodes_of_a_run_follow_the_curriculum(tmp_path):
     """learn() draws the first episodes before any callback runs: the curriculum must already be
     applied by then."""
+    from train.callbacks import callbacks
     from train.envs import make_train_env
-    from train.run import build_model, callbacks
+    from train.run import build_model
 
     class Record(BaseCallback):
         taus: list = []
