@@ -30,6 +30,7 @@ except ImportError as exc:  # pragma: no cover - depends on the installed extras
     ) from exc
 
 from .._registration import ENV_KWARGS
+from .infos import row_info
 from .vector_env import TetherFormationVectorEnv
 
 
@@ -62,10 +63,10 @@ class TetherSB3VecEnv(VecEnv):
     def reset(self) -> np.ndarray:
         seed = self._seeds if self._seeds and self._seeds[0] is not None else None
         options = self._options[0] if self._options else None
-        obs, _ = self.venv.reset(seed=seed, options=options or None)
+        obs, infos = self.venv.reset(seed=seed, options=options or None)
         self._reset_seeds()
         self._reset_options()
-        self.reset_infos = [{} for _ in range(self.num_envs)]
+        self.reset_infos = [self._info(infos, i) for i in range(self.num_envs)]
         return obs
 
     def step_async(self, actions: np.ndarray) -> None:
@@ -76,19 +77,20 @@ class TetherSB3VecEnv(VecEnv):
         dones = terminated | truncated
         out = [self._info(infos, i) for i in range(self.num_envs)]
         for i in np.flatnonzero(dones):
+            # as SB3's DummyVecEnv: a done env's info is its episode's last info, and the new
+            # episode's reset info waits in reset_infos
+            self.reset_infos[i] = out[i]
+            out[i] = row_info(infos["final_info"], i)
             out[i]["terminal_observation"] = infos["final_obs"][i]
             out[i]["TimeLimit.truncated"] = bool(truncated[i] and not terminated[i])
         return obs, rewards.astype(np.float32), dones, out
 
     @staticmethod
     def _info(infos: dict, i: int) -> dict:
-        info = {}
-        for key, value in infos.items():
-            if key.startswith("_") or key in ("final_obs", "final_info"):
-                continue
-            mask = infos.get(f"_{key}")
-            if mask is None or mask[i]:
-                info[key] = value[i]
+        """Sub-env ``i``'s info out of the vector env's, without the same-step final keys."""
+        info = row_info(infos, i)
+        info.pop("final_obs", None)
+        info.pop("final_info", None)
         return info
 
     def seed(self, seed: int | Sequence[int] | None = None):

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import numbers
+from collections.abc import Sequence
 from typing import Any
 
 import numpy as np
@@ -16,11 +18,14 @@ from .config import sample_scenario
 from .formation_env import (
     TetherFormationEnv,
     action_space,
+    as_seed,
+    check_render_mode,
     formation_state,
     make_task,
     observation_space,
     validate_action,
 )
+from .infos import batched_step_info, episode_info, last_info, reset_info
 
 _MODE_NAMES = {"next_step": AutoresetMode.NEXT_STEP, "same_step": AutoresetMode.SAME_STEP}
 
@@ -39,15 +44,34 @@ def _autoreset_mode(value) -> AutoresetMode:
         ) from None
 
 
+def sub_env_seeds(seed, num_envs: int) -> list[int | None]:
+    """One seed per sub-env, as ``SyncVectorEnv`` reads ``reset(seed=...)``: an integer (any
+    integer type) gives ``seed + i``, a sequence one seed (or None) per sub-env, None all None."""
+    if seed is None:
+        return [None] * num_envs
+    if isinstance(seed, numbers.Integral) and not isinstance(seed, bool):
+        return [int(seed) + i for i in range(num_envs)]
+    if not isinstance(seed, (Sequence, np.ndarray)) or isinstance(seed, str):
+        raise TypeError(
+            f"seed must be an integer, a sequence of {num_envs} integers or None, got {seed!r}"
+        )
+    if len(seed) != num_envs:
+        raise ValueError(f"seed list must have {num_envs} entries, got {len(seed)}")
+    return [as_seed(s, f"seed[{i}]") for i, s in enumerate(seed)]
+
+
 class TetherFormationVectorEnv(VectorEnv):
     """``num_envs`` copies of :class:`TetherFormationEnv` stepped together.
 
-    Sub-env i owns its own ``np_random``; ``reset(seed=s)`` seeds it with ``s + i``, so sub-env i
-    reproduces a single env reset with seed ``s + i`` step for step. Autoreset follows Gymnasium's
-    ``NEXT_STEP`` mode by default (the step after an episode ends returns the new episode's first
-    observation, reward 0 and the action is ignored); ``autoreset_mode="same_step"`` resets at once
-    and puts ``final_obs``/``final_info`` in the info (used by the SB3 adapter).
-    Infos are dicts of arrays with ``_key`` masks. Episode-end keys are those of the single env.
+    Sub-env i owns its own ``np_random``; ``reset(seed=s)`` seeds it with ``s + i`` (a list seeds
+    each sub-env, None entries keep theirs), and ``reset(options=...)`` applies to that reset only,
+    so sub-env i reproduces a single env reset with seed ``s + i`` (and the options, once) step for
+    step, infos included. Autoreset follows Gymnasium's ``NEXT_STEP`` mode by default (the step
+    after an episode ends returns the new episode's first observation and reset info, reward 0, and
+    the action is ignored); ``autoreset_mode="same_step"`` resets at once, puts ``final_obs`` and
+    ``final_info`` (the single env's last info) in the info and merges the reset info into it
+    (used by the SB3 adapter). Infos are those of the single env (:mod:`.infos`), batched as
+    ``SyncVectorEnv`` batches them: an array per key with a ``_key`` mask.
     """
 
     def __init__(
@@ -69,7 +93,7 @@ class TetherFormationVectorEnv(VectorEnv):
             )
         self.autoreset_mode = mode
         self.metadata = {**TetherFormationEnv.metadata, "autoreset_mode": mode}
-        self.render_mode = render_mode
+        self.render_mode = check_render_mode(render_mode)
         self.parallel = bool(parallel)
         self.single_observation_space = observation_space(self.task)
         self.single_action_space = action_space(self.task)
@@ -79,96 +103,56 @@ class TetherFormationVectorEnv(VectorEnv):
         self._rngs = [seeding.np_random(None)[0] for _ in range(self.num_envs)]
         self._ended = np.zeros(self.num_envs, dtype=np.bool_)
         self._active = np.ones(self.num_envs, dtype=np.bool_)
-        self._options: dict | None = None
 
-    def reset(self, *, seed: int | list[int | None] | None = None, options: dict | None = None):
-        if seed is not None:
-            seeds = (
-                [seed + i for i in range(self.num_envs)] if isinstance(seed, int) else list(seed)
-            )
-            if len(seeds) != self.num_envs:
-                raise ValueError(f"seed list must have {self.num_envs} entries, got {len(seeds)}")
-            self._rngs = [seeding.np_random(s)[0] for s in seeds]
-        self._options = options
+    def reset(
+        self,
+        *,
+        seed: numbers.Integral | Sequence[numbers.Integral | None] | None = None,
+        options: dict | None = None,
+    ):
+        """Reset every sub-env; ``options`` apply to this reset only (autoresets take none)."""
+        for i, s in enumerate(sub_env_seeds(seed, self.num_envs)):
+            if s is not None:  # as gym.Env.reset: no seed keeps the sub-env's generator
+                self._rngs[i] = seeding.np_random(s)[0]
+        infos: dict[str, Any] = {}
         for i in range(self.num_envs):
-            self._reset_row(i)
+            self._reset_row(i, infos, options)
         self._ended[:] = False
-        return self._obs(), {}
+        return self._obs(), infos
 
-    def _reset_row(self, i: int) -> None:
-        self._batch.reset_row(
-            i, sample_scenario(self._rngs[i], self.task, self._options), self.task
-        )
+    def _reset_row(self, i: int, infos: dict, options: dict | None = None) -> None:
+        """Start a new episode in row ``i`` and add its reset info to ``infos``."""
+        self._batch.reset_row(i, sample_scenario(self._rngs[i], self.task, options), self.task)
+        self._add_info(infos, reset_info(self._batch, i), i)
 
     def step(self, actions):
         acts = validate_action(actions, self.task.action_dim, self.num_envs)
+        infos: dict[str, Any] = {}
         restart = self._ended.copy()
-        if self.autoreset_mode is AutoresetMode.NEXT_STEP:
-            for i in np.flatnonzero(restart):
-                self._reset_row(i)
+        for i in np.flatnonzero(restart):  # NEXT_STEP only: SAME_STEP leaves no row ended
+            self._reset_row(i, infos)
         np.logical_not(restart, out=self._active)
         self._batch.step(acts, self._active, self.parallel)
-        codes = self._batch.codes
-        terminated = (codes != core.END_NONE) & self._active
+        terminated = (self._batch.codes != core.END_NONE) & self._active
         rewards = np.where(self._active, self._batch.parts.sum(axis=1), 0.0)
-        infos = self._step_infos()
-        ended = np.flatnonzero(terminated)
-        if ended.size:
-            self._add_episode_infos(infos, ended)
         obs = self._obs()
-        self._ended = terminated.copy()
-        if self.autoreset_mode is AutoresetMode.SAME_STEP and ended.size:
-            final_obs = obs.copy()
-            for i in ended:
-                self._reset_row(i)
-            infos["final_obs"] = final_obs
-            infos["_final_obs"] = terminated.copy()
-            self._ended[:] = False
-            obs = self._obs()
-        return obs, rewards, terminated, np.zeros(self.num_envs, dtype=np.bool_), infos
-
-    def _step_infos(self) -> dict:
-        batch, active = self._batch, self._active
-        evals = np.maximum(batch.istats[:, core.S.evals], 1.0)
-        slack = batch.istats[:, core.S.slack_evals] / evals
-        infos: dict[str, Any] = {
-            "cost": (slack > 0).astype(np.float64),
-            "slack_fraction_step": slack,
-        }
-        parts = batch.parts.T.copy()  # one copy, then row views per reward term
-        for k, name in enumerate(core.REWARD_NAMES):
-            infos[f"reward_{name}"] = parts[k]
-        mask = active.copy()  # the per-step keys share one (read-only) mask
-        mask.flags.writeable = False
-        for key in list(infos):
-            infos[f"_{key}"] = mask
-        return infos
-
-    def _add_episode_infos(self, infos: dict, ended: np.ndarray) -> None:
-        metrics = {i: self._batch.episode_metrics(i) for i in ended}
-        for key in metrics[ended[0]]:
-            sample = metrics[ended[0]][key]
-            if isinstance(sample, np.ndarray):
-                arr = np.zeros((self.num_envs, *sample.shape))
-            elif isinstance(sample, str):
-                arr = np.full(self.num_envs, "", dtype=object)
-            else:
-                arr = np.zeros(self.num_envs, dtype=type(sample))
-            mask = np.zeros(self.num_envs, dtype=np.bool_)
-            for i in ended:
-                arr[i] = metrics[i][key]
-                mask[i] = True
-            infos[key] = arr
-            infos[f"_{key}"] = mask
+        ended = np.flatnonzero(terminated)
         if self.autoreset_mode is AutoresetMode.SAME_STEP:
-            final = np.full(self.num_envs, None, dtype=object)
+            # as SyncVectorEnv: an ended row's last info goes to final_info, its reset info to infos
+            infos.update(batched_step_info(self._batch, self._active & ~terminated))
             for i in ended:
-                final[i] = {
-                    **metrics[i],
-                    **{k: infos[k][i] for k in ("cost", "slack_fraction_step")},
-                }
-            infos["final_info"] = final
-            infos["_final_info"] = np.isin(np.arange(self.num_envs), ended)
+                self._add_info(
+                    infos, {"final_obs": obs[i], "final_info": last_info(self._batch, i)}, i
+                )
+                self._reset_row(i, infos)
+            if ended.size:
+                obs = self._obs()
+        else:
+            infos.update(batched_step_info(self._batch, self._active))
+            for i in ended:
+                self._add_info(infos, episode_info(self._batch, i), i)
+            self._ended = terminated.copy()  # the caller may write to the array it gets
+        return obs, rewards, terminated, np.zeros(self.num_envs, dtype=np.bool_), infos
 
     def _obs(self) -> np.ndarray:
         return self._batch.obs.astype(np.float32)

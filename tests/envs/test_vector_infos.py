@@ -1,0 +1,179 @@
+"""The vector env's infos, resets and seeds follow Gymnasium's SyncVectorEnv over the single env.
+
+The oracle is ``SyncVectorEnv`` of single envs (``gym.make_vec(..., vectorization_mode="sync")``):
+same observations, rewards, terminations and infos (every key, mask and value, exactly), in both
+autoreset modes, across autoresets and with reset options given once.
+"""
+
+import gymnasium as gym
+import numpy as np
+import pytest
+from gymnasium.vector import AutoresetMode
+
+from tests.envs.conftest import SOFT_IDS
+from tests.envs.info_checks import assert_infos_equal, assert_same_value
+from tether_env.envs import TetherFormationEnv
+from tether_env.envs.config import Scenario
+from tether_env.envs.infos import (
+    STEP_KEYS,
+    batched_step_info,
+    last_info,
+    row_info,
+    step_info,
+)
+from tether_env.envs.vector_env import TetherFormationVectorEnv
+
+# short episodes (<= 0.3 orbits: 108 steps of 1 deg) so a few hundred steps cross autoresets in
+# every version; the first episode's options make it shorter still
+SHORT = {"duration_orbits_range": (0.1, 0.2), "settle_orbits": 0.1}
+OPTIONS = {"duration_orbits": 0.05}
+MODES = {"next_step": AutoresetMode.NEXT_STEP, "same_step": AutoresetMode.SAME_STEP}
+
+
+def _pair(env_id, mode, n=3, **kwargs):
+    """(native vector env, SyncVectorEnv of single envs) with the same arguments."""
+    native = gym.make_vec(
+        env_id, n, vectorization_mode="vector_entry_point", autoreset_mode=mode, **kwargs
+    )
+    sync = gym.make_vec(
+        env_id,
+        n,
+        vectorization_mode="sync",
+        vector_kwargs={"autoreset_mode": MODES[mode]},
+        **kwargs,
+    )
+    return native, sync
+
+
+@pytest.mark.parametrize("mode", sorted(MODES))
+@pytest.mark.parametrize("env_id", SOFT_IDS + ("tether_env/Deploy-v2",))
+def test_vector_env_equals_sync_vector_env_of_single_envs(env_id, mode):
+    native, sync = _pair(env_id, mode, **SHORT)
+    (a, ia), (b, ib) = native.reset(seed=40, options=OPTIONS), sync.reset(seed=40, options=OPTIONS)
+    np.testing.assert_array_equal(a, b)
+    assert_infos_equal(ia, ib, "reset")
+    assert all(sc.duration_orbits == 0.05 for sc in ia["scenario"])
+    rng = np.random.default_rng(1)
+    episodes, later = 0, []
+    for k in range(400):
+        actions = rng.uniform(-1, 1, (3, 3)).astype(np.float32)
+        a, b = native.step(actions), sync.step(actions)
+        for x, y in zip(a[:4], b[:4], strict=True):
+            np.testing.assert_array_equal(x, y, err_msg=f"step {k}")
+        assert_infos_equal(a[4], b[4], f"step {k}")
+        episodes += int(a[2].sum())
+        if "scenario" in a[4]:  # the reset info of the sub-envs that restart
+            later += [sc.duration_orbits for sc in a[4]["scenario"][a[4]["_scenario"]]]
+    assert episodes >= 6
+    # options apply to the reset that gets them; autoresets draw from the task's range
+    assert later and all(0.1 <= d <= 0.2 for d in later)
+
+
+@pytest.mark.parametrize("env_id", ("tether_env/Deploy-v2", "tether_env/Deploy-v0"))
+def test_same_step_final_info_has_every_key_of_the_single_envs_last_info(env_id):
+    single = gym.make(env_id, **SHORT)
+    single.reset(seed=0)
+    terminated = False
+    while not terminated:
+        last_obs, _, terminated, _, last = single.step(np.zeros(3))
+    venv = TetherFormationVectorEnv(
+        2, autoreset_mode="same_step", **gym.spec(env_id).kwargs, **SHORT
+    )
+    venv.reset(seed=0)
+    while True:
+        obs, _, terminated, _, infos = venv.step(np.zeros((2, 3)))
+        if terminated[0]:
+            break
+    final = row_info(infos["final_info"], 0)
+    assert set(final) == set(last) and set(final) >= set(STEP_KEYS)
+    assert {"cost", "slack_fraction_step", "is_success", "termination_reason"} <= set(final)
+    for key in last:
+        assert_same_value(final[key], last[key], key)
+    np.testing.assert_array_equal(infos["final_obs"][0], last_obs)
+    # the step's own infos hold the new episode's reset info, not the ended episode's
+    assert isinstance(infos["scenario"][0], Scenario) and infos["_scenario"][0]
+    assert not infos["_cost"][0]
+    assert obs[0, 19] == pytest.approx(1.0)  # remaining time: a new episode
+
+
+def test_next_step_mode_gives_the_reset_info_on_the_restart_step():
+    venv = TetherFormationVectorEnv(2, **gym.spec("tether_env/Deploy-v1").kwargs)
+    _, info = venv.reset(seed=3)
+    assert set(info) == {"scenario", "_scenario"} and info["_scenario"].all()
+    single_reset_keys = set(
+        TetherFormationEnv(**gym.spec("tether_env/Deploy-v1").kwargs).reset(seed=3)[1]
+    )
+    assert {k for k in info if not k.startswith("_")} == single_reset_keys
+    terminated = np.zeros(2, dtype=bool)
+    while not terminated.any():
+        _, _, terminated, _, info = venv.step(np.ones((2, 3)))
+    i = int(np.flatnonzero(terminated)[0])
+    assert info["_is_success"][i] and info["_cost"][i] and not info.get("_scenario", [0, 0])[i]
+    _, reward, terminated2, _, info = venv.step(np.ones((2, 3)))
+    assert info["_scenario"][i] and not info.get("_cost", np.zeros(2, bool))[i]
+    assert reward[i] == 0.0 and not terminated2[i]
+    assert info["scenario"][i] == venv._batch.scenarios[i]
+
+
+def test_batched_step_info_equals_add_info_row_by_row():
+    venv = TetherFormationVectorEnv(4, **gym.spec("tether_env/Deploy-v2").kwargs)
+    venv.reset(seed=2)
+    venv.step(np.random.default_rng(0).uniform(-1, 1, (4, 3)))
+    has_info = np.array([True, False, True, True])
+    expected: dict = {}
+    for i in np.flatnonzero(has_info):
+        venv._add_info(expected, step_info(venv._batch, i), i)
+    assert_infos_equal(batched_step_info(venv._batch, has_info), expected)
+    assert batched_step_info(venv._batch, np.zeros(4, dtype=bool)) == {}
+    assert set(last_info(venv._batch, 0)) > set(STEP_KEYS)
+
+
+@pytest.mark.parametrize("seed", [np.int64(5), np.int32(5), np.uint8(5)])
+def test_numpy_integer_seeds_are_accepted_by_both_envs(seed):
+    kwargs = gym.spec("tether_env/Deploy-v2").kwargs
+    obs, info = TetherFormationEnv(**kwargs).reset(seed=seed)
+    ref, ref_info = TetherFormationEnv(**kwargs).reset(seed=5)
+    np.testing.assert_array_equal(obs, ref)
+    assert info == ref_info
+    venv = TetherFormationVectorEnv(3, **kwargs)
+    vobs, _ = venv.reset(seed=seed)
+    np.testing.assert_array_equal(vobs[0], ref)
+    seeds = np.array([5, 9, 2], dtype=np.int64)
+    listed, _ = TetherFormationVectorEnv(3, **kwargs).reset(seed=seeds)
+    np.testing.assert_array_equal(listed[1], TetherFormationEnv(**kwargs).reset(seed=9)[0])
+
+
+def test_a_none_seed_entry_keeps_that_sub_envs_generator():
+    kwargs = gym.spec("tether_env/Deploy-v2").kwargs
+    venv = TetherFormationVectorEnv(2, **kwargs)
+    venv.reset(seed=[10, 20])
+    obs, _ = venv.reset(seed=[None, 30])
+    single = TetherFormationEnv(**kwargs)
+    single.reset(seed=10)
+    np.testing.assert_array_equal(obs[0], single.reset()[0])  # as single.reset(seed=None)
+    np.testing.assert_array_equal(obs[1], TetherFormationEnv(**kwargs).reset(seed=30)[0])
+
+
+@pytest.mark.parametrize("seed", [1.5, "3", True])
+def test_non_integer_seeds_are_refused_naming_the_seed(seed):
+    kwargs = gym.spec("tether_env/Deploy-v2").kwargs
+    with pytest.raises(TypeError, match="seed"):
+        TetherFormationEnv(**kwargs).reset(seed=seed)
+    with pytest.raises(TypeError, match="seed"):
+        TetherFormationVectorEnv(2, **kwargs).reset(seed=seed)
+    with pytest.raises(TypeError, match=r"seed\[1\]"):
+        TetherFormationVectorEnv(2, **kwargs).reset(seed=[1, seed])
+    with pytest.raises(ValueError, match="seed list must have 2 entries"):
+        TetherFormationVectorEnv(2, **kwargs).reset(seed=[1, 2, 3])
+
+
+@pytest.mark.parametrize("mode", ["human", "rgb", ""])
+def test_render_mode_is_validated_by_both_envs(mode):
+    with pytest.raises(ValueError, match=f"render_mode must be None or 'rgb_array', got '{mode}'"):
+        TetherFormationEnv(render_mode=mode)
+    with pytest.raises(ValueError, match=f"render_mode must be None or 'rgb_array', got '{mode}'"):
+        TetherFormationVectorEnv(2, render_mode=mode)
+    with pytest.raises(ValueError, match="render_mode"):
+        gym.make_vec(
+            "tether_env/Deploy-v2", 2, vectorization_mode="vector_entry_point", render_mode=mode
+        )
