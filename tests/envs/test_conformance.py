@@ -1,5 +1,6 @@
 """Gymnasium and SB3 conformance, docstrings, spaces."""
 
+import re
 import warnings
 
 import gymnasium as gym
@@ -8,7 +9,8 @@ import pytest
 from gymnasium.utils.env_checker import check_env
 
 from tests.envs.conftest import ALL_IDS
-from tether_env.envs import TetherFormationEnv
+from tether_env.envs import TaskConfig, TetherFormationEnv, core, tasks
+from tether_env.envs.config import ACTION_MODES
 
 
 @pytest.mark.parametrize("env_id", ALL_IDS)
@@ -29,8 +31,9 @@ def test_make_vec_uses_the_native_vector_env(env_id):
     venv = gym.make_vec(env_id, num_envs=3, vectorization_mode="vector_entry_point")
     assert isinstance(venv.unwrapped, TetherFormationVectorEnv)
     obs, _ = venv.reset(seed=0)
-    expected = 39 if env_id.endswith("-v1") else 33
-    assert obs.shape == (3, expected) and obs.dtype == np.float32
+    version = int(env_id.rsplit("-v", 1)[1])
+    assert obs.shape == (3, core.obs_size(3, version)) and obs.dtype == np.float32
+    assert venv.unwrapped.task.version == version
 
 
 def test_docstring_has_gymnasium_sections():
@@ -46,7 +49,95 @@ def test_docstring_has_gymnasium_sections():
         "## Version History",
     ):
         assert section in doc
-    assert "| index |" in doc  # tables
+
+
+# a table row "| a-b | ..." or "| a | ...", optionally "(c-d)" or "(d)": the indices with the
+# six-number value_slope action where they differ
+TABLE_ROW = re.compile(r"\|\s*(\d+)(?:\s*-\s*(\d+))?(?:\s*\((\d+)(?:\s*-\s*(\d+))?\))?\s*\|(.*)")
+
+
+def _section(title: str) -> str:
+    doc = TetherFormationEnv.__doc__
+    start = doc.index(f"## {title}")
+    end = doc.find("\n    ## ", start + 1)
+    return doc[start : end if end > 0 else None]
+
+
+def _table_rows(title: str) -> list[tuple[tuple[int, int], tuple[int, int], str]]:
+    """(first, last) index of each table row of a docstring section, for the hold and the
+    value_slope action, and the row's text."""
+    rows = []
+    for line in _section(title).splitlines():
+        m = TABLE_ROW.fullmatch(line.strip())
+        if m:
+            first, last = int(m[1]), int(m[2] or m[1])
+            if m[3] is None:
+                other = (first, last)
+            elif m[4] is None:
+                other = (first, int(m[3]))
+            else:
+                other = (int(m[3]), int(m[4]))
+            rows.append(((first, last), other, m[5]))
+    return rows
+
+
+def _field_ranges(layout) -> list[tuple[int, int]]:
+    return [(layout[f].start, layout[f].stop - 1) for f in layout]
+
+
+def _action_dims() -> dict[str, int]:
+    return {mode: TaskConfig(action_mode=mode).action_dim for mode in ACTION_MODES}
+
+
+@pytest.mark.xfail(
+    strict=True,
+    reason="the docstring's row '20-21 | sin 2 beta_1, cos 2 beta_1' covers two fields "
+    "(sin_2beta, cos_2beta): it needs a row each (reported; remove this mark when split)",
+)
+def test_observation_table_has_a_row_per_field_of_the_newest_layout():
+    """The docstring's observation table, row by row, against ``core.observation_layout`` of the
+    newest version (hold and value_slope indices), whose first fields are ``rows.OBS_BASE``."""
+    rows = _table_rows("Observation Space")
+    dims = _action_dims()
+    hold = core.observation_layout(dims["hold"], tasks.NEWEST_VERSION)
+    slope = core.observation_layout(dims["value_slope"], tasks.NEWEST_VERSION)
+    for layout, k in ((hold, 0), (slope, 1)):
+        documented = [r[k] for r in rows]
+        fields = {f: r for f, r in zip(layout, _field_ranges(layout), strict=True)}
+        assert documented == list(fields.values()), f"table {documented} vs layout {fields}"
+    assert _field_ranges(hold)[: len(list(core.OBS_BASE))] == _field_ranges(core.OBS_BASE)
+
+
+@pytest.mark.parametrize("version", tasks.TASK_VERSIONS)
+@pytest.mark.parametrize("mode", ACTION_MODES)
+def test_every_versions_observation_is_a_prefix_of_the_documented_one(version, mode):
+    """One table serves every version: each version's fields sit where the newest version has
+    them, and its size is one the docstring states."""
+    dim = _action_dims()[mode]
+    layout = core.observation_layout(dim, version)
+    newest = core.observation_layout(dim, tasks.NEWEST_VERSION)
+    for field in layout:
+        assert layout[field] == newest[field], field
+    stated = re.search(r"n = ([^;]*);", _section("Observation Space"))[1]
+    sizes = {int(n) for n in re.findall(r"(?<![\w.-])\d+(?![\w.])", stated)}
+    assert layout.size in sizes, (stated, layout.size)
+    assert sizes == {
+        core.obs_size(d, v) for d in _action_dims().values() for v in tasks.TASK_VERSIONS
+    }
+
+
+def test_action_table_covers_each_action_mode_once():
+    rows = _table_rows("Action Space")
+    for mode, dim in _action_dims().items():
+        covered = [
+            k
+            for (first, last), _, text in rows
+            if mode == "value_slope" or "value_slope" not in text
+            for k in range(first, last + 1)
+        ]
+        assert covered == list(range(dim)), (mode, covered)
+    shapes = {int(n) for n in re.findall(r"\((\d+),\)", _section("Action Space"))}
+    assert shapes == set(_action_dims().values())
 
 
 def test_value_slope_mode_has_six_actions():
