@@ -1,41 +1,88 @@
-"""Long random-action soak: no NaN, no exception, no memory growth."""
+"""Long random-action soak: no NaN, no exception, episodes as long as their scenario allows, no
+memory growth (in the resident set size, which counts every allocation: Python's, numba's and
+the compiled code's, not only those made through Python's allocator as tracemalloc does)."""
 
-import tracemalloc
+import os
 
 import gymnasium as gym
 import numpy as np
 import pytest
+from numba import njit
 
 from tests.envs.conftest import ALL_IDS
-from tether_env.envs.batch import max_episode_steps
+from tether_env.envs import tasks
+from tether_env.envs.batch import episode_steps
 
-# v0 episodes run to the horizon whatever the actions (a step soak); in v1 random actions end an
-# episode at the first slack substep, within 1-3 steps, so the same steps are mostly resets (a
-# reset soak, ~1 ms each): fewer steps still cross thousands of episodes.
-SOAK_STEPS = {"v0": 100_000, "v1": 10_000}
+# Versions that run on through slack (v0, v2) reach the horizon or collapse after hundreds of
+# steps (a step soak; the stiff ids' episodes are ~3000-10000 steps long); in v1 random actions
+# end an episode at the first slack substep within 1-3 steps (measured: mean 1.0-2.7, at most 18),
+# so its steps are mostly resets (a reset soak, ~1 ms each).
+SOAK_STEPS = {False: 30_000, True: 5_000}  # by ENDS_AT_SLACK
+# the mean episode length random actions give in a version that ends at slack: at most this many
+RANDOM_SLACK_EPISODE_STEPS = 10
+# Measured growth after the first tenth of the soak: 0-4 kB. 1 MB is ~40 bytes per step of a
+# step soak or ~200 bytes per reset of a reset soak: a leaked array, Scenario or info per step or
+# episode shows.
+RSS_GROWTH_LIMIT = 1_000_000
+
+
+def resident_bytes() -> int:
+    """This process's resident set size now [bytes] (Linux ``/proc``; elsewhere the peak)."""
+    try:
+        with open("/proc/self/statm") as f:
+            return int(f.read().split()[1]) * os.sysconf("SC_PAGE_SIZE")
+    except OSError:
+        import resource
+        import sys
+
+        peak = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
+        return peak if sys.platform == "darwin" else peak * 1024
+
+
+@njit
+def _filled(n):
+    return np.ones(n)
+
+
+def test_resident_size_sees_a_leak_of_the_limit_in_compiled_code():
+    """The soak's probe resolves its limit: 2x RSS_GROWTH_LIMIT kept by compiled code shows."""
+    _filled(1)  # compile first
+    before = resident_bytes()
+    kept = _filled(2 * RSS_GROWTH_LIMIT // 8)
+    grown = resident_bytes() - before
+    assert kept.sum() == 2 * RSS_GROWTH_LIMIT // 8
+    assert grown >= 1.8 * RSS_GROWTH_LIMIT, grown
 
 
 @pytest.mark.parametrize("env_id", ALL_IDS)
 def test_random_action_soak(env_id):
     env = gym.make(env_id)
+    task = env.unwrapped.task
+    ends_at_slack = tasks.task_module(task.version).ENDS_AT_SLACK
+    steps = SOAK_STEPS[ends_at_slack]
     rng = np.random.default_rng(0)
+    actions = rng.uniform(-1, 1, (steps, task.action_dim))
     env.reset(seed=0)
-    steps = SOAK_STEPS[env_id.rsplit("-", 1)[1]]
-    actions = rng.uniform(-1, 1, (steps, 3))
-    episodes = 0
-    tracemalloc.start()
-    baseline = None
+    lengths, reasons, length, baseline = [], [], 0, None
     for k in range(steps):
-        obs, reward, term, trunc, _ = env.step(actions[k])
+        obs, reward, term, trunc, info = env.step(actions[k])
+        length += 1
         if not (np.all(np.isfinite(obs)) and np.isfinite(reward)):
             raise AssertionError(f"non-finite output at step {k}")
         if term or trunc:
+            limit = episode_steps(env.unwrapped.scenario, task)
+            assert info["episode_steps"] == length <= limit, (info["episode_steps"], length, limit)
+            if info["termination_reason"] == "horizon":  # the horizon is the scenario's
+                assert length >= limit - 2, (length, limit)
+            lengths.append(length)
+            reasons.append(info["termination_reason"])
+            length = 0
             env.reset()
-            episodes += 1
         if k == steps // 10:
-            baseline = tracemalloc.get_traced_memory()[0]
-    growth = tracemalloc.get_traced_memory()[0] - baseline
-    tracemalloc.stop()
-    # every episode ends by its horizon at the latest, so the soak crossed at least this many resets
-    assert episodes >= steps // max_episode_steps(env.unwrapped.task) - 1, episodes
-    assert growth < 1_000_000, growth
+            baseline = resident_bytes()
+    growth = resident_bytes() - baseline
+    assert lengths, "no episode ended"
+    if ends_at_slack:
+        assert np.mean(lengths) <= RANDOM_SLACK_EPISODE_STEPS, np.mean(lengths)
+        assert "horizon" not in reasons and "slack" in reasons
+    assert growth < RSS_GROWTH_LIMIT, growth
