@@ -7,7 +7,8 @@ import pytest
 from tether_env.analysis import spin_rate_after_length_change
 from tether_env.envs import core
 from tether_env.envs.batch import initial_state
-from tether_env.physics import SineLaw, paper_coordinates, simulate
+from tether_env.physics import SineLaw, simulate
+from tether_env.physics.orbit import anomaly_rate
 
 
 @pytest.mark.parametrize("env_id", ["tether_env/Deploy-v0", "tether_env/RetrieveStiff-v0"])
@@ -99,12 +100,14 @@ def test_final_spin_matches_eq63_when_taut(env_id):
         sc.mass_ratios, sc.spin_rate, sc.initial_lengths_m, sc.final_lengths_m
     )
     assert abs(sc.spin_rate - eq63) > 5.0  # the manoeuvre changes the spin a lot
-    # the measured spin is the env's own estimate; check it against the physics state too
+    # the measured spin is the env's own estimate (physics.frames); check it against the closed
+    # form of the physics state: beta_1 = phi_1 - theta with phi_1 satellite 1's in-plane
+    # inertial angle, so beta'_1 = (x vy - y vx) / ((x^2 + y^2) theta_dot) - 1
     params, state = env.unwrapped.formation_state()
-    c = paper_coordinates(
-        state.position_m[None], state.velocity[None], np.array([state.anomaly_rad]), 0.0
-    )
-    assert info["final_spin_rate"] == pytest.approx(float(c["beta_rate"][0, 0]), rel=1e-9)
+    (x, y, _), (vx, vy, _) = state.position_m[0], state.velocity[0]
+    theta_dot = anomaly_rate(state.anomaly_rad, params.eccentricity)
+    spin = (x * vy - y * vx) / ((x * x + y * y) * theta_dot) - 1.0
+    assert info["final_spin_rate"] == pytest.approx(spin, rel=1e-9)
     assert abs(info["final_spin_rate"] - eq63) <= EQ63_INERTIAL_SPIN_REL_TOL * (1.0 + eq63)
 
 
@@ -131,7 +134,6 @@ def test_formation_kinematics_match_an_independent_rotation_and_hz_over_iz():
     on a tilted eccentric state."""
     from tether_env.physics import FormationState, angular_momentum
     from tether_env.physics.frames import KINEMATICS, K, formation_kinematics
-    from tether_env.physics.orbit import anomaly_rate
 
     env = gym.make("tether_env/Deploy-v0").unwrapped
     env.reset(seed=8, options={"tilt_deg": 5.0, "eccentricity": 0.15, "out_of_plane_rate": 0.05})
