@@ -140,14 +140,18 @@ def test_action_table_covers_each_action_mode_once():
     assert shapes == set(_action_dims().values())
 
 
-def test_value_slope_mode_has_six_actions():
-    for env_id, size in (("tether_env/Deploy-v0", 36), ("tether_env/Deploy-v1", 42)):
-        env = gym.make(env_id, action_mode="value_slope")
-        assert env.action_space.shape == (6,)
-        obs, _ = env.reset(seed=0)
-        assert obs.shape == (size,)
-        obs, *_ = env.step(np.zeros(6))
-        assert np.all(np.isfinite(obs))
+@pytest.mark.parametrize("version", tasks.TASK_VERSIONS)
+def test_value_slope_mode_has_six_actions(version):
+    """The six-number action is observed back, in the layout's previous-action field."""
+    env = gym.make(f"tether_env/Deploy-v{version}", action_mode="value_slope")
+    assert env.action_space.shape == (6,)
+    obs, _ = env.reset(seed=0)
+    layout = core.observation_layout(6, version)
+    assert obs.shape == (layout.size,)
+    action = np.linspace(-0.9, 0.9, 6, dtype=np.float32)
+    obs, *_ = env.step(action)
+    np.testing.assert_array_equal(obs[layout["prev_action"]], action)
+    assert np.all(np.isfinite(obs))
 
 
 def test_unknown_constructor_kwarg_lists_valid_ones():

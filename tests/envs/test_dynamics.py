@@ -4,6 +4,7 @@ import gymnasium as gym
 import numpy as np
 import pytest
 
+from tests.envs.info_checks import assert_info_equal
 from tether_env.analysis import spin_rate_after_length_change
 from tether_env.envs import core
 from tether_env.envs.batch import initial_state
@@ -53,9 +54,11 @@ def test_out_of_range_finite_action_is_clipped():
     b = gym.make("tether_env/Deploy-v0").unwrapped
     a.reset(seed=4)
     b.reset(seed=4)
-    oa, ra, *_ = a.step(np.array([5.0, -7.0, 0.3]))
-    ob, rb, *_ = b.step(np.array([1.0, -1.0, 0.3]))
+    oa, ra, *_, ia = a.step(np.array([5.0, -7.0, 0.3]))
+    ob, rb, *_, ib = b.step(np.array([1.0, -1.0, 0.3]))
     np.testing.assert_array_equal(oa, ob)
+    assert ra == rb
+    assert_info_equal(ia, ib)
 
 
 def test_episode_lasts_tau_plus_settle_orbits():

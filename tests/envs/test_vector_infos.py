@@ -177,3 +177,26 @@ def test_render_mode_is_validated_by_both_envs(mode):
         gym.make_vec(
             "tether_env/Deploy-v2", 2, vectorization_mode="vector_entry_point", render_mode=mode
         )
+
+
+def test_sb3_adapter_gives_the_last_info_at_done_and_the_reset_info_in_reset_infos():
+    pytest.importorskip("stable_baselines3")
+    from tether_env.envs.sb3 import TetherSB3VecEnv
+
+    env_id = "tether_env/Deploy-v1"
+    single = gym.make(env_id)
+    single.reset(seed=7)
+    terminated = False
+    while not terminated:
+        *_, terminated, _, last = single.step(np.ones(3))
+    adapter = TetherSB3VecEnv(env_id, num_envs=2, seed=7)
+    adapter.reset()
+    assert all(isinstance(info["scenario"], Scenario) for info in adapter.reset_infos)
+    while True:
+        _, _, dones, out = adapter.step(np.ones((2, 3), dtype=np.float32))
+        if dones[0]:
+            break
+    assert set(out[0]) == set(last) | {"terminal_observation", "TimeLimit.truncated"}
+    for key in last:
+        assert_same_value(out[0][key], last[key], key)
+    assert adapter.reset_infos[0]["scenario"] != single.unwrapped.scenario  # the next episode's
