@@ -111,7 +111,8 @@ class TetherFormationEnv(gym.Env):
     | 15-17 | accumulated length offset | / offset limit |
     | 18 | schedule phase (theta - theta_r0) / (2 pi tau), clipped to [0, 1] | - |
     | 19 | remaining fraction of the episode | - |
-    | 20-21 | sin 2 beta_1, cos 2 beta_1 | - |
+    | 20 | sin 2 beta_1 | - |
+    | 21 | cos 2 beta_1 | - |
     | 22 | beta'_1 (spin of satellite 1 in the orbital frame) | / 10 |
     | 23 | spin error (1 + beta'_1)/(1 + beta'_Eq63) - 1 | x 10 |
     | 24-25 | eta_1, eta_2 (out-of-plane angles) | / max_out_of_plane |
