@@ -23,9 +23,10 @@ import numpy as np
 
 from ..physics.kernel import S
 from .batch import EpisodeBatch
-from .rows import REWARD_NAMES, R
+from .rows import REWARD, REWARD_NAMES
 
 STEP_KEYS = ("cost", "slack_fraction_step", *(f"reward_{name}" for name in REWARD_NAMES))
+assert list(REWARD) == list(REWARD_NAMES) and REWARD.size == len(REWARD_NAMES)  # one column each
 
 
 def reset_info(batch: EpisodeBatch, i: int) -> dict[str, Any]:
@@ -33,24 +34,24 @@ def reset_info(batch: EpisodeBatch, i: int) -> dict[str, Any]:
     return {"scenario": batch.scenarios[i]}
 
 
-def step_columns(batch: EpisodeBatch, rows=slice(None)) -> dict[str, np.ndarray]:
-    """The per-step info (:data:`STEP_KEYS`) of ``rows`` as float64 arrays over those rows.
+def step_table(batch: EpisodeBatch, rows=slice(None)) -> np.ndarray:
+    """The per-step info of ``rows``: a float64 array (len(STEP_KEYS), number of rows), one line
+    per key of :data:`STEP_KEYS` in that order.
 
     ``cost`` is 1 when any substep of the interval had a slack tether, ``slack_fraction_step`` the
     fraction of such substeps; ``reward_<term>`` is this step's reward term.
     """
-    istats = batch.istats[rows]
-    slack = istats[:, S.slack_evals] / np.maximum(istats[:, S.evals], 1.0)
-    columns = {"cost": (slack > 0.0).astype(np.float64), "slack_fraction_step": slack}
-    parts = batch.parts[rows]
-    for name in REWARD_NAMES:
-        columns[f"reward_{name}"] = parts[:, getattr(R, name)]
-    return columns
+    istats, parts = batch.istats[rows], batch.parts[rows]
+    table = np.empty((len(STEP_KEYS), parts.shape[0]))
+    np.divide(istats[:, S.slack_evals], np.maximum(istats[:, S.evals], 1.0), out=table[1])
+    table[0] = table[1] > 0.0
+    table[2:] = parts.T  # the reward terms in REWARD_NAMES order (rows.REWARD)
+    return table
 
 
 def step_info(batch: EpisodeBatch, i: int) -> dict[str, float]:
-    """The per-step info of row ``i`` as floats (see :func:`step_columns`)."""
-    return {key: float(column[0]) for key, column in step_columns(batch, slice(i, i + 1)).items()}
+    """The per-step info of row ``i`` as floats (see :func:`step_table`)."""
+    return dict(zip(STEP_KEYS, step_table(batch, slice(i, i + 1))[:, 0].tolist(), strict=True))
 
 
 def episode_info(batch: EpisodeBatch, i: int) -> dict[str, Any]:
@@ -67,11 +68,13 @@ def batched_step_info(batch: EpisodeBatch, has_info: np.ndarray) -> dict[str, np
     """:func:`step_info` of the rows where ``has_info`` is set, batched as Gymnasium's
     ``VectorEnv._add_info`` batches it row by row (0 elsewhere, a ``_key`` mask per key; no key
     when no row has it)."""
-    infos: dict[str, np.ndarray] = {}
     if not has_info.any():
-        return infos
-    for key, column in step_columns(batch).items():
-        infos[key] = np.where(has_info, column, 0.0)
+        return {}
+    table = step_table(batch)
+    if not has_info.all():
+        table[:, ~has_info] = 0.0
+    infos: dict[str, np.ndarray] = dict(zip(STEP_KEYS, table, strict=True))
+    for key in STEP_KEYS:
         infos[f"_{key}"] = has_info.copy()
     return infos
 
