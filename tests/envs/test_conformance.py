@@ -126,6 +126,23 @@ def test_every_versions_observation_is_a_prefix_of_the_documented_one(version, m
     }
 
 
+@pytest.mark.xfail(
+    strict=True,
+    reason="the docstring's Info section does not name scenario (reset), collapsed, "
+    "episode_steps, final_lengths_m, final_length_error_relative (reported)",
+)
+def test_info_section_names_every_info_key():
+    """Every key of the reset, per-step and last info is documented (``reward_<term>`` once)."""
+    env = gym.make("tether_env/Deploy-v2", duration_orbits_range=(0.1, 0.1), settle_orbits=0.1)
+    _, reset = env.reset(seed=0)
+    terminated = False
+    while not terminated:
+        *_, terminated, _, last = env.step(np.zeros(3))
+    section = _section("Info")
+    keys = {k for k in (*reset, *last) if not k.startswith("reward_")} | {"reward_<term>"}
+    assert sorted(k for k in keys if f"``{k}``" not in section) == []
+
+
 def test_action_table_covers_each_action_mode_once():
     rows = _table_rows("Action Space")
     for mode, dim in _action_dims().items():
