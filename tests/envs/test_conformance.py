@@ -89,11 +89,6 @@ def _action_dims() -> dict[str, int]:
     return {mode: TaskConfig(action_mode=mode).action_dim for mode in ACTION_MODES}
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason="the docstring's row '20-21 | sin 2 beta_1, cos 2 beta_1' covers two fields "
-    "(sin_2beta, cos_2beta): it needs a row each (reported; remove this mark when split)",
-)
 def test_observation_table_has_a_row_per_field_of_the_newest_layout():
     """The docstring's observation table, row by row, against ``core.observation_layout`` of the
     newest version (hold and value_slope indices), whose first fields are ``rows.OBS_BASE``."""
