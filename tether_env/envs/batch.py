@@ -8,16 +8,10 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..analysis import spin_rate_after_length_change
-from ..physics import (
-    FormationParams,
-    SineLaw,
-    default_steps_per_orbit,
-    perturbed_equilibrium_state,
-)
+from ..physics import FormationParams, perturbed_equilibrium_state
 from ..physics.frames import KINEMATICS, formation_kinematics
 from ..physics.kernel import N_STATS
-from ..physics.topology import inertia_sum
-from . import core, tasks
+from . import core, reset, tasks
 from .config import Scenario, TaskConfig
 from .tasks.common import final_length_error
 
@@ -66,6 +60,7 @@ class EpisodeBatch:
     scenarios: list
     work: np.ndarray
     steps: np.ndarray
+    task_row: np.ndarray  # the task's constants (``reset.TASK_ROW``)
 
     @property
     def rows(self) -> tuple:
@@ -110,35 +105,28 @@ class EpisodeBatch:
             scenarios=[None] * n,
             work=np.zeros((n, core.N_ROW_WORK)),
             steps=np.zeros((n, 1), dtype=np.int64),
+            task_row=reset.task_row(task),
         )
 
     def reset_row(self, i: int, scenario: Scenario, task: TaskConfig) -> None:
-        """Load ``scenario`` into row ``i`` and compute its first observation."""
-        params, state = initial_state(scenario, task.damping)
+        """Load ``scenario`` into row ``i`` and compute its first observation (the Python path of
+        reset options; sampled resets take :func:`tether_env.envs.reset.reset_rows`)."""
+        _, state = initial_state(scenario, task.damping)
         self._fit_ripple_history(episode_steps(scenario, task))
-        self.pos[i] = state.position_m
-        self.vel[i] = state.velocity
-        self.time[i] = state.time
-        self.theta[i] = state.anomaly_rad
-        self.prm[i] = row_constants(scenario, task, params)
-        self.ctrl[i] = 0.0
-        core.reset_tally(self.tally[i])
-        self.ripple_hist[i] = 0.0
-        self.parts[i] = 0.0
-        self.codes[i] = core.END_NONE
         self.scenarios[i] = scenario
-        finite = core.observe_row(
-            self.pos[i],
-            self.vel[i],
-            self.theta[i],
-            self.prm[i],
-            self.wts[i],
-            self.ctrl[i],
-            self.work[i],
-            self.obs[i],
+        reset.load(
+            self,
+            np.array([i]),
+            reset.scenario_row(scenario)[None],
+            task,
+            state.position_m[None],
+            state.velocity[None],
         )
-        if not finite:
-            raise FloatingPointError(f"the initial observation of {scenario!r} is not finite")
+
+    def reset_rows(self, rows: np.ndarray, rngs, task: TaskConfig) -> None:
+        """Start a sampled episode (no options) in each of ``rows``, drawing from ``rngs[row]``:
+        ``sample_scenario`` then :meth:`reset_row` for each row, in one compiled pass."""
+        reset.reset_rows(self, rows, rngs, task)
 
     def _fit_ripple_history(self, steps: int) -> None:
         """Grow the per-step ripple history (for the episode's median ripple) to ``steps`` + 1
@@ -203,50 +191,8 @@ def episode_steps(scenario: Scenario, task: TaskConfig) -> int:
     return _steps(scenario.duration_orbits, task)
 
 
-def row_constants(scenario: Scenario, task: TaskConfig, params: FormationParams) -> np.ndarray:
-    """The ``prm`` row of a scenario."""
-    law = SineLaw(scenario.initial_lengths_m, scenario.final_lengths_m, scenario.duration_orbits)
-    li = np.asarray(scenario.initial_lengths_m)
-    lf = np.asarray(scenario.final_lengths_m)
-    delta = float(np.max(np.abs(lf - li)))
-    offset_limit = task.offset_limit_fraction * delta
-    final_spin = spin_rate_after_length_change(
-        scenario.mass_ratios,
-        scenario.spin_rate,
-        scenario.initial_lengths_m,
-        scenario.final_lengths_m,
-    )
-    shortest = np.maximum(
-        np.minimum(li, lf) - offset_limit, core.LENGTH_MIN_FACTOR * np.minimum(li, lf)
-    )
-    spo = default_steps_per_orbit(
-        params, shortest, max(abs(scenario.spin_rate), abs(final_spin)), task.phase_per_step_rad
-    )
-    mu = params.mu
-    values = {
-        "e": params.eccentricity,
-        "mu": mu,
-        "c": params.stiffness_m,
-        "damping": params.damping,
-        "law_kind": law.kind,
-        "law_start": law.start_anomaly_rad,
-        "law_span": law.span_rad,
-        "li": li,
-        "lf": lf,
-        "action_scale": task.action_scale_factor * delta / (4.0 * scenario.duration_orbits),
-        "offset_limit": offset_limit,
-        "spin0": scenario.spin_rate,
-        "tau": scenario.duration_orbits,
-        "theta_end": law.start_anomaly_rad
-        + 2 * math.pi * (scenario.duration_orbits + task.settle_orbits),
-        "steps_per_orbit": spo,
-        "dtheta": task.control_interval_rad,
-        "max_eta": math.radians(task.max_out_of_plane_deg),
-        "length_tolerance": task.success_length_tolerance,
-        "inertia0": inertia_sum(mu, li),
-        "slope_mode": 1.0 if task.action_mode == "value_slope" else 0.0,
-    }
+def row_constants(scenario: Scenario, task: TaskConfig) -> np.ndarray:
+    """The ``prm`` row of a scenario (:func:`tether_env.envs.reset.fill_row_constants`)."""
     row = np.zeros(core.N_PRM)
-    for name in core.PRM:
-        row[core.PRM[name]] = values[name]
+    reset.fill_row_constants(reset.scenario_row(scenario), reset.task_row(task), row)
     return row

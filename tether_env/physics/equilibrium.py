@@ -18,21 +18,16 @@ import math
 import warnings
 
 import numpy as np
+from numba import njit
 
 from .. import _validation as check
 from ..errors import InfeasibleConfigurationError
+from .frames import from_paper_axes, paper_coordinates_of, to_paper_axes
 from .orbit import anomaly_rate, tidal_factor
 from .params import FormationParams
-from .state import (
-    FormationState,
-    from_orbital_frame,
-    make_state,
-    paper_coordinates,
-    state_from_paper,
-    to_orbital_frame,
-)
+from .state import FormationState, make_state, state_from_paper_of
 from .steady_strain import unstretched_from_stretched
-from .topology import TETHER_ENDS
+from .topology import TETHER_A, TETHER_B
 
 _FIXED_POINT_ITER = 100
 _FIXED_POINT_TOL = 1e-14
@@ -43,61 +38,272 @@ class SlackStartWarning(UserWarning):
     """The requested steady spin needs a compressed tether: the formation starts slack."""
 
 
-def steady_spin_geometry(mu: np.ndarray, stretched_12: tuple[float, float]) -> np.ndarray:
-    """In-plane positions (3, 2) [m] (vertical, along-track) with satellite 1 on the vertical.
+# Status codes of the compiled steady-spin solve (:func:`steady_spin_of`).
+EQ_OK, EQ_NO_TRIANGLE, EQ_UNBOUNDED = 0, 1, 2
 
-    ``stretched_12`` are the stretched lengths of tethers 1 and 2; tether 3 follows (Eq 42).
-    """
-    l1, l2 = stretched_12
+
+@njit(cache=True, error_model="numpy")
+def steady_spin_geometry_of(mu, l1, l2, out):
+    """In-plane positions into ``out`` (3, 2) [m] (vertical, along-track), satellite 1 on the
+    vertical, from the stretched lengths ``l1``, ``l2`` of tethers 1 and 2 (tether 3 follows,
+    Eq 42); returns False when no triangle exists (l1 <= mu3 l2 / (mu2 + mu3))."""
     s23 = mu[1] + mu[2]
     y2 = mu[2] * l2 / s23
     y3 = -mu[1] * l2 / s23
     h2 = l1 * l1 - y2 * y2
     if h2 <= 0.0:
+        return False
+    h = math.sqrt(h2)
+    out[0, 0], out[0, 1] = s23 * h, 0.0
+    out[1, 0], out[1, 1] = -mu[0] * h, y2
+    out[2, 0], out[2, 1] = -mu[0] * h, y3
+    return True
+
+
+@njit(cache=True, error_model="numpy")
+def steady_spin_tension_coefficients_of(mu, positions, inertial_spin, n3):
+    """Normalised tensions k_j (3,) that hold ``positions`` (3, 2) in rigid spin."""
+    radial = inertial_spin**2 + 2 * n3
+    along = inertial_spin**2 - n3
+    demand = np.empty(6)
+    matrix = np.zeros((6, 3))
+    for i in range(3):
+        demand[2 * i] = -mu[i] * positions[i, 0] * radial
+        demand[2 * i + 1] = -mu[i] * positions[i, 1] * along
+    for j in range(3):
+        a, b = TETHER_A[j], TETHER_B[j]
+        for d in range(2):
+            dd = positions[b, d] - positions[a, d]
+            matrix[2 * a + d, j] += dd
+            matrix[2 * b + d, j] -= dd
+    # the 6 equations are consistent (3 are implied by force and torque balance): normal equations
+    return np.linalg.solve(matrix.T @ matrix, matrix.T @ demand)
+
+
+@njit(cache=True, error_model="numpy")
+def steady_spin_of(mu, c, lengths, inertial_spin, n3, positions, k, stretched):
+    """Fixed point for the stretched lengths ``stretched`` (3,), in-plane ``positions`` (3, 2) and
+    tensions ``k`` (3,) of the steady spin with unstretched ``lengths`` (3,) [m] and stiffness
+    ``c`` [m]; returns a status (``EQ_OK``, ``EQ_NO_TRIANGLE``, ``EQ_UNBOUNDED``)."""
+    for j in range(3):
+        stretched[j] = lengths[j]
+        k[j] = 0.0
+    for _ in range(_FIXED_POINT_ITER):
+        if not steady_spin_geometry_of(mu, stretched[0], stretched[1], positions):
+            return EQ_NO_TRIANGLE
+        k[:] = steady_spin_tension_coefficients_of(mu, positions, inertial_spin, n3)
+        worst = 0.0
+        new = np.empty(2)
+        for j in range(2):
+            denom = 1.0 - k[j] * lengths[j] / c
+            if denom <= 0.0:
+                return EQ_UNBOUNDED
+            new[j] = lengths[j] / denom
+        for j in range(2):
+            worst = max(worst, abs(new[j] - stretched[j]) / lengths[j])
+            stretched[j] = new[j]
+        if worst < _FIXED_POINT_TOL:
+            break
+    if not steady_spin_geometry_of(mu, stretched[0], stretched[1], positions):
+        return EQ_NO_TRIANGLE
+    d = np.empty(2)
+    d[0] = positions[0, 0] - positions[2, 0]
+    d[1] = positions[0, 1] - positions[2, 1]
+    stretched[2] = math.sqrt(np.dot(d, d))  # as np.linalg.norm (BLAS dot): the same bits
+    return EQ_OK
+
+
+@njit(cache=True, error_model="numpy")
+def spin_and_tide(spin, theta, e, orbit_consistent):
+    """Inertial spin rate and tidal factor of the steady spin being balanced."""
+    if orbit_consistent:
+        return anomaly_rate(theta, e) * (1.0 + spin), tidal_factor(theta, e)
+    return 1.0 + spin, 1.0
+
+
+@njit(cache=True, error_model="numpy")
+def equilibrium_state_of(
+    mu, c, e, lengths, spin, theta, orbit_consistent, pos, vel, k, stretched, scratch
+):
+    """The steady spin of :func:`equilibrium_state` into inertial ``pos``, ``vel`` (3, 3), with
+    its tensions ``k`` and stretched lengths ``stretched`` (3,); ``scratch`` (2, 3, 3). Returns the
+    status of :func:`steady_spin_of`."""
+    inertial_spin, n3 = spin_and_tide(spin, theta, e, orbit_consistent)
+    positions = np.empty((3, 2))
+    status = steady_spin_of(mu, c, lengths, inertial_spin, n3, positions, k, stretched)
+    if status != EQ_OK:
+        return status
+    # paper axes (x0 normal, y0 vertical, z0 along-track); rigid rotation at beta' (d/dtheta)
+    w = anomaly_rate(theta, e) * spin
+    p, v = scratch[0], scratch[1]
+    for i in range(3):
+        p[i, 0], p[i, 1], p[i, 2] = 0.0, positions[i, 0], positions[i, 1]
+        v[i, 0], v[i, 1], v[i, 2] = w * 0.0, w * -positions[i, 1], w * positions[i, 0]
+    from_paper_axes(p, v, theta, e, pos, vel)
+    return EQ_OK
+
+
+@njit(cache=True, error_model="numpy")
+def beta_arguments_of(pos, vel, theta, e, r, axes_yz, scratch):
+    """r_1, r_2 into ``r`` (2,) and the (vertical, along-track) axes of satellites 1, 2 into
+    ``axes_yz`` (2, 2), from which the caller takes beta_i = arctan2(along, vertical) with numpy
+    (see :func:`perturbed_equilibrium_states`); ``scratch`` (2, 3, 3)."""
+    to_paper_axes(pos, vel, theta, e, scratch[0], scratch[1])
+    coords = np.empty((6, 3))
+    paper_coordinates_of(pos, vel, theta, e, coords)
+    for i in range(2):
+        r[i] = coords[0, i]
+        axes_yz[i, 0], axes_yz[i, 1] = scratch[0][i, 1], scratch[0][i, 2]
+
+
+@njit(cache=True, error_model="numpy")
+def perturb_state_of(mu, e, theta, r, beta, beta_rate, eta_rate, tilt, pos, vel, scratch):
+    """The perturbed steady spin of :func:`perturbed_equilibrium_state` into ``pos``, ``vel``
+    (3, 3): satellites 1, 2 at (r, beta) with eta = r' = 0, rates ``beta_rate``, ``eta_rate``
+    (2,), then a rigid tilt by ``tilt`` [rad] about inertial X; ``scratch`` (2, 3, 3)."""
+    zero = np.zeros(2)
+    state_from_paper_of(
+        mu, theta, e, r, beta, zero, zero, beta_rate, eta_rate, scratch[0], scratch[1]
+    )
+    ct, st = math.cos(tilt), math.sin(tilt)
+    rot = np.zeros((3, 3))
+    rot[0, 0], rot[1, 1], rot[1, 2], rot[2, 1], rot[2, 2] = 1.0, ct, -st, st, ct
+    pos[:] = scratch[0] @ rot.T  # numpy's matmul (BLAS): the same bits as before
+    vel[:] = scratch[1] @ rot.T
+
+
+@njit(cache=True, error_model="numpy")
+def _equilibria_v(mu, c, e, lengths, spin, theta, consistent, pos, vel, k, stretched, r, yz, st):
+    scratch = np.empty((2, 3, 3))
+    for n in range(spin.shape[0]):
+        st[n] = equilibrium_state_of(
+            mu[n],
+            c[n],
+            e[n],
+            lengths[n],
+            spin[n],
+            theta[n],
+            consistent,
+            pos[n],
+            vel[n],
+            k[n],
+            stretched[n],
+            scratch,
+        )
+        if st[n] == EQ_OK:
+            beta_arguments_of(pos[n], vel[n], theta[n], e[n], r[n], yz[n], scratch)
+
+
+@njit(cache=True, error_model="numpy")
+def _perturb_v(mu, e, theta, r, beta, beta_rate, eta_rate, tilt, status, pos, vel):
+    scratch = np.empty((2, 3, 3))
+    for n in range(theta.shape[0]):
+        if status[n] == EQ_OK:
+            perturb_state_of(
+                mu[n],
+                e[n],
+                theta[n],
+                r[n],
+                beta[n],
+                beta_rate[n],
+                eta_rate[n],
+                tilt[n],
+                pos[n],
+                vel[n],
+                scratch,
+            )
+
+
+def perturbed_equilibrium_states(
+    mu, c, e, lengths, spin, theta, spin_rate_error, out_of_plane_rate, tilt_rad, orbit_consistent
+):
+    """:func:`perturbed_equilibrium_state` for N formations at once, unchecked: arrays mu, lengths
+    (N, 3), c, e, spin, theta, tilt_rad (N,), spin_rate_error, out_of_plane_rate (N, 2). Returns
+    (pos, vel) (N, 3, 3) inertial, k and stretched (N, 3) of the unperturbed steady spin, and
+    the status (N,) of the solve (``EQ_OK`` where pos and vel are set)."""
+    n = spin.shape[0]
+    pos, vel = np.zeros((n, 3, 3)), np.zeros((n, 3, 3))
+    k, stretched, r, yz = np.zeros((n, 3)), np.zeros((n, 3)), np.ones((n, 2)), np.ones((n, 2, 2))
+    status = np.empty(n, dtype=np.int64)
+    _equilibria_v(
+        mu, c, e, lengths, spin, theta, orbit_consistent, pos, vel, k, stretched, r, yz, status
+    )
+    # beta through numpy's arctan2, not the compiled (libm) one: the two differ by 1 ulp for ~8 %
+    # of angles on AVX-512 machines, and a chaotic episode amplifies 1 ulp in the start to O(1),
+    # so this keeps the env's starting states bit-identical to those the agents were trained on.
+    beta = np.arctan2(yz[:, :, 1], yz[:, :, 0])
+    beta_rate = spin[:, None] + spin_rate_error
+    _perturb_v(mu, e, theta, r, beta, beta_rate, out_of_plane_rate, tilt_rad, status, pos, vel)
+    return pos, vel, k, stretched, status
+
+
+def _check_solve(status, params, spin_rate) -> None:
+    if status == EQ_NO_TRIANGLE:
+        raise InfeasibleConfigurationError(
+            f"no steady-spin triangle for mass_ratios={params.mass_ratios!r}: tether 1 is too "
+            f"short for tether 2 (need l1 > mu3 l2 / (mu2 + mu3))"
+        )
+    if status == EQ_UNBOUNDED:
+        raise InfeasibleConfigurationError(
+            f"stiffness_m={params.stiffness_m!r} is below the critical stiffness for "
+            f"spin_rate={spin_rate!r} (paper Eqs 34/55): the tethers would stretch without bound"
+        )
+
+
+def steady_spin_geometry(mu: np.ndarray, stretched_12: tuple[float, float]) -> np.ndarray:
+    """In-plane positions (3, 2) [m] (vertical, along-track) with satellite 1 on the vertical.
+
+    ``stretched_12`` are the stretched lengths of tethers 1 and 2; tether 3 follows (Eq 42).
+    """
+    l1, l2 = (float(x) for x in stretched_12)
+    out = np.empty((3, 2))
+    if not steady_spin_geometry_of(np.asarray(mu, dtype=np.float64), l1, l2, out):
         raise InfeasibleConfigurationError(
             f"no steady-spin triangle: tether 1 ({l1!r} m) is too short for tether 2 ({l2!r} m) "
             f"with mass_ratios={tuple(mu)!r} (need l1 > mu3 l2 / (mu2 + mu3))"
         )
-    h = math.sqrt(h2)
-    return np.array([[s23 * h, 0.0], [-mu[0] * h, y2], [-mu[0] * h, y3]])
+    return out
 
 
 def steady_spin_tension_coefficients(
     mu: np.ndarray, positions: np.ndarray, inertial_spin: float, n3: float
 ) -> np.ndarray:
     """Normalised tensions k_j (3,) that hold ``positions`` (3, 2) in rigid spin."""
-    demand = -mu[:, None] * positions * np.array([inertial_spin**2 + 2 * n3, inertial_spin**2 - n3])
-    matrix = np.zeros((6, 3))
-    for j, (a, b) in enumerate(TETHER_ENDS):
-        d = positions[b] - positions[a]
-        matrix[2 * a : 2 * a + 2, j] += d
-        matrix[2 * b : 2 * b + 2, j] -= d
-    # the 6 equations are consistent (3 are implied by force and torque balance): normal equations
-    return np.linalg.solve(matrix.T @ matrix, matrix.T @ demand.reshape(-1))
+    return steady_spin_tension_coefficients_of(
+        np.asarray(mu, dtype=np.float64),
+        np.ascontiguousarray(positions, dtype=np.float64),
+        float(inertial_spin),
+        float(n3),
+    )
 
 
 def _solve_equilibrium(params, spin_rate, lengths, inertial_spin, n3):
-    """Fixed point for stretched lengths, positions and k given the unstretched lengths."""
-    mu, c = params.mu, params.stiffness_m
-    stretched = lengths.copy()
-    k = np.zeros(3)
-    for _ in range(_FIXED_POINT_ITER):
-        positions = steady_spin_geometry(mu, (stretched[0], stretched[1]))
-        k = steady_spin_tension_coefficients(mu, positions, inertial_spin, n3)
-        denom = 1.0 - k[:2] * lengths[:2] / c
-        if np.any(denom <= 0.0):
-            raise InfeasibleConfigurationError(
-                f"stiffness_m={c!r} is below the critical stiffness for spin_rate={spin_rate!r} "
-                f"(paper Eqs 34/55): the tethers would stretch without bound"
-            )
-        new = lengths[:2] / denom
-        done = np.max(np.abs(new - stretched[:2]) / lengths[:2]) < _FIXED_POINT_TOL
-        stretched[:2] = new
-        if done:
-            break
-    positions = steady_spin_geometry(mu, (stretched[0], stretched[1]))
-    stretched[2] = float(np.linalg.norm(positions[0] - positions[2]))
-    return positions, k, stretched
+    """Stretched lengths and k given the unstretched lengths (errors for infeasible ones)."""
+    positions, k, stretched = np.empty((3, 2)), np.empty(3), np.empty(3)
+    status = steady_spin_of(
+        params.mu, params.stiffness_m, lengths, inertial_spin, n3, positions, k, stretched
+    )
+    _check_solve(status, params, spin_rate)
+    return k, stretched
+
+
+def _check_equilibrium(params, spin, lengths, k, stretched, stacklevel=3) -> None:
+    """Eq 43 (error) and the critical spin (warning) of a solved steady spin."""
+    implied_l30 = unstretched_from_stretched(stretched[2], k[2], params.stiffness_m)
+    if abs(implied_l30 - lengths[2]) > EQ43_RELATIVE_TOL * lengths[2]:
+        raise InfeasibleConfigurationError(
+            f"unstretched_lengths_m={tuple(lengths.tolist())!r} violate the steady-spin length "
+            f"condition "
+            f"(paper Eq 43, corrected) for mass_ratios={params.mass_ratios!r}: with l10, l20 as "
+            f"given, l30 must be {float(implied_l30)!r} m"
+        )
+    if np.any(k <= 0.0):
+        warnings.warn(
+            f"spin_rate={spin!r} is below the critical spin for steady rotation (paper Eq 54): "
+            f"tether(s) {[j + 1 for j in np.flatnonzero(k <= 0)]} start slack",
+            SlackStartWarning,
+            stacklevel=stacklevel,
+        )
 
 
 def equilibrium_state(
@@ -128,38 +334,24 @@ def equilibrium_state(
     spin = check.finite_float("spin_rate", spin_rate)
     lengths = check.triple("unstretched_lengths_m", unstretched_lengths_m)
     theta = check.finite_float("anomaly_rad", anomaly_rad)
-    e = params.eccentricity
-    rate = anomaly_rate(theta, e)
-    inertial_spin, n3 = _spin_and_tide(params, spin, theta, orbit_consistent)
-    positions, k, stretched = _solve_equilibrium(params, spin, lengths, inertial_spin, n3)
-    implied_l30 = unstretched_from_stretched(stretched[2], k[2], params.stiffness_m)
-    if abs(implied_l30 - lengths[2]) > EQ43_RELATIVE_TOL * lengths[2]:
-        raise InfeasibleConfigurationError(
-            f"unstretched_lengths_m={tuple(lengths.tolist())!r} violate the steady-spin length "
-            f"condition "
-            f"(paper Eq 43, corrected) for mass_ratios={params.mass_ratios!r}: with l10, l20 as "
-            f"given, l30 must be {float(implied_l30)!r} m"
-        )
-    if np.any(k <= 0.0):
-        warnings.warn(
-            f"spin_rate={spin!r} is below the critical spin for steady rotation (paper Eq 54): "
-            f"tether(s) {[j + 1 for j in np.flatnonzero(k <= 0)]} start slack",
-            SlackStartWarning,
-            stacklevel=2,
-        )
-    # paper axes (x0 normal, y0 vertical, z0 along-track); rigid rotation at beta' (d/dtheta)
-    pos = np.column_stack([np.zeros(3), positions[:, 0], positions[:, 1]])
-    vel = rate * spin * np.column_stack([np.zeros(3), -positions[:, 1], positions[:, 0]])
-    pos_in, vel_in = from_orbital_frame(pos, vel, theta, e)
-    return make_state(params, pos_in, vel_in, theta, lengths)
-
-
-def _spin_and_tide(params, spin, theta, orbit_consistent):
-    """Inertial spin rate and tidal factor of the steady spin being balanced."""
-    if orbit_consistent:
-        e = params.eccentricity
-        return anomaly_rate(theta, e) * (1.0 + spin), tidal_factor(theta, e)
-    return 1.0 + spin, 1.0
+    pos, vel, k, stretched = np.empty((3, 3)), np.empty((3, 3)), np.empty(3), np.empty(3)
+    status = equilibrium_state_of(
+        params.mu,
+        params.stiffness_m,
+        params.eccentricity,
+        lengths,
+        spin,
+        theta,
+        bool(orbit_consistent),
+        pos,
+        vel,
+        k,
+        stretched,
+        np.empty((2, 3, 3)),
+    )
+    _check_solve(status, params, spin)
+    _check_equilibrium(params, spin, lengths, k, stretched)
+    return make_state(params, pos, vel, theta, lengths)
 
 
 def steady_spin_unstretched_l30(
@@ -178,8 +370,8 @@ def steady_spin_unstretched_l30(
         [check.positive_float("l10_m", l10_m), check.positive_float("l20_m", l20_m), 1.0]
     )
     theta = check.finite_float("anomaly_rad", anomaly_rad)
-    inertial_spin, n3 = _spin_and_tide(params, spin, theta, orbit_consistent)
-    _, k, stretched = _solve_equilibrium(params, spin, lengths, inertial_spin, n3)
+    inertial_spin, n3 = spin_and_tide(spin, theta, params.eccentricity, bool(orbit_consistent))
+    k, stretched = _solve_equilibrium(params, spin, lengths, inertial_spin, n3)
     return float(unstretched_from_stretched(stretched[2], k[2], params.stiffness_m))
 
 
@@ -209,42 +401,25 @@ def perturbed_equilibrium_state(
         out_of_plane_rate: (2,) eta'_i for satellites 1 and 2, or a scalar.
         tilt_rad: rotation of the formation about inertial X [rad].
     """
-    base = equilibrium_state(
-        params, spin_rate, unstretched_lengths_m, anomaly_rad, orbit_consistent=orbit_consistent
-    )
-    theta = base.anomaly_rad
-    coords = paper_coordinates(
-        base.position_m[None], base.velocity[None], np.array([theta]), params.eccentricity
-    )
-    # beta through numpy's arctan2, not the compiled (libm) one: the two differ by 1 ulp for ~8 %
-    # of angles on AVX-512 machines, and a chaotic episode amplifies 1 ulp in the start to O(1),
-    # so this keeps the env's starting states bit-identical to those the agents were trained on.
-    axes, _ = to_orbital_frame(
-        base.position_m[None], base.velocity[None], np.array([theta]), params.eccentricity
-    )
-    beta = np.arctan2(axes[0, :2, 2], axes[0, :2, 1])
-    pair = np.zeros(2)
-    state = state_from_paper(
-        params,
-        coords["r"][0, :2],
-        beta,
-        pair,
-        pair,
-        spin_rate + _rate_pair("spin_rate_error", spin_rate_error),
-        _rate_pair("out_of_plane_rate", out_of_plane_rate),
-        base.unstretched_lengths_m,
-        theta,
-    )
+    spin = check.finite_float("spin_rate", spin_rate)
+    lengths = check.triple("unstretched_lengths_m", unstretched_lengths_m)
+    theta = check.finite_float("anomaly_rad", anomaly_rad)
     tilt = check.finite_float("tilt_rad", tilt_rad)
-    ct, st = math.cos(tilt), math.sin(tilt)
-    rot = np.array([[1.0, 0.0, 0.0], [0.0, ct, -st], [0.0, st, ct]])
-    return FormationState(
-        state.position_m @ rot.T,
-        state.velocity @ rot.T,
-        state.anomaly_rad,
-        state.time,
-        state.unstretched_lengths_m,
+    pos, vel, k, stretched, status = perturbed_equilibrium_states(
+        params.mu[None],
+        np.array([params.stiffness_m]),
+        np.array([params.eccentricity]),
+        lengths[None],
+        np.array([spin]),
+        np.array([theta]),
+        _rate_pair("spin_rate_error", spin_rate_error)[None],
+        _rate_pair("out_of_plane_rate", out_of_plane_rate)[None],
+        np.array([tilt]),
+        bool(orbit_consistent),
     )
+    _check_solve(status[0], params, spin)
+    _check_equilibrium(params, spin, lengths, k[0], stretched[0])
+    return make_state(params, pos[0], vel[0], theta, lengths)
 
 
 def _rate_pair(name: str, value) -> np.ndarray:

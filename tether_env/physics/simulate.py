@@ -7,6 +7,7 @@ import warnings
 from dataclasses import dataclass
 
 import numpy as np
+from numba import njit
 
 from .. import _validation as check
 from .kernel import (
@@ -129,6 +130,25 @@ class Trajectory:
         )
 
 
+@njit(cache=True, error_model="numpy")
+def fastest_frequency_of(mu, stiffness_m, e, min_lengths_m, spin_rate):
+    """:func:`fastest_frequency` of arrays mu, min_lengths_m (3,) [rad per 1/Omega]."""
+    at_sat = np.empty(3)
+    inverse_length_sums(min_lengths_m, at_sat)
+    elastic = -np.inf
+    for i in range(3):
+        elastic = max(elastic, 2.0 * stiffness_m * at_sat[i] / mu[i])
+    orbit = anomaly_rate(0.0, e) * (1.0 + abs(spin_rate))
+    return math.sqrt(elastic + 3.0 * orbit * orbit)
+
+
+@njit(cache=True, error_model="numpy")
+def steps_per_orbit_of(mu, stiffness_m, e, min_lengths_m, spin_rate, phase_per_step_rad):
+    """:func:`default_steps_per_orbit` of arrays mu, min_lengths_m (3,), unchecked."""
+    frequency = fastest_frequency_of(mu, stiffness_m, e, min_lengths_m, spin_rate)
+    return int(math.ceil(TWO_PI * frequency / phase_per_step_rad))
+
+
 def fastest_frequency(params: FormationParams, min_lengths_m, spin_rate: float = 0.0) -> float:
     """Upper estimate of the fastest natural frequency [rad per 1/Omega] of the formation.
 
@@ -136,14 +156,10 @@ def fastest_frequency(params: FormationParams, min_lengths_m, spin_rate: float =
     combined
     with the spin rate (centrifugal stiffening) and the perigee tidal rate.
     """
-    mu = params.mu
     lengths = check.triple("min_lengths_m", min_lengths_m)
-    at_sat = np.empty(3)
-    inverse_length_sums(lengths, at_sat)
-    elastic = float(np.max(2.0 * params.stiffness_m * at_sat / mu))
-    e = params.eccentricity
-    orbit = anomaly_rate(0.0, e) * (1.0 + abs(spin_rate))
-    return math.sqrt(elastic + 3.0 * orbit * orbit)
+    return fastest_frequency_of(
+        params.mu, params.stiffness_m, params.eccentricity, lengths, float(spin_rate)
+    )
 
 
 def default_steps_per_orbit(
@@ -155,8 +171,14 @@ def default_steps_per_orbit(
     """Integrator steps per orbit chosen from the stiffness: the fastest mode advances
     ``phase_per_step_rad`` per step (scales as sqrt(C_t))."""
     phase_per_step_rad = check_phase_per_step(phase_per_step_rad)
-    return int(
-        math.ceil(TWO_PI * fastest_frequency(params, min_lengths_m, spin_rate) / phase_per_step_rad)
+    lengths = check.triple("min_lengths_m", min_lengths_m)
+    return steps_per_orbit_of(
+        params.mu,
+        params.stiffness_m,
+        params.eccentricity,
+        lengths,
+        float(spin_rate),
+        phase_per_step_rad,
     )
 
 

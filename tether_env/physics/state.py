@@ -17,6 +17,7 @@ Energies and momenta are per unit system mass m, in m^2 Omega^2 (and m^2 Omega).
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -177,26 +178,29 @@ def state_from_paper(
     if np.any(r <= 0):
         raise ValueError(f"r_m must be > 0 (allowed range (0, inf)), got {r_m!r}")
     theta = check.finite_float("anomaly_rad", anomaly_rad)
-    e = params.eccentricity
+    pos, vel = np.empty((3, 3)), np.empty((3, 3))
+    state_from_paper_of(params.mu, theta, params.eccentricity, r, beta, eta, rp, bp, ep, pos, vel)
+    return make_state(params, pos, vel, theta, unstretched_lengths_m)
+
+
+@njit(cache=True, error_model="numpy")
+def state_from_paper_of(mu, theta, e, r, beta, eta, r_rate, beta_rate, eta_rate, pos, vel):
+    """Inertial ``pos``, ``vel`` (3, 3) from the paper's coordinates of satellites 1 and 2 (pairs,
+    rates d/dtheta) at anomaly ``theta``; satellite 3 from the centre of mass (Eqs 4-6)."""
     rate = anomaly_rate(theta, e)
-    ce, se, cb, sb = np.cos(eta), np.sin(eta), np.cos(beta), np.sin(beta)
-    pos = np.stack([r * se, r * ce * cb, r * ce * sb], -1)
-    dpos = (
-        np.stack(
-            [
-                rp * se + r * ce * ep,
-                rp * ce * cb - r * se * ep * cb - r * ce * sb * bp,
-                rp * ce * sb - r * se * ep * sb + r * ce * cb * bp,
-            ],
-            -1,
-        )
-        * rate
-    )
-    mu = params.mu
-    p3 = -(mu[0] * pos[0] + mu[1] * pos[1]) / mu[2]
-    v3 = -(mu[0] * dpos[0] + mu[1] * dpos[1]) / mu[2]
-    pos_in, vel_in = from_orbital_frame(np.vstack([pos, p3]), np.vstack([dpos, v3]), theta, e)
-    return make_state(params, pos_in, vel_in, theta, unstretched_lengths_m)
+    p, v = np.empty((3, 3)), np.empty((3, 3))
+    for i in range(2):
+        ce, se = math.cos(eta[i]), math.sin(eta[i])
+        cb, sb = math.cos(beta[i]), math.sin(beta[i])
+        ri, rp, ep, bp = r[i], r_rate[i], eta_rate[i], beta_rate[i]
+        p[i, 0], p[i, 1], p[i, 2] = ri * se, ri * ce * cb, ri * ce * sb
+        v[i, 0] = (rp * se + ri * ce * ep) * rate
+        v[i, 1] = (rp * ce * cb - ri * se * ep * cb - ri * ce * sb * bp) * rate
+        v[i, 2] = (rp * ce * sb - ri * se * ep * sb + ri * ce * cb * bp) * rate
+    for d in range(3):
+        p[2, d] = -(mu[0] * p[0, d] + mu[1] * p[1, d]) / mu[2]
+        v[2, d] = -(mu[0] * v[0, d] + mu[1] * v[1, d]) / mu[2]
+    from_paper_axes(p, v, theta, e, pos, vel)
 
 
 def elastic_energy(stiffness_m: float, strain: np.ndarray, lengths_m: np.ndarray) -> np.ndarray:

@@ -1,0 +1,321 @@
+"""Compiled, batched resets: scenario draws -> steady-spin start -> row constants -> first obs.
+
+:func:`reset_rows` starts new episodes in a set of rows of an :class:`EpisodeBatch` at once, as
+``sample_scenario`` then ``EpisodeBatch.reset_row`` would row by row, with the same result bit for
+bit (tested): the random numbers come from each row's own generator in the order
+:func:`~tether_env.envs.config.sample_scenario` draws them (three uniforms, five normals, two
+uniforms; a uniform or normal draw is ``low + (high - low) u`` and ``loc + scale z`` in numpy
+too), the start is :func:`~tether_env.physics.equilibrium.perturbed_equilibrium_states` (the one
+source of the single-state function), the row constants are :func:`fill_row_constants` (the one
+source of ``batch.row_constants``) and the observation is ``core.observe_row``.
+
+Rows that reset options would change, or whose draws fail a check of ``validate_scenario`` or the
+steady-spin solve, take the Python path (``sample_scenario`` / ``EpisodeBatch.reset_row``), which
+raises the same errors as before.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit
+
+from ..physics.equilibrium import EQ43_RELATIVE_TOL, EQ_OK, perturbed_equilibrium_states
+from ..physics.layout import Layout
+from ..physics.orbit import time_from_anomaly
+from ..physics.reel import LAW_SINE
+from ..physics.simulate import steps_per_orbit_of
+from ..physics.steady_strain import unstretched_from_stretched
+from ..physics.topology import inertia_sum, spin_rate_after_inertia_change
+from . import core
+from .config import Scenario, TaskConfig
+
+# A scenario as a float row: the fields of ``config.Scenario``, in order.
+SCENARIO = Layout(
+    "Scenario",
+    [
+        ("spin_rate", 1),
+        ("duration_orbits", 1),
+        ("eccentricity", 1),
+        ("out_of_plane_rate", 2),
+        ("tilt_deg", 1),
+        ("spin_rate_error", 2),
+        ("stiffness_m", 1),
+        ("mass_ratios", 3),
+        ("initial_lengths_m", 3),
+        ("final_lengths_m", 3),
+    ],
+)
+SC = SCENARIO.index
+# The random numbers of one scenario, in the order ``config.sample_scenario`` draws them: spin,
+# duration, eccentricity (uniform); out-of-plane rates (2), tilt, spin errors (2) (normal);
+# stiffness, mass ratio (uniform).
+DRAWS = Layout(
+    "Draws", [("spin", 1), ("tau", 1), ("ecc", 1), ("normal", 5), ("stiff", 1), ("mu1", 1)]
+)
+D = DRAWS.index
+N_HEAD_UNIFORMS, N_NORMALS, N_TAIL_UNIFORMS = 3, 5, 2
+# A task's constants as a float row (what scenario draws and row constants read).
+TASK_ROW = Layout(
+    "TaskRow",
+    [
+        ("spin_rate_range", 2),
+        ("duration_orbits_range", 2),
+        ("eccentricity_range", 2),
+        ("out_of_plane_rate_std", 1),
+        ("tilt_std_deg", 1),
+        ("spin_rate_error_scale", 1),
+        ("stiffness_m", 1),
+        ("stiffness_spread", 1),
+        ("mass_ratio_spread", 1),
+        ("initial_lengths_m", 3),
+        ("final_lengths_m", 3),
+        ("settle_orbits", 1),
+        ("offset_limit_fraction", 1),
+        ("action_scale_factor", 1),
+        ("phase_per_step_rad", 1),
+        ("control_interval_rad", 1),
+        ("max_eta_rad", 1),
+        ("success_length_tolerance", 1),
+        ("slope_mode", 1),
+        ("damping", 1),
+    ],
+)
+TK = TASK_ROW.index
+
+
+def task_row(task: TaskConfig) -> np.ndarray:
+    """The ``TASK_ROW`` of ``task``."""
+    values = {
+        name: getattr(task, name)
+        for name in TASK_ROW
+        if name not in ("max_eta_rad", "slope_mode", "control_interval_rad")
+    }
+    values["control_interval_rad"] = task.control_interval_rad
+    values["max_eta_rad"] = math.radians(task.max_out_of_plane_deg)
+    values["slope_mode"] = 1.0 if task.action_mode == "value_slope" else 0.0
+    row = np.zeros(TASK_ROW.size)
+    for name in TASK_ROW:
+        row[TASK_ROW[name]] = values[name]
+    return row
+
+
+def scenario_row(scenario: Scenario) -> np.ndarray:
+    """The ``SCENARIO`` row of ``scenario``."""
+    row = np.empty(SCENARIO.size)
+    for name in SCENARIO:
+        row[SCENARIO[name]] = getattr(scenario, name)
+    return row
+
+
+def scenario_of(row: list, task: TaskConfig) -> Scenario:
+    """The :class:`Scenario` of a ``SCENARIO`` row (a list of floats), unvalidated."""
+    return Scenario(
+        spin_rate=row[SC.spin_rate],
+        duration_orbits=row[SC.duration_orbits],
+        eccentricity=row[SC.eccentricity],
+        out_of_plane_rate=(row[SC.out_of_plane_rate], row[SC.out_of_plane_rate + 1]),
+        tilt_deg=row[SC.tilt_deg],
+        spin_rate_error=(row[SC.spin_rate_error], row[SC.spin_rate_error + 1]),
+        stiffness_m=row[SC.stiffness_m],
+        mass_ratios=tuple(row[SC.mass_ratios : SC.mass_ratios + 3]),
+        initial_lengths_m=task.initial_lengths_m,
+        final_lengths_m=task.final_lengths_m,
+    )
+
+
+def draw_numbers(rngs, rows: np.ndarray) -> np.ndarray:
+    """The random numbers (len(rows), ``DRAWS.size``) of one scenario for each row, from
+    ``rngs[row]``, in ``sample_scenario``'s order."""
+    out = np.empty((rows.shape[0], DRAWS.size))
+    tail = N_HEAD_UNIFORMS + N_NORMALS
+    for k, i in enumerate(rows.tolist()):
+        rng = rngs[i]
+        out[k, :N_HEAD_UNIFORMS] = rng.random(N_HEAD_UNIFORMS)
+        out[k, N_HEAD_UNIFORMS:tail] = rng.standard_normal(N_NORMALS)
+        out[k, tail:] = rng.random(N_TAIL_UNIFORMS)
+    return out
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def _uniform(u, low, high):
+    return low + (high - low) * u  # numpy's Generator.uniform
+
+
+@njit(cache=True, error_model="numpy")
+def scenarios_from_numbers(numbers, task, out):
+    """``SCENARIO`` rows ``out`` (N, ...) from the draws ``numbers`` (N, ``DRAWS.size``) of
+    :func:`draw_numbers`, as ``config.sample_scenario`` builds them without options."""
+    for n in range(numbers.shape[0]):
+        d, s = numbers[n], out[n]
+        spin = _uniform(d[D.spin], task[TK.spin_rate_range], task[TK.spin_rate_range + 1])
+        s[SC.spin_rate] = spin
+        s[SC.duration_orbits] = _uniform(
+            d[D.tau], task[TK.duration_orbits_range], task[TK.duration_orbits_range + 1]
+        )
+        s[SC.eccentricity] = _uniform(
+            d[D.ecc], task[TK.eccentricity_range], task[TK.eccentricity_range + 1]
+        )
+        for k in range(2):
+            s[SC.out_of_plane_rate + k] = 0.0 + task[TK.out_of_plane_rate_std] * d[D.normal + k]
+        s[SC.tilt_deg] = 0.0 + task[TK.tilt_std_deg] * d[D.normal + 2]
+        error_scale = task[TK.spin_rate_error_scale] * (1.0 + spin)
+        for k in range(2):
+            s[SC.spin_rate_error + k] = error_scale * (0.0 + 1.0 * d[D.normal + 3 + k])
+        spread = task[TK.stiffness_spread]
+        s[SC.stiffness_m] = task[TK.stiffness_m] * (1.0 + _uniform(d[D.stiff], -spread, spread))
+        spread = task[TK.mass_ratio_spread]
+        mu1 = 1.0 / 3.0 + _uniform(d[D.mu1], -spread, spread)
+        s[SC.mass_ratios] = mu1
+        s[SC.mass_ratios + 1] = 0.5 * (1.0 - mu1)
+        s[SC.mass_ratios + 2] = 0.5 * (1.0 - mu1)
+        for j in range(3):
+            s[SC.initial_lengths_m + j] = task[TK.initial_lengths_m + j]
+            s[SC.final_lengths_m + j] = task[TK.final_lengths_m + j]
+
+
+@njit(cache=True, error_model="numpy")
+def fill_row_constants(scenario, task, prm):
+    """The ``prm`` row (``core.PRM``) of a ``SCENARIO`` row under a ``TASK_ROW``: the sine law
+    (Eqs 57-58), the offset limit and action scale, the integration step from the fastest mode at
+    the shortest reachable lengths and the faster of the initial and final spins (Eq 63)."""
+    li = scenario[SC.initial_lengths_m : SC.initial_lengths_m + 3]
+    lf = scenario[SC.final_lengths_m : SC.final_lengths_m + 3]
+    mu = scenario[SC.mass_ratios : SC.mass_ratios + 3]
+    spin, tau = scenario[SC.spin_rate], scenario[SC.duration_orbits]
+    e, c = scenario[SC.eccentricity], scenario[SC.stiffness_m]
+    delta = 0.0
+    for j in range(3):
+        delta = max(delta, abs(lf[j] - li[j]))
+    offset_limit = task[TK.offset_limit_fraction] * delta
+    inertia0 = inertia_sum(mu, li)
+    final_spin = spin_rate_after_inertia_change(spin, inertia0, inertia_sum(mu, lf))
+    shortest = np.empty(3)
+    for j in range(3):
+        short = min(li[j], lf[j])
+        shortest[j] = max(short - offset_limit, core.LENGTH_MIN_FACTOR * short)
+    fastest_spin = max(abs(spin), abs(final_spin))
+    spo = steps_per_orbit_of(mu, c, e, shortest, fastest_spin, task[TK.phase_per_step_rad])
+    P = core.P
+    prm[P.e], prm[P.c], prm[P.damping] = e, c, task[TK.damping]
+    for j in range(3):
+        prm[P.mu + j], prm[P.li + j], prm[P.lf + j] = mu[j], li[j], lf[j]
+    prm[P.law_kind], prm[P.law_start], prm[P.law_span] = LAW_SINE, 0.0, 2.0 * math.pi * tau
+    prm[P.action_scale] = task[TK.action_scale_factor] * delta / (4.0 * tau)
+    prm[P.offset_limit] = offset_limit
+    prm[P.spin0], prm[P.tau] = spin, tau
+    prm[P.theta_end] = 0.0 + 2 * math.pi * (tau + task[TK.settle_orbits])
+    prm[P.steps_per_orbit] = spo
+    prm[P.dtheta] = task[TK.control_interval_rad]
+    prm[P.max_eta] = task[TK.max_eta_rad]
+    prm[P.length_tolerance] = task[TK.success_length_tolerance]
+    prm[P.inertia0] = inertia0
+    prm[P.slope_mode] = task[TK.slope_mode]
+
+
+@njit(cache=True, error_model="numpy")
+def load_rows(
+    rows, scenarios, task, start_pos, start_vel, pos, vel, time, theta, prm, wts, ctrl, tally,
+    obs, parts, ripple_hist, codes, work, finite,
+):  # fmt: skip
+    """Start episode ``scenarios[k]`` from ``start_pos[k]``, ``start_vel[k]`` (3, 3) at perigee
+    in batch row ``rows[k]``: row constants, zero control, fresh tally, first observation;
+    ``finite[k]`` says whether that observation is finite."""
+    for k in range(rows.shape[0]):
+        i = rows[k]
+        pos[i] = start_pos[k]
+        vel[i] = start_vel[k]
+        theta[i] = 0.0
+        time[i] = time_from_anomaly(0.0, scenarios[k, SC.eccentricity])
+        fill_row_constants(scenarios[k], task, prm[i])
+        ctrl[i] = 0.0
+        core.reset_tally(tally[i])
+        ripple_hist[i] = 0.0
+        parts[i] = 0.0
+        codes[i] = core.END_NONE
+        finite[k] = core.observe_row(
+            pos[i], vel[i], theta[i], prm[i], wts[i], ctrl[i], work[i], obs[i]
+        )
+
+
+@njit(cache=True, error_model="numpy")
+def _steady_start_checks(scenarios, task_max_tilt_deg, k, stretched, status, ok):
+    """Rows whose draws pass ``validate_scenario``'s tilt check, whose steady spin solved and
+    meets Eq 43 with every tether taut (else the Python path raises or warns as before)."""
+    for n in range(scenarios.shape[0]):
+        c = scenarios[n, SC.stiffness_m]
+        l30 = scenarios[n, SC.initial_lengths_m + 2]
+        implied = unstretched_from_stretched(stretched[n, 2], k[n, 2], c)
+        ok[n] = (
+            status[n] == EQ_OK
+            and abs(scenarios[n, SC.tilt_deg]) < task_max_tilt_deg
+            and abs(implied - l30) <= EQ43_RELATIVE_TOL * l30
+            and k[n, 0] > 0.0
+            and k[n, 1] > 0.0
+            and k[n, 2] > 0.0
+        )
+
+
+def steady_starts(scenarios: np.ndarray, task_max_tilt_deg: float):
+    """(pos, vel) (N, 3, 3) of the perturbed orbit-consistent steady spin at perigee of each
+    ``SCENARIO`` row (``batch.initial_state``), and which rows are fine (see
+    :func:`_steady_start_checks`)."""
+    sc = SCENARIO
+    pos, vel, k, stretched, status = perturbed_equilibrium_states(
+        np.ascontiguousarray(scenarios[:, sc["mass_ratios"]]),
+        scenarios[:, SC.stiffness_m].copy(),
+        scenarios[:, SC.eccentricity].copy(),
+        np.ascontiguousarray(scenarios[:, sc["initial_lengths_m"]]),
+        scenarios[:, SC.spin_rate].copy(),
+        np.zeros(scenarios.shape[0]),
+        np.ascontiguousarray(scenarios[:, sc["spin_rate_error"]]),
+        np.ascontiguousarray(scenarios[:, sc["out_of_plane_rate"]]),
+        np.radians(scenarios[:, SC.tilt_deg]),
+        True,
+    )
+    ok = np.empty(scenarios.shape[0], dtype=np.bool_)
+    _steady_start_checks(scenarios, task_max_tilt_deg, k, stretched, status, ok)
+    return pos, vel, ok
+
+
+def load(batch, rows: np.ndarray, scenarios: np.ndarray, task: TaskConfig, pos, vel) -> None:
+    """Load ``SCENARIO`` rows ``scenarios`` with starts ``pos``, ``vel`` into batch ``rows``."""
+    finite = np.empty(rows.shape[0], dtype=np.bool_)
+    load_rows(
+        rows, scenarios, batch.task_row, pos, vel, batch.pos, batch.vel, batch.time, batch.theta,
+        batch.prm, batch.wts, batch.ctrl, batch.tally, batch.obs, batch.parts, batch.ripple_hist,
+        batch.codes, batch.work, finite,
+    )  # fmt: skip
+    if not finite.all():
+        bad = int(rows[np.flatnonzero(~finite)[0]])
+        raise FloatingPointError(
+            f"the initial observation of {batch.scenarios[bad]!r} is not finite"
+        )
+
+
+def reset_rows(batch, rows: np.ndarray, rngs, task: TaskConfig) -> None:
+    """Start a new sampled episode (no reset options) in each of ``rows`` of ``batch``, drawing
+    from ``rngs[row]``: ``sample_scenario`` then ``reset_row`` for every row, compiled."""
+    rows = np.asarray(rows, dtype=np.int64)
+    if rows.size == 0:
+        return
+    scenarios = np.empty((rows.shape[0], SCENARIO.size))
+    scenarios_from_numbers(draw_numbers(rngs, rows), batch.task_row, scenarios)
+    pos, vel, ok = steady_starts(scenarios, task.max_out_of_plane_deg)
+    values = scenarios.tolist()
+    for k, i in enumerate(rows.tolist()):
+        batch.scenarios[i] = scenario_of(values[k], task)
+    if not ok.all():  # the Python path raises (or warns) as it did
+        for k in np.flatnonzero(~ok):
+            batch.reset_row(int(rows[k]), _validated(batch.scenarios[rows[k]], task), task)
+        rows, scenarios, pos, vel = rows[ok], scenarios[ok], pos[ok], vel[ok]
+    load(batch, rows, scenarios, task, pos, vel)
+
+
+def _validated(scenario: Scenario, task: TaskConfig) -> Scenario:
+    from dataclasses import asdict
+
+    from .config import validate_scenario
+
+    return validate_scenario(asdict(scenario), task)
