@@ -65,6 +65,9 @@ def as_seed(seed: numbers.Integral | None, name: str = "seed") -> int | None:
     raise TypeError(f"{name} must be an integer or None, got {seed!r}")
 
 
+_ROW_0 = np.zeros(1, dtype=np.int64)  # the single env's one batch row
+
+
 class TetherFormationEnv(gym.Env):
     r"""Deploy or retrieve the three tethers of a spinning triangular formation.
 
@@ -264,8 +267,11 @@ class TetherFormationEnv(gym.Env):
     # -- Gymnasium API -----------------------------------------------------------------------------
     def reset(self, *, seed: numbers.Integral | None = None, options: dict | None = None):
         super().reset(seed=as_seed(seed))
-        scenario = sample_scenario(self.np_random, self.task, options)
-        self._batch.reset_row(0, scenario, self.task)
+        if options:  # the Python path (reset options change the scenario)
+            scenario = sample_scenario(self.np_random, self.task, options)
+            self._batch.reset_row(0, scenario, self.task)
+        else:  # the same episode, compiled
+            self._batch.reset_rows(_ROW_0, [self.np_random], self.task)
         self._needs_reset = False
         return self._obs(), infos.reset_info(self._batch, 0)
 

@@ -115,8 +115,11 @@ class TetherFormationVectorEnv(VectorEnv):
             if s is not None:  # as gym.Env.reset: no seed keeps the sub-env's generator
                 self._rngs[i] = seeding.np_random(s)[0]
         infos: dict[str, Any] = {}
-        for i in range(self.num_envs):
-            self._reset_row(i, infos, options)
+        if options:  # the Python path (reset options change the scenario)
+            for i in range(self.num_envs):
+                self._reset_row(i, infos, options)
+        else:
+            self._reset_rows(np.arange(self.num_envs), infos)
         self._ended[:] = False
         return self._obs(), infos
 
@@ -125,12 +128,20 @@ class TetherFormationVectorEnv(VectorEnv):
         self._batch.reset_row(i, sample_scenario(self._rngs[i], self.task, options), self.task)
         self._add_info(infos, reset_info(self._batch, i), i)
 
+    def _reset_rows(self, rows: np.ndarray, infos: dict) -> None:
+        """Start a sampled episode in each of ``rows`` in one compiled pass (the same episodes as
+        :meth:`_reset_row` without options) and add their reset infos to ``infos``."""
+        if rows.size == 0:
+            return
+        self._batch.reset_rows(rows, self._rngs, self.task)
+        for i in rows.tolist():
+            self._add_info(infos, reset_info(self._batch, i), i)
+
     def step(self, actions):
         acts = validate_action(actions, self.task.action_dim, self.num_envs)
         infos: dict[str, Any] = {}
         restart = self._ended.copy()
-        for i in np.flatnonzero(restart):  # NEXT_STEP only: SAME_STEP leaves no row ended
-            self._reset_row(i, infos)
+        self._reset_rows(np.flatnonzero(restart), infos)  # NEXT_STEP only: SAME_STEP ends none
         np.logical_not(restart, out=self._active)
         self._batch.step(acts, self._active, self.parallel)
         terminated = (self._batch.codes != core.END_NONE) & self._active
@@ -144,7 +155,7 @@ class TetherFormationVectorEnv(VectorEnv):
                 self._add_info(
                     infos, {"final_obs": obs[i], "final_info": last_info(self._batch, i)}, i
                 )
-                self._reset_row(i, infos)
+            self._reset_rows(ended, infos)
             if ended.size:
                 obs = self._obs()
         else:
