@@ -2,12 +2,12 @@
 memory growth (in the resident set size, which counts every allocation: Python's, numba's and
 the compiled code's, not only those made through Python's allocator as tracemalloc does)."""
 
+import mmap
 import os
 
 import gymnasium as gym
 import numpy as np
 import pytest
-from numba import njit
 
 from tests.envs.conftest import ALL_IDS
 from tether_env.envs import tasks
@@ -22,7 +22,7 @@ SOAK_STEPS = {False: 30_000, True: 5_000}  # by ENDS_AT_SLACK
 RANDOM_SLACK_EPISODE_STEPS = 10
 # Measured growth after the first tenth of the soak: 0-4 kB. 1 MB is ~40 bytes per step of a
 # step soak or ~200 bytes per reset of a reset soak: a leaked array, Scenario or info per step or
-# episode shows.
+# episode shows (once it has used up the free heap that earlier tests left in the process).
 RSS_GROWTH_LIMIT = 1_000_000
 
 
@@ -39,19 +39,18 @@ def resident_bytes() -> int:
         return peak if sys.platform == "darwin" else peak * 1024
 
 
-@njit
-def _filled(n):
-    return np.ones(n)
-
-
-def test_resident_size_sees_a_leak_of_the_limit_in_compiled_code():
-    """The soak's probe resolves its limit: 2x RSS_GROWTH_LIMIT kept by compiled code shows."""
-    _filled(1)  # compile first
+@pytest.mark.skipif(not os.path.exists("/proc/self/statm"), reason="the peak is no probe")
+def test_resident_size_resolves_the_growth_limit():
+    """The soak's probe sees memory that no Python allocator hands out: 2x RSS_GROWTH_LIMIT of
+    fresh anonymous pages, once written, show in full (freed heap memory that a later allocation
+    reuses would not, so the probe is made of new pages)."""
+    size, page = 2 * RSS_GROWTH_LIMIT, mmap.PAGESIZE
     before = resident_bytes()
-    kept = _filled(2 * RSS_GROWTH_LIMIT // 8)
-    grown = resident_bytes() - before
-    assert kept.sum() == 2 * RSS_GROWTH_LIMIT // 8
-    assert grown >= 1.8 * RSS_GROWTH_LIMIT, grown
+    with mmap.mmap(-1, size) as pages:
+        for offset in range(0, size, page):
+            pages[offset] = 1
+        grown = resident_bytes() - before
+    assert grown >= size - 2 * page, grown
 
 
 @pytest.mark.parametrize("env_id", ALL_IDS)
