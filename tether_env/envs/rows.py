@@ -100,6 +100,7 @@ REWARD_NAMES = (
     "alive",
     "saturation",
     "slack_depth",
+    "first_slack",
 )
 REWARD = Layout("Reward", [(name, 1) for name in REWARD_NAMES])
 R = REWARD.index

@@ -4,11 +4,15 @@ pulled towards the solution.
 Per step k (per-step weights per degree of true anomaly):
 
     r_k = - w_ripple min(rho, rho_cap)/rho_cap - w_effort mean(a^2) - w_saturation mean_j |a_j -
-          u_j/U| - w_slack f_slack - w_slack_depth d/(d + d_0) + F_k,
+          u_j/U| - w_slack f_slack - w_slack_depth d/(d + d_0) - w_first_slack [first slack]
+          + F_k,
 
 with f_slack the fraction of the interval's substeps with a slack tether, d = max(0, -min_j
 min-strain over the interval) / eps_bar the depth of the slack in units of the steady-spin strain
-(0 while taut), d_0 = ``slack_depth_scale``, and F_k = Phi_k+1 - Phi_k the length shaping, Phi = -L
+(0 while taut), d_0 = ``slack_depth_scale``, [first slack] = 1 on the step whose interval holds
+the episode's first slack substep (the success it rules out, charged when it is ruled out: a
+success bonus at the horizon reaches the start of a ~900-step episode discounted by 0.995^900 ~
+0.01), and F_k = Phi_k+1 - Phi_k the length shaping, Phi = -L
 (the v1 length potential) and Phi = 0 at a failure terminal. A failure (collapse, out-of-plane,
 length, non-finite) costs w_collapse + w_alive x the degrees left to the horizon (``reward_alive``:
 the most the rest of the episode could have cost); success adds w_success at the horizon.
@@ -27,7 +31,9 @@ Why the graded slack signal cannot be gamed by failing earlier:
   >= -(w_final_length o_max/|l_f - l_i| + w_tolerance) on one that reaches the horizon, and
   w_collapse >= that bound + w_alive (the failing step's own cost at most). So from any state,
   surviving to the horizon scores more than failing at any later step: ending an episode early
-  never avoids a slack penalty or a length error for less than it costs.
+  never avoids a slack penalty or a length error for less than it costs. (A failure without a
+  slack substep first, e.g. out of the plane, could avoid the first-slack charge still to come,
+  so that is in the bound too: w_collapse >= worst L + w_alive + w_first_slack.)
 * This is v1's alive credit paid the other way round: an alive credit of w_alive per degree would
   add w_alive x the horizon, a constant of the scenario, to every return, and change nothing
   else (undiscounted); charging the forfeit at failure keeps returns and values O(100) instead
@@ -41,25 +47,26 @@ from __future__ import annotations
 from numba import njit
 
 from ...physics.kernel import S
-from ..rows import END_HORIZON, END_NONE, END_NONFINITE, RW, P, R
+from ..rows import END_HORIZON, END_NONE, END_NONFINITE, RW, P, R, T
 from .common import BREATHING_FIELDS, bounded_per_step, length_potential, succeeded
 from .weights import RewardWeights, W
 
 VERSION = 2
 DEFAULT_WEIGHTS = {
-    "ripple": 0.05,
+    "ripple": 1.0,  # the strain margin: rho ~ 0.4 leaves a tether near slack (v1: 0.05)
     "ripple_cap": 1.0,
     "effort": 0.02,
     "saturation": 0.05,
     "slack": 1.0,
     "slack_depth": 5.0,
     "slack_depth_scale": 0.25,
-    "alive": 6.2,  # the forfeit per degree not lived (>= every per-step cost, 6.17)
+    "alive": 7.2,  # the forfeit per degree not lived (>= every per-step cost, 7.12)
     "tracking": 0.0,
     "final_length": 300.0,
     "tolerance": 100.0,
-    "collapse": 250.0,
-    "success": 100.0,
+    "first_slack": 100.0,
+    "collapse": 300.0,
+    "success": 50.0,
 }
 PER_STEP = ("alive", "ripple", "tracking", "effort", "saturation", "slack", "slack_depth")
 OBS_FIELDS = BREATHING_FIELDS
@@ -84,12 +91,13 @@ def check_weights(w: RewardWeights, offset_limit_fraction: float) -> None:
             f"reward.slack + reward.slack_depth = {worst_step_cost(w)!r} in task version 2 (a "
             f"failure forfeits at least what the degrees not lived could cost), got {w.alive!r}"
         )
-    bound = worst_length_penalty(w, offset_limit_fraction) + w.alive
+    bound = worst_length_penalty(w, offset_limit_fraction) + w.alive + w.first_slack
     if w.collapse < bound:
         raise ValueError(
             f"reward.collapse must be >= reward.final_length x offset_limit_fraction + "
-            f"reward.tolerance + reward.alive = {bound!r} in task version 2 (failing costs more "
-            f"than any length error and any step), got {w.collapse!r}"
+            f"reward.tolerance + reward.alive + reward.first_slack = {bound!r} in task version 2 "
+            f"(failing costs more than any length error, step or slack still to come), got "
+            f"{w.collapse!r}"
         )
 
 
@@ -115,6 +123,8 @@ def reward_parts(
         return
     evals = max(istats[S.evals], 1.0)
     parts[R.slack] = -wts[W.slack] * istats[S.slack_evals] / evals
+    if istats[S.slack_evals] > 0 and tally[T.slack_evals] == istats[S.slack_evals]:
+        parts[R.first_slack] = -wts[W.first_slack]
     depth = slack_depth(istats, work)
     parts[R.slack_depth] = -wts[W.slack_depth] * depth / (depth + wts[W.slack_depth_scale])
     if code == END_NONE or code == END_HORIZON:

@@ -33,6 +33,7 @@ class RewardWeights:
     tolerance: float = 0.0
     slack_depth: float = 0.0
     slack_depth_scale: float = 1.0
+    first_slack: float = 0.0
 
     def __post_init__(self) -> None:
         for f in fields(self):
