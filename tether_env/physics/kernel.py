@@ -34,7 +34,7 @@ from numba import njit
 
 from .layout import Layout
 from .orbit import anomaly_from_time, anomaly_rate
-from .reel import unstretched_lengths
+from .reel import law_phase, reel_rate, unstretched_length
 from .topology import TETHER_A, TETHER_B, separation
 
 # Blanes & Moan (2002), J. Comput. Appl. Math. 142, 313-330, Table 3: SRKN6b (order 4).
@@ -70,8 +70,8 @@ STAT_SLACK_EVALS = S.slack_evals
 STAT_COLLAPSE_ANOMALY = S.collapse_anomaly
 STAT_NONFINITE = S.nonfinite
 N_STATS = STATS.size
-# Scratch of one ``advance`` call: accelerations (3, 3), strains, unstretched lengths, reel rates.
-WORK = Layout("Work", [("accelerations", 9), ("strain", 3), ("lengths", 3), ("rates", 3)])
+# Scratch of one ``advance`` call: accelerations (3, 3) and strains.
+WORK = Layout("Work", [("accelerations", 9), ("strain", 3)])
 W = WORK.index
 N_WORK = WORK.size
 
@@ -129,13 +129,13 @@ def new_stats() -> np.ndarray:
 
 
 @njit(cache=True, error_model="numpy")
-def accelerations(pos, vel, theta, theta_dot, formation, law, offset, acc, strain, lengths, rates):
+def accelerations(pos, vel, theta, theta_dot, formation, law, offset, acc, strain):
     """Fill ``acc`` (3, 3) and ``strain`` (3,) for the state at anomaly ``theta``; return #slack.
 
     ``formation`` = (e, mu (3,), C [m], damping [1/Omega], tidal); ``law`` = (kind, theta_r0,
     span, l_i (3,), l_f (3,)) and ``offset`` = (o (3,), rate (3,), slope (3,), theta_k) give the
-    unstretched lengths (:func:`tether_env.physics.reel.unstretched_lengths`), written with their
-    reel rates into ``lengths`` and ``rates`` (3,).
+    unstretched lengths (:func:`tether_env.physics.reel.unstretched_lengths`; the reel rates only
+    with damping, where the strain rate needs them).
     """
     e, mu, stiffness, damping, tidal = formation
     if tidal:
@@ -153,13 +153,13 @@ def accelerations(pos, vel, theta, theta_dot, formation, law, offset, acc, strai
             acc[i, 0] = 0.0
             acc[i, 1] = 0.0
             acc[i, 2] = 0.0
-    unstretched_lengths(law, offset, theta, lengths, rates)
+    g, dg, d_offset = law_phase(law, offset, theta)
     n_slack = 0
     for j in range(3):
         a = TETHER_A[j]
         b = TETHER_B[j]
         dx, dy, dz, dist = separation(pos, j)
-        l0 = lengths[j]
+        l0 = unstretched_length(law, offset, g, d_offset, j)
         eps = dist / l0 - 1.0
         strain[j] = eps
         if eps <= 0.0:
@@ -173,7 +173,8 @@ def accelerations(pos, vel, theta, theta_dot, formation, law, offset, acc, strai
                 + dy * (vel[b, 1] - vel[a, 1])
                 + dz * (vel[b, 2] - vel[a, 2])
             ) / dist
-            eps_rate = dv / l0 - dist / (l0 * l0) * rates[j] * theta_dot
+            l0_rate = reel_rate(law, offset, dg, d_offset, j)  # only damping needs the rate
+            eps_rate = dv / l0 - dist / (l0 * l0) * l0_rate * theta_dot
             tension = max(0.0, eps + damping * eps_rate)
         f = stiffness * tension / dist
         fa = f / mu[a]
@@ -239,8 +240,6 @@ def advance(
     e = formation[0]
     acc = work[W.accelerations : W.accelerations + 9].reshape((3, 3))
     strain = work[W.strain : W.strain + 3]
-    lengths = work[W.lengths : W.lengths + 3]
-    rates = work[W.rates : W.rates + 3]
     t = t0
     theta_a = anomaly_from_time(t, e)
     rate_a = anomaly_rate(theta_a, e)
@@ -280,7 +279,7 @@ def advance(
                         local / node_len, node_len, theta_a, rate_a, theta_b, rate_b
                     )
                 n_slack = accelerations(
-                    pos, vel, theta, theta_dot, formation, law, offset, acc, strain, lengths, rates
+                    pos, vel, theta, theta_dot, formation, law, offset, acc, strain
                 )
                 _record(stats, strain, n_slack, theta)
                 dk = KICK[stage] * h

@@ -62,6 +62,30 @@ def offset_increment(rate, slope, d):
     return d * (rate + 0.5 * slope * d)
 
 
+@njit(cache=True, error_model="numpy", inline="always")
+def law_phase(law, offset, theta):
+    """(g, dg/dtheta, theta - theta_k) of ``law`` and ``offset`` at ``theta``: what the lengths
+    and reel rates of all three tethers share (:func:`unstretched_lengths`)."""
+    kind, start, span, _, _ = law
+    g, dg = law_shape(kind, (theta - start) / span)
+    return g, dg / span, theta - offset[3]
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def unstretched_length(law, offset, g, d, j):
+    """l_j0 [m] of tether ``j`` from the shared ``g``, ``d`` of :func:`law_phase`."""
+    li, lf = law[3], law[4]
+    off0, off_u, off_s = offset[0], offset[1], offset[2]
+    return li[j] + g * (lf[j] - li[j]) + off0[j] + offset_increment(off_u[j], off_s[j], d)
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def reel_rate(law, offset, dg, d, j):
+    """d l_j0/d theta [m/rad] of tether ``j`` from the shared ``dg``, ``d`` of :func:`law_phase`."""
+    li, lf = law[3], law[4]
+    return dg * (lf[j] - li[j]) + offset[1][j] + offset[2][j] * d
+
+
 @njit(cache=True, error_model="numpy")
 def unstretched_lengths(law, offset, theta, out_len, out_rate):
     """Unstretched lengths l_j0 [m] and reel rates d l_j0/d theta [m/rad] at ``theta``, (3,) each.
@@ -69,17 +93,13 @@ def unstretched_lengths(law, offset, theta, out_len, out_rate):
     ``law`` = (kind, theta_r0, span, l_i (3,), l_f (3,)) (see :meth:`_ShapedLaw.kernel_args`) and
     ``offset`` = (o (3,), u (3,), s (3,), theta_k) (:meth:`ReelRateOffset.kernel_args`):
     l_j0 = l_i + (l_f - l_i) g(phi) + o + (theta - theta_k) (u + s (theta - theta_k) / 2).
-    The one definition used by the integrator kernel, the env core and the Python wrappers.
+    The one definition (:func:`law_phase`, :func:`unstretched_length`, :func:`reel_rate`) used
+    by the integrator kernel, the env core and the Python wrappers.
     """
-    kind, start, span, li, lf = law
-    off0, off_u, off_s, off_th = offset
-    g, dg = law_shape(kind, (theta - start) / span)
-    dg /= span
-    d = theta - off_th
+    g, dg, d = law_phase(law, offset, theta)
     for j in range(3):
-        delta = lf[j] - li[j]
-        out_len[j] = li[j] + g * delta + off0[j] + offset_increment(off_u[j], off_s[j], d)
-        out_rate[j] = dg * delta + off_u[j] + off_s[j] * d
+        out_len[j] = unstretched_length(law, offset, g, d, j)
+        out_rate[j] = reel_rate(law, offset, dg, d, j)
 
 
 @njit(cache=True, error_model="numpy")
