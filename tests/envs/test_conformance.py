@@ -121,11 +121,6 @@ def test_every_versions_observation_is_a_prefix_of_the_documented_one(version, m
     }
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason="the docstring's Info section does not name scenario (reset), collapsed, "
-    "episode_steps, final_lengths_m, final_length_error_relative (reported)",
-)
 def test_info_section_names_every_info_key():
     """Every key of the reset, per-step and last info is documented (``reward_<term>`` once)."""
     env = gym.make("tether_env/Deploy-v2", duration_orbits_range=(0.1, 0.1), settle_orbits=0.1)

@@ -229,11 +229,15 @@ class TetherFormationEnv(gym.Env):
     set by wrappers such as ``TimeLimit``. ``info["termination_reason"]`` says which.
 
     ## Info
-    Every step: ``cost`` (1 if any substep was slack), ``slack_fraction_step``, ``reward_<term>``.
-    At the end: ``is_success`` (no slack substep in the whole episode, final unstretched lengths
-    within 1 % of target, no collapse), ``slack_fraction``, ``max_strain``, ``min_strain``,
-    ``ripple`` (median of rho over steps), ``final_length_error_m``, ``final_spin_rate``,
-    ``predicted_final_spin_rate`` (Eq 63), ``termination_reason``.
+    At reset: ``scenario`` (the episode's :class:`Scenario`). Every step: ``cost`` (1 if any
+    substep was slack), ``slack_fraction_step``, ``reward_<term>`` (one per reward term, their sum
+    is the reward; terms a version does not use are 0). At the end: ``is_success`` (no slack
+    substep in the whole episode, final unstretched lengths within 1 % of target, no collapse),
+    ``slack_fraction``, ``max_strain``, ``min_strain``, ``ripple`` (median of rho over steps),
+    ``final_length_error_m``, ``final_length_error_relative`` (of |l_f - l_i|),
+    ``final_lengths_m``, ``final_spin_rate``, ``predicted_final_spin_rate`` (Eq 63),
+    ``collapsed``, ``termination_reason``, ``episode_steps``. The vector env gives the same keys
+    with Gymnasium's ``_key`` masks (and ``final_info`` in same-step autoreset mode).
 
     ## Arguments
     Every field of :class:`tether_env.envs.TaskConfig` is a keyword argument (stiffness, manoeuvre,

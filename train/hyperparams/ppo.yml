@@ -35,3 +35,12 @@ tether_env/Retrieve-v1:
   n_timesteps: 4000000
   policy_kwargs: {net_arch: [64, 64], log_std_init: -3.5}
   curriculum: {duration_orbits_range: [6.0, 8.0], steps: 3000000}
+
+# Retrieve-v2: the v2 reward's graded slack signal leaves only the start to learn (the ripple and
+# final lengths reach the damper's within 2M steps at the nominal tau, but the first actions stay
+# ~0 where +0.8 is needed). The tau curriculum starts where the sine law's start stays taut and
+# moves the needed first action from ~0 to +0.8 gradually; v2 has no cliff on the way.
+tether_env/Retrieve-v2:
+  n_timesteps: 3500000
+  policy_kwargs: {net_arch: [64, 64], log_std_init: -3.5}
+  curriculum: {duration_orbits_range: [6.0, 8.0], steps: 2500000}
