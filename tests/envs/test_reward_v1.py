@@ -38,6 +38,15 @@ class NoisyDamper(ShapingDamperPolicy):
         return np.clip(action + rng.normal(0.0, self.sigma, action.shape), -1, 1), state
 
 
+def final_length_penalty(last_info, task):
+    """L_final from the episode's final lengths, computed here from its definition."""
+    lf = np.asarray(task.final_lengths_m)
+    off = np.abs(last_info["final_lengths_m"] - lf)
+    rel = off / np.abs(lf - np.asarray(task.initial_lengths_m))
+    outside = np.minimum(1.0, off / (task.success_length_tolerance * lf))
+    return task.reward.final_length * rel.mean() + task.reward.tolerance * outside.mean()
+
+
 def _rollout(env_id, policy_cls, seed, **kwargs):
     """Per-step infos and rewards of one episode."""
     env = gym.make(env_id, **kwargs)
@@ -83,12 +92,7 @@ def test_the_length_term_telescopes_to_the_final_length_error(env_id):
     last = infos[-1]
     assert last["termination_reason"] == "horizon"
     total = sum(i["reward_final_length"] for i in infos)
-    lf = np.asarray(task.final_lengths_m)
-    off = np.abs(last["final_lengths_m"] - lf)
-    rel = off / np.abs(lf - np.asarray(task.initial_lengths_m))
-    outside = np.minimum(1.0, off / (task.success_length_tolerance * lf))
-    expected = task.reward.final_length * rel.mean() + task.reward.tolerance * outside.mean()
-    assert total == pytest.approx(-expected, rel=1e-9, abs=1e-12)
+    assert total == pytest.approx(-final_length_penalty(last, task), rel=1e-9, abs=1e-12)
 
 
 def test_failing_costs_more_than_any_length_error_to_come():

@@ -8,7 +8,7 @@ import pytest
 
 from agents import ShapingDamperPolicy, SineLawPolicy, SmoothShapingPolicy
 from tests.envs.test_reward import ParkOffsetPolicy, _evaluate
-from tests.envs.test_reward_v1 import ConstantPolicy, NoisyDamper
+from tests.envs.test_reward_v1 import ConstantPolicy, NoisyDamper, final_length_penalty
 from tether_env.envs import core
 from tether_env.envs.config import RewardWeights, TaskConfig
 from tether_env.envs.tasks import NEWEST_VERSION, v2
@@ -101,12 +101,7 @@ def test_the_length_shaping_nets_to_the_final_length_penalty_at_the_horizon(env_
     last = infos[-1]
     assert last["termination_reason"] == "horizon"
     total = sum(i["reward_final_length"] for i in infos)
-    lf = np.asarray(task.final_lengths_m)
-    off = np.abs(last["final_lengths_m"] - lf)
-    rel = off / np.abs(lf - np.asarray(task.initial_lengths_m))
-    outside = np.minimum(1.0, off / (task.success_length_tolerance * lf))
-    expected = task.reward.final_length * rel.mean() + task.reward.tolerance * outside.mean()
-    assert total == pytest.approx(-expected, rel=1e-9, abs=1e-12)
+    assert total == pytest.approx(-final_length_penalty(last, task), rel=1e-9, abs=1e-12)
 
 
 @pytest.mark.parametrize("reason", ["out_of_plane", "nonfinite"])
