@@ -7,10 +7,10 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..analysis import spin_rate_after_length_change
 from ..physics import FormationParams, perturbed_equilibrium_state
 from ..physics.frames import KINEMATICS, formation_kinematics
 from ..physics.kernel import N_STATS
+from ..physics.topology import inertia_sum, spin_rate_after_inertia_change
 from . import core, reset, tasks
 from .config import Scenario, TaskConfig
 from .tasks.common import final_length_error
@@ -153,9 +153,10 @@ class EpisodeBatch:
         formation_kinematics(
             self.pos[i], self.vel[i], self.theta[i], prm[core.P.e], prm[core.PRM["mu"]], kin
         )
-        sc = self.scenarios[i]
-        predicted = spin_rate_after_length_change(
-            sc.mass_ratios, sc.spin_rate, sc.initial_lengths_m, sc.final_lengths_m
+        # Eq 63 (analysis.spin_rate_after_length_change) from the row's constants, unvalidated
+        final_inertia = inertia_sum(prm[core.PRM["mu"]], prm[core.PRM["lf"]])
+        predicted = spin_rate_after_inertia_change(
+            prm[core.P.spin0], prm[core.P.inertia0], final_inertia
         )
         slack = float(tally[T.slack_evals] / max(tally[T.evals], 1.0))
         collapsed = bool(np.isfinite(tally[T.collapse_anomaly]))
