@@ -1,6 +1,11 @@
-"""Training throughput: SB3 PPO env-steps/s on a tether_env id vs Pendulum-v1, same settings.
+"""Training throughput: SB3 PPO, SAC or TD3 env-steps/s on a tether_env id vs Pendulum-v1.
 
 Usage: python benchmarks/bench_train.py [--env ID ...] [--n-envs 16] [--n-steps 512] [--rollouts 4]
+       python benchmarks/bench_train.py --algo sac [--train-freq 1] [--gradient-steps 4] ...
+
+SAC and TD3 run through the same adapter with ``n_envs`` > 1 (one transition per sub-env per
+vector step), ``train_freq`` vector steps between updates of ``gradient_steps`` gradient steps,
+after ``learning_starts`` random steps (the warm-up); a timed iteration is ``--rollouts`` updates.
 
 The tether env runs through the native vector env (``TetherSB3VecEnv``, one compiled call per
 step), Pendulum-v1 through SB3's ``DummyVecEnv``; both with episode statistics, under
@@ -11,7 +16,8 @@ rollout + update (numba compilation, torch set-up), then timed over ``--rollouts
 iterations, alternating the envs ``--repeats`` times. Prints env-steps/s of the whole PPO loop
 and of the rollouts alone, the mean episode length (an untrained policy that ends episodes early
 makes resets dominate), and the ratio tether / Pendulum (target >= 0.8: the env is not the
-bottleneck of training).
+bottleneck of training): per repeat (each repeat times the tether env and Pendulum back to back)
+and the minimum over the repeats.
 """
 
 from __future__ import annotations
@@ -22,7 +28,7 @@ import time
 import gymnasium as gym
 import numpy as np
 import torch
-from stable_baselines3 import PPO
+from stable_baselines3 import PPO, SAC, TD3
 from stable_baselines3.common.callbacks import BaseCallback
 from stable_baselines3.common.env_util import make_vec_env
 from stable_baselines3.common.vec_env import DummyVecEnv, VecNormalize
@@ -32,7 +38,7 @@ from train.envs import make_raw_env
 
 REFERENCE_ID = "Pendulum-v1"
 DEFAULT_ENVS = [
-    e for e in ("tether_env/Deploy-v1", "tether_env/Deploy-v0") if e in tether_env.ENV_IDS
+    e for e in ("tether_env/Deploy-v2", "tether_env/Deploy-v1") if e in tether_env.ENV_IDS
 ]
 
 
@@ -61,23 +67,46 @@ def make_env(env_id: str, n_envs: int, seed: int):
     return VecNormalize(venv, gamma=0.99)
 
 
-def make_model(env, args: argparse.Namespace) -> PPO:
-    return PPO(
+def make_model(env, args: argparse.Namespace):
+    algo = getattr(args, "algo", "ppo")
+    if algo == "ppo":
+        return PPO(
+            "MlpPolicy",
+            env,
+            n_steps=args.n_steps,
+            batch_size=args.batch_size,
+            n_epochs=args.n_epochs,
+            policy_kwargs={"net_arch": args.net_arch, "log_std_init": args.log_std_init},
+            device="cpu",
+            seed=0,
+            verbose=0,
+        )
+    return {"sac": SAC, "td3": TD3}[algo](
         "MlpPolicy",
         env,
-        n_steps=args.n_steps,
-        batch_size=args.batch_size,
-        n_epochs=args.n_epochs,
-        policy_kwargs={"net_arch": args.net_arch, "log_std_init": args.log_std_init},
+        train_freq=args.train_freq,
+        gradient_steps=args.gradient_steps,
+        learning_starts=args.learning_starts,
+        batch_size=args.off_policy_batch_size,
+        buffer_size=100_000,
+        policy_kwargs={"net_arch": args.net_arch},
         device="cpu",
         seed=0,
         verbose=0,
     )
 
 
-def measure(model: PPO, rollouts: int) -> tuple[float, float]:
-    """(env-steps/s of the PPO loop, env-steps/s of the rollouts) over ``rollouts`` iterations."""
-    steps = rollouts * model.n_steps * model.n_envs
+def steps_per_iteration(model) -> int:
+    """Env-steps of one timed iteration: a PPO rollout, or ``train_freq`` vector steps."""
+    if isinstance(model, PPO):
+        return model.n_steps * model.n_envs
+    return model.train_freq.frequency * model.n_envs
+
+
+def measure(model, rollouts: int) -> tuple[float, float]:
+    """(env-steps/s of the training loop, env-steps/s of the rollouts) over ``rollouts``
+    iterations."""
+    steps = rollouts * steps_per_iteration(model)
     timer = RolloutTimer()
     start = time.perf_counter()
     model.learn(steps, callback=timer, reset_num_timesteps=False)
@@ -96,7 +125,12 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--net-arch", type=int, nargs="+", default=[64, 64], help="MLP (both)")
     p.add_argument("--log-std-init", type=float, default=-1.0, help="initial log std (both)")
     p.add_argument("--numba-threads", type=int, default=1, help="threads of the native vec env")
-    p.add_argument("--rollouts", type=int, default=4, help="timed PPO iterations per repeat")
+    p.add_argument("--algo", choices=("ppo", "sac", "td3"), default="ppo", help="SB3 algorithm")
+    p.add_argument("--train-freq", type=int, default=1, help="SAC/TD3 vector steps per update")
+    p.add_argument("--gradient-steps", type=int, default=4, help="SAC/TD3 gradient steps")
+    p.add_argument("--learning-starts", type=int, default=1000, help="SAC/TD3 random steps")
+    p.add_argument("--off-policy-batch-size", type=int, default=256, help="SAC/TD3 minibatch")
+    p.add_argument("--rollouts", type=int, default=4, help="timed iterations per repeat")
     p.add_argument("--repeats", type=int, default=2, help="alternating timed repeats")
     args = p.parse_args(argv)
     torch.set_num_threads(1)
@@ -104,32 +138,43 @@ def main(argv: list[str] | None = None) -> int:
 
     numba.set_num_threads(min(args.numba_threads, numba.config.NUMBA_NUM_THREADS))
 
+    if args.algo == "ppo":
+        setting = (
+            f"n_steps={args.n_steps}, batch={args.batch_size}, epochs={args.n_epochs}, "
+            f"log_std_init={args.log_std_init}"
+        )
+    else:
+        setting = (
+            f"train_freq={args.train_freq}, gradient_steps={args.gradient_steps}, "
+            f"learning_starts={args.learning_starts}, batch={args.off_policy_batch_size}"
+        )
     print(
-        f"SB3 PPO, n_envs={args.n_envs}, n_steps={args.n_steps}, batch={args.batch_size}, "
-        f"epochs={args.n_epochs}, net={args.net_arch}, log_std_init={args.log_std_init}, "
-        f"torch threads 1, numba threads "
-        f"{numba.get_num_threads()}, gymnasium {gym.__version__}"
+        f"SB3 {args.algo.upper()}, n_envs={args.n_envs}, {setting}, net={args.net_arch}, "
+        f"torch threads 1, numba threads {numba.get_num_threads()}, gymnasium {gym.__version__}"
     )
     models = {}
     for env_id in (*args.env, REFERENCE_ID):
         models[env_id] = make_model(make_env(env_id, args.n_envs, 0), args)
-        measure(models[env_id], 1)  # warm-up
+        warm_up = 1 if args.algo == "ppo" else 1 + args.learning_starts // args.n_envs
+        measure(models[env_id], warm_up)  # numba compilation, torch set-up, SAC/TD3 warm-up
     rates: dict[str, list] = {env_id: [] for env_id in models}
     for _ in range(args.repeats):
         for env_id, model in models.items():
             rates[env_id].append(measure(model, args.rollouts))
     best = {env_id: np.max(np.array(r), axis=0) for env_id, r in rates.items()}
-    print("| env | vec env | PPO loop env-steps/s | rollout env-steps/s | mean episode length |")
+    print("| env | vec env | loop env-steps/s | rollout env-steps/s | mean episode length |")
     print("|---|---|---|---|---|")
     for env_id, (loop, rollout) in best.items():
         kind = "native (TetherSB3VecEnv)" if env_id in tether_env.ENV_IDS else "DummyVecEnv"
         length = np.mean([info["l"] for info in models[env_id].ep_info_buffer])
         print(f"| {env_id} | {kind} | {loop:,.0f} | {rollout:,.0f} | {length:.1f} |")
     for env_id in args.env:
-        loop_ratio, rollout_ratio = best[env_id] / best[REFERENCE_ID]
+        paired = np.array(rates[env_id]) / np.array(rates[REFERENCE_ID])  # (repeats, 2)
+        per_repeat = ", ".join(f"{loop:.2f}" for loop in paired[:, 0])
         print(
-            f"ratio {env_id} / {REFERENCE_ID}: PPO loop {loop_ratio:.2f} (target >= 0.8), "
-            f"rollouts {rollout_ratio:.2f}  (best of {args.repeats} repeats)"
+            f"ratio {env_id} / {REFERENCE_ID} ({args.algo.upper()}): loop min "
+            f"{paired[:, 0].min():.2f} (target >= 0.8; per paired repeat {per_repeat}), "
+            f"rollouts min {paired[:, 1].min():.2f}"
         )
     return 0
 
