@@ -84,14 +84,16 @@ def search_kernel_steps(params, state) -> tuple[int, float]:
 
 
 def time_kernel(params, state, steps) -> float:
-    """Best-of-N wall time per orbit [s] over TIMING_ORBITS orbits (coarse output)."""
+    """Best-of-N time per orbit [s] over TIMING_ORBITS orbits (coarse output): the process's
+    CPU time (single-threaded, so it equals the wall time on an idle machine), which other
+    processes sharing the cores do not inflate."""
     end = TWO_PI * TIMING_ORBITS
     simulate(params, state, end, output_step_deg=30.0, steps_per_orbit=steps)  # warm
     best = math.inf
     for _ in range(TIMING_REPEATS):
-        t0 = time.perf_counter()
+        t0 = time.process_time()
         simulate(params, state, end, output_step_deg=30.0, steps_per_orbit=steps)
-        best = min(best, time.perf_counter() - t0)
+        best = min(best, time.process_time() - t0)
     return best / TIMING_ORBITS
 
 
