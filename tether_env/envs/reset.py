@@ -301,7 +301,7 @@ def reset_rows(batch, rows: np.ndarray, rngs, task: TaskConfig) -> None:
     if rows.size == 0:
         return
     scenarios = np.empty((rows.shape[0], SCENARIO.size))
-    scenarios_from_numbers(draw_numbers(rngs, rows), batch.task_row, scenarios)
+    scenarios_from_numbers(draw_numbers(rngs, rows), current_task_row(batch, task), scenarios)
     pos, vel, ok = steady_starts(scenarios, task.max_out_of_plane_deg)
     values = scenarios.tolist()
     for k, i in enumerate(rows.tolist()):
@@ -311,6 +311,15 @@ def reset_rows(batch, rows: np.ndarray, rngs, task: TaskConfig) -> None:
             batch.reset_row(int(rows[k]), _validated(batch.scenarios[rows[k]], task), task)
         rows, scenarios, pos, vel = rows[ok], scenarios[ok], pos[ok], vel[ok]
     load(batch, rows, scenarios, task, pos, vel)
+
+
+def current_task_row(batch, task: TaskConfig) -> np.ndarray:
+    """``batch.task_row`` for ``task``, rebuilt when the env's task was replaced since (a scenario
+    curriculum sets a new TaskConfig on the env between resets)."""
+    if getattr(batch, "task_row_source", None) is not task:
+        batch.task_row = task_row(task)
+        batch.task_row_source = task
+    return batch.task_row
 
 
 def _validated(scenario: Scenario, task: TaskConfig) -> Scenario:
