@@ -10,7 +10,8 @@ after ``learning_starts`` random steps (the warm-up); a timed iteration is ``--r
 The tether env runs through the native vector env (``TetherSB3VecEnv``, one compiled call per
 step), Pendulum-v1 through SB3's ``DummyVecEnv``; both with episode statistics, under
 ``VecNormalize``, with the same n_envs, n_steps, batch size, epochs, MLP and initial action noise
-(``log_std_init``, -1 as in train/hyperparams/ppo.yml), torch and numba on one thread each (one
+(``log_std_init``, -1: the v0 setting of train/hyperparams/ppo_zoo.yml; ppo.yml's v1/v2 entries
+use -4.5 and -3.5), torch and numba on one thread each (one
 training per core, as in ``python -m train.sweep``), in the same run. Each is warmed up by one
 rollout + update (numba compilation, torch set-up), then timed over ``--rollouts`` PPO
 iterations, alternating the envs ``--repeats`` times. Prints env-steps/s of the whole PPO loop

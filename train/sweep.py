@@ -44,6 +44,7 @@ import numpy as np
 import yaml
 
 import tether_env
+from tether_env import DEFAULT_ENV_ID
 
 from .config import ALGOS, load_hyperparams, to_yaml
 from .run import RunSpec, train
@@ -63,7 +64,7 @@ class SweepSpec:
     """A sweep file (see the module docstring); paths are absolute once loaded."""
 
     name: str
-    env_id: str = "tether_env/Deploy-v0"
+    env_id: str = DEFAULT_ENV_ID
     algo: str = "ppo"
     config: str | None = None
     timesteps: int | None = None
