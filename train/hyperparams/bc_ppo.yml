@@ -43,3 +43,5 @@ tether_env/Deploy-v0: &bc
 tether_env/Retrieve-v0: *bc
 tether_env/Deploy-v1: *bc
 tether_env/Retrieve-v1: *bc
+tether_env/Deploy-v2: *bc
+tether_env/Retrieve-v2: *bc

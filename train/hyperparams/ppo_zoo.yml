@@ -39,3 +39,4 @@ tether_env/Deploy-v1: &ppo_v1
   ent_coef: 0.0
   max_grad_norm: 0.5
 tether_env/Retrieve-v1: *ppo_v1
+tether_env/Deploy-v2: *ppo_v1
