@@ -124,7 +124,7 @@ def test_shipped_agent_beats_the_sine_law_and_stays_near_the_damper(
     sine, damper = baseline_summaries[env_id]["sine"], baseline_summaries[env_id]["damper"]
     assert ours["success_rate"] > sine["success_rate"] + 0.5, (ours, sine)
     assert ours["return_mean"] > sine["return_mean"], (ours, sine)
-    if env_id.endswith("-v0"):
+    if not env_id.endswith("-v1"):  # v0 and v2 run on through slack
         assert ours["slack_fraction_mean"] < sine["slack_fraction_mean"]
     else:  # v1 stops at the first slack substep, so the slack fraction of the steps run is
         # ~0.04 for the sine law however early it fails: compare how many episodes go slack
