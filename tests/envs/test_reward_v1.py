@@ -47,14 +47,14 @@ def final_length_penalty(last_info, task):
     return task.reward.final_length * rel.mean() + task.reward.tolerance * outside.mean()
 
 
-def _rollout(env_id, policy_cls, seed, **kwargs):
-    """Per-step infos and rewards of one episode."""
+def _rollout(env_id, policy, seed, options=None, **kwargs):
+    """Per-step infos and rewards of one episode; ``policy(env)`` or a predictor."""
     env = gym.make(env_id, **kwargs)
-    obs, _ = env.reset(seed=seed)
-    policy = policy_cls(env.unwrapped)
+    obs, _ = env.reset(seed=seed, options=options)
+    predictor = policy(env.unwrapped) if isinstance(policy, type) else policy
     infos, rewards = [], []
     while True:
-        obs, reward, terminated, truncated, info = env.step(policy.predict(obs)[0])
+        obs, reward, terminated, truncated, info = env.step(predictor.predict(obs)[0])
         infos.append(info)
         rewards.append(reward)
         if terminated or truncated:

@@ -8,7 +8,7 @@ import pytest
 
 from agents import ShapingDamperPolicy, SineLawPolicy, SmoothShapingPolicy
 from tests.envs.test_reward import ParkOffsetPolicy, _evaluate
-from tests.envs.test_reward_v1 import ConstantPolicy, NoisyDamper, final_length_penalty
+from tests.envs.test_reward_v1 import ConstantPolicy, NoisyDamper, _rollout, final_length_penalty
 from tether_env.envs import core
 from tether_env.envs.config import RewardWeights, TaskConfig
 from tether_env.envs.tasks import NEWEST_VERSION, v2
@@ -16,20 +16,6 @@ from tether_env.physics.orbit import anomaly_rate
 
 V2_SOFT = ("tether_env/Deploy-v2", "tether_env/Retrieve-v2")
 PER_STEP = ("ripple", "effort", "saturation", "slack", "slack_depth")
-
-
-def _rollout(env_id, policy, seed, options=None, **kwargs):
-    """Per-step infos and rewards of one episode; ``policy(env)`` or a predictor."""
-    env = gym.make(env_id, **kwargs)
-    obs, _ = env.reset(seed=seed, options=options)
-    predictor = policy(env.unwrapped) if isinstance(policy, type) else policy
-    infos, rewards = [], []
-    while True:
-        obs, reward, terminated, truncated, info = env.step(predictor.predict(obs)[0])
-        infos.append(info)
-        rewards.append(reward)
-        if terminated or truncated:
-            return infos, np.array(rewards), env.unwrapped.task
 
 
 def _potential_before(infos):
