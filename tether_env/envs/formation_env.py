@@ -181,24 +181,32 @@ class TetherFormationEnv(gym.Env):
     rises along the straight path from the zero action (the sine law) to each baseline, so a
     learner started at the zero action is pulled towards the solution (``python -m
     train.homotopy``; v1 falls first, then stays flat on Retrieve). Per step k:
-    r_k = w_alive - w_ripple min(rho, rho_cap)/rho_cap - w_effort mean(a^2) - w_saturation
-    mean_j |a_j - u_j/U| - w_slack f_slack - w_slack_depth d/(d + d_0) + (Phi_k+1 - Phi_k), with
-    d = max(0, -min_j min-strain over the interval)/eps_bar the depth of the slack, d_0 =
-    ``slack_depth_scale``, Phi = -L (L the v1 length potential) and Phi = 0 at a failure terminal.
-    Slack does not end the episode; collapse, out-of-plane, length or non-finite cost
-    - w_collapse; success adds w_success. Defaults (``RewardWeights.for_version(2)``): alive 6.2,
-    ripple 0.05 (rho_cap 1), effort 0.02, saturation 0.05, slack 1, slack_depth 5 (d_0 0.25, so
-    the slope at zero depth is 20 per unit of d), final_length 300, tolerance 100, collapse 250,
-    success 100. Why (full argument in the module docstring, each point tested):
+    r_k = - w_ripple min(rho, rho_cap)/rho_cap - w_effort mean(a^2) - w_saturation mean_j |a_j -
+    u_j/U| - w_slack f_slack - w_slack_depth d/(d + d_0) - w_first_slack [first slack]
+    + (Phi_k+1 - Phi_k), with d = max(0, -min_j min-strain over the interval)/eps_bar the depth of
+    the slack, d_0 = ``slack_depth_scale``, [first slack] = 1 on the step that holds the episode's
+    first slack substep, Phi = -L (L the v1 length potential) and Phi = 0 at a failure terminal.
+    Slack does not end the episode; collapse, out-of-plane, length or non-finite cost w_collapse
+    + w_alive x the degrees not lived (``reward_collapse``, ``reward_alive``); success adds
+    w_success. Defaults (``RewardWeights.for_version(2)``): ripple 1 (rho_cap 1), effort 0.02,
+    saturation 0.05, slack 1, slack_depth 5 (d_0 0.25, so the slope at zero depth is 20 per unit
+    of d), first_slack 100, final_length 300, tolerance 100, alive 7.2, collapse 300, success 50.
+    Why (full argument in the module docstring, each point tested):
 
     * the depth of a slack event is the strong, graded signal (holding back Retrieve's reel-in by
       0, 0.1, ..., 0.4 makes the first slack steadily shallower), and it is measured over the
       whole event, every interval and substep of it, because the episode runs on: v1's
       termination let a policy hide depth by slackening late in an interval;
-    * w_alive >= every per-step cost (0.17 + w_slack + w_slack_depth), so each step's reward
-      before the shaping is in [0, w_alive], and w_collapse >= the worst length penalty (190) +
-      w_alive: from any state, surviving scores more than failing at any later step, so no slack
-      penalty or length error is avoided by failing earlier;
+    * the ripple is the strain margin (rho ~ 0.4 leaves a tether near slack); with v1's weight
+      0.05 PPO learned no damping on Retrieve-v2 (median ripple 0.37-0.43), with 1 the damper's
+      0.034;
+    * the first slack substep charges the success it rules out when it happens: a success bonus
+      at the horizon reaches the first steps discounted by 0.995^900 ~ 0.01;
+    * every per-step cost is at most w_alive per degree (7.2 >= 7.12), and a failure forfeits
+      w_alive for every degree not lived and costs w_collapse >= the worst length penalty (190) +
+      w_alive + w_first_slack: from any state, surviving scores more than failing at any later
+      step, so no penalty is avoided by failing earlier. (An alive credit of w_alive per step would
+      do the same but add a constant ~6,500 to every return; the forfeit keeps returns O(100).)
     * the length term is potential-based shaping (Ng, Harada & Russell 1999), so it changes no
       optimum: it nets to zero on a failed episode and to - L_final at the horizon, and arrives
       when the offset is made; v1 kept it on failure, so surviving longer with an offset scored
