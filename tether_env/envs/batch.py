@@ -13,7 +13,7 @@ from ..physics.kernel import N_STATS
 from ..physics.topology import inertia_sum, spin_rate_after_inertia_change
 from . import core, reset, tasks
 from .config import Scenario, TaskConfig
-from .tasks.common import final_length_error
+from .tasks.common import final_length_error, succeeded
 
 KIN = KINEMATICS.index
 
@@ -146,7 +146,7 @@ class EpisodeBatch:
         prm, tally, T = self.prm[i], self.tally[i], core.T
         lengths, rates = np.empty(3), np.empty(3)
         core.unstretched_lengths(prm, self.ctrl[i], self.theta[i], lengths, rates)
-        err_m, err_rel, within = final_length_error(prm, lengths)
+        err_m, err_rel, _ = final_length_error(prm, lengths)
         steps = int(tally[T.steps])
         code = int(self.codes[i])
         kin = np.empty(KINEMATICS.size)
@@ -161,7 +161,7 @@ class EpisodeBatch:
         slack = float(tally[T.slack_evals] / max(tally[T.evals], 1.0))
         collapsed = bool(np.isfinite(tally[T.collapse_anomaly]))
         return {
-            "is_success": bool(code == core.END_HORIZON and within and tally[T.slack_evals] == 0),
+            "is_success": bool(succeeded(prm, tally, lengths, code)),
             "slack_fraction": slack,
             "max_strain": float(np.max(tally[core.TALLY["max_strain"]])),
             "min_strain": float(np.min(tally[core.TALLY["min_strain"]])),

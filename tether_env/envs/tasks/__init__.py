@@ -24,6 +24,8 @@ from .weights import N_WEIGHTS, WEIGHTS, RewardWeights, W, weights_row
 TASKS: tuple[ModuleType, ...] = (v0, v1, v2)  # index = version
 TASK_VERSIONS = tuple(module.VERSION for module in TASKS)
 NEWEST_VERSION = TASK_VERSIONS[-1]
+# Read by the compiled dispatch (a tuple of bools indexed by version): each module's own flag.
+_ENDS_AT_SLACK = tuple(bool(module.ENDS_AT_SLACK) for module in TASKS)
 
 __all__ = [
     "N_WEIGHTS",
@@ -63,8 +65,8 @@ def observation_fields(version: int) -> tuple[tuple[str, int], ...]:
 # --- compiled dispatch -------------------------------------------------------------------------
 @njit(cache=True, error_model="numpy", inline="always")
 def ends_at_slack(wts) -> bool:
-    """Whether the first slack substep ends the episode (v1)."""
-    return int(wts[W.version]) == 1
+    """Whether the first slack substep ends the episode (the version's ``ENDS_AT_SLACK``)."""
+    return _ENDS_AT_SLACK[int(wts[W.version])]
 
 
 @njit(cache=True, error_model="numpy")
