@@ -40,6 +40,58 @@ class SpawnedSeeds(VecEnvWrapper):
         return self.venv.step_wait()
 
 
+class TruncatedStarts(VecEnvWrapper):
+    """Over-sample episode starts: the first ``n_envs`` sub-envs end every episode after
+    ``steps`` steps as a time-limit truncation, and start a fresh one.
+
+    A start state is about 1/900 of a full v2 episode's samples; with 8 of 16 sub-envs cut at 64
+    steps, starts are ~7 % of each rollout. SB3 bootstraps a truncated episode from
+    ``info["terminal_observation"]`` (``TimeLimit.truncated``), so the value targets stay those of
+    the full task: the task itself is unchanged (training side only, never in evaluation). The
+    cut episodes count in the training episode statistics (``rollout/ep_*``) with
+    ``is_success`` False; the EvalCallback's numbers are on full episodes.
+    """
+
+    def __init__(self, venv: VecEnv, n_envs: int, steps: int) -> None:
+        super().__init__(venv)
+        if not 1 <= int(n_envs) < venv.num_envs:
+            raise ValueError(
+                f"truncated_starts.n_envs must lie in [1, {venv.num_envs - 1}] (the training env "
+                f"has {venv.num_envs} sub-envs and at least one must run whole episodes), "
+                f"got {n_envs!r}"
+            )
+        if int(steps) < 1:
+            raise ValueError(f"truncated_starts.steps must be >= 1, got {steps!r}")
+        self.cut = np.zeros(venv.num_envs, dtype=np.bool_)
+        self.cut[: int(n_envs)] = True
+        self.steps = int(steps)
+        self.count = np.zeros(venv.num_envs, dtype=np.int64)
+
+    def reset(self) -> np.ndarray:
+        self.count[:] = 0
+        return self.venv.reset()
+
+    def step_wait(self):
+        obs, rewards, dones, infos = self.venv.step_wait()
+        self.count += 1
+        self.count[dones] = 0
+        due = self.cut & (self.count >= self.steps)
+        if due.any():
+            fresh = self.venv.unwrapped.reset_subset(due)
+            for i in np.flatnonzero(due):
+                infos[i] = {
+                    **infos[i],
+                    "terminal_observation": obs[i].copy(),
+                    "TimeLimit.truncated": True,
+                    "is_success": False,
+                }
+            obs = obs.copy()
+            obs[due] = fresh[due]
+            dones = dones | due
+            self.count[due] = 0
+        return obs, rewards, dones, infos
+
+
 class ReseedOnReset(VecEnvWrapper):
     """Reseed the wrapped env with the same seed at every ``reset()``.
 
@@ -81,12 +133,16 @@ def make_raw_env(
     env_kwargs: dict | None = None,
     residual: dict | None = None,
     first: int = 0,
+    truncated_starts: dict | None = None,
 ) -> VecEnv:
     """Vector env (with episode statistics for the logger), residual wrapper if configured;
-    sub-env i seeded from child ``first + i`` of ``SeedSequence(seed)``."""
+    sub-env i seeded from child ``first + i`` of ``SeedSequence(seed)``; ``truncated_starts``
+    (``{n_envs, steps}``, training only): :class:`TruncatedStarts`."""
     venv: VecEnv = TetherSB3VecEnv(env_id, num_envs=n_envs, **(env_kwargs or {}))
     venv = SpawnedSeeds(venv, first)
     venv.seed(seed)
+    if truncated_starts:
+        venv = TruncatedStarts(venv, **truncated_starts)
     venv = VecMonitor(venv, info_keywords=("is_success",))
     if residual:
         venv = ResidualVecEnv(venv, ResidualSpec(**residual))
@@ -114,7 +170,15 @@ def make_train_env(
 ) -> VecEnv:
     """The training env; loads VecNormalize statistics from ``stats_path`` when resuming (then
     ``first`` > 0 starts a fresh block of seed children, see :mod:`train.seeds`)."""
-    venv = make_raw_env(env_id, n_envs, seed, run.get("env_kwargs"), run.get("residual"), first)
+    venv = make_raw_env(
+        env_id,
+        n_envs,
+        seed,
+        run.get("env_kwargs"),
+        run.get("residual"),
+        first,
+        run.get("truncated_starts"),
+    )
     kwargs = normalize_kwargs(run.get("normalize"), gamma)
     if kwargs is None:
         return venv

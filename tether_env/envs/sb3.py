@@ -69,6 +69,15 @@ class TetherSB3VecEnv(VecEnv):
         self.reset_infos = [self._info(infos, i) for i in range(self.num_envs)]
         return obs
 
+    def reset_subset(self, mask: np.ndarray) -> np.ndarray:
+        """Start new episodes in the rows where ``mask`` is True only (the native vector env's
+        ``reset_mask``; each row's generator goes on) and return every row's observation; the
+        reset rows' reset infos go to ``reset_infos``."""
+        obs, infos = self.venv.reset(options={"reset_mask": np.asarray(mask, dtype=np.bool_)})
+        for i in np.flatnonzero(mask):
+            self.reset_infos[i] = self._info(infos, int(i))
+        return obs
+
     def step_async(self, actions: np.ndarray) -> None:
         self._actions = np.asarray(actions).reshape(self.num_envs, -1)
 

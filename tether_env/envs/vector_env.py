@@ -110,18 +110,41 @@ class TetherFormationVectorEnv(VectorEnv):
         seed: numbers.Integral | Sequence[numbers.Integral | None] | None = None,
         options: dict | None = None,
     ):
-        """Reset every sub-env; ``options`` apply to this reset only (autoresets take none)."""
-        for i, s in enumerate(sub_env_seeds(seed, self.num_envs)):
-            if s is not None:  # as gym.Env.reset: no seed keeps the sub-env's generator
-                self._rngs[i] = seeding.np_random(s)[0]
+        """Reset every sub-env, or those of ``options["reset_mask"]`` (Gymnasium's convention: a
+        boolean array of shape ``(num_envs,)``; the other rows keep their episodes and seeds, the
+        infos name the reset rows only). The other options apply to this reset only (autoresets
+        take none)."""
+        options = dict(options) if options else {}
+        rows = self._reset_mask_rows(options.pop("reset_mask", None))
+        seeds = sub_env_seeds(seed, self.num_envs)
+        for i in rows:
+            if seeds[i] is not None:  # as gym.Env.reset: no seed keeps the sub-env's generator
+                self._rngs[i] = seeding.np_random(seeds[i])[0]
         infos: dict[str, Any] = {}
         if options:  # the Python path (reset options change the scenario)
-            for i in range(self.num_envs):
+            for i in rows:
                 self._reset_row(i, infos, options)
         else:
-            self._reset_rows(np.arange(self.num_envs), infos)
-        self._ended[:] = False
+            self._reset_rows(np.asarray(rows, dtype=np.int64), infos)
+        self._ended[rows] = False
         return self._obs(), infos
+
+    def _reset_mask_rows(self, mask) -> list[int]:
+        """The rows a reset applies to: all for None, else those where ``mask`` is True."""
+        if mask is None:
+            return list(range(self.num_envs))
+        if not isinstance(mask, np.ndarray) or mask.dtype != np.bool_:
+            raise TypeError(
+                f"options['reset_mask'] must be a numpy bool array, got {type(mask).__name__}"
+                f"{'' if not isinstance(mask, np.ndarray) else ' of dtype ' + str(mask.dtype)}"
+            )
+        if mask.shape != (self.num_envs,):
+            raise ValueError(
+                f"options['reset_mask'] must have shape ({self.num_envs},), got {mask.shape}"
+            )
+        if not mask.any():
+            raise ValueError("options['reset_mask'] must have at least one True entry")
+        return np.flatnonzero(mask).tolist()
 
     def _reset_row(self, i: int, infos: dict, options: dict | None = None) -> None:
         """Start a new episode in row ``i`` and add its reset info to ``infos``."""
