@@ -1,5 +1,5 @@
 """The library boundary: ``import tether_env``, ``gym.make`` of every id and the benchmark's
-evaluation protocol (``tether_env.benchmark``) load no deep-learning stack (torch,
+evaluation protocol (``tether_env.evaluation``) load no deep-learning stack (torch,
 Stable-Baselines3); only ``tether_env.envs.sb3`` does, on request."""
 
 from __future__ import annotations
@@ -21,7 +21,7 @@ for env_id in tether_env.ENV_IDS:
     gym.make_vec(env_id, num_envs=2, vectorization_mode="vector_entry_point").reset(seed=0)
 import tether_env.physics, tether_env.analysis, tether_env.envs, tether_env.paper
 import numpy as np
-from tether_env.benchmark import HELD_OUT_SEED, run_episodes, summarize
+from tether_env.evaluation import HELD_OUT_SEED, run_episodes, summarize
 
 class Zero:  # the sine law, through the benchmark's own protocol
     def predict(self, obs, deterministic=True):

@@ -28,8 +28,12 @@ from agents.pretrained import (
     load_agent,
     pretrained_path,
 )
-from tether_env.benchmark import (  # noqa: F401 - EPISODE_KEYS, Trace, wilson_interval re-exported
+from tether_env.evaluation import (  # noqa: F401 - EPISODE_KEYS, Trace, wilson_interval re-exported
+    EARLY_SLACK_STEPS,
     EPISODE_KEYS,
+    FAILURE_CLASSES,
+    FAILURE_LABELS,
+    FIRST_ACTION_STEPS,
     HELD_OUT_SEED,
     Trace,
     run_episodes,
@@ -99,23 +103,61 @@ def summary_cells(s: dict) -> list[str]:
 
 
 def results_table(env_id: str, summaries: dict[str, dict], seed: int) -> str:
-    """The held-out report: one row per policy, with a note on what each column averages."""
+    """The held-out report: the success table (one row per policy, with a note on what each
+    column averages), the failure taxonomy and the mean first actions."""
     n = next(iter(summaries.values()))["episodes"]
     rows = [[label, *summary_cells(s)] for label, s in summaries.items()]
     lines = [
         f"### {env_id}: {n} held-out episodes (seeds {seed}..{seed + n - 1})",
         "",
         markdown_table(["policy", *SUMMARY_HEADERS], rows),
-    ]
-    lines += [
         "",
         "slack fraction: mean over episodes of the fraction of substeps with a slack "
         "tether; median ripple: median over episodes of each episode's median relative strain "
         "ripple; max strain: mean over episodes of the episode's peak strain; final length "
         "error: mean over episodes of max_j |l_j - l_f,j|.",
         "",
+        "Failures (count, share of all episodes), one class each: slack first seen in the first "
+        f"{EARLY_SLACK_STEPS} control steps or later; else an end before the horizon (its "
+        "reason); else a final length out of tolerance (tether: signed error final - target, "
+        "mean and range over those episodes).",
+        "",
+        markdown_table(
+            ["policy", "failures", *(FAILURE_LABELS[c] for c in FAILURE_CLASSES), "details"],
+            [[label, *taxonomy_cells(s["failure_taxonomy"])] for label, s in summaries.items()],
+        ),
+        "",
+        f"Mean action over episodes at control steps 0..{FIRST_ACTION_STEPS - 1} (tethers 1, 2, "
+        "3; the zero action is the sine law, whose reel rate jumps at the start):",
+        "",
+        markdown_table(
+            ["policy", *(f"step {k}" for k in range(FIRST_ACTION_STEPS))],
+            [
+                [label, *first_action_cells(s["mean_first_actions"])]
+                for label, s in summaries.items()
+            ],
+        ),
+        "",
     ]
     return "\n".join(lines)
+
+
+def taxonomy_cells(t: dict) -> list[str]:
+    """The taxonomy cells of one policy: failures, one "count (share)" per class, details."""
+    share = lambda k: 100 * k / max(t["episodes"], 1)  # noqa: E731
+    cells = [f"{t['failures']} ({share(t['failures']):.1f} %)"]
+    cells += [f"{t['counts'][c]} ({100 * t['shares'][c]:.1f} %)" for c in FAILURE_CLASSES]
+    details = [f"{reason} {k}" for reason, k in t["termination_reasons"].items()]
+    details += [
+        f"{tether}: {len(e)} x, {np.mean(e):+.1f} m [{min(e):+.1f}, {max(e):+.1f}]"
+        for tether, e in t["length_errors_m"].items()
+    ]
+    return [*cells, "; ".join(details) or "-"]
+
+
+def first_action_cells(mean_actions: list[list[float]]) -> list[str]:
+    """One "(a1, a2, a3)" cell per control step (the three tethers' entries)."""
+    return ["(" + ", ".join(f"{a:+.3f}" for a in step[:3]) + ")" for step in mean_actions]
 
 
 def plot_all(
@@ -214,13 +256,6 @@ def evaluate(
     for label, predictor in resolved.items():
         eps, rec = run_episodes(env_id, predictor, episodes, seed)
         per_episode[label], summaries[label], traces[label] = eps, summarize(eps), rec
-        if verbose:
-            s = summaries[label]
-            print(
-                f"{label:40s} success {100 * s['success_rate']:5.1f} %  return "
-                f"{s['return_mean']:8.1f}  slack {s['slack_fraction_mean']:.4f}  ripple "
-                f"{s['ripple_median']:.3f}  length error {s['final_length_error_m_mean']:.2f} m"
-            )
     agent_label = next((k for k in resolved if k not in LABELS.values()), None)
     table = results_table(env_id, summaries, seed)
     (out / "results.md").write_text(table)
@@ -235,7 +270,7 @@ def evaluate(
         "plots": [p.name for p in plots],
     }
     (out / "results.json").write_text(json.dumps(result, indent=1))
-    if verbose:
+    if verbose:  # the report once: the tables, then where they went
         print(
             f"\n{table}\nwrote {out / 'results.md'}, {out / 'results.json'} and {len(plots)} plots"
         )

@@ -23,7 +23,7 @@ import gymnasium as gym
 import numpy as np
 
 from agents import ShapingDamperPolicy
-from tether_env.benchmark import HELD_OUT_SEED, run_episodes
+from tether_env.evaluation import HELD_OUT_SEED, run_episodes
 
 
 def scenario_options(env_id: str, seed: int) -> dict:
@@ -59,7 +59,8 @@ class CorrectedDamper(ShapingDamperPolicy):
 def rollout(env_id: str, options: dict, corrections: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """(success, return) of each row: the damper plus ``corrections[row, k]`` for k < horizon."""
     policy = CorrectedDamper(gym.make(env_id).unwrapped, corrections)
-    out, _ = run_episodes(env_id, policy, corrections.shape[0], 0, trace=False, options=options)
+    rows = corrections.shape[0]  # one batch: the corrections are indexed by row
+    out, _ = run_episodes(env_id, policy, rows, 0, trace=False, options=options, chunk_size=rows)
     success = np.array([e["is_success"] for e in out])
     return success, np.array([e["episode_return"] for e in out])
 

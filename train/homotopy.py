@@ -79,8 +79,7 @@ def path_returns(
         )
         col = {
             k: np.array([e[k] for e in eps], dtype=float)
-            for k in eps[0]
-            if k != "termination_reason"
+            for k in ("episode_return", "episode_steps", "slack_fraction", "is_success")
         }
         points.append(
             PathPoint(

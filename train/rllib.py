@@ -37,7 +37,7 @@ import gymnasium as gym
 import numpy as np
 
 import tether_env
-from tether_env.benchmark import HELD_OUT_SEED
+from tether_env.evaluation import HELD_OUT_SEED
 
 from .rundir import append_command, default_run_dir, git_revision, library_versions, merge_run_json
 from .seeds import check_train_seed, sub_env_seeds

@@ -25,7 +25,7 @@ import time
 from pathlib import Path
 
 from agents.pretrained import stats_for
-from tether_env.benchmark import HELD_OUT_SEED
+from tether_env.evaluation import HELD_OUT_SEED
 
 from .config import PROVENANCE, to_yaml
 from .seeds import eval_callback_seed

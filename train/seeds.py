@@ -23,7 +23,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from tether_env.benchmark import HELD_OUT_SEED, TEST_SEED  # noqa: F401 - the benchmark's ranges
+from tether_env.evaluation import HELD_OUT_SEED, TEST_SEED  # noqa: F401 - the benchmark's ranges
 
 TRAIN_SEED_LIMIT = 1_000_000
 EVAL_CALLBACK_SEED = 1_000_000

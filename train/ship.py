@@ -17,7 +17,7 @@ import shutil
 from pathlib import Path
 
 from agents.pretrained import PRETRAINED_DIR, load_agent, stats_for
-from tether_env.benchmark import HELD_OUT_SEED
+from tether_env.evaluation import HELD_OUT_SEED
 
 from .evaluate import evaluate
 

@@ -16,7 +16,7 @@ from agents import (
     load_pretrained,
 )
 from agents.pretrained import pretrained_path
-from tether_env.benchmark import TEST_SEED, run_episodes, summarize
+from tether_env.evaluation import TEST_SEED, run_episodes, summarize
 
 ENVS = ("tether_env/Deploy-v0", "tether_env/Retrieve-v0")
 EPISODES = 20

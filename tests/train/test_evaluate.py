@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 from PIL import Image
 
-from tether_env.benchmark import wilson_interval
+from tether_env.evaluation import wilson_interval
 from train.evaluate import main
 
 

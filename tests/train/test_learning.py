@@ -6,7 +6,7 @@ import gymnasium as gym
 import pytest
 
 from agents import SineLawPolicy, load_agent
-from tether_env.benchmark import TEST_SEED, run_episodes, summarize
+from tether_env.evaluation import TEST_SEED, run_episodes, summarize
 from train.run import RunSpec, train
 
 EPISODES = 32

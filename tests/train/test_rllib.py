@@ -13,7 +13,7 @@ import pytest
 
 pytest.importorskip("ray.rllib")
 
-from tether_env.benchmark import run_episodes  # noqa: E402
+from tether_env.evaluation import run_episodes  # noqa: E402
 from tether_env.envs.vector_env import TetherFormationVectorEnv  # noqa: E402
 from train.rllib import CHECKPOINT, RLlibPolicy, main, make_env  # noqa: E402
 

@@ -7,7 +7,7 @@ import gymnasium as gym
 import numpy as np
 import pytest
 
-from tether_env.benchmark import HELD_OUT_SEED
+from tether_env.evaluation import HELD_OUT_SEED
 from train.seeds import check_train_seed, eval_callback_seed, sub_env_seeds
 
 ENV_ID = "tether_env/Deploy-v1"

@@ -1,6 +1,6 @@
 """The benchmark table of docs/results.md: every shipped agent and the baselines, held-out seeds.
 
-    python -m train.benchmark --episodes 200 --out runs/benchmark
+    python -m train.baseline_table --episodes 200 --out runs/benchmark
 
 For each env with shipped agents, runs :func:`train.evaluate.evaluate` (table, plots, JSON in
 ``OUT/<EnvName>/``) and prints one rl-zoo-style Markdown table with the baselines as rows.
@@ -12,7 +12,7 @@ import argparse
 from pathlib import Path
 
 from agents.pretrained import available_pretrained
-from tether_env.benchmark import HELD_OUT_SEED
+from tether_env.evaluation import HELD_OUT_SEED
 
 from .evaluate import SUMMARY_HEADERS, evaluate, summary_cells
 from .tables import markdown_table
@@ -44,7 +44,7 @@ def benchmark(episodes: int, seed: int, out: str | Path, verbose: int = 0) -> st
 
 def main(argv: list[str] | None = None) -> int:
     p = argparse.ArgumentParser(
-        prog="python -m train.benchmark", description=__doc__.split("\n\n")[0]
+        prog="python -m train.baseline_table", description=__doc__.split("\n\n")[0]
     )
     p.add_argument("--episodes", type=int, default=200, help="held-out episodes per policy")
     p.add_argument("--seed", type=int, default=HELD_OUT_SEED, help="first held-out seed")
