@@ -1,5 +1,6 @@
-"""Callbacks of a training run: EvalCallback with its VecNormalize statistics, checkpoints,
-critic warm-up after a behaviour-cloned start, the scenario curriculum and progress lines."""
+"""Callbacks of a training run: EvalCallback with its VecNormalize statistics, its history and
+failure taxonomy, checkpoints, critic warm-up after a behaviour-cloned start, the scenario
+curriculum and progress lines."""
 
 from __future__ import annotations
 
@@ -16,10 +17,18 @@ from stable_baselines3.common.callbacks import (
     CheckpointCallback,
     EvalCallback,
 )
-from stable_baselines3.common.vec_env import VecNormalize, unwrap_vec_normalize
+from stable_baselines3.common.vec_env import (
+    VecEnv,
+    VecEnvWrapper,
+    VecNormalize,
+    unwrap_vec_normalize,
+)
+
+from tether_env.evaluation import FAILURE_CLASSES, episode_outcome
 
 from .config import split
 from .envs import make_eval_env
+from .rundir import CHECKPOINT_PREFIX, EVALUATIONS_FILE
 from .seeds import eval_callback_seed
 
 
@@ -74,19 +83,6 @@ def stats_dict(norm: VecNormalize) -> dict:
         "epsilon": float(norm.epsilon),
         "norm_obs": bool(norm.norm_obs),
     }
-
-
-class StatsCheckpoint(BaseCallback):
-    """Save VecNormalize statistics next to each model checkpoint."""
-
-    def __init__(self, save_freq: int, path: Path) -> None:
-        super().__init__()
-        self.save_freq, self.path = max(1, int(save_freq)), path
-
-    def _on_step(self) -> bool:
-        if self.n_calls % self.save_freq == 0:
-            save_stats(self.training_env, self.path, f"vecnormalize_{self.num_timesteps}_steps")
-        return True
 
 
 class StatsOnNewBest(BaseCallback):
@@ -178,6 +174,144 @@ class ProgressLines(BaseCallback):
         )
 
 
+class EpisodeOutcomes(VecEnvWrapper):
+    """Records the outcome of every episode of the EvalCallback env since its last reset: return
+    and length (VecMonitor's ``info["episode"]``, as ``evaluate_policy`` counts them), success and
+    the failure-taxonomy fields of :func:`tether_env.evaluation.episode_outcome` (the first slack
+    step from the per-step ``info["cost"]``; targets and tolerance from the task, as the
+    EvalCallback env takes no reset options)."""
+
+    def __init__(self, venv: VecEnv) -> None:
+        super().__init__(venv)
+        task = venv.get_attr("task")[0]
+        self.targets = np.asarray(task.final_lengths_m, dtype=float)
+        self.tolerance = float(task.success_length_tolerance)
+        self.episodes: list[dict] = []
+
+    def reset(self) -> np.ndarray:
+        self.episodes = []
+        self._steps = np.zeros(self.num_envs, dtype=np.int64)
+        self._first_slack = np.full(self.num_envs, -1)
+        self._returns = np.zeros(self.num_envs)
+        self._done_in_env = np.zeros(self.num_envs, dtype=np.int64)
+        return self.venv.reset()
+
+    def step_wait(self):
+        obs, rewards, dones, infos = self.venv.step_wait()
+        self._returns += rewards
+        for i, info in enumerate(infos):
+            if self._first_slack[i] < 0 and info.get("cost", 0.0) > 0.0:
+                self._first_slack[i] = self._steps[i]
+            self._steps[i] += 1
+            if dones[i]:
+                self._ended(i, info)
+        return obs, rewards, dones, infos
+
+    def _ended(self, i: int, info: dict) -> None:
+        monitor = info.get("episode", {})
+        end = {
+            "is_success": bool(info["is_success"]),
+            "termination_reason": info["termination_reason"],
+        }
+        self.episodes.append(
+            {
+                "env": i,
+                "index_in_env": int(self._done_in_env[i]),
+                "return": float(monitor.get("r", self._returns[i])),
+                "length": int(monitor.get("l", self._steps[i])),
+                **end,
+                **episode_outcome(
+                    end, self._first_slack[i], info["final_lengths_m"], self.targets, self.tolerance
+                ),
+            }
+        )
+        self._done_in_env[i] += 1
+        self._steps[i], self._first_slack[i], self._returns[i] = 0, -1, 0.0
+
+    def counted(self, n_episodes: int) -> list[dict]:
+        """The episodes ``evaluate_policy(n_eval_episodes=n_episodes)`` scored, in its order: the
+        first (n_episodes + i) // num_envs episodes of sub-env i, in the order they ended."""
+        targets = [(n_episodes + i) // self.num_envs for i in range(self.num_envs)]
+        return [e for e in self.episodes if e["index_in_env"] < targets[e["env"]]]
+
+
+def record_outcomes(eval_env: VecEnv) -> tuple[VecEnv, EpisodeOutcomes]:
+    """``eval_env`` with an :class:`EpisodeOutcomes` recorder, and the recorder. It goes below a
+    VecNormalize: ``sync_envs_normalization`` walks the training and eval wrapper chains in step,
+    so the VecNormalize must stay on top."""
+    if isinstance(eval_env, VecNormalize):
+        eval_env.venv = recorder = EpisodeOutcomes(eval_env.venv)
+        return eval_env, recorder
+    recorder = EpisodeOutcomes(eval_env)
+    return recorder, recorder
+
+
+class EvalHistory(BaseCallback):
+    """EvalCallback's ``callback_after_eval``: keeps the history of every evaluation (env steps,
+    returns, lengths, successes, failure counts per class of ``FAILURE_CLASSES``) from the
+    :class:`EpisodeOutcomes` of the eval env, writes it to ``path`` (``evaluations.npz``, SB3's
+    keys plus ``fail_<class>``) and logs ``eval/fail_<class>`` (counts) and
+    ``eval/fail_<class>_share`` (of the evaluation's episodes) at the evaluation's step.
+    EvalCallback itself logs ``eval/success_rate`` (from ``info["is_success"]``); a resumed run
+    seeds the history from the file (:meth:`restore`)."""
+
+    KEYS = ("timesteps", "results", "ep_lengths", "successes")
+
+    def __init__(self, outcomes: EpisodeOutcomes, n_eval_episodes: int, path: Path) -> None:
+        super().__init__()
+        self.outcomes, self.n_eval_episodes, self.path = outcomes, int(n_eval_episodes), path
+        self.history: dict[str, list] = {k: [] for k in (*self.KEYS, *self.failure_keys())}
+
+    @staticmethod
+    def failure_keys() -> list[str]:
+        return [f"fail_{c}" for c in FAILURE_CLASSES]
+
+    @property
+    def evaluations_successes(self) -> list:
+        return self.history["successes"]
+
+    def restore(self, upto: int) -> float:
+        """Seed the history with the file's evaluations up to env step ``upto`` (the resumed
+        checkpoint; later ones, from the interrupted attempt, are dropped); returns their best
+        mean return (-inf for none), EvalCallback's best-model bar."""
+        if not self.path.is_file():
+            return -np.inf
+        data = np.load(self.path)
+        keep = [i for i, t in enumerate(data["timesteps"]) if t <= upto]
+        for key in self.history:
+            if key in data:
+                self.history[key] = [data[key][i].tolist() for i in keep]
+        results = self.history["results"]
+        return max((float(np.mean(r)) for r in results), default=-np.inf)
+
+    def _on_step(self) -> bool:
+        episodes = self.outcomes.counted(self.n_eval_episodes)
+        returns = [e["return"] for e in episodes]
+        # the recorder must have seen the episodes EvalCallback scored (its public last mean;
+        # float32 sums on one side, so to float32 precision)
+        if len(episodes) != self.n_eval_episodes or not np.isclose(
+            np.mean(returns), self.parent.last_mean_reward, rtol=1e-6, atol=1e-6
+        ):
+            raise RuntimeError(
+                f"EvalHistory: the recorded episodes (n = {len(episodes)}, mean return "
+                f"{np.mean(returns) if returns else float('nan')}) are not those EvalCallback "
+                f"scored (n = {self.n_eval_episodes}, mean {self.parent.last_mean_reward})"
+            )
+        failures = [e["failure"] for e in episodes]
+        self.history["timesteps"].append(int(self.num_timesteps))
+        self.history["results"].append(returns)
+        self.history["ep_lengths"].append([e["length"] for e in episodes])
+        self.history["successes"].append([e["is_success"] for e in episodes])
+        for c, key in zip(FAILURE_CLASSES, self.failure_keys(), strict=True):
+            count = failures.count(c)
+            self.history[key].append(count)
+            self.logger.record(f"eval/{key}", count)
+            self.logger.record(f"eval/{key}_share", count / len(episodes))
+        self.logger.dump(self.num_timesteps)  # EvalCallback dumped its own keys at this step
+        np.savez(self.path, **{k: np.asarray(v) for k, v in self.history.items()})
+        return True
+
+
 def callbacks(
     config: dict, env, run_dir: Path, progress_lines: bool = False, resumed_at: int = 0
 ) -> CallbackList:
@@ -195,22 +329,29 @@ def callbacks(
     )
     per_env = lambda steps: max(1, int(steps) // n_envs)  # noqa: E731 - SB3 counts calls
     (run_dir / "checkpoints").mkdir(parents=True, exist_ok=True)
+    eval_env, outcomes = record_outcomes(eval_env)
+    history = EvalHistory(outcomes, hp["n_eval_episodes"], run_dir / EVALUATIONS_FILE)
     evaluator = EvalCallback(
         eval_env,
         n_eval_episodes=hp["n_eval_episodes"],
         eval_freq=per_env(hp["eval_freq"]),
-        log_path=str(run_dir),
+        log_path=None,  # the history (evaluations.npz) is EvalHistory's
         best_model_save_path=str(run_dir),
         deterministic=True,
         verbose=0,
         callback_on_new_best=StatsOnNewBest(run_dir),
+        callback_after_eval=history,
     )
     if resumed_at:
-        restore_eval_history(evaluator, run_dir / "evaluations.npz", resumed_at)
+        evaluator.best_mean_reward = history.restore(resumed_at)
     cbs = [
         evaluator,
-        CheckpointCallback(per_env(hp["save_freq"]), str(run_dir / "checkpoints"), "model"),
-        StatsCheckpoint(per_env(hp["save_freq"]), run_dir / "checkpoints"),
+        CheckpointCallback(
+            per_env(hp["save_freq"]),
+            str(run_dir / "checkpoints"),
+            CHECKPOINT_PREFIX,
+            save_vecnormalize=True,
+        ),
     ]
     if hp.get("freeze_actor_steps"):
         cbs.append(FreezeActor(hp["freeze_actor_steps"]))
@@ -219,22 +360,5 @@ def callbacks(
         curriculum.apply(env, resumed_at)  # before learn() draws the first episodes
         cbs.append(curriculum)
     if progress_lines:
-        cbs.append(ProgressLines(hp["n_timesteps"], evaluator=evaluator))
+        cbs.append(ProgressLines(hp["n_timesteps"], evaluator=history))
     return CallbackList(cbs)
-
-
-def restore_eval_history(evaluator: EvalCallback, path: Path, upto: int) -> None:
-    """Reload the EvalCallback results of ``path`` up to env step ``upto`` (the resumed
-    checkpoint), so the resumed callback appends to them and its best-model bar is their best
-    mean return; later results (after the checkpoint, from the interrupted attempt) are dropped."""
-    if not path.is_file():
-        return
-    data = np.load(path)
-    keep = [i for i, t in enumerate(data["timesteps"]) if t <= upto]
-    evaluator.evaluations_timesteps = [int(data["timesteps"][i]) for i in keep]
-    evaluator.evaluations_results = [data["results"][i].tolist() for i in keep]
-    evaluator.evaluations_length = [data["ep_lengths"][i].tolist() for i in keep]
-    if "successes" in data:
-        evaluator.evaluations_successes = [data["successes"][i].tolist() for i in keep]
-    if keep:
-        evaluator.best_mean_reward = max(float(np.mean(r)) for r in evaluator.evaluations_results)

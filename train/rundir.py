@@ -7,8 +7,9 @@ Layout of a ``python -m train`` run (``RUN_DIR``; ``train.rllib`` documents its 
     run.json              seed, git revision, library versions, seed ranges, wall time
     model.zip             final model            vecnormalize.pkl / .json  its obs statistics
     best_model.zip        EvalCallback's best    evaluations.npz           EvalCallback results
-    checkpoints/          periodic model + VecNormalize checkpoints (``--resume`` starts from
-                          the latest one, or from model.zip, and trains to the budget)
+    checkpoints/          periodic model + VecNormalize checkpoints of SB3's CheckpointCallback
+                          (model_N_steps.zip, model_vecnormalize_N_steps.pkl; ``--resume``
+                          starts from the latest one, or from model.zip, and trains to the budget)
     tb/                   TensorBoard logs
     report/               held-out evaluation vs the baselines (results.md, results.json, *.png)
 """
@@ -31,7 +32,11 @@ from .config import PROVENANCE, to_yaml
 from .seeds import eval_callback_seed
 
 MODEL_FILE = "model.zip"
-CHECKPOINT_NAME = re.compile(r"model_(\d+)_steps\.zip")
+EVALUATIONS_FILE = "evaluations.npz"
+# SB3's CheckpointCallback(name_prefix=CHECKPOINT_PREFIX, save_vecnormalize=True) writes
+# checkpoints/model_N_steps.zip and checkpoints/model_vecnormalize_N_steps.pkl
+CHECKPOINT_PREFIX = "model"
+CHECKPOINT_NAME = re.compile(rf"{CHECKPOINT_PREFIX}_(\d+)_steps\.zip")
 
 
 def git_revision() -> dict:
@@ -138,7 +143,11 @@ def checkpoint_stats(checkpoint: Path, run: dict) -> str | None:
     """The VecNormalize pickle saved with ``checkpoint`` (None when the run is not normalised)."""
     if not run.get("normalize"):
         return None
-    path = stats_for(checkpoint).with_suffix(".pkl")
+    match = CHECKPOINT_NAME.fullmatch(checkpoint.name)
+    if match:  # CheckpointCallback's name for the statistics saved with the checkpoint
+        path = checkpoint.with_name(f"{CHECKPOINT_PREFIX}_vecnormalize_{match.group(1)}_steps.pkl")
+    else:  # model.zip: vecnormalize.pkl
+        path = stats_for(checkpoint).with_suffix(".pkl")
     if not path.is_file():
         raise FileNotFoundError(f"{path} (the VecNormalize statistics of {checkpoint}) is missing")
     return str(path)

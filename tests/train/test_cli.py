@@ -133,7 +133,7 @@ def test_resume_continues_an_interrupted_run_to_its_budget(tmp_path, monkeypatch
     monkeypatch.setattr(train.run, "callbacks", original)
     assert not (run_dir / "model.zip").exists()
     config_text = (run_dir / "config.yml").read_text()
-    with open(run_dir / "checkpoints" / "vecnormalize_512_steps.pkl", "rb") as f:
+    with open(run_dir / "checkpoints" / "model_vecnormalize_512_steps.pkl", "rb") as f:
         saved = pickle.load(f)
     resume = ["--resume", str(run_dir), "--no-progress", "--no-report", "-v", "0"]
     with pytest.raises(ValueError, match="budget of its config.yml"):
@@ -169,7 +169,11 @@ def test_the_held_out_table_is_printed_once(tmp_path, capsys):
     config.write_text(yaml.safe_dump({"default": {**plain, "n_timesteps": 512}}))
     assert main(["--config", str(config), "--out", str(tmp_path / "run"), "--no-progress"]) == 0
     out = capsys.readouterr().out
-    assert out.count("held-out episodes (seeds") == 1 and out.count("| open-loop sine law |") == 1
+    assert out.count("held-out episodes (seeds") == 1
+    # once: every mention of a policy is a row of the report's tables (success, failure taxonomy,
+    # first actions), no text summary before them
+    mentions = [line for line in out.splitlines() if "open-loop sine law" in line]
+    assert len(mentions) == 3 and all(m.startswith("| open-loop sine law |") for m in mentions)
     assert out.rstrip().endswith(f"run directory: {tmp_path / 'run'}")
 
 
