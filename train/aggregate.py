@@ -4,9 +4,13 @@
 
 Reads each run's held-out report (``report/results.json``, written by ``python -m train``) and its
 EvalCallback history (``evaluations.npz``); writes ``OUT/summary.md`` / ``summary.json`` (every
-seed's result, mean +- std, interquartile mean with stratified-bootstrap 95 % CIs from rliable)
-and ``OUT/learning_curve.png`` (EvalCallback success against env steps per seed, with the
-held-out success of the classical baselines as horizontal lines). ``--paired A B`` adds, for
+seed's result, mean +- std; from ``MIN_RUNS_FOR_IQM`` runs up the interquartile mean with
+stratified-bootstrap 95 % CIs from rliable, below that mean, min and max: with fewer runs the
+IQM trims nothing and the bootstrap CI is [min, max]) and ``OUT/learning_curve.png`` (EvalCallback
+success over runs against env steps, and against wall-clock where every run's
+``evaluations.npz`` holds it, drawn with rliable's ``plot_sample_efficiency_curve``: IQM and
+95 % CI from ``MIN_RUNS_FOR_IQM`` runs up, else mean and [min, max]; the held-out success of the
+classical baselines as horizontal lines). ``--paired A B`` adds, for
 each run, an exact McNemar test of two policies' per-episode successes on the report's shared
 held-out seeds; A and B name a report row, a baseline (``sine``, ``smooth``, ``damper``) or the
 agent (``final``, ``best``).
@@ -27,6 +31,9 @@ from .tables import markdown_table
 
 METRICS = ("success_rate", "return_mean", "slack_fraction_mean", "ripple_median")
 BOOTSTRAP_REPS = 5000
+# Below 5 runs the 25 % trim of the IQM removes no run (it equals the mean) and the stratified
+# bootstrap CI is [min, max], so fewer runs report mean, min and max instead
+MIN_RUNS_FOR_IQM = 5
 
 
 def load_run(run_dir: str | Path, model: str = "final") -> dict:
@@ -47,7 +54,8 @@ def load_run(run_dir: str | Path, model: str = "final") -> dict:
     if evals.is_file():
         data = np.load(evals)
         if "successes" in data and len(data["timesteps"]):
-            curve = (data["timesteps"], data["successes"].mean(axis=1))
+            wall = data["wall_s"] if "wall_s" in data else None
+            curve = (data["timesteps"], data["successes"].mean(axis=1), wall)
     return {
         "run": str(run_dir),
         "env_id": result["env_id"],
@@ -55,6 +63,21 @@ def load_run(run_dir: str | Path, model: str = "final") -> dict:
         "baselines": {k: v for k, v in result["summaries"].items() if k in baselines},
         "per_episode": result.get("per_episode", {}),
         "curve": curve,
+    }
+
+
+def success_statistics(scores: np.ndarray) -> dict:
+    """The success over runs: rliable's IQM and mean with CIs from ``MIN_RUNS_FOR_IQM`` runs up,
+    else mean, min and max (with the reason)."""
+    if scores.size >= MIN_RUNS_FOR_IQM:
+        return {"method": "rliable", **interval_estimates(scores)}
+    return {
+        "method": "range",
+        "mean": float(scores.mean()),
+        "min": float(scores.min()),
+        "max": float(scores.max()),
+        "why": f"{scores.size} runs < {MIN_RUNS_FOR_IQM}: the IQM would equal the mean and its "
+        "bootstrap CI would be [min, max]",
     }
 
 
@@ -145,7 +168,7 @@ def aggregate(
         "per_seed": {m: v.tolist() for m, v in per_seed.items()},
         "mean": {m: float(v.mean()) for m, v in per_seed.items()},
         "std": {m: float(v.std(ddof=1)) if len(v) > 1 else 0.0 for m, v in per_seed.items()},
-        "success_rliable": interval_estimates(per_seed["success_rate"]),
+        "success_over_runs": success_statistics(per_seed["success_rate"]),
         "baselines": {k: v["success_rate"] for k, v in runs[0]["baselines"].items()},
         "episodes": int(runs[0]["agent"]["episodes"]),
     }
@@ -159,8 +182,24 @@ def aggregate(
     return summary
 
 
+def statistics_sentence(summary: dict) -> str:
+    """The success over runs: IQM with its CI (rliable), or mean, min and max below 5 runs."""
+    s = summary["success_over_runs"]
+    spread = (
+        f"Success over seeds: mean {100 * summary['mean']['success_rate']:.1f} ± "
+        f"{100 * summary['std']['success_rate']:.1f} % (std)"
+    )
+    if s["method"] == "range":
+        low, high = 100 * s["min"], 100 * s["max"]
+        return f"{spread}, min {low:.1f} %, max {high:.1f} % (no IQM: {s['why']})."
+    return (
+        f"{spread}; IQM {100 * s['iqm']:.1f} % [{100 * s['iqm_ci95'][0]:.1f}, "
+        f"{100 * s['iqm_ci95'][1]:.1f}] (95 % stratified bootstrap, rliable, "
+        f"{BOOTSTRAP_REPS} reps)."
+    )
+
+
 def markdown(summary: dict) -> str:
-    s = summary["success_rliable"]
     rows = [
         [Path(run).name, f"{100 * sr:.1f} %", f"{ret:.1f}", f"{slack:.4f}", f"{rip:.3f}"]
         for run, sr, ret, slack, rip in zip(
@@ -176,10 +215,7 @@ def markdown(summary: dict) -> str:
             "",
             markdown_table(["run", "success", "return", "slack fraction", "median ripple"], rows),
             "",
-            f"Success over seeds: mean {100 * summary['mean']['success_rate']:.1f} ± "
-            f"{100 * summary['std']['success_rate']:.1f} % (std); IQM "
-            f"{100 * s['iqm']:.1f} % [{100 * s['iqm_ci95'][0]:.1f}, {100 * s['iqm_ci95'][1]:.1f}] "
-            f"(95 % stratified bootstrap, rliable, {BOOTSTRAP_REPS} reps).",
+            statistics_sentence(summary),
             "",
             *paired_lines(summary.get("paired", [])),
         ]
@@ -196,21 +232,60 @@ def paired_lines(tests: list[dict]) -> list[str]:
     ]
 
 
+def curve_estimates(success: np.ndarray) -> tuple[np.ndarray, np.ndarray, str]:
+    """Per evaluation (columns of ``success``, (runs, evaluations)): the point estimate, its
+    interval (2, evaluations) and their name; rliable's IQM and 95 % stratified-bootstrap CI
+    from ``MIN_RUNS_FOR_IQM`` runs up, else the mean and [min, max]."""
+    if success.shape[0] < MIN_RUNS_FOR_IQM:
+        return success.mean(axis=0), np.stack([success.min(axis=0), success.max(axis=0)]), "mean"
+    from rliable import library as rly
+    from rliable import metrics
+
+    def iqm(scores: np.ndarray) -> np.ndarray:  # scores (runs, 1 task, evaluations)
+        return np.array([metrics.aggregate_iqm(scores[..., k]) for k in range(scores.shape[-1])])
+
+    point, ci = rly.get_interval_estimates({"agent": success[:, None, :]}, iqm, reps=BOOTSTRAP_REPS)
+    return point["agent"], ci["agent"], "IQM"
+
+
 def plot_curves(runs: list[dict], path: Path) -> None:
-    fig = agg_figure((6.4, 3.8))
-    ax = fig.subplots()
-    for r in runs:
-        if r["curve"] is not None:
-            steps, success = r["curve"]
-            ax.plot(steps, 100 * success, lw=1.0, label=Path(r["run"]).name)
-    styles = iter(["--", ":", "-."])
-    for label, s in runs[0]["baselines"].items():
-        ax.axhline(100 * s["success_rate"], color="k", ls=next(styles), lw=0.8, label=label)
-    ax.set_xlabel("env steps")
-    ax.set_ylabel("EvalCallback success [%]")
-    ax.set_ylim(-2, 102)
-    ax.set_title(runs[0]["env_id"], fontsize=9)
-    ax.legend(fontsize=6, loc="lower right")
+    """EvalCallback success over runs against env steps (and wall-clock, where every run holds
+    it), with rliable's ``plot_sample_efficiency_curve``, the baselines as horizontal lines."""
+    from rliable import plot_utils
+
+    curves = [r["curve"] for r in runs if r["curve"] is not None]
+    steps = sorted(set.intersection(*(set(c[0].tolist()) for c in curves))) if curves else []
+    walls = bool(curves) and all(len(c) > 2 and c[2] is not None for c in curves)
+    fig = agg_figure((11.5 if walls else 6.4, 3.8))
+    axes = fig.subplots(1, 2 if walls else 1, squeeze=False)[0]
+    if steps:
+        cols = [[c[0].tolist().index(t) for t in steps] for c in curves]
+        success = 100 * np.array([c[1][k] for c, k in zip(curves, cols, strict=True)])
+        point, interval, name = curve_estimates(success)
+        label = f"{name} of {len(curves)} runs" + (" (95 % CI)" if name == "IQM" else " [min, max]")
+        xs = [(np.array(steps), "env steps")]
+        if walls:
+            wall = np.array([c[2][k] for c, k in zip(curves, cols, strict=True)])
+            xs.append((wall.mean(axis=0) / 60.0, "wall-clock [min] (mean over runs)"))
+        for ax, (x, xlabel) in zip(axes, xs, strict=True):
+            plot_utils.plot_sample_efficiency_curve(
+                x,
+                {label: point},
+                {label: interval},
+                algorithms=[label],
+                xlabel=xlabel,
+                ylabel="EvalCallback success [%]",
+                ax=ax,
+                labelsize="small",
+                ticklabelsize="small",
+            )
+    for ax in axes:
+        styles = iter(["--", ":", "-."])
+        for label, s in runs[0]["baselines"].items():
+            ax.axhline(100 * s["success_rate"], color="k", ls=next(styles), lw=0.8, label=label)
+        ax.set_ylim(-2, 102)
+        ax.legend(fontsize=6, loc="lower right")
+    axes[0].set_title(runs[0]["env_id"], fontsize=9)
     fig.tight_layout()
     fig.savefig(path, dpi=110)
 

@@ -248,19 +248,22 @@ def record_outcomes(eval_env: VecEnv) -> tuple[VecEnv, EpisodeOutcomes]:
 
 class EvalHistory(BaseCallback):
     """EvalCallback's ``callback_after_eval``: keeps the history of every evaluation (env steps,
-    returns, lengths, successes, failure counts per class of ``FAILURE_CLASSES``) from the
+    returns, lengths, successes, wall-clock seconds of training, failure counts per class of
+    ``FAILURE_CLASSES``) from the
     :class:`EpisodeOutcomes` of the eval env, writes it to ``path`` (``evaluations.npz``, SB3's
     keys plus ``fail_<class>``) and logs ``eval/fail_<class>`` (counts) and
     ``eval/fail_<class>_share`` (of the evaluation's episodes) at the evaluation's step.
     EvalCallback itself logs ``eval/success_rate`` (from ``info["is_success"]``); a resumed run
     seeds the history from the file (:meth:`restore`)."""
 
-    KEYS = ("timesteps", "results", "ep_lengths", "successes")
+    KEYS = ("timesteps", "results", "ep_lengths", "successes", "wall_s")
 
     def __init__(self, outcomes: EpisodeOutcomes, n_eval_episodes: int, path: Path) -> None:
         super().__init__()
         self.outcomes, self.n_eval_episodes, self.path = outcomes, int(n_eval_episodes), path
         self.history: dict[str, list] = {k: [] for k in (*self.KEYS, *self.failure_keys())}
+        self._wall0 = 0.0  # the wall-clock seconds of training before this attempt (a resume)
+        self._start = time.time()  # built just before learn(); wall_s counts evaluations too
 
     @staticmethod
     def failure_keys() -> list[str]:
@@ -281,6 +284,7 @@ class EvalHistory(BaseCallback):
         for key in self.history:
             if key in data:
                 self.history[key] = [data[key][i].tolist() for i in keep]
+        self._wall0 = max(self.history["wall_s"], default=0.0)
         results = self.history["results"]
         return max((float(np.mean(r)) for r in results), default=-np.inf)
 
@@ -302,6 +306,7 @@ class EvalHistory(BaseCallback):
         self.history["results"].append(returns)
         self.history["ep_lengths"].append([e["length"] for e in episodes])
         self.history["successes"].append([e["is_success"] for e in episodes])
+        self.history["wall_s"].append(self._wall0 + time.time() - self._start)
         for c, key in zip(FAILURE_CLASSES, self.failure_keys(), strict=True):
             count = failures.count(c)
             self.history[key].append(count)

@@ -1,56 +1,209 @@
-"""``python -m train.evaluate``: table, plots and JSON; Wilson intervals; bad policy names."""
+"""The evaluation protocol and ``python -m train.evaluate``: the failure taxonomy on constructed
+and real episodes, the mean first actions, fixed-size policy batches, the report's tables, JSON
+and plots, bad policy names."""
 
 from __future__ import annotations
 
 import json
 import math
 
+import gymnasium as gym
 import numpy as np
 import pytest
 from PIL import Image
 
-from tether_env.evaluation import wilson_interval
+from agents import SineLawPolicy, SmoothShapingPolicy
+from tether_env.evaluation import (
+    EARLY_SLACK_STEPS,
+    EVAL_CHUNK,
+    HELD_OUT_SEED,
+    episode_outcome,
+    failure_class,
+    failure_taxonomy,
+    run_episodes,
+    summarize,
+)
 from train.evaluate import main
 
+TARGET = (1000.0, 1000.0, 1000.0)
+TOL = 0.01  # TaskConfig.success_length_tolerance: 10 m at 1000 m
+SHORT = {"duration_orbits_range": (0.2, 0.25), "settle_orbits": 0.1}  # fast episodes
 
-def test_wilson_interval_known_values():
-    # textbook values (Wilson 1927; e.g. Newcombe 1998, Table I)
-    low, high = wilson_interval(0, 20)
-    assert low == 0.0 and math.isclose(high, 0.1611, abs_tol=1e-4)
-    low, high = wilson_interval(10, 20)
-    assert math.isclose(low, 0.2993, abs_tol=1e-4) and math.isclose(high, 0.7007, abs_tol=1e-4)
-    low, high = wilson_interval(200, 200)
-    assert high == 1.0 and math.isclose(low, 0.9812, abs_tol=1e-4)
+
+def record(success=False, slack_step=-1, reason="horizon", final=TARGET, seed=0) -> dict:
+    end = {"is_success": success, "termination_reason": reason, "seed": seed}
+    return {**end, **episode_outcome(end, slack_step, final, TARGET, TOL)}
+
+
+def test_each_failure_has_one_class_with_known_answers():
+    assert failure_class(record(success=True)) is None
+    assert record(slack_step=0)["failure"] == "slack_early"
+    assert record(slack_step=EARLY_SLACK_STEPS - 1)["failure"] == "slack_early"
+    assert record(slack_step=EARLY_SLACK_STEPS)["failure"] == "slack_late"
+    # slack first: a collapse after a slack is a slack failure; without slack, the reason
+    assert record(slack_step=300, reason="collapse")["failure"] == "slack_late"
+    assert record(reason="out_of_plane")["failure"] == "termination"
+    long2 = record(final=(1000.0, 1012.5, 995.0))  # tether 2 +12.5 m > 10 m; tether 3 inside
+    assert long2["failure"] == "length"
+    assert long2["length_error_m"] == [0.0, 12.5, -5.0]
+    assert long2["length_out_of_tolerance"] == [False, True, False]
+    assert record(final=(989.0, 1000.0, 1000.0))["length_out_of_tolerance"] == [True, False, False]
+    with pytest.raises(ValueError, match="episode 7 failed with no slack"):
+        record(seed=7)  # a failure that none of the success conditions explains
+
+
+def test_taxonomy_counts_shares_reasons_and_signed_errors():
+    episodes = [
+        record(success=True),
+        record(slack_step=0),
+        record(slack_step=3),
+        record(slack_step=400),
+        record(reason="collapse"),
+        record(reason="out_of_plane"),
+        record(reason="out_of_plane"),
+        record(final=(1000.0, 1012.5, 1000.0)),
+        record(final=(1000.0, 985.0, 1000.0)),
+        record(final=(1020.0, 1000.0, 1000.0)),
+    ]
+    t = failure_taxonomy(episodes)
+    assert t["failures"] == 9 and t["episodes"] == 10
+    assert t["counts"] == {"slack_early": 2, "slack_late": 1, "termination": 3, "length": 3}
+    assert t["shares"]["termination"] == pytest.approx(0.3)
+    assert t["termination_reasons"] == {"collapse": 1, "out_of_plane": 2}
+    assert t["length_errors_m"] == {"tether 1": [20.0], "tether 2": [12.5, -15.0]}
+
+
+def test_summary_interval_is_the_wilson_interval_of_the_counts():
+    # 10 successes of 20: Wilson (1927) 95 % interval [0.2993, 0.7007] (Newcombe 1998, Table I)
+    episodes = [
+        {**record(success=i < 10, slack_step=-1 if i < 10 else 5), "episode_return": 0.0}
+        for i in range(20)
+    ]
+    for e in episodes:
+        e.update(slack_fraction=0.0, ripple=0.0, max_strain=0.0, final_length_error_m=0.0)
+        e["first_actions"] = [[0.0, 0.0, 0.0]] * 3
+    s = summarize(episodes)
+    assert s["success_rate"] == 0.5
+    assert s["success_ci95"] == pytest.approx([0.2993, 0.7007], abs=1e-4)
+    assert s["failure_taxonomy"]["counts"]["slack_early"] == 10
+
+
+def test_first_slack_step_is_the_step_v1_ends_at():
+    """v1 ends an episode at its first slack substep: an independent record of that step."""
+    env_id = "tether_env/Deploy-v1"
+    sine = SineLawPolicy(gym.make(env_id))
+    episodes, _ = run_episodes(env_id, sine, 4, HELD_OUT_SEED, trace=False)
+    for e in episodes:
+        assert e["termination_reason"] == "slack" and e["failure"].startswith("slack")
+        assert e["first_slack_step"] == e["episode_steps"] - 1
+
+
+def test_mean_first_actions_are_the_policy_on_the_start_states():
+    env_id = "tether_env/Deploy-v2"
+    env = gym.make(env_id, **SHORT)
+    smooth = SmoothShapingPolicy(env)
+    episodes, _ = run_episodes(env_id, smooth, 3, HELD_OUT_SEED, trace=False, **SHORT)
+    first = [smooth.predict(env.reset(seed=HELD_OUT_SEED + i)[0])[0] for i in range(3)]
+    mean = summarize(episodes)["mean_first_actions"]
+    np.testing.assert_allclose(mean[0], np.mean(first, axis=0), rtol=1e-6)
+    assert np.all(np.array(mean)[:, :3] < -0.5)  # the smooth law holds back the sine law's jump
+
+
+class BatchSensitive:
+    """The damper-free stand-in for a network whose rounding depends on the batch size: its
+    action is a reel-rate offset that grows with the number of rows it is given."""
+
+    def __init__(self) -> None:
+        self.batches: list[int] = []
+
+    def predict(self, obs, deterministic=True):
+        self.batches.append(obs.shape[0])
+        return np.full((obs.shape[0], 3), -0.02 * obs.shape[0], np.float32), None
+
+
+def outcomes(episodes: list[dict]) -> list[tuple]:
+    return [
+        (e["seed"], e["is_success"], e["episode_return"], e["first_slack_step"]) for e in episodes
+    ]
+
+
+def test_episode_outcomes_do_not_depend_on_the_episode_count():
+    env_id = "tether_env/Deploy-v2"
+    policy = BatchSensitive()
+    few, _ = run_episodes(env_id, policy, 3, HELD_OUT_SEED, False, chunk_size=4, **SHORT)
+    many, _ = run_episodes(env_id, policy, 9, HELD_OUT_SEED, False, chunk_size=4, **SHORT)
+    assert set(policy.batches) == {4}  # every batch, padded last chunks included, has 4 rows
+    assert [e["seed"] for e in many] == list(range(HELD_OUT_SEED, HELD_OUT_SEED + 9))
+    assert outcomes(few) == outcomes(many[:3])
+
+
+def test_a_learned_policy_scores_episode_i_the_same_at_any_episode_count():
+    from stable_baselines3 import PPO
+
+    env_id = "tether_env/Deploy-v2"
+    model = PPO("MlpPolicy", gym.make(env_id, **SHORT), seed=0, device="cpu")  # untrained
+    seen: list[int] = []
+    predict = model.predict
+
+    def counting(obs, *args, **kwargs):
+        seen.append(obs.shape[0])
+        return predict(obs, *args, **kwargs)
+
+    model.predict = counting
+    few, _ = run_episodes(env_id, model, 2, HELD_OUT_SEED, trace=False, **SHORT)
+    more, _ = run_episodes(env_id, model, 5, HELD_OUT_SEED, trace=False, **SHORT)
+    assert set(seen) == {EVAL_CHUNK}
+    assert outcomes(few) == outcomes(more[:2])
+    assert [e["first_actions"] for e in few] == [e["first_actions"] for e in more[:2]]
+
+
+def test_chunk_size_is_checked():
+    with pytest.raises(ValueError, match="chunk_size must be >= 1, got 0"):
+        run_episodes("tether_env/Deploy-v2", BatchSensitive(), 2, HELD_OUT_SEED, chunk_size=0)
 
 
 @pytest.fixture(scope="module")
 def report(tmp_path_factory):
     out = tmp_path_factory.mktemp("eval")
-    assert (
-        main(
-            [
-                "--env",
-                "tether_env/Deploy-v0",
-                "--policy",
-                "damper",
-                "--episodes",
-                "6",
-                "--out",
-                str(out),
-                "-v",
-                "0",
-            ]
-        )
-        == 0
-    )
+    args = ["--env", "tether_env/Deploy-v0", "--policy", "damper", "--episodes", "6"]
+    assert main([*args, "--out", str(out), "-v", "0"]) == 0
     return out
 
 
-def test_table_has_a_row_per_policy_and_the_sine_law(report):
+def table_rows(text: str, header: str) -> list[list[str]]:
+    """The body rows (cells) of the Markdown table whose header row starts with ``header``."""
+    lines = text.splitlines()
+    start = next(i for i, line in enumerate(lines) if line.startswith(header))
+    rows = []
+    for line in lines[start + 2 :]:
+        if not line.startswith("| "):
+            break
+        rows.append([c.strip() for c in line.strip("|").split("|")])
+    return rows
+
+
+def test_tables_have_a_row_per_policy_and_the_sine_law(report):
     table = (report / "results.md").read_text()
-    rows = [line for line in table.splitlines() if line.startswith("| ") and "---" not in line]
-    assert [r.split("|")[1].strip() for r in rows[1:]] == ["open-loop sine law", "shaping + damper"]
-    assert "success [95 % CI]" in rows[0] and "final length error" in rows[0]
+    rows = table_rows(table, "| policy | success [95 % CI]")
+    assert [r[0] for r in rows] == ["open-loop sine law", "shaping + damper"]
+    assert "final length error" in table
+
+
+def test_the_taxonomy_table_matches_the_episodes(report):
+    data = json.loads((report / "results.json").read_text())
+    table = (report / "results.md").read_text()
+    rows = {r[0]: r for r in table_rows(table, "| policy | failures")}
+    for label, episodes in data["per_episode"].items():
+        failed = [e for e in episodes if not e["is_success"]]
+        taxonomy = data["summaries"][label]["failure_taxonomy"]
+        assert taxonomy["failures"] == len(failed) == sum(taxonomy["counts"].values())
+        assert rows[label][1] == f"{len(failed)} ({100 * len(failed) / 6:.1f} %)"
+        for e in episodes:  # the per-step slack record agrees with the episode's tally
+            assert (e["first_slack_step"] is None) == (e["slack_fraction"] == 0.0)
+    sine = data["per_episode"]["open-loop sine law"]
+    assert all(e["failure"] in ("slack_early", "slack_late") for e in sine)
+    assert data["summaries"]["open-loop sine law"]["mean_first_actions"] == [[0.0] * 3] * 3
+    assert table_rows(table, "| policy | step 0")[0][1:] == ["(+0.000, +0.000, +0.000)"] * 3
 
 
 def test_json_has_per_episode_metrics_that_match_the_table(report):
@@ -64,6 +217,7 @@ def test_json_has_per_episode_metrics_that_match_the_table(report):
     summary = data["summaries"]["shaping + damper"]
     assert summary["success_rate"] == 1.0
     assert summary["return_mean"] == pytest.approx(np.mean([e["episode_return"] for e in damper]))
+    assert not math.isnan(summary["success_ci95"][0])
 
 
 @pytest.mark.parametrize("name", ["strain_length.png", "formation_path.png", "success_rate.png"])
