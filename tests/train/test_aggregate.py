@@ -90,3 +90,47 @@ def test_paired_rows_must_share_their_seeds():
     rows = {"a": episodes([True] * 20), "b": episodes([True] * 20)[::-1]}
     with pytest.raises(ValueError, match="different seeds"):
         paired_comparison(rows, "a", "b")
+
+
+def test_iqm_and_bootstrap_cis_only_from_five_runs():
+    from train.aggregate import MIN_RUNS_FOR_IQM, success_statistics
+
+    five = success_statistics(np.array([0.0, 0.1, 0.2, 0.3, 1.0]))
+    assert MIN_RUNS_FOR_IQM == 5 and five["method"] == "rliable"
+    assert five["iqm"] == pytest.approx(0.2)  # the middle three of five (25 % trimmed each side)
+    assert five["mean"] == pytest.approx(0.32)
+    assert five["iqm_ci95"][0] <= 0.2 <= five["iqm_ci95"][1]
+    four = success_statistics(np.array([0.9, 0.8, 0.95, 0.7]))
+    assert four["method"] == "range" and "iqm" not in four
+    assert (four["mean"], four["min"], four["max"]) == pytest.approx((0.8375, 0.7, 0.95))
+    assert "4 runs < 5" in four["why"]
+
+
+def test_three_runs_print_mean_min_and_max(tmp_path, capsys):
+    runs = [fake_run(tmp_path, f"s{k}", *table(5, 1 + k, 9 - k, 5)) for k in range(3)]
+    assert main([*runs, "--out", str(tmp_path / "out")]) == 0
+    out = capsys.readouterr().out
+    assert "min 30.0 %, max 40.0 % (no IQM: 3 runs < 5" in out and "IQM" not in out.split("no")[0]
+
+
+def test_learning_curves_against_steps_and_wall_clock(tmp_path):
+    from PIL import Image
+
+    from train.aggregate import curve_estimates, plot_curves
+
+    success = np.array([[0.0, 0.5, 1.0], [0.0, 0.25, 0.5], [0.5, 0.5, 0.5]])
+    point, interval, name = curve_estimates(success)
+    assert name == "mean" and point.tolist() == pytest.approx([1 / 6, 5 / 12, 2 / 3])
+    assert interval.tolist() == [[0.0, 0.25, 0.5], [0.5, 0.5, 1.0]]
+    _, ci, name = curve_estimates(np.tile(success, (2, 1)))
+    assert name == "IQM" and np.all(ci[0] <= ci[1])
+    base = {"damper": {"success_rate": 1.0}, "smooth": {"success_rate": 0.3}}
+    steps = np.array([100, 200, 300])
+    runs = [
+        {"run": f"s{k}", "env_id": "E", "baselines": base, "curve": (steps, s, 60.0 * steps)}
+        for k, s in enumerate(success)
+    ]
+    plot_curves(runs, tmp_path / "two.png")
+    plot_curves([{**r, "curve": r["curve"][:2] + (None,)} for r in runs], tmp_path / "one.png")
+    two, one = (Image.open(tmp_path / f"{n}.png").size[0] for n in ("two", "one"))
+    assert two > 1.5 * one  # a second panel, against wall-clock, only where every run holds it

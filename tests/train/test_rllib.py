@@ -13,8 +13,8 @@ import pytest
 
 pytest.importorskip("ray.rllib")
 
-from tether_env.evaluation import run_episodes  # noqa: E402
 from tether_env.envs.vector_env import TetherFormationVectorEnv  # noqa: E402
+from tether_env.evaluation import run_episodes  # noqa: E402
 from train.rllib import CHECKPOINT, RLlibPolicy, main, make_env  # noqa: E402
 
 ENV_ID = "tether_env/Deploy-v1"

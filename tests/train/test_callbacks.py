@@ -1,0 +1,82 @@
+"""Training callbacks: the EvalCallback history (evaluations.npz, resumed from the file) and the
+failure taxonomy of every evaluation in the logger, against EvalCallback's own success rate."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from stable_baselines3.common.logger import KVWriter, Logger
+
+from tether_env.evaluation import FAILURE_CLASSES
+from train.callbacks import EvalHistory, callbacks
+from train.config import split
+from train.envs import make_train_env
+from train.run import DEFAULTS, build_model
+
+
+class Capture(KVWriter):
+    """Every logger dump, as (step, {key: value})."""
+
+    def __init__(self) -> None:
+        self.dumps: list[tuple[int, dict]] = []
+
+    def write(self, key_values, key_excluded, step=0) -> None:
+        self.dumps.append((step, dict(key_values)))
+
+
+def test_restore_keeps_the_evaluations_up_to_the_checkpoint(tmp_path):
+    path = tmp_path / "evaluations.npz"
+    results = [[1.0, 3.0], [5.0, 7.0], [9.0, 11.0]]
+    np.savez(
+        path,
+        timesteps=[512, 1024, 1536],
+        results=results,
+        ep_lengths=[[10, 10]] * 3,
+        successes=[[True, False]] * 3,
+        wall_s=[1.0, 2.0, 3.0],
+        **{f"fail_{c}": [1, 0, 0] for c in FAILURE_CLASSES},
+    )
+    history = EvalHistory(outcomes=None, n_eval_episodes=2, path=path)
+    assert history.restore(1024) == 6.0  # the best mean return up to step 1024, not 10
+    assert history.history["timesteps"] == [512, 1024]
+    assert history.history["results"] == results[:2]
+    assert history.evaluations_successes == [[True, False]] * 2
+    assert history.history["fail_slack_early"] == [1, 0]
+    assert EvalHistory(None, 2, tmp_path / "none.npz").restore(1024) == -np.inf
+
+
+def test_every_evaluation_logs_its_failure_taxonomy(tmp_path):
+    hp = {
+        **DEFAULTS,
+        "n_timesteps": 256,
+        "n_envs": 2,
+        "n_steps": 64,
+        "batch_size": 128,
+        "n_epochs": 1,
+        "policy_kwargs": {"net_arch": [8]},
+        "eval_freq": 128,
+        "n_eval_episodes": 3,
+        "n_eval_envs": 2,  # 2 + 1 episodes: evaluate_policy's uneven split is followed
+        "save_freq": 128,
+        "env_kwargs": {"duration_orbits_range": [0.2, 0.25], "settle_orbits": 0.1},
+    }
+    config = {"env_id": "tether_env/Deploy-v2", "algo": "ppo", "seed": 3, "hyperparams": hp}
+    run, _ = split(hp)
+    env = make_train_env(config["env_id"], hp["n_envs"], 3, run, None, None, 0)
+    model = build_model(config, env, tmp_path)
+    capture = Capture()
+    model.set_logger(Logger(None, [capture]))
+    model.learn(hp["n_timesteps"], callback=callbacks(config, env, tmp_path))
+    evals = np.load(tmp_path / "evaluations.npz")
+    assert evals["timesteps"].tolist() == [128, 256]
+    assert np.asarray(evals["successes"]).shape == (2, 3)
+    assert list((tmp_path / "checkpoints").glob("model_vecnormalize_*_steps.pkl"))
+    logged = {}
+    for step, values in capture.dumps:
+        logged.setdefault(step, {}).update(values)
+    for k, step in enumerate([128, 256]):
+        counts = [logged[step][f"eval/fail_{c}"] for c in FAILURE_CLASSES]
+        assert counts == [int(evals[f"fail_{c}"][k]) for c in FAILURE_CLASSES]
+        # SB3's success rate (from info["is_success"]) and the taxonomy count the same episodes
+        assert logged[step]["eval/success_rate"] == pytest.approx(1 - sum(counts) / 3)
+        assert sum(counts) == 3 - int(np.sum(evals["successes"][k]))
