@@ -1,9 +1,10 @@
-"""The benchmark table of docs/results.md: every shipped agent and the baselines, held-out seeds.
+"""The baseline table of docs/results.md: every shipped agent and the baselines, held-out seeds.
 
-    python -m train.baseline_table --episodes 200 --out runs/benchmark
+    python -m train.baseline_table --episodes 200 --out runs/baseline_table
 
 For each env with shipped agents, runs :func:`train.evaluate.evaluate` (table, plots, JSON in
-``OUT/<EnvName>/``) and prints one rl-zoo-style Markdown table with the baselines as rows.
+``OUT/<EnvName>/``) and prints one rl-zoo-style Markdown table with the baselines as rows; each
+env's failure taxonomy and mean first actions are in its ``results.md``.
 """
 
 from __future__ import annotations
@@ -18,7 +19,7 @@ from .evaluate import SUMMARY_HEADERS, evaluate, summary_cells
 from .tables import markdown_table
 
 
-def benchmark(episodes: int, seed: int, out: str | Path, verbose: int = 0) -> str:
+def baseline_table(episodes: int, seed: int, out: str | Path, verbose: int = 0) -> str:
     out = Path(out)
     envs = sorted({env for env, _ in available_pretrained()})
     rows = []
@@ -35,7 +36,7 @@ def benchmark(episodes: int, seed: int, out: str | Path, verbose: int = 0) -> st
         name = env_id.split("/")[-1]
         rows += [[name, label, *summary_cells(s)] for label, s in result["summaries"].items()]
     table = markdown_table(["env", "policy", *SUMMARY_HEADERS], rows)
-    (out / "benchmark.md").write_text(
+    (out / "baseline_table.md").write_text(
         f"{episodes} held-out episodes per policy (seeds {seed}..{seed + episodes - 1}).\n\n"
         f"{table}\n"
     )
@@ -48,9 +49,9 @@ def main(argv: list[str] | None = None) -> int:
     )
     p.add_argument("--episodes", type=int, default=200, help="held-out episodes per policy")
     p.add_argument("--seed", type=int, default=HELD_OUT_SEED, help="first held-out seed")
-    p.add_argument("--out", default="runs/benchmark", help="output directory")
+    p.add_argument("--out", default="runs/baseline_table", help="output directory")
     args = p.parse_args(argv)
-    print(benchmark(args.episodes, args.seed, args.out))
+    print(baseline_table(args.episodes, args.seed, args.out))
     return 0
 
 
