@@ -270,8 +270,9 @@ def _read_config(path: Path) -> dict:
 
 
 def _read_stats(path: Path) -> dict:
-    """VecNormalize statistics: ``STATS_KEYS``, equal-length finite mean/var, var >= 0."""
-    stats = _read_json(path)
+    """VecNormalize statistics (JSON, or the pickle of a run's checkpoint): ``STATS_KEYS``,
+    equal-length finite mean/var, var >= 0."""
+    stats = _read_pickled_stats(path) if path.suffix == ".pkl" else _read_json(path)
     missing = [k for k in STATS_KEYS if k not in stats]
     if missing:
         raise _corrupt(path, f"missing key(s) {missing}")
@@ -298,17 +299,49 @@ def _read_stats(path: Path) -> dict:
     return stats
 
 
+def _read_pickled_stats(path: Path) -> dict:
+    """The statistics of a ``VecNormalize`` pickled by SB3's ``CheckpointCallback`` (a training
+    run's own file: unpickling runs code, so shipped agents carry JSON instead)."""
+    import pickle
+
+    try:
+        with open(path, "rb") as f:
+            norm = pickle.load(f)
+        return stats_dict(norm)
+    except (OSError, pickle.UnpicklingError, AttributeError, EOFError) as exc:
+        raise _corrupt(path, f"not a VecNormalize pickle ({exc})") from exc
+
+
 def stats_for(model_path: Path) -> Path:
-    """The VecNormalize JSON saved with a model: model.zip -> vecnormalize.json,
-    best_model.zip -> best_vecnormalize.json, model_N_steps.zip -> vecnormalize_N_steps.json."""
+    """The VecNormalize statistics saved with a model: model.zip -> vecnormalize.json,
+    best_model.zip -> best_vecnormalize.json, a run's checkpoint model_N_steps.zip -> SB3
+    ``CheckpointCallback``'s model_vecnormalize_N_steps.pkl."""
     name = model_path.stem
     if name == "model":
         return model_path.with_name(STATS_FILE)
     if name == "best_model":
         return model_path.with_name("best_" + STATS_FILE)
-    if name.startswith("model_"):
-        return model_path.with_name("vecnormalize_" + name.removeprefix("model_") + ".json")
+    if name.startswith("model_") and name.endswith("_steps"):
+        return model_path.with_name("model_vecnormalize_" + name.removeprefix("model_") + ".pkl")
     return model_path.with_name(STATS_FILE)
+
+
+def stats_dict(norm) -> dict:
+    """Plain observation statistics of a ``VecNormalize`` (the JSON format of ``STATS_FILE``);
+    identity (mean 0, var 1) when observations are not normalised (SB3 then keeps no
+    ``obs_rms``)."""
+    if norm.norm_obs:
+        mean, var = norm.obs_rms.mean, norm.obs_rms.var
+    else:
+        mean = np.zeros(norm.observation_space.shape)
+        var = np.ones(norm.observation_space.shape)
+    return {
+        "obs_mean": np.asarray(mean).tolist(),
+        "obs_var": np.asarray(var).tolist(),
+        "clip_obs": float(norm.clip_obs),
+        "epsilon": float(norm.epsilon),
+        "norm_obs": bool(norm.norm_obs),
+    }
 
 
 def _env_dir_name(env_id: str) -> str:

@@ -24,6 +24,7 @@ from stable_baselines3.common.vec_env import (
     unwrap_vec_normalize,
 )
 
+from agents.pretrained import stats_dict
 from tether_env.evaluation import FAILURE_CLASSES, episode_outcome
 
 from .config import split
@@ -66,23 +67,6 @@ def save_stats(env, run_dir: Path, stem: str = "vecnormalize") -> None:
         return
     norm.save(str(run_dir / f"{stem}.pkl"))
     (run_dir / f"{stem}.json").write_text(json.dumps(stats_dict(norm), indent=1))
-
-
-def stats_dict(norm: VecNormalize) -> dict:
-    """Plain observation statistics; identity (mean 0, var 1) when observations are not
-    normalised (the v1 configs: SB3 then keeps no ``obs_rms``)."""
-    if norm.norm_obs:
-        mean, var = norm.obs_rms.mean, norm.obs_rms.var
-    else:
-        mean = np.zeros(norm.observation_space.shape)
-        var = np.ones(norm.observation_space.shape)
-    return {
-        "obs_mean": mean.tolist(),
-        "obs_var": var.tolist(),
-        "clip_obs": float(norm.clip_obs),
-        "epsilon": float(norm.epsilon),
-        "norm_obs": bool(norm.norm_obs),
-    }
 
 
 class StatsOnNewBest(BaseCallback):

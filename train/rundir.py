@@ -143,11 +143,9 @@ def checkpoint_stats(checkpoint: Path, run: dict) -> str | None:
     """The VecNormalize pickle saved with ``checkpoint`` (None when the run is not normalised)."""
     if not run.get("normalize"):
         return None
-    match = CHECKPOINT_NAME.fullmatch(checkpoint.name)
-    if match:  # CheckpointCallback's name for the statistics saved with the checkpoint
-        path = checkpoint.with_name(f"{CHECKPOINT_PREFIX}_vecnormalize_{match.group(1)}_steps.pkl")
-    else:  # model.zip: vecnormalize.pkl
-        path = stats_for(checkpoint).with_suffix(".pkl")
+    path = stats_for(checkpoint)
+    if path.suffix != ".pkl":  # model.zip: vecnormalize.pkl beside vecnormalize.json
+        path = path.with_suffix(".pkl")
     if not path.is_file():
         raise FileNotFoundError(f"{path} (the VecNormalize statistics of {checkpoint}) is missing")
     return str(path)

@@ -135,6 +135,11 @@ def test_resume_continues_an_interrupted_run_to_its_budget(tmp_path, monkeypatch
     config_text = (run_dir / "config.yml").read_text()
     with open(run_dir / "checkpoints" / "model_vecnormalize_512_steps.pkl", "rb") as f:
         saved = pickle.load(f)
+    # a checkpoint loads as an agent with the statistics CheckpointCallback pickled beside it
+    from agents.pretrained import load_agent, stats_dict
+
+    agent = load_agent(run_dir / "checkpoints" / "model_512_steps.zip")
+    assert agent._stats == stats_dict(saved)
     resume = ["--resume", str(run_dir), "--no-progress", "--no-report", "-v", "0"]
     with pytest.raises(ValueError, match="budget of its config.yml"):
         main([*resume, "--timesteps", "512"])
