@@ -32,6 +32,7 @@ whole, not merged). Keys (zoo names where zoo has one):
 from __future__ import annotations
 
 import copy
+import math
 from pathlib import Path
 from typing import Any
 
@@ -52,6 +53,9 @@ PROVENANCE = {
 }
 HYPERPARAMS_DIR = Path(__file__).parent / "hyperparams"
 DEFAULT_KEY = "default"
+LINEAR_PREFIX = "lin_"  # zoo's linear schedule, "lin_3e-4"
+# algorithm kwargs that take a number or a schedule string (:func:`schedule`)
+SCHEDULE_KEYS = ("learning_rate", "clip_range", "clip_range_vf")
 RUN_KEYS = (
     "n_timesteps",
     "n_envs",
@@ -103,6 +107,9 @@ def load_hyperparams(algo: str, env_id: str, config_file: str | Path | None = No
             resolved[key] = parse_dict_string(resolved[key])
     if isinstance(resolved.get("normalize"), str):  # zoo: "{'norm_obs': True, ...}"
         resolved["normalize"] = parse_dict_string(resolved["normalize"])
+    for key in SCHEDULE_KEYS:
+        if key in resolved:
+            schedule(resolved[key], f"{path}: {key}")  # refuse a bad schedule string up front
     return resolved
 
 
@@ -132,14 +139,62 @@ def check_provenance(algo: str, hyperparams: dict) -> bool:
 
 def parse_dict_string(text: str) -> dict:
     """A zoo-style ``"dict(net_arch=[64, 64], activation_fn=nn.Tanh)"`` or ``"{'a': 1}"`` string
-    -> dict."""
+    -> dict, parsed as a literal (no ``eval``): dicts, ``dict(key=...)`` calls, lists, tuples,
+    numbers, strings, booleans, None, and ``nn.NAME`` for a ``torch.nn`` module class."""
+    import ast
+
+    try:
+        tree = ast.parse(text.strip(), mode="eval")
+    except SyntaxError as exc:
+        raise ValueError(f"cannot parse {text!r} as a dict(...) string: {exc.msg}") from None
+    value = _literal(tree.body, text)
+    if not isinstance(value, dict):
+        raise ValueError(f"expected a dict(...) or {{...}} string, got {text!r}")
+    return value
+
+
+def _literal(node, text: str) -> Any:
+    """The value of one node of a zoo dict string; anything but a literal is refused."""
+    import ast
+
+    if isinstance(node, ast.Call) and isinstance(node.func, ast.Name) and node.func.id == "dict":
+        if node.args or any(k.arg is None for k in node.keywords):
+            raise ValueError(f"dict(...) takes keyword arguments only, in {text!r}")
+        return {k.arg: _literal(k.value, text) for k in node.keywords}
+    if isinstance(node, ast.Dict):
+        if any(k is None for k in node.keys):
+            raise ValueError(f"** unpacking is not allowed, in {text!r}")
+        return {
+            _literal(k, text): _literal(v, text)
+            for k, v in zip(node.keys, node.values, strict=True)
+        }
+    if isinstance(node, (ast.List, ast.Tuple)):
+        items = [_literal(item, text) for item in node.elts]
+        return items if isinstance(node, ast.List) else tuple(items)
+    if isinstance(node, ast.Attribute) and isinstance(node.value, ast.Name):
+        if node.value.id == "nn":
+            return torch_module_class(node.attr, text)
+    if isinstance(node, ast.UnaryOp) and isinstance(node.op, (ast.USub, ast.UAdd)):
+        operand = _literal(node.operand, text)
+        if isinstance(operand, (int, float)) and not isinstance(operand, bool):
+            return -operand if isinstance(node.op, ast.USub) else operand
+    if isinstance(node, ast.Constant):
+        return node.value
+    raise ValueError(
+        f"{ast.unparse(node)!r} in {text!r} is not a literal; a dict string may hold numbers, "
+        "strings, booleans, None, lists, tuples, dicts and nn.NAME (a torch.nn module class)"
+    )
+
+
+def torch_module_class(name: str, text: str = "") -> type:
+    """``torch.nn.NAME`` if it is a module class (``nn.Tanh``, ``nn.ReLU``), else ValueError."""
     import torch.nn as nn
 
-    namespace = {"dict": dict, "nn": nn, "__builtins__": {}}
-    value = eval(text, namespace)  # noqa: S307 - zoo's format; the config is the user's own file
-    if not isinstance(value, dict):
-        raise ValueError(f"expected a dict(...) string, got {text!r}")
-    return value
+    cls = getattr(nn, name, None)
+    if not (isinstance(cls, type) and issubclass(cls, nn.Module)):
+        where = f" in {text!r}" if text else ""
+        raise ValueError(f"nn.{name}{where} is not a torch.nn module class (e.g. nn.Tanh)")
+    return cls
 
 
 def split(hyperparams: dict) -> tuple[dict, dict]:
@@ -149,12 +204,24 @@ def split(hyperparams: dict) -> tuple[dict, dict]:
     return run, algo_kwargs
 
 
-def schedule(value: Any):
-    """``"lin_3e-4"`` -> linear schedule from 3e-4 to 0 (zoo convention); numbers pass through."""
-    if isinstance(value, str) and value.startswith("lin_"):
-        start = float(value[4:])
-        return lambda progress_remaining: progress_remaining * start
-    return value
+def schedule(value: Any, key: str = "learning_rate"):
+    """``"lin_3e-4"`` -> SB3's ``LinearSchedule`` from 3e-4 at the start to 0 at the end (zoo's
+    convention); numbers pass through; any other string is refused, naming ``key``."""
+    if not isinstance(value, str):
+        return value
+    from stable_baselines3.common.utils import LinearSchedule
+
+    number = value[len(LINEAR_PREFIX) :] if value.startswith(LINEAR_PREFIX) else None
+    try:
+        start = float(number) if number is not None else math.nan
+    except ValueError:
+        start = math.nan
+    if not (math.isfinite(start) and start > 0):
+        raise ValueError(
+            f"{key}: {value!r} is not a schedule; use a number or {LINEAR_PREFIX}START with "
+            "START a finite number > 0 (e.g. lin_3e-4: linear from 3e-4 to 0)"
+        )
+    return LinearSchedule(start, 0.0, 1.0)
 
 
 def to_yaml(data: dict) -> str:

@@ -1,8 +1,8 @@
 """RLlib PPO (new API stack) on any tether_env id: ``python -m train.rllib --env ID``.
 
-    python -m train.rllib --env tether_env/Deploy-v1 --timesteps 200000
-    python -m train.rllib --resume runs/rllib/Deploy-v1_s0_... --timesteps 100000
-    python -m train.rllib --evaluate runs/rllib/Deploy-v1_s0_.../checkpoint --episodes 200
+    python -m train.rllib --env tether_env/Deploy-v2 --timesteps 200000
+    python -m train.rllib --resume runs/rllib/Deploy-v2_s0_... --timesteps 100000
+    python -m train.rllib --evaluate runs/rllib/Deploy-v2_s0_.../checkpoint --episodes 200
 
 Needs the ``rllib`` extra, which pins gymnasium 1.2.2: install it in its own venv (README,
 "Distributed training"). The env is registered in Ray's registry (:data:`RLLIB_ENV`); each
@@ -19,7 +19,7 @@ env runner steps ``--num-envs`` formations through the native vector env (Gymnas
 
 Evaluation uses ``train.evaluate`` unchanged: the deterministic policy (the Gaussian's mean) of
 the checkpoint's RLModule runs the held-out seeds (2_000_000 + i) next to the three baselines.
-RLlib resets env runner w with the seed ``seed + w``; :class:`SpawnedSeeds` turns that into
+RLlib resets env runner w with the seed ``seed + w``; :class:`EnvRunnerSeeds` turns that into
 children w n .. w n + n - 1 of ``SeedSequence(seed)`` (n = ``--num-envs``, see
 :mod:`train.seeds`), so no two runs or runners share a scenario stream.
 """
@@ -37,6 +37,7 @@ import gymnasium as gym
 import numpy as np
 
 import tether_env
+from tether_env import DEFAULT_ENV_ID
 from tether_env.benchmark import HELD_OUT_SEED
 
 from .rundir import append_command, default_run_dir, git_revision, library_versions, merge_run_json
@@ -45,10 +46,9 @@ from .seeds import check_train_seed, sub_env_seeds
 RLLIB_ENV = "tether_env_rllib"
 CHECKPOINT, CHECKPOINTS = "checkpoint", "checkpoints"
 MODULE_PATH = ("learner_group", "learner", "rl_module", "default_policy")
-DEFAULT_ENV = "tether_env/Deploy-v1"
 
 
-class SpawnedSeeds(gym.vector.VectorWrapper):
+class EnvRunnerSeeds(gym.vector.VectorWrapper):
     """Seed the sub-envs of RLlib env runner w from children w n .. w n + n - 1 of
     ``SeedSequence(run_seed)`` (:func:`train.seeds.sub_env_seeds`).
 
@@ -72,14 +72,14 @@ class SpawnedSeeds(gym.vector.VectorWrapper):
 def make_env(env_config: dict) -> gym.Env | gym.vector.VectorEnv:
     """Env creator of :data:`RLLIB_ENV`: ``{"env_id": ID, "seed": S, **kwargs}``; RLlib adds
     ``num_envs`` when it builds a vector env, which is then the native vector env with
-    :class:`SpawnedSeeds` (when ``seed`` is given)."""
+    :class:`EnvRunnerSeeds` (when ``seed`` is given)."""
     kwargs = dict(env_config)
     env_id, num_envs = kwargs.pop("env_id"), kwargs.pop("num_envs", None)
     run_seed = kwargs.pop("seed", None)
     if num_envs is None:
         return gym.make(env_id, **kwargs)
     env = gym.make_vec(env_id, num_envs=num_envs, vectorization_mode="vector_entry_point", **kwargs)
-    return env if run_seed is None else SpawnedSeeds(env, run_seed)
+    return env if run_seed is None else EnvRunnerSeeds(env, run_seed)
 
 
 def register() -> None:
@@ -281,7 +281,7 @@ def parser() -> argparse.ArgumentParser:
         default=None,
         choices=tether_env.ENV_IDS,
         metavar="ID",
-        help=f"env id, one of {list(tether_env.ENV_IDS)} (None: {DEFAULT_ENV} for training, "
+        help=f"env id, one of {list(tether_env.ENV_IDS)} (None: {DEFAULT_ENV_ID} for training, "
         "the checkpoint's env with --evaluate)",
     )
     p.add_argument(
@@ -355,7 +355,7 @@ def main(argv: list[str] | None = None) -> int:
         out = Path(args.out or Path(args.evaluate).parent / "report")
         report(args.evaluate, env_id, args.episodes, out, args.verbose)
         return 0
-    args.env = args.env or DEFAULT_ENV
+    args.env = args.env or DEFAULT_ENV_ID
     init_ray(args.address, args.num_cpus, 1)
     try:
         algo, run_dir = train_rllib(args)

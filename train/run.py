@@ -22,7 +22,7 @@ from tether_env import DEFAULT_ENV_ID
 
 from . import bc
 from .callbacks import callbacks, save_stats
-from .config import check_provenance, load_hyperparams, schedule, split
+from .config import SCHEDULE_KEYS, check_provenance, load_hyperparams, schedule, split
 from .envs import freeze_obs_stats, make_train_env
 from .rundir import (
     MODEL_FILE,
@@ -43,7 +43,6 @@ ALGO_CLASSES = {
     "bc_ppo": PPO,
     "bc_sac": SAC,
 }
-SCHEDULE_KEYS = ("learning_rate", "clip_range", "clip_range_vf")
 DEFAULTS = {
     "n_envs": 16,
     "policy": "MlpPolicy",
@@ -101,7 +100,7 @@ def build_model(config: dict, env, run_dir: Path):
     algo_kwargs = dict(algo_kwargs)
     for key in SCHEDULE_KEYS:
         if key in algo_kwargs:
-            algo_kwargs[key] = schedule(algo_kwargs[key])
+            algo_kwargs[key] = schedule(algo_kwargs[key], key)
     noise_std = algo_kwargs.pop("action_noise_std", None)
     if noise_std:
         dim = env.action_space.shape[0]
