@@ -40,3 +40,21 @@ def test_evaluate_scores_on_the_checkpoint_env_unless_env_is_given(rllib_run_dir
     assert train.rllib.main(["--evaluate", checkpoint, "-v", "0"]) == 0
     assert train.rllib.main(["--evaluate", checkpoint, "--env", "tether_env/Deploy-v1"]) == 0
     assert calls == ["tether_env/Retrieve-v1", "tether_env/Deploy-v1"]
+
+
+def test_training_defaults_to_the_package_default_env(monkeypatch, tmp_path):
+    from tether_env import DEFAULT_ENV_ID
+
+    seen = []
+
+    class Stopped:
+        def stop(self):
+            pass
+
+    monkeypatch.setattr(train.rllib, "report", lambda *a: None)
+    monkeypatch.setattr("train.sweep.init_ray", lambda *a: "none")
+    monkeypatch.setattr(
+        train.rllib, "train_rllib", lambda args: (seen.append(args.env), (Stopped(), tmp_path))[1]
+    )
+    assert train.rllib.main(["--episodes", "0", "-v", "0"]) == 0
+    assert seen == [DEFAULT_ENV_ID]
