@@ -3,6 +3,7 @@ seeds (measured, not shape checks); bad names and corrupt files give errors list
 
 from __future__ import annotations
 
+import functools
 import shutil
 
 import numpy as np
@@ -18,12 +19,11 @@ from agents import (
 from agents.pretrained import pretrained_path
 from tether_env.benchmark import TEST_SEED, run_episodes, summarize
 
-ENVS = ("tether_env/Deploy-v0", "tether_env/Retrieve-v0")
-EPISODES = 20
 SHIPPED = available_pretrained()
 
 
 REQUIRED = {
+    "tether_env/Deploy-v2": {"ppo"},  # the main job's agent
     "tether_env/Deploy-v1": {"ppo"},
     "tether_env/Deploy-v0": {"bc_ppo", "bc_sac", "residual_ppo"},
     "tether_env/Retrieve-v0": {"bc_ppo", "bc_sac", "residual_ppo"},
@@ -86,26 +86,32 @@ def test_an_agent_refuses_another_task_of_the_same_shapes():
         agent.check_env(stiff)
 
 
-# How far below the damper (on the same TEST_SEED episodes) each kind of agent may fall: the
-# residual and behaviour-cloned agents start from the damper; the from-scratch PPO on Deploy-v1
-# reached 90 % held out against the damper's 100 % (docs/results.md).
-DAMPER_MARGIN = {"residual_ppo": 0.1, "bc_ppo": 0.15, "bc_sac": 0.15, "ppo": 0.25}
+# The agents are scored on fresh scenarios (TEST_SEED + i, never seen in training or in their
+# held-out record) and must succeed as often as their shipped record (200 held-out episodes,
+# results.json) says, within binomial noise: at least the RECORD_QUANTILE quantile of
+# Binomial(n, p), p = (successes + 1/2) / (episodes + 1) of the record (so a 200/200 record
+# still allows a rare failure). Measured on 100 episodes, 2026-12-18: Deploy-v2 ppo 93 (bound
+# 83), Deploy-v1 ppo 92 (80), Retrieve-v0 bc_ppo 89 / bc_sac 87 (77), residual_ppo 93 (88),
+# Deploy-v0 agents 100 (97). The former check (within 0.25 of the damper on 20 episodes) passed
+# an agent that lost 5 of 20 episodes to the damper.
+RECORD_QUANTILE = 1e-3
+EPISODES = 100  # every shipped agent (slow suite)
+FAST_EPISODES = 30  # the main job's agent (default suite)
+MAIN_AGENT = ("tether_env/Deploy-v2", "ppo")
 
 
-@pytest.fixture(scope="module")
-def baseline_summaries():
+@functools.cache
+def baseline_episodes(env_id: str, n: int) -> dict:
+    """Sine law and damper episodes on the agents' test seeds (computed once per env and n)."""
     import gymnasium as gym
 
     from agents import ShapingDamperPolicy
 
-    out = {}
-    for env_id in sorted({env for env, _ in SHIPPED}):
-        env = gym.make(env_id).unwrapped
-        out[env_id] = {}
-        for name, cls in (("sine", SineLawPolicy), ("damper", ShapingDamperPolicy)):
-            episodes, _ = run_episodes(env_id, cls(env), EPISODES, TEST_SEED, trace=False)
-            out[env_id][name] = {**summarize(episodes), "slack_episodes": _slack_episodes(episodes)}
-    return out
+    env = gym.make(env_id).unwrapped
+    return {
+        name: run_episodes(env_id, cls(env), n, TEST_SEED, trace=False)[0]
+        for name, cls in (("sine", SineLawPolicy), ("damper", ShapingDamperPolicy))
+    }
 
 
 def _slack_episodes(episodes) -> float:
@@ -113,24 +119,64 @@ def _slack_episodes(episodes) -> float:
     return float(np.mean([e["termination_reason"] == "slack" for e in episodes]))
 
 
-@pytest.mark.parametrize(("env_id", "algo"), SHIPPED)
-def test_shipped_agent_beats_the_sine_law_and_stays_near_the_damper(
-    env_id, algo, baseline_summaries
-):
+def least_successes(record: dict, n: int) -> int:
+    """The fewest successes in ``n`` fresh episodes that the agent's record allows."""
+    from scipy.stats import binom
+
+    k, m = record["success_rate"] * record["episodes"], record["episodes"]
+    return int(binom.ppf(RECORD_QUANTILE, n, (k + 0.5) / (m + 1)))
+
+
+def check_agent(env_id: str, algo: str, n: int) -> None:
     agent = load_pretrained(env_id, algo)
     assert agent.env_id == env_id
-    episodes, _ = run_episodes(env_id, agent, EPISODES, TEST_SEED, trace=False)
+    episodes, _ = run_episodes(env_id, agent, n, TEST_SEED, trace=False)
     ours = summarize(episodes)
-    sine, damper = baseline_summaries[env_id]["sine"], baseline_summaries[env_id]["damper"]
+    base = baseline_episodes(env_id, n)
+    sine = summarize(base["sine"])
     assert ours["success_rate"] > sine["success_rate"] + 0.5, (ours, sine)
     assert ours["return_mean"] > sine["return_mean"], (ours, sine)
     if not env_id.endswith("-v1"):  # v0 and v2 run on through slack
         assert ours["slack_fraction_mean"] < sine["slack_fraction_mean"]
     else:  # v1 stops at the first slack substep, so the slack fraction of the steps run is
         # ~0.04 for the sine law however early it fails: compare how many episodes go slack
-        assert _slack_episodes(episodes) < sine["slack_episodes"] - 0.5
+        assert _slack_episodes(episodes) < _slack_episodes(base["sine"]) - 0.5
     assert ours["ripple_median"] < sine["ripple_median"]
-    assert ours["success_rate"] >= damper["success_rate"] - DAMPER_MARGIN[algo], (ours, damper)
+    successes = sum(bool(e["is_success"]) for e in episodes)
+    record = agent.results["summary"]
+    bound = least_successes(record, n)
+    paired = [
+        (bool(a["is_success"]), bool(d["is_success"]))
+        for a, d in zip(episodes, base["damper"], strict=True)
+    ]
+    lost = sum(d and not a for a, d in paired)
+    won = sum(a and not d for a, d in paired)
+    assert successes >= bound, (
+        f"{env_id} {algo}: {successes}/{n} successes, below the {bound} its record "
+        f"({record['success_rate']:.3f} on {record['episodes']} held-out episodes) "
+        f"allows; against the damper on the same seeds it lost {lost} and won {won}"
+    )
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize(("env_id", "algo"), SHIPPED)
+def test_every_shipped_agent_beats_the_sine_law_and_matches_its_record(env_id, algo):
+    check_agent(env_id, algo, EPISODES)
+
+
+def test_the_main_agent_beats_the_sine_law_and_matches_its_record():
+    """The fast representative: the main job's shipped agent on fewer fresh episodes."""
+    assert MAIN_AGENT in SHIPPED
+    check_agent(*MAIN_AGENT, FAST_EPISODES)
+
+
+def test_the_record_bound_rejects_an_agent_that_loses_a_quarter():
+    """What the bound buys: the former 0.25 margin let a 75 % agent pass against a 100 % damper;
+    a record of 91.5 % on 200 episodes does not."""
+    record = {"success_rate": 0.915, "episodes": 200}
+    assert least_successes(record, EPISODES) > 0.75 * EPISODES
+    assert least_successes(record, FAST_EPISODES) > 0.7 * FAST_EPISODES
+    assert least_successes({"success_rate": 1.0, "episodes": 200}, EPISODES) >= 97
 
 
 def test_predict_takes_raw_observations_single_and_batched():

@@ -6,6 +6,7 @@ import numpy as np
 import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
+from hypothesis.extra import numpy as hnp
 
 from tether_env.envs import core
 
@@ -71,9 +72,10 @@ def test_nominal_removes_perturbations(deploy_env):
     stiff=st.floats(3e5, 1e8),
     mu1=st.floats(0.25, 0.45),
     spin_err=st.floats(-0.2, 0.2),
+    data=st.data(),
 )
 def test_fuzzed_valid_options_give_finite_observations(
-    deploy_env, spin, tau, ecc, tilt, eta_rate, stiff, mu1, spin_err
+    deploy_env, spin, tau, ecc, tilt, eta_rate, stiff, mu1, spin_err, data
 ):
     options = {
         "spin_rate": spin,
@@ -91,8 +93,18 @@ def test_fuzzed_valid_options_give_finite_observations(
         assert "critical" in str(exc)
         return
     assert np.all(np.isfinite(obs))
-    for _ in range(5):
-        obs, reward, term, trunc, info = deploy_env.step(deploy_env.action_space.sample())
+    space = deploy_env.action_space
+    # the actions are hypothesis data too (bounds included), so a failure replays and shrinks
+    actions = data.draw(
+        hnp.arrays(
+            space.dtype,
+            (5, *space.shape),
+            elements=st.floats(float(space.low.min()), float(space.high.max()), width=32),
+        ),
+        label="actions",
+    )
+    for action in actions:
+        obs, reward, term, trunc, info = deploy_env.step(action)
         assert np.all(np.isfinite(obs)) and np.isfinite(reward)
         if term:
             assert info["termination_reason"]

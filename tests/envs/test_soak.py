@@ -53,7 +53,16 @@ def test_resident_size_resolves_the_growth_limit():
     assert grown >= size - 2 * page, grown
 
 
-@pytest.mark.parametrize("env_id", ALL_IDS)
+# The default suite soaks the current task (a step soak) and a v1 id (a reset soak), the two
+# cheapest (~1.5 s each on a loaded core); every id soaks in the slow suite.
+FAST_SOAK_IDS = ("tether_env/Deploy-v2", "tether_env/Deploy-v1")
+SOAK_IDS = [
+    env_id if env_id in FAST_SOAK_IDS else pytest.param(env_id, marks=pytest.mark.slow)
+    for env_id in ALL_IDS
+]
+
+
+@pytest.mark.parametrize("env_id", SOAK_IDS)
 def test_random_action_soak(env_id):
     env = gym.make(env_id)
     task = env.unwrapped.task

@@ -45,8 +45,15 @@ def _pair(env_id, mode, n=3, **kwargs):
     return native, sync
 
 
+# The current task in both autoreset modes in the default suite; the frozen ids in the slow one
+# (their bit-identity is also held by the golden records).
+EQUIVALENCE_IDS = ["tether_env/Deploy-v2"] + [
+    pytest.param(i, marks=pytest.mark.slow) for i in SOFT_IDS
+]
+
+
 @pytest.mark.parametrize("mode", sorted(MODES))
-@pytest.mark.parametrize("env_id", SOFT_IDS + ("tether_env/Deploy-v2",))
+@pytest.mark.parametrize("env_id", EQUIVALENCE_IDS)
 def test_vector_env_equals_sync_vector_env_of_single_envs(env_id, mode):
     native, sync = _pair(env_id, mode, **SHORT)
     (a, ia), (b, ib) = native.reset(seed=40, options=OPTIONS), sync.reset(seed=40, options=OPTIONS)

@@ -324,7 +324,9 @@ def test_the_first_episodes_of_a_run_follow_the_curriculum(tmp_path):
     from train.run import build_model
 
     class Record(BaseCallback):
-        taus: list = []
+        def __init__(self) -> None:
+            super().__init__()
+            self.taus: list = []  # per instance: a class-level list would outlive the test
 
         def _on_training_start(self) -> None:
             from agents.baselines import OBS_TAU, TAU_SCALE
@@ -340,6 +342,8 @@ def test_the_first_episodes_of_a_run_follow_the_curriculum(tmp_path):
     config = {"env_id": "tether_env/Retrieve-v1", "algo": "ppo", "seed": 0, "hyperparams": hp}
     env = make_train_env(config["env_id"], 4, 0, split(hp)[0], None)
     model = build_model(config, env, tmp_path)
-    model.learn(128, callback=CallbackList([callbacks(config, env, tmp_path), Record()]))
-    taus = Record.taus[0]
+    record = Record()
+    model.learn(128, callback=CallbackList([callbacks(config, env, tmp_path), record]))
+    assert len(record.taus) == 1
+    taus = record.taus[0]
     assert taus.shape == (4,) and np.all((taus >= 6.0) & (taus <= 8.0)), taus

@@ -8,8 +8,16 @@ from train.homotopy import PathPoint, path_returns, rise_report, table
 ALPHAS = (0.0, 0.2, 0.4, 0.6, 0.8, 1.0)
 
 
-@pytest.mark.parametrize("env_id", ["tether_env/Deploy-v2", "tether_env/Retrieve-v2"])
-@pytest.mark.parametrize("path", ["smooth", "damper"])
+# Every path row of the table runs in the slow suite; the default suite keeps one.
+PATH_ROWS = [
+    ("smooth", "tether_env/Deploy-v2"),
+    pytest.param("damper", "tether_env/Deploy-v2", marks=pytest.mark.slow),
+    pytest.param("smooth", "tether_env/Retrieve-v2", marks=pytest.mark.slow),
+    pytest.param("damper", "tether_env/Retrieve-v2", marks=pytest.mark.slow),
+]
+
+
+@pytest.mark.parametrize(("path", "env_id"), PATH_ROWS)
 def test_the_v2_return_rises_along_the_path_from_the_zero_action(env_id, path):
     points = path_returns(env_id, path, ALPHAS, episodes=24)
     monotone, graded, total = rise_report(points, min_step_share=0.005, upto=0.6)
