@@ -118,8 +118,14 @@ def build_model(config: dict, env, run_dir: Path):
     )
 
 
-def train(spec: RunSpec, resume: str | None = None, argv: list[str] | None = None) -> Path:
-    """Train a run, or resume an interrupted one up to its budget; returns its directory."""
+def train(
+    spec: RunSpec,
+    resume: str | None = None,
+    argv: list[str] | None = None,
+    extra_callbacks: tuple = (),
+) -> Path:
+    """Train a run, or resume an interrupted one up to its budget; returns its directory.
+    ``extra_callbacks`` (SB3 callbacks) run after the run's own, e.g. the sweep's Tune report."""
     th.set_num_threads(1)
     if resume:
         run_dir = Path(resume)
@@ -169,7 +175,10 @@ def train(spec: RunSpec, resume: str | None = None, argv: list[str] | None = Non
     lines = spec.progress_bar and not bar
     model.learn(
         hp["n_timesteps"] - model.num_timesteps,  # counted on from the checkpoint when resuming
-        callback=callbacks(config, env, run_dir, lines, resumed_at=model.num_timesteps),
+        callback=[
+            callbacks(config, env, run_dir, lines, resumed_at=model.num_timesteps),
+            *extra_callbacks,
+        ],
         progress_bar=bar,
         reset_num_timesteps=not resume,
         tb_log_name=config["algo"],

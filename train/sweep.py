@@ -5,11 +5,14 @@
     python -m train.sweep --resume runs/sweeps/ppo_deploy   # finish an interrupted sweep
 
 ``NAME`` is ``train/sweeps/NAME.yml`` or a path to such a file. Each trial is one
-:func:`train.run.train` training with its usual run directory (``OUT/runs/TRIAL_ID``); the sweep
-ranks the trials by the success rate of their last EvalCallback evaluation, then by its mean
-return, and writes ``OUT/results.md`` and ``OUT/results.json`` (default OUT:
-``runs/sweeps/NAME``). Ray Tune's own state lives in OUT as well, so ``--resume OUT`` restores it
-(finished trials are kept; interrupted and failed ones run again from scratch).
+:func:`train.run.train` training with its usual run directory (``OUT/runs/TRIAL_ID``). A trial
+reports to Ray Tune at every EvalCallback evaluation (success rate, mean return, env step) with
+a checkpoint (the model and its VecNormalize statistics), so a scheduler (``scheduler: asha``)
+can stop weak trials early, and a failed or interrupted trial restarts from its last
+evaluation (``max_failures`` retries, ``--resume OUT``). The results come from Tune's
+``ResultGrid``: configurations are ranked by their mean success over seeds, then mean return,
+with the spread (min, max, seeds); every trial is listed below them. ``OUT/results.md`` and
+``OUT/results.json`` (default OUT: ``runs/sweeps/NAME``); Tune's own state lives in OUT too.
 
 Sweep file keys (``train/sweeps/ppo_deploy.yml`` is an example):
 
@@ -24,7 +27,14 @@ Sweep file keys (``train/sweeps/ppo_deploy.yml`` is an example):
 * ``cpus_per_trial`` (default 1): Ray resources of a trial, and its numba, OpenMP and torch
   thread count, so concurrent trials do not fight over the cores;
 * ``report``: also run the 200-episode held-out report in every run directory (default false:
-  the sweep compares on the EvalCallback seeds; evaluate the winner with ``train.evaluate``).
+  the sweep compares on the EvalCallback seeds; evaluate the winner with ``train.evaluate``);
+* ``scheduler`` (default none: every trial runs its budget): ``{name: asha, metric: return,
+  grace_period: STEPS, reduction_factor: 2}``, Tune's ASHA on the EvalCallback reports, in env
+  steps (``metric``: ``return`` or ``success``; ``grace_period``: the first rung, at least one
+  ``eval_freq``); a stopped trial keeps its run directory without ``model.zip``;
+* ``max_failures`` (default 1): how often Tune restarts a failed trial (from its last
+  checkpoint; a trial that failed before its first evaluation starts afresh, and the failed
+  attempt's directory is kept as ``TRIAL_ID.failedK``).
 """
 
 from __future__ import annotations
@@ -34,7 +44,7 @@ import copy
 import json
 import math
 import os
-import shutil
+import tempfile
 import time
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
@@ -42,12 +52,15 @@ from typing import Any
 
 import numpy as np
 import yaml
+from stable_baselines3.common.callbacks import BaseCallback, CallbackList, EvalCallback
 
 import tether_env
 from tether_env import DEFAULT_ENV_ID
 
+from .callbacks import save_stats
 from .config import ALGOS, load_hyperparams, to_yaml
 from .run import RunSpec, train
+from .rundir import MODEL_FILE, stats_for
 from .seeds import check_train_seed
 from .tables import markdown_table
 
@@ -55,8 +68,13 @@ SWEEPS_DIR = Path(__file__).parent / "sweeps"
 SWEEP_FILE, RESULTS_MD, RESULTS_JSON = "sweep.yml", "results.md", "results.json"
 TRIAL_HYPERPARAMS = "sweep_trial.yml"
 SAMPLERS = ("grid", "choice", "uniform", "loguniform", "randint")
+CHECKPOINT_META = "tune_report.json"  # the metrics reported with a Tune checkpoint
 THREAD_VARS = ("NUMBA_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS")
 METRICS = ("success", "return", "eval_timesteps", "timesteps", "train_wall_s", "trial_wall_s")
+SCHEDULERS = ("asha",)
+SCHEDULER_METRICS = ("return", "success")
+ASHA_KEYS = {"name", "metric", "grace_period", "reduction_factor"}
+TIME_ATTR = "eval_timesteps"  # the schedulers' clock: env steps at the reported evaluation
 
 
 @dataclass
@@ -74,6 +92,8 @@ class SweepSpec:
     num_samples: int = 1
     cpus_per_trial: int = 1
     report: bool = False
+    scheduler: dict | None = None
+    max_failures: int = 1
 
     def __post_init__(self) -> None:
         if self.env_id not in tether_env.ENV_IDS:
@@ -87,18 +107,73 @@ class SweepSpec:
             raise ValueError(f"sweep {self.name!r}: seeds must be a non-empty list of integers")
         for seed in self.seeds:
             check_train_seed(seed)
-        for name, value in (
-            ("num_samples", self.num_samples),
-            ("cpus_per_trial", self.cpus_per_trial),
+        for name, value, least in (
+            ("num_samples", self.num_samples, 1),
+            ("cpus_per_trial", self.cpus_per_trial, 1),
+            ("max_failures", self.max_failures, 0),
         ):
-            if not isinstance(value, int) or value < 1:
+            if not isinstance(value, int) or isinstance(value, bool) or value < least:
                 raise ValueError(
-                    f"sweep {self.name!r}: {name} must be an integer >= 1, got {value!r}"
+                    f"sweep {self.name!r}: {name} must be an integer >= {least}, got {value!r}"
                 )
+        check_scheduler(self.name, self.scheduler)
         if self.config is not None:
             self.config = str(Path(self.config).resolve())
         for key, value in self.space.items():
             sampler(key, value)  # validates
+
+
+def check_scheduler(name: str, scheduler: dict | None) -> None:
+    """Validate a sweep's ``scheduler`` entry (see the module docstring)."""
+    if scheduler is None:
+        return
+    where = f"sweep {name!r}: scheduler"
+    if not isinstance(scheduler, dict) or scheduler.get("name") not in SCHEDULERS:
+        raise ValueError(
+            f"{where} must be a mapping with name one of {list(SCHEDULERS)}, got {scheduler!r}"
+        )
+    unknown = set(scheduler) - ASHA_KEYS
+    if unknown:
+        raise ValueError(f"{where}: unknown keys {sorted(unknown)}; valid: {sorted(ASHA_KEYS)}")
+    metric = scheduler.get("metric", "return")
+    if metric not in SCHEDULER_METRICS:
+        raise ValueError(f"{where}.metric must be one of {list(SCHEDULER_METRICS)}, got {metric!r}")
+    grace = scheduler.get("grace_period")
+    if not isinstance(grace, int) or isinstance(grace, bool) or grace < 1:
+        raise ValueError(f"{where}.grace_period must be an integer >= 1 env step, got {grace!r}")
+    factor = scheduler.get("reduction_factor", 2)
+    if not isinstance(factor, (int, float)) or isinstance(factor, bool) or not factor > 1:
+        raise ValueError(f"{where}.reduction_factor must be a number > 1, got {factor!r}")
+
+
+def make_scheduler(spec: SweepSpec, budget: int):
+    """Tune's scheduler of the sweep (None: FIFO, every trial runs its budget)."""
+    if spec.scheduler is None:
+        return None
+    from ray.tune.schedulers import ASHAScheduler
+
+    if spec.scheduler["grace_period"] > budget:
+        raise ValueError(
+            f"sweep {spec.name!r}: scheduler.grace_period {spec.scheduler['grace_period']} "
+            f"exceeds the trials' budget of {budget} env steps"
+        )
+    return ASHAScheduler(
+        time_attr=TIME_ATTR,
+        metric=spec.scheduler.get("metric", "return"),
+        mode="max",
+        # ASHA stops every trial whose clock reaches max_t; one step past the budget lets a trial
+        # that survives every rung finish (save its model, report "final") on its own
+        max_t=budget + 1,
+        grace_period=spec.scheduler["grace_period"],
+        reduction_factor=spec.scheduler.get("reduction_factor", 2),
+    )
+
+
+def trial_budget(spec: SweepSpec) -> int:
+    """Env steps per trial: the sweep's ``timesteps``, else the base config's ``n_timesteps``."""
+    if spec.timesteps is not None:
+        return int(spec.timesteps)
+    return int(load_hyperparams(spec.algo, spec.env_id, spec.config)["n_timesteps"])
 
 
 def sweep_path(name: str) -> Path:
@@ -208,87 +283,233 @@ def set_threads(threads: int) -> None:
     numba.set_num_threads(min(threads, numba.config.NUMBA_NUM_THREADS))
 
 
+def evaluation_metrics(timesteps, results, successes) -> dict:
+    """Success rate, mean return and env step of the last of EvalCallback's evaluations (its
+    lists, or the arrays of its ``evaluations.npz``)."""
+    return {
+        "success": float(np.mean(successes[-1])) if len(successes) else math.nan,
+        "return": float(np.mean(results[-1])),
+        TIME_ATTR: int(timesteps[-1]),
+    }
+
+
+def find_evaluator(callback) -> EvalCallback:
+    """The EvalCallback in a (nested) callback list."""
+    if isinstance(callback, EvalCallback):
+        return callback
+    for child in getattr(callback, "callbacks", ()):
+        found = find_evaluator(child) if isinstance(child, (CallbackList, EvalCallback)) else None
+        if found is not None:
+            return found
+    return None
+
+
+class TuneReport(BaseCallback):
+    """Report each EvalCallback evaluation of a trial to Tune, with a checkpoint of the model
+    and its VecNormalize statistics at that step (what a restarted trial goes on from)."""
+
+    def __init__(self, report, run_dir: Path) -> None:
+        super().__init__()
+        self.report, self.run_dir = report, run_dir
+        self.evaluator: EvalCallback | None = None
+        self.reported = 0
+
+    def _on_training_start(self) -> None:
+        # learn()'s own CallbackList (the run's callbacks and this one) is in its locals
+        self.evaluator = find_evaluator(self.locals["callback"])
+        if self.evaluator is None:
+            raise RuntimeError("TuneReport needs the run's EvalCallback in the same learn() call")
+        self.reported = len(self.evaluator.evaluations_timesteps)  # a resume's earlier ones
+
+    def _on_step(self) -> bool:
+        evaluator = self.evaluator
+        if len(evaluator.evaluations_timesteps) > self.reported:
+            self.reported = len(evaluator.evaluations_timesteps)
+            metrics = evaluation_metrics(
+                evaluator.evaluations_timesteps,
+                evaluator.evaluations_results,
+                evaluator.evaluations_successes,
+            )
+            metrics.update(
+                timesteps=int(self.num_timesteps), final=False, run_dir=str(self.run_dir)
+            )
+            with tempfile.TemporaryDirectory() as tmp:
+                self.model.save(Path(tmp) / MODEL_FILE)
+                save_stats(self.training_env, Path(tmp))
+                self.report(metrics, Path(tmp))
+        return True
+
+
+def restore_checkpoint(checkpoint_dir: Path, run_dir: Path) -> int:
+    """Put a trial's Tune checkpoint into its run directory as the run's newest checkpoint (so
+    ``train(resume=run_dir)`` goes on from it); returns its env steps."""
+    steps = int(json.loads((checkpoint_dir / CHECKPOINT_META).read_text())["timesteps"])
+    model = run_dir / "checkpoints" / f"model_{steps}_steps.zip"
+    model.parent.mkdir(parents=True, exist_ok=True)
+    model.write_bytes((checkpoint_dir / MODEL_FILE).read_bytes())
+    stats = checkpoint_dir / "vecnormalize.pkl"
+    if stats.is_file():
+        stats_for(model).with_suffix(".pkl").write_bytes(stats.read_bytes())
+    return steps
+
+
+def set_aside(run_dir: Path) -> Path:
+    """Move a failed attempt's run directory to ``NAME.failedK`` (its logs are kept)."""
+    k = 1
+    while (target := run_dir.with_name(f"{run_dir.name}.failed{k}")).exists():
+        k += 1
+    run_dir.rename(target)
+    return target
+
+
 def run_trial(config: dict) -> None:
-    """Tune trainable: one ``train.run`` training, reported once when it ends."""
+    """Tune trainable: one ``train.run`` training, reported at every evaluation and at its end."""
     from ray import tune
 
+    def report(metrics: dict, checkpoint_dir: Path | None = None) -> None:
+        if checkpoint_dir is None:
+            tune.report(metrics)
+            return
+        (checkpoint_dir / CHECKPOINT_META).write_text(json.dumps(metrics))
+        tune.report(metrics, checkpoint=tune.Checkpoint.from_directory(str(checkpoint_dir)))
+
+    checkpoint = tune.get_checkpoint()
+    if checkpoint is None:
+        trial(config, tune.get_context().get_trial_id(), None, report)
+    else:
+        with checkpoint.as_directory() as path:
+            trial(config, tune.get_context().get_trial_id(), Path(path), report)
+
+
+def trial(config: dict, trial_id: str, checkpoint_dir: Path | None, report) -> Path:
+    """One trial (see :func:`run_trial`): a fresh run, or a resume from ``checkpoint_dir`` (the
+    trial's last Tune checkpoint); ``report(metrics, checkpoint_dir=None)`` reports to Tune."""
     sweep, seed = config["sweep"], int(config["seed"])
     set_threads(sweep["cpus_per_trial"])
-    run_dir = Path(sweep["run_root"]) / f"{tune.get_context().get_trial_id()}_s{seed}"
-    if run_dir.exists() and not (run_dir / "model.zip").is_file():
-        shutil.rmtree(run_dir)  # an interrupted attempt: start this trial again from scratch
-    if not (run_dir / "model.zip").is_file():
-        run_dir.mkdir(parents=True)
-        hp_file = run_dir / TRIAL_HYPERPARAMS
-        trial_config = {"env_id": sweep["env_id"], "algo": sweep["algo"]}
-        trial_config["hyperparams"] = trial_hyperparams(sweep, config["params"])
-        hp_file.write_text(to_yaml(trial_config))
+    run_dir = Path(sweep["run_root"]) / f"{trial_id}_s{seed}"
+    if not (run_dir / MODEL_FILE).is_file():
+        start = time.time()
+        resumable = checkpoint_dir is not None and (run_dir / "config.yml").is_file()
+        if not resumable and run_dir.exists():
+            set_aside(run_dir)  # failed before its first evaluation: nothing to go on from
+        if resumable:
+            restore_checkpoint(checkpoint_dir, run_dir)
+        else:
+            run_dir.mkdir(parents=True)
+            trial_config = {"env_id": sweep["env_id"], "algo": sweep["algo"]}
+            trial_config["hyperparams"] = trial_hyperparams(sweep, config["params"])
+            (run_dir / TRIAL_HYPERPARAMS).write_text(to_yaml(trial_config))
         spec = RunSpec(
             env_id=sweep["env_id"],
             algo=sweep["algo"],
-            timesteps=sweep["timesteps"],
+            timesteps=None if resumable else sweep["timesteps"],
             seed=seed,
             n_envs=sweep["n_envs"],
-            config_file=str(hp_file),
+            config_file=str(run_dir / TRIAL_HYPERPARAMS),
             out=str(run_dir),
             progress_bar=False,
             report=sweep["report"],
             verbose=0,
         )
-        start = time.time()
-        train(spec, argv=trial_argv(sweep, seed, hp_file, run_dir))
+        argv = trial_argv(sweep, seed, run_dir / TRIAL_HYPERPARAMS, run_dir)
+        if resumable:
+            argv = ["--resume", str(run_dir), "--no-progress"]
+            argv += [] if sweep["report"] else ["--no-report"]
+        tune_report = TuneReport(report, run_dir)
+        train(
+            spec,
+            resume=str(run_dir) if resumable else None,
+            argv=argv,
+            extra_callbacks=(tune_report,),
+        )
         meta_path = run_dir / "run.json"
         meta = json.loads(meta_path.read_text())
-        meta["trial_wall_s"] = time.time() - start
+        meta["trial_wall_s"] = meta.get("trial_wall_s", 0.0) + time.time() - start
         meta_path.write_text(json.dumps(meta, indent=1))
-    tune.report({**trial_metrics(run_dir), "run_dir": str(run_dir)})
+    report({**trial_metrics(run_dir), "final": True, "run_dir": str(run_dir)})
+    return run_dir
 
 
 def trial_metrics(run_dir: Path) -> dict:
-    """Success rate and mean return of the last EvalCallback evaluation, budget and wall times."""
+    """A finished run's last EvalCallback evaluation (:func:`evaluation_metrics`), its budget and
+    wall times."""
     evals = np.load(run_dir / "evaluations.npz")
     meta = json.loads((run_dir / "run.json").read_text())
-    success = evals["successes"][-1].mean() if "successes" in evals else math.nan
+    successes = evals["successes"] if "successes" in evals else ()
     return {
-        "success": float(success),
-        "return": float(evals["results"][-1].mean()),
-        "eval_timesteps": int(evals["timesteps"][-1]),
+        **evaluation_metrics(evals["timesteps"], evals["results"], successes),
         "timesteps": int(meta["total_timesteps"]),
         "train_wall_s": float(meta["train_wall_s"]),
         "trial_wall_s": float(meta.get("trial_wall_s", math.nan)),
     }
 
 
+def _finite(value: Any) -> float:
+    """A sort key part: the value if it is a finite number, else -inf (failed trials last)."""
+    return value if isinstance(value, (int, float)) and math.isfinite(value) else -math.inf
+
+
 def rank(rows: list[dict]) -> list[dict]:
     """Rows best first: success, then return; failed trials (NaN) last."""
+    return sorted(rows, key=lambda r: (-_finite(r.get("success")), -_finite(r.get("return"))))
 
-    def key(row: dict) -> tuple:
-        success, ret = row.get("success", math.nan), row.get("return", math.nan)
-        return (
-            -(success if math.isfinite(success) else -math.inf),
-            -(ret if math.isfinite(ret) else -math.inf),
-        )
 
-    return sorted(rows, key=key)
+def trial_status(result) -> str:
+    """The trial's status: ok (it ran its budget), stopped (by the scheduler) or its error type."""
+    if result.error is not None:
+        return type(result.error).__name__
+    return "ok" if (result.metrics or {}).get("final") else "stopped"
 
 
 def result_rows(results) -> list[dict]:
-    """One row per trial of a Tune ``ResultGrid``: its parameters, seed, metrics or error."""
+    """One row per trial of a Tune ``ResultGrid``: its parameters, seed, last report, status."""
     rows = []
     for result in results:
+        metrics = result.metrics or {}
         row = {
-            "trial_id": (result.metrics or {}).get("trial_id") or Path(result.path).name,
+            "trial_id": metrics.get("trial_id") or Path(result.path).name,
             "seed": result.config["seed"],
             "params": result.config["params"],
-            **{m: math.nan for m in METRICS},
-            "run_dir": None,
-            "error": None if result.error is None else f"{type(result.error).__name__}",
+            **{m: metrics.get(m, math.nan) for m in METRICS},
+            "run_dir": metrics.get("run_dir"),
+            "status": trial_status(result),
+            "error": None if result.error is None else type(result.error).__name__,
         }
-        for key in (*METRICS, "run_dir"):
-            if key in (result.metrics or {}):
-                row[key] = result.metrics[key]
         rows.append(row)
     return rank(rows)
+
+
+def _spread(values: list[float]) -> dict:
+    finite = [v for v in values if math.isfinite(v)]
+    if not finite:
+        return {"mean": math.nan, "min": math.nan, "max": math.nan}
+    return {"mean": float(np.mean(finite)), "min": min(finite), "max": max(finite)}
+
+
+def config_rows(trials: list[dict]) -> list[dict]:
+    """One row per configuration (its trials over the seeds), best first: mean success over the
+    seeds that reported, then mean return; with min, max and how many seeds reported."""
+    groups: dict[str, list[dict]] = {}
+    for row in trials:
+        groups.setdefault(json.dumps(row["params"], sort_keys=True, default=str), []).append(row)
+    configs = []
+    for rows in groups.values():
+        reported = [r for r in rows if math.isfinite(r["success"]) or math.isfinite(r["return"])]
+        configs.append(
+            {
+                "params": rows[0]["params"],
+                "success": _spread([r["success"] for r in reported]),
+                "return": _spread([r["return"] for r in reported]),
+                "seeds": sorted(r["seed"] for r in rows),
+                "n_reported": len(reported),
+                "at_step": sorted({int(r["eval_timesteps"]) for r in reported}),
+                "trials": [r["trial_id"] for r in sorted(rows, key=lambda r: r["seed"])],
+            }
+        )
+    return sorted(
+        configs,
+        key=lambda c: (-_finite(c["success"]["mean"]), -_finite(c["return"]["mean"])),
+    )
 
 
 def _fmt(value: Any) -> str:
@@ -302,37 +523,63 @@ def _number(value: float, fmt: str) -> str:
     return fmt.format(value) if math.isfinite(value) else "-"
 
 
-def results_table(spec: SweepSpec, rows: list[dict]) -> str:
+def _mean_range(spread: dict, fmt: str, scale: float = 1.0) -> str:
+    if not math.isfinite(spread["mean"]):
+        return "-"
+    mean, low, high = (scale * spread[k] for k in ("mean", "min", "max"))
+    return f"{fmt.format(mean)} [{fmt.format(low)}, {fmt.format(high)}]"
+
+
+def results_table(spec: SweepSpec, configs: list[dict], rows: list[dict]) -> str:
     keys = sorted({k for row in rows for k in row["params"]})
-    header = ["rank", "trial", "seed", *keys, "success (EvalCallback)", "return", "at step"]
-    header += ["steps", "train wall [s]", "trial wall [s]", "status"]
-    cells_of_rows = []
-    for i, row in enumerate(rows, 1):
-        cells = [str(i), row["trial_id"], str(row["seed"])]
-        cells += [_fmt(row["params"].get(k, "")) for k in keys]
+    header = ["rank", *keys, "success, mean [min, max]", "return, mean [min, max]"]
+    header += ["seeds reported", "at step", "trials"]
+    config_cells = []
+    for i, config in enumerate(configs, 1):
+        cells = [str(i), *(_fmt(config["params"].get(k, "")) for k in keys)]
+        cells += [_mean_range(config["success"], "{:.1f} %", 100.0)]
+        cells += [_mean_range(config["return"], "{:.1f}")]
+        cells += [f"{config['n_reported']} of {len(config['seeds'])}"]
+        cells += [", ".join(map(str, config["at_step"])) or "-", ", ".join(config["trials"])]
+        config_cells.append(cells)
+    rank_of = {t: i for i, c in enumerate(configs, 1) for t in c["trials"]}
+    ordered = sorted(rows, key=lambda r: (rank_of[r["trial_id"]], r["seed"]))
+    trial_header = ["config rank", "trial", "seed", "success (EvalCallback)", "return"]
+    trial_header += ["at step", "steps", "train wall [s]", "trial wall [s]", "status"]
+    trial_cells = []
+    for row in ordered:
+        cells = [str(rank_of[row["trial_id"]]), row["trial_id"], str(row["seed"])]
         cells += [_number(100 * row["success"], "{:.1f} %"), _number(row["return"], "{:.1f}")]
         cells += [_number(row["eval_timesteps"], "{}"), _number(row["timesteps"], "{}")]
         cells += [_number(row["train_wall_s"], "{:.0f}"), _number(row["trial_wall_s"], "{:.0f}")]
-        cells.append(row["error"] or "ok")
-        cells_of_rows.append(cells)
+        cells.append(row["status"])
+        trial_cells.append(cells)
+    scheduler = spec.scheduler["name"] if spec.scheduler else "none (every trial runs its budget)"
     lines = [
-        f"### Sweep {spec.name}: {spec.algo} on {spec.env_id}, {len(rows)} trials",
+        f"### Sweep {spec.name}: {spec.algo} on {spec.env_id}, {len(configs)} configurations x "
+        f"{len(spec.seeds)} seeds, scheduler {scheduler}",
         "",
-        markdown_table(header, cells_of_rows),
+        markdown_table(header, config_cells),
         "",
-        "success and return: the run's last EvalCallback evaluation (deterministic policy, the "
-        "run's fixed EvalCallback seeds, see train/seeds.py), at the step shown. Ranked by "
-        "success, then return. Run directories: results.json.",
+        "Configurations ranked by their mean success over the seeds that reported, then mean "
+        "return; [min, max] over those seeds. success and return: each trial's last "
+        "EvalCallback evaluation (deterministic policy, the run's fixed EvalCallback seeds, see "
+        "train/seeds.py), at the step shown (earlier for a trial the scheduler stopped).",
+        "",
+        markdown_table(trial_header, trial_cells),
+        "",
+        "Run directories: results.json.",
         "",
     ]
     return "\n".join(lines)
 
 
 def write_results(out: Path, spec: SweepSpec, rows: list[dict]) -> dict:
-    best = next((r for r in rows if r["error"] is None and math.isfinite(r["success"])), None)
-    summary = {"sweep": asdict(spec), "best": best, "trials": rows}
+    configs = config_rows(rows)
+    best = configs[0] if configs and math.isfinite(configs[0]["success"]["mean"]) else None
+    summary = {"sweep": asdict(spec), "best": best, "configs": configs, "trials": rows}
     (out / RESULTS_JSON).write_text(json.dumps(summary, indent=1, default=str))
-    (out / RESULTS_MD).write_text(results_table(spec, rows))
+    (out / RESULTS_MD).write_text(results_table(spec, configs, rows))
     return summary
 
 
@@ -372,6 +619,10 @@ def run_sweep(
     out.mkdir(parents=True, exist_ok=True)
     (out / SWEEP_FILE).write_text(to_yaml(asdict(spec)))
     trainable = tune.with_resources(run_trial, {"cpu": spec.cpus_per_trial})
+    # the base config is read here only for a scheduler (else inside each trial, as it runs)
+    scheduler = (
+        None if resume or spec.scheduler is None else make_scheduler(spec, trial_budget(spec))
+    )
     mode = init_ray(address, num_cpus, spec.cpus_per_trial)
     if verbose:
         print(f"sweep {spec.name}: {mode}; output in {out}")
@@ -383,10 +634,16 @@ def run_sweep(
                 trainable,
                 param_space=param_space(spec, out / "runs"),
                 tune_config=tune.TuneConfig(
-                    num_samples=spec.num_samples, trial_dirname_creator=lambda t: t.trial_id
+                    num_samples=spec.num_samples,
+                    scheduler=scheduler,
+                    trial_dirname_creator=lambda t: t.trial_id,
                 ),
                 run_config=tune.RunConfig(
-                    name=out.name, storage_path=str(out.parent), verbose=min(verbose, 1)
+                    name=out.name,
+                    storage_path=str(out.parent),
+                    verbose=min(verbose, 1),
+                    failure_config=tune.FailureConfig(max_failures=spec.max_failures),
+                    checkpoint_config=tune.CheckpointConfig(num_to_keep=1),
                 ),
             )
         rows = result_rows(tuner.fit())

@@ -200,13 +200,15 @@ class TetherFormationEnv(gym.Env):
     * the ripple is the strain margin (rho ~ 0.4 leaves a tether near slack); with v1's weight
       0.05 PPO learned no damping on Retrieve-v2 (median ripple 0.37-0.43), with 1 the damper's
       0.034;
-    * the first slack substep charges the success it rules out when it happens: a success bonus
-      at the horizon reaches the first steps discounted by 0.995^900 ~ 0.01;
+    * the first slack substep is charged w_first_slack (100, twice the success bonus of 50 it
+      rules out) when it happens: a success bonus at the horizon reaches the first steps
+      discounted by 0.995^900 ~ 0.01;
     * every per-step cost is at most w_alive per degree (7.2 >= 7.12), and a failure forfeits
       w_alive for every degree not lived and costs w_collapse >= the worst length penalty (190) +
       w_alive + w_first_slack: from any state, surviving scores more than failing at any later
       step, so no penalty is avoided by failing earlier. (An alive credit of w_alive per step would
-      do the same but add a constant ~6,500 to every return; the forfeit keeps returns O(100).)
+      do the same but add a constant ~6,500 to every return; with the forfeit a policy that
+      survives scores minus its costs: held out on Deploy-v2, damper +19.7, sine law -4654.)
     * the length term is potential-based shaping (Ng, Harada & Russell 1999), so it changes no
       optimum: it nets to zero on a failed episode and to - L_final at the horizon, and arrives
       when the offset is made; v1 kept it on failure, so surviving longer with an offset scored
@@ -255,7 +257,8 @@ class TetherFormationEnv(gym.Env):
     ## Version History
     * v2: the v1 bounded terms plus a graded slack duration and depth signal over whole slack
       events (slack no longer ends the episode), the length term as potential-based shaping
-      given back at a failure, success 100, and the breathing rate per unit time. Dynamics,
+      given back at a failure, a one-off first-slack charge (first_slack 100), success 50 as in
+      v1, and the breathing rate per unit time. Dynamics,
       scenarios, action, integration step and success are those of v1.
     * v1: bounded reward with a telescoping length term, termination at the first slack substep,
       breathing-mode observations (strain deviation and rate), ``phase_per_step_rad`` 0.8 (strain

@@ -10,9 +10,9 @@ Per step k (per-step weights per degree of true anomaly):
 with f_slack the fraction of the interval's substeps with a slack tether, d = max(0, -min_j
 min-strain over the interval) / eps_bar the depth of the slack in units of the steady-spin strain
 (0 while taut), d_0 = ``slack_depth_scale``, [first slack] = 1 on the step whose interval holds
-the episode's first slack substep (the success it rules out, charged when it is ruled out: a
-success bonus at the horizon reaches the start of a ~900-step episode discounted by 0.995^900 ~
-0.01), and F_k = Phi_k+1 - Phi_k the length shaping, Phi = -L
+the episode's first slack substep (a one-off charge when the success is ruled out, larger than
+the success bonus itself: a success bonus at the horizon reaches the start of a ~900-step
+episode discounted by 0.995^900 ~ 0.01), and F_k = Phi_k+1 - Phi_k the length shaping, Phi = -L
 (the v1 length potential) and Phi = 0 at a failure terminal. A failure (collapse, out-of-plane,
 length, non-finite) costs w_collapse + w_alive x the degrees left to the horizon (``reward_alive``:
 the most the rest of the episode could have cost); success adds w_success at the horizon.
@@ -36,8 +36,9 @@ Why the graded slack signal cannot be gamed by failing earlier:
   so that is in the bound too: w_collapse >= worst L + w_alive + w_first_slack.)
 * This is v1's alive credit paid the other way round: an alive credit of w_alive per degree would
   add w_alive x the horizon, a constant of the scenario, to every return, and change nothing
-  else (undiscounted); charging the forfeit at failure keeps returns and values O(100) instead
-  of O(w_alive x 1000), so value errors do not swamp the slack signal.
+  else (undiscounted); charging the forfeit at failure removes that constant (O(w_alive x
+  1000)) from every return and value, so value errors do not swamp the slack signal (a good
+  policy's return stays near zero: the damper's is +19.7 held out on Deploy-v2).
 * Potential-based shaping (Ng, Harada & Russell 1999) changes no optimum: the length term only
   moves the final-length penalty to the step at which the offset is made.
 """
