@@ -36,8 +36,10 @@ def section(text: str, heading: str) -> str:
     """The text from ``heading`` to the next heading of the same or a higher level."""
     level = heading.split(" ")[0]
     start = text.index(heading)
-    ends = [m.start() for m in re.finditer(rf"^#{{1,{len(level)}}} ", text[start + 1 :], re.M)]
-    return text[start : start + 1 + ends[0]] if ends else text[start:]
+    body = start + len(heading)
+    depth = len(level) if set(level) == {"#"} else 6  # a bold run-in heading ends at any heading
+    ends = [m.start() for m in re.finditer(rf"^#{{1,{depth}}} ", text[body:], re.M)]
+    return text[start : body + ends[0]] if ends else text[start:]
 
 
 def version_bullets(text: str, pattern: str) -> dict[int, str]:
@@ -71,7 +73,7 @@ def test_the_weights_the_readme_quotes_are_the_task_modules():
 def test_the_defaults_and_version_history_of_the_env_docstring_are_the_task_modules():
     fields = set(RewardWeights.__dataclass_fields__)
     lists = re.findall(
-        r"Defaults \(``RewardWeights.for_version\((\d)\)``\):(.*?)\.\s", ENV_DOC, re.S
+        r"Defaults\s+\(``RewardWeights.for_version\((\d)\)``\):(.*?)\.\s", ENV_DOC, re.S
     )
     assert {int(v) for v, _ in lists} >= {1, 2}
     for version, text in lists:
@@ -99,7 +101,7 @@ def test_every_module_and_script_the_docs_run_exists():
         modules |= set(re.findall(r"python3? -m ([\w.]+)", text))
         scripts |= set(re.findall(r"python3? ((?:benchmarks|scripts)/[\w/]+\.py)", text))
     assert {"train", "train.evaluate", "train.sweep", "train.rllib"} <= modules
-    for module in sorted(modules - EXTERNAL_MODULES):
+    for module in sorted(m for m in modules if m.split(".")[0] not in EXTERNAL_MODULES):
         top = module.split(".")[0]
         assert (ROOT / top).exists(), module
         assert importlib.util.find_spec(module) is not None, f"python -m {module}: no such module"
@@ -108,8 +110,8 @@ def test_every_module_and_script_the_docs_run_exists():
 
 
 def test_the_default_env_everywhere_is_default_env_id():
+    pytest.importorskip("ray.tune")  # the sweep files' search spaces
     import train.evaluate
-    import train.rllib
     from train.run import RunSpec
     from train.sweep import SWEEPS_DIR, SweepSpec, load_sweep
 
@@ -120,7 +122,7 @@ def test_the_default_env_everywhere_is_default_env_id():
     assert claim and int(claim.group(1)) == version
     assert RunSpec().env_id == DEFAULT_ENV_ID
     assert train.evaluate.parser().get_default("env") == DEFAULT_ENV_ID
-    assert "DEFAULT_ENV_ID" in train.rllib.main.__code__.co_names  # its training default
+    # train.rllib's training default: tests/train/test_rllib_cli.py (it needs Ray to run main)
     assert SweepSpec(name="s").env_id == DEFAULT_ENV_ID
     for path in sorted(SWEEPS_DIR.glob("*.yml")):
         assert load_sweep(str(path)).env_id == DEFAULT_ENV_ID, path.name
@@ -221,7 +223,8 @@ def test_resets_are_not_said_to_run_in_python():
 
 def test_the_numba_cache_bullet_is_about_the_cache():
     limitations = section(README, "## Known limitations")
-    bullets = [b for b in re.split(r"\n\* ", limitations) if "on-disk cache" in b]
+    bullets = [" ".join(b.split()) for b in re.split(r"\n\* ", limitations)]
+    bullets = [b for b in bullets if "on-disk cache" in b]
     assert len(bullets) == 1
     assert not re.search(r"\bbc_|residual|agent", bullets[0]), bullets[0]
 
