@@ -263,8 +263,13 @@ def trial_hyperparams(sweep: dict, params: dict) -> dict:
     return hp
 
 
-def trial_argv(sweep: dict, seed: int, config_file: Path, run_dir: Path) -> list[str]:
+def trial_argv(
+    sweep: dict, seed: int, config_file: Path, run_dir: Path, resume: bool = False
+) -> list[str]:
     """The ``python -m train`` command line equivalent to a trial (kept in command.txt)."""
+    if resume:
+        argv = ["--resume", str(run_dir), "--no-progress"]
+        return argv if sweep["report"] else [*argv, "--no-report"]
     argv = ["--env", sweep["env_id"], "--algo", sweep["algo"], "--seed", str(seed)]
     argv += ["--config", str(config_file), "--out", str(run_dir), "--no-progress"]
     if sweep["timesteps"] is not None:
@@ -411,17 +416,9 @@ def trial(config: dict, trial_id: str, checkpoint_dir: Path | None, report) -> P
             report=sweep["report"],
             verbose=0,
         )
-        argv = trial_argv(sweep, seed, run_dir / TRIAL_HYPERPARAMS, run_dir)
-        if resumable:
-            argv = ["--resume", str(run_dir), "--no-progress"]
-            argv += [] if sweep["report"] else ["--no-report"]
-        tune_report = TuneReport(report, run_dir)
-        train(
-            spec,
-            resume=str(run_dir) if resumable else None,
-            argv=argv,
-            extra_callbacks=(tune_report,),
-        )
+        argv = trial_argv(sweep, seed, run_dir / TRIAL_HYPERPARAMS, run_dir, resumable)
+        resume = str(run_dir) if resumable else None
+        train(spec, resume, argv=argv, extra_callbacks=(TuneReport(report, run_dir),))
         meta_path = run_dir / "run.json"
         meta = json.loads(meta_path.read_text())
         meta["trial_wall_s"] = meta.get("trial_wall_s", 0.0) + time.time() - start

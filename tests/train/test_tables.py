@@ -20,7 +20,7 @@ def test_markdown_table_refuses_ragged_rows():
 
 
 def test_sweep_table_shows_failed_trials_as_dashes():
-    from train.sweep import SweepSpec, results_table
+    from train.sweep import SweepSpec, config_rows, results_table
 
     row = {
         "trial_id": "t0",
@@ -32,8 +32,11 @@ def test_sweep_table_shows_failed_trials_as_dashes():
         "timesteps": math.nan,
         "train_wall_s": math.nan,
         "trial_wall_s": math.nan,
+        "status": "RuntimeError",
         "error": "RuntimeError",
     }
-    lines = results_table(SweepSpec(name="s"), [row]).splitlines()
-    assert lines[2].startswith("| rank | trial | seed | learning_rate | success (EvalCallback)")
-    assert lines[4] == "| 1 | t0 | 1 | 0.001 | - | - | - | - | - | - | RuntimeError |"
+    lines = results_table(SweepSpec(name="s"), config_rows([row]), [row]).splitlines()
+    assert lines[2].startswith("| rank | learning_rate | success, mean [min, max] |")
+    assert lines[4] == "| 1 | 0.001 | - | - | 0 of 1 | - | t0 |"  # no seed reported
+    trials = lines.index(next(line for line in lines if line.startswith("| config rank")))
+    assert lines[trials + 2] == "| 1 | t0 | 1 | - | - | - | - | - | - | RuntimeError |"
