@@ -170,6 +170,9 @@ def test_the_seed_tables_in_the_docs_are_the_one_in_train_seeds():
     assert seeds != list(range(7, 11))
     for name, text in TEXTS.items():
         assert not re.search(r"S \.\. S\+K-1", text), name
+    seeds_section = " ".join(section(README, "## Seeds").split())
+    for constant in ("TRAIN_SEED_LIMIT", "EVAL_CALLBACK_SEED", "HELD_OUT_SEED", "TEST_SEED"):
+        assert f"{getattr(train.seeds, constant):,}" in seeds_section, constant
 
 
 def held_out_returns() -> dict[str, float]:
