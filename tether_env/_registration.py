@@ -25,13 +25,11 @@ TASKS = {
 }
 # Every version has the same dynamics, scenarios, action and success; the reward, termination and
 # observations are the version's (``tether_env.envs.tasks``; the env docstring's Version History).
-# Released versions stay registered unchanged so their results reproduce; each pins its version and
-# integration step rather than taking the class defaults (the newest version).
-VERSION_KWARGS = {
-    2: {"version": 2, "phase_per_step_rad": 0.8},
-    1: {"version": 1, "phase_per_step_rad": 0.8},
-    0: {"version": 0, "phase_per_step_rad": 0.5},
-}
+# Released versions stay registered unchanged so their results reproduce: each id names its
+# version, and the env takes every value the id does not set from that version's module
+# (``TASK_CONSTANTS``, ``DEFAULT_WEIGHTS``: ``TaskConfig.for_version``), never from a class
+# default. (The modules are not imported here: ``import tether_env`` stays light.)
+VERSION_KWARGS = {version: {"version": version} for version in (2, 1, 0)}
 ENV_KWARGS = {
     f"tether_env/{name}-v{version}": {**kwargs, **extra}
     for version, extra in VERSION_KWARGS.items()

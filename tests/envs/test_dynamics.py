@@ -7,7 +7,7 @@ import pytest
 from tests.envs.info_checks import assert_info_equal
 from tether_env.analysis import spin_rate_after_length_change
 from tether_env.envs import core
-from tether_env.envs.batch import initial_state
+from tether_env.envs.reset import initial_state
 from tether_env.physics import SineLaw, simulate
 from tether_env.physics.orbit import anomaly_rate
 

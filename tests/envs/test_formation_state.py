@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 import tether_env  # noqa: F401
-from tether_env.envs.batch import initial_state
+from tether_env.envs.reset import initial_state
 from tether_env.physics import SineLaw, simulate
 
 ENV_ID = "tether_env/Deploy-v0"

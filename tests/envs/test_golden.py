@@ -9,6 +9,8 @@ every info key, bit for bit (numbers as float64 bit patterns, so -0.0 != 0.0 and
 
 from __future__ import annotations
 
+import functools
+
 import numpy as np
 import pytest
 
@@ -17,8 +19,9 @@ from tests.envs.golden import record as golden
 CASES = golden.cases()
 
 
-@pytest.fixture(scope="module")
-def records():
+@functools.cache
+def load_records() -> dict[str, dict[str, dict[str, np.ndarray]]]:
+    """case name -> key -> {"steps", "values"} of the golden records."""
     with np.load(golden.RECORDS) as data:
         out: dict[str, dict[str, dict[str, np.ndarray]]] = {}
         for name in data.files:
@@ -28,6 +31,11 @@ def records():
                 value = np.cumsum(value, dtype=np.int64)
             out.setdefault(case, {}).setdefault(key, {})[part] = value
     return out
+
+
+@pytest.fixture(scope="module")
+def records():
+    return load_records()
 
 
 def _bits(values: np.ndarray) -> np.ndarray:

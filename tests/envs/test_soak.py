@@ -11,7 +11,7 @@ import pytest
 
 from tests.envs.conftest import ALL_IDS
 from tether_env.envs import tasks
-from tether_env.envs.batch import episode_steps
+from tether_env.envs.config import episode_steps
 
 # Versions that run on through slack (v0, v2) reach the horizon or collapse after hundreds of
 # steps (a step soak; the stiff ids' episodes are ~3000-10000 steps long); in v1 random actions

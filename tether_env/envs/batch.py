@@ -1,43 +1,23 @@
-"""Python side of the functional core: scenario -> initial row, batched steps, episode metrics."""
+"""Python side of the functional core: the batch's arrays, batched steps, episode metrics.
+
+Resets (scenario -> initial row, both paths) are :mod:`.reset`'s; this module calls it, never the
+other way round.
+"""
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 
 import numpy as np
 
-from ..physics import FormationParams, perturbed_equilibrium_state
 from ..physics.frames import KINEMATICS, formation_kinematics
 from ..physics.kernel import N_STATS
 from ..physics.topology import inertia_sum, spin_rate_after_inertia_change
-from . import core, reset, tasks
-from .config import Scenario, TaskConfig
+from . import core, reset
+from .config import Scenario, TaskConfig, max_episode_steps
 from .tasks.common import final_length_error, succeeded
 
 KIN = KINEMATICS.index
-
-
-def initial_state(scenario: Scenario, damping: float = 0.0):
-    """(params, state) of a scenario: the orbit-consistent steady spin of Eqs 35-43 at perigee,
-    with the scenario's spin-rate errors, out-of-plane rates and a rigid tilt about the vertical."""
-    params = FormationParams(
-        mass_ratios=scenario.mass_ratios,
-        stiffness_m=scenario.stiffness_m,
-        eccentricity=scenario.eccentricity,
-        damping=damping,
-    )
-    state = perturbed_equilibrium_state(
-        params,
-        scenario.spin_rate,
-        scenario.initial_lengths_m,
-        0.0,
-        orbit_consistent=True,
-        spin_rate_error=scenario.spin_rate_error,
-        out_of_plane_rate=scenario.out_of_plane_rate,
-        tilt_rad=math.radians(scenario.tilt_deg),
-    )
-    return params, state
 
 
 @dataclass
@@ -60,7 +40,9 @@ class EpisodeBatch:
     scenarios: list
     work: np.ndarray
     steps: np.ndarray
-    task_row: np.ndarray  # the task's constants (``reset.TASK_ROW``)
+    task: TaskConfig  # the task of the rows reset from now on (``reset.use_task``)
+    task_row: np.ndarray  # its constants (``reset.TASK_ROW``)
+    task_weights: np.ndarray  # its weights row (``tasks.WEIGHTS``), copied into ``wts`` at a reset
 
     @property
     def rows(self) -> tuple:
@@ -91,10 +73,7 @@ class EpisodeBatch:
             time=np.zeros(n),
             theta=np.zeros(n),
             prm=np.zeros((n, core.N_PRM)),
-            wts=np.tile(
-                tasks.task_weights_row(task.version, task.reward, task.control_interval_deg),
-                (n, 1),
-            ),
+            wts=np.tile(reset.task_weights(task), (n, 1)),
             ctrl=np.zeros((n, core.N_CTRL)),
             tally=np.zeros((n, core.N_TALLY)),
             istats=np.zeros((n, N_STATS)),
@@ -105,36 +84,20 @@ class EpisodeBatch:
             scenarios=[None] * n,
             work=np.zeros((n, core.N_ROW_WORK)),
             steps=np.zeros((n, 1), dtype=np.int64),
+            task=task,
             task_row=reset.task_row(task),
+            task_weights=reset.task_weights(task),
         )
 
     def reset_row(self, i: int, scenario: Scenario, task: TaskConfig) -> None:
         """Load ``scenario`` into row ``i`` and compute its first observation (the Python path of
-        reset options; sampled resets take :func:`tether_env.envs.reset.reset_rows`)."""
-        _, state = initial_state(scenario, task.damping)
-        self._fit_ripple_history(episode_steps(scenario, task))
-        self.scenarios[i] = scenario
-        reset.load(
-            self,
-            np.array([i]),
-            reset.scenario_row(scenario)[None],
-            task,
-            state.position_m[None],
-            state.velocity[None],
-        )
+        reset options; :func:`tether_env.envs.reset.reset_row`)."""
+        reset.reset_row(self, i, scenario, task)
 
     def reset_rows(self, rows: np.ndarray, rngs, task: TaskConfig) -> None:
         """Start a sampled episode (no options) in each of ``rows``, drawing from ``rngs[row]``:
         ``sample_scenario`` then :meth:`reset_row` for each row, in one compiled pass."""
         reset.reset_rows(self, rows, rngs, task)
-
-    def _fit_ripple_history(self, steps: int) -> None:
-        """Grow the per-step ripple history (for the episode's median ripple) to ``steps`` + 1
-        entries; reset options and curricula can lengthen episodes beyond the task's range."""
-        if self.ripple_hist.shape[1] <= steps:
-            grown = np.zeros((self.ripple_hist.shape[0], steps + 1))
-            grown[:, : self.ripple_hist.shape[1]] = self.ripple_hist
-            self.ripple_hist = grown
 
     def step(self, action: np.ndarray, active: np.ndarray, parallel: bool) -> None:
         """Advance the ``active`` rows by one control interval (in place)."""
@@ -175,21 +138,6 @@ class EpisodeBatch:
             "termination_reason": core.END_REASONS[code],
             "episode_steps": steps,
         }
-
-
-def _steps(duration_orbits: float, task: TaskConfig) -> int:
-    orbits = duration_orbits + task.settle_orbits
-    return int(math.ceil(orbits * 360.0 / task.control_interval_deg)) + 1
-
-
-def max_episode_steps(task: TaskConfig) -> int:
-    """Upper bound on control steps per episode for ``task``'s scenario range."""
-    return _steps(task.duration_orbits_range[1], task)
-
-
-def episode_steps(scenario: Scenario, task: TaskConfig) -> int:
-    """Upper bound on the control steps of one episode of ``scenario``."""
-    return _steps(scenario.duration_orbits, task)
 
 
 def row_constants(scenario: Scenario, task: TaskConfig) -> np.ndarray:

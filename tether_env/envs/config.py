@@ -22,7 +22,10 @@ MAX_ECCENTRICITY = 0.9
 class TaskConfig:
     """Everything that defines a task; every field is a constructor kwarg of ``TetherFormationEnv``.
 
-    Lengths in m, angles as named, rates d/dtheta. Ranges are (low, high) of uniform draws.
+    Lengths in m, angles as named, rates d/dtheta. Ranges are (low, high) of uniform draws. The
+    class defaults are the newest task version's values (tested); the envs and the registered ids
+    build their task with :meth:`for_version`, which reads every value from the version's module,
+    so that editing a default here cannot change a released version.
     """
 
     stiffness_m: float = 1e6
@@ -59,7 +62,7 @@ class TaskConfig:
             )
         object.__setattr__(self, "initial_lengths_m", tuple(float(x) for x in li))
         object.__setattr__(self, "final_lengths_m", tuple(float(x) for x in lf))
-        for name in ("spin_rate_range", "duration_orbits_range", "eccentricity_range"):
+        for name in RANGE_FIELDS:
             _check_range(name, getattr(self, name))
         if self.duration_orbits_range[0] <= 0:
             raise ValueError(
@@ -104,6 +107,15 @@ class TaskConfig:
         task_module(self.version).check_weights(self.reward, self.offset_limit_fraction)
         self._check_spin_above_critical()
 
+    @classmethod
+    def for_version(cls, version: int = NEWEST_VERSION, **overrides) -> TaskConfig:
+        """The task of ``version`` as released: every field from its module's ``TASK_CONSTANTS``
+        (and its ``DEFAULT_WEIGHTS``), none from the class defaults, with ``overrides`` applied
+        (``reward`` as a dict is merged over the version's weights)."""
+        valid = not isinstance(version, bool) and version in TASK_VERSIONS
+        pinned = task_module(version).TASK_CONSTANTS if valid else {}  # else __post_init__ raises
+        return cls(**{**pinned, **overrides, "version": version})
+
     def _check_spin_above_critical(self) -> None:
         """Every drawable spin exceeds the critical spin (Eq 54) of every drawable mass ratio."""
         worst = max(
@@ -128,6 +140,27 @@ class TaskConfig:
     @property
     def action_dim(self) -> int:
         return 3 if self.action_mode == "hold" else 6
+
+
+# The (low, high) fields, drawn uniformly per episode (what a curriculum can anneal).
+RANGE_FIELDS = ("spin_rate_range", "duration_orbits_range", "eccentricity_range")
+
+
+def control_steps(duration_orbits, task: TaskConfig):
+    """Upper bound on the control steps of an episode whose sine law lasts ``duration_orbits``
+    (a number, or an array of them): ceil((tau + settle) 360 deg / control interval) + 1."""
+    orbits = np.asarray(duration_orbits, dtype=np.float64) + task.settle_orbits
+    return np.ceil(orbits * 360.0 / task.control_interval_deg).astype(np.int64) + 1
+
+
+def max_episode_steps(task: TaskConfig) -> int:
+    """Upper bound on control steps per episode for ``task``'s scenario range."""
+    return int(control_steps(task.duration_orbits_range[1], task))
+
+
+def episode_steps(scenario: Scenario, task: TaskConfig) -> int:
+    """Upper bound on the control steps of one episode of ``scenario``."""
+    return int(control_steps(scenario.duration_orbits, task))
 
 
 def _check_range(name: str, value) -> None:

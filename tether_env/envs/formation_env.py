@@ -11,9 +11,10 @@ import numpy as np
 from gymnasium import spaces
 
 from ..physics import FormationParams, FormationState
-from . import core, infos
+from . import core, infos, reset
 from .batch import EpisodeBatch
 from .config import TaskConfig, sample_scenario
+from .tasks import NEWEST_VERSION
 
 RENDER_MODES = (None, "rgb_array")
 
@@ -34,7 +35,10 @@ def make_task(kwargs: dict[str, Any]) -> TaskConfig:
     unknown = sorted(set(kwargs) - valid)
     if unknown:
         raise TypeError(f"unknown env argument(s) {unknown}; valid arguments are {sorted(valid)}")
-    return TaskConfig(**kwargs)  # a ``reward`` dict is merged over the version's default weights
+    # every value not given comes from the version's module (released versions are frozen there),
+    # none from the class defaults; a ``reward`` dict is merged over the version's weights
+    kwargs = dict(kwargs)
+    return TaskConfig.for_version(kwargs.pop("version", NEWEST_VERSION), **kwargs)
 
 
 def validate_action(action, dim: int, batch: int | None = None) -> np.ndarray:
@@ -207,10 +211,12 @@ class TetherFormationEnv(gym.Env):
       w_alive + w_first_slack: from any state, surviving scores more than failing at any later
       step, so no penalty is avoided by failing earlier. (An alive credit of w_alive per step would
       do the same but add a constant ~6,500 to every return; the forfeit keeps returns O(100).)
-    * the length term is potential-based shaping (Ng, Harada & Russell 1999), so it changes no
-      optimum: it nets to zero on a failed episode and to - L_final at the horizon, and arrives
-      when the offset is made; v1 kept it on failure, so surviving longer with an offset scored
-      below failing at once;
+    * the length term is potential-based shaping (Ng, Harada & Russell 1999): it nets to zero on a
+      failed episode and to - L_final at the horizon, and arrives when the offset is made; v1
+      kept it on failure, so surviving longer with an offset scored below failing at once. As
+      shipped (Phi' - Phi) it changes no optimum of the undiscounted return only; for a learner
+      discounting by gamma (PPO: 0.995) the invariance needs gamma Phi' - Phi, which
+      ``reward=dict(shaping_gamma=gamma)`` gives (default None: Phi' - Phi, as shipped);
     * returns rank sine < smooth < damper, and constant +-1 or a parked offset score below the
       smooth open loop.
 
@@ -310,6 +316,20 @@ class TetherFormationEnv(gym.Env):
         return render_frame(self._batch, 0)
 
     # -- helpers ---------------------------------------------------------------------------------
+    @property
+    def task(self) -> TaskConfig:
+        """The env's :class:`TaskConfig`. Assigning one (a scenario curriculum does, between
+        resets) applies everything it determines (scenario draws, row constants, reward weights,
+        the ripple history's length) from the next reset on; a task that would change the
+        observation or action space raises ``ValueError`` at once (``reset.use_task``)."""
+        return self._task
+
+    @task.setter
+    def task(self, task: TaskConfig) -> None:
+        if hasattr(self, "_batch"):  # validates (type, spaces) before anything changes
+            reset.use_task(self._batch, task)
+        self._task = task
+
     def _obs(self) -> np.ndarray:
         return self._batch.obs[0].astype(np.float32)
 

@@ -10,17 +10,24 @@ source of the single-state function), the row constants are :func:`fill_row_cons
 source of ``batch.row_constants``) and the observation is ``core.observe_row``.
 
 Rows that reset options would change, or whose draws fail a check of ``validate_scenario`` or the
-steady-spin solve, take the Python path (``sample_scenario`` / ``EpisodeBatch.reset_row``), which
-raises the same errors as before.
+steady-spin solve, take the Python path (``sample_scenario`` / :func:`reset_row`), which raises
+the same errors as before.
+
+Both paths end in :func:`load`, which applies the batch's task (:func:`use_task`: its constants
+row, its weights row and the ripple history's length, all taken from the task at each row's
+reset). This module reads and writes the arrays of an ``EpisodeBatch`` but never calls it:
+``batch`` imports ``reset``, not the other way round.
 """
 
 from __future__ import annotations
 
 import math
+from dataclasses import asdict
 
 import numpy as np
 from numba import njit
 
+from ..physics import FormationParams, perturbed_equilibrium_state
 from ..physics.equilibrium import EQ43_RELATIVE_TOL, EQ_OK, perturbed_equilibrium_states
 from ..physics.layout import Layout
 from ..physics.orbit import time_from_anomaly
@@ -28,8 +35,8 @@ from ..physics.reel import LAW_SINE
 from ..physics.simulate import steps_per_orbit_of
 from ..physics.steady_strain import unstretched_from_stretched
 from ..physics.topology import inertia_sum, spin_rate_after_inertia_change
-from . import core
-from .config import Scenario, TaskConfig
+from . import core, tasks
+from .config import Scenario, TaskConfig, control_steps, validate_scenario
 
 # A scenario as a float row: the fields of ``config.Scenario``, in order.
 SCENARIO = Layout(
@@ -83,6 +90,28 @@ TASK_ROW = Layout(
     ],
 )
 TK = TASK_ROW.index
+
+
+def initial_state(scenario: Scenario, damping: float = 0.0):
+    """(params, state) of a scenario: the orbit-consistent steady spin of Eqs 35-43 at perigee,
+    with the scenario's spin-rate errors, out-of-plane rates and a rigid tilt about the vertical."""
+    params = FormationParams(
+        mass_ratios=scenario.mass_ratios,
+        stiffness_m=scenario.stiffness_m,
+        eccentricity=scenario.eccentricity,
+        damping=damping,
+    )
+    state = perturbed_equilibrium_state(
+        params,
+        scenario.spin_rate,
+        scenario.initial_lengths_m,
+        0.0,
+        orbit_consistent=True,
+        spin_rate_error=scenario.spin_rate_error,
+        out_of_plane_rate=scenario.out_of_plane_rate,
+        tilt_rad=math.radians(scenario.tilt_deg),
+    )
+    return params, state
 
 
 def task_row(task: TaskConfig) -> np.ndarray:
@@ -216,12 +245,13 @@ def fill_row_constants(scenario, task, prm):
 
 @njit(cache=True, error_model="numpy")
 def load_rows(
-    rows, scenarios, task, start_pos, start_vel, pos, vel, time, theta, prm, wts, ctrl, tally,
-    obs, parts, ripple_hist, codes, work, finite,
+    rows, scenarios, task, task_wts, start_pos, start_vel, pos, vel, time, theta, prm, wts, ctrl,
+    tally, obs, parts, ripple_hist, codes, work, finite,
 ):  # fmt: skip
     """Start episode ``scenarios[k]`` from ``start_pos[k]``, ``start_vel[k]`` (3, 3) at perigee
-    in batch row ``rows[k]``: row constants, zero control, fresh tally, first observation;
-    ``finite[k]`` says whether that observation is finite."""
+    in batch row ``rows[k]``: row constants of the ``TASK_ROW`` ``task``, its weights row
+    ``task_wts``, zero control, fresh tally, first observation; ``finite[k]`` says whether that
+    observation is finite."""
     for k in range(rows.shape[0]):
         i = rows[k]
         pos[i] = start_pos[k]
@@ -229,6 +259,7 @@ def load_rows(
         theta[i] = 0.0
         time[i] = time_from_anomaly(0.0, scenarios[k, SC.eccentricity])
         fill_row_constants(scenarios[k], task, prm[i])
+        wts[i] = task_wts
         ctrl[i] = 0.0
         core.reset_tally(tally[i])
         ripple_hist[i] = 0.0
@@ -259,7 +290,7 @@ def _steady_start_checks(scenarios, task_max_tilt_deg, k, stretched, status, ok)
 
 def steady_starts(scenarios: np.ndarray, task_max_tilt_deg: float):
     """(pos, vel) (N, 3, 3) of the perturbed orbit-consistent steady spin at perigee of each
-    ``SCENARIO`` row (``batch.initial_state``), and which rows are fine (see
+    ``SCENARIO`` row (:func:`initial_state`), and which rows are fine (see
     :func:`_steady_start_checks`)."""
     sc = SCENARIO
     pos, vel, k, stretched, status = perturbed_equilibrium_states(
@@ -280,12 +311,16 @@ def steady_starts(scenarios: np.ndarray, task_max_tilt_deg: float):
 
 
 def load(batch, rows: np.ndarray, scenarios: np.ndarray, task: TaskConfig, pos, vel) -> None:
-    """Load ``SCENARIO`` rows ``scenarios`` with starts ``pos``, ``vel`` into batch ``rows``."""
+    """Load ``SCENARIO`` rows ``scenarios`` with starts ``pos``, ``vel`` into batch ``rows``,
+    under ``task`` (:func:`use_task`)."""
+    use_task(batch, task)
+    if rows.size:
+        fit_ripple_history(batch, int(control_steps(scenarios[:, SC.duration_orbits], task).max()))
     finite = np.empty(rows.shape[0], dtype=np.bool_)
     load_rows(
-        rows, scenarios, batch.task_row, pos, vel, batch.pos, batch.vel, batch.time, batch.theta,
-        batch.prm, batch.wts, batch.ctrl, batch.tally, batch.obs, batch.parts, batch.ripple_hist,
-        batch.codes, batch.work, finite,
+        rows, scenarios, batch.task_row, batch.task_weights, pos, vel, batch.pos, batch.vel,
+        batch.time, batch.theta, batch.prm, batch.wts, batch.ctrl, batch.tally, batch.obs,
+        batch.parts, batch.ripple_hist, batch.codes, batch.work, finite,
     )  # fmt: skip
     if not finite.all():
         bad = int(rows[np.flatnonzero(~finite)[0]])
@@ -294,37 +329,80 @@ def load(batch, rows: np.ndarray, scenarios: np.ndarray, task: TaskConfig, pos, 
         )
 
 
+def reset_row(batch, i: int, scenario: Scenario, task: TaskConfig) -> None:
+    """Load ``scenario`` into row ``i`` of ``batch`` and compute its first observation (the
+    Python path of reset options; sampled resets take :func:`reset_rows`)."""
+    _, state = initial_state(scenario, task.damping)
+    batch.scenarios[i] = scenario
+    load(
+        batch,
+        np.array([i]),
+        scenario_row(scenario)[None],
+        task,
+        state.position_m[None],
+        state.velocity[None],
+    )
+
+
 def reset_rows(batch, rows: np.ndarray, rngs, task: TaskConfig) -> None:
     """Start a new sampled episode (no reset options) in each of ``rows`` of ``batch``, drawing
-    from ``rngs[row]``: ``sample_scenario`` then ``reset_row`` for every row, compiled."""
+    from ``rngs[row]``: ``sample_scenario`` then :func:`reset_row` for every row, compiled."""
     rows = np.asarray(rows, dtype=np.int64)
     if rows.size == 0:
         return
+    use_task(batch, task)
     scenarios = np.empty((rows.shape[0], SCENARIO.size))
-    scenarios_from_numbers(draw_numbers(rngs, rows), current_task_row(batch, task), scenarios)
+    scenarios_from_numbers(draw_numbers(rngs, rows), batch.task_row, scenarios)
     pos, vel, ok = steady_starts(scenarios, task.max_out_of_plane_deg)
     values = scenarios.tolist()
     for k, i in enumerate(rows.tolist()):
         batch.scenarios[i] = scenario_of(values[k], task)
     if not ok.all():  # the Python path raises (or warns) as it did
         for k in np.flatnonzero(~ok):
-            batch.reset_row(int(rows[k]), _validated(batch.scenarios[rows[k]], task), task)
+            reset_row(batch, int(rows[k]), _validated(batch.scenarios[rows[k]], task), task)
         rows, scenarios, pos, vel = rows[ok], scenarios[ok], pos[ok], vel[ok]
     load(batch, rows, scenarios, task, pos, vel)
 
 
-def current_task_row(batch, task: TaskConfig) -> np.ndarray:
-    """``batch.task_row`` for ``task``, rebuilt when the env's task was replaced since (a scenario
-    curriculum sets a new TaskConfig on the env between resets)."""
-    if getattr(batch, "task_row_source", None) is not task:
-        batch.task_row = task_row(task)
-        batch.task_row_source = task
-    return batch.task_row
+def use_task(batch, task: TaskConfig) -> None:
+    """Make ``task`` the batch's task, for the rows reset from now on: its ``TASK_ROW`` and its
+    weights row (each row keeps its episode's until its reset). A scenario curriculum sets a new
+    ``TaskConfig`` on the env between resets; one that would change the observation or action
+    space is refused (the spaces are fixed when the env is made)."""
+    if batch.task is task:
+        return
+    if not isinstance(task, TaskConfig):
+        raise TypeError(f"task must be a TaskConfig, got {type(task).__name__}: {task!r}")
+    old, new = _spaces_of(batch.task), _spaces_of(task)
+    if old != new:
+        raise ValueError(
+            f"task: the new task changes the spaces (observation size, action size) from {old} "
+            f"to {new} (action_mode {batch.task.action_mode!r} -> {task.action_mode!r}, version "
+            f"{batch.task.version} -> {task.version}); they are fixed when the env is made, so "
+            f"make a new env for this task"
+        )
+    batch.task_row = task_row(task)
+    batch.task_weights = task_weights(task)
+    batch.task = task
+
+
+def _spaces_of(task: TaskConfig) -> tuple[int, int]:
+    return core.obs_size(task.action_dim, task.version), task.action_dim
+
+
+def task_weights(task: TaskConfig) -> np.ndarray:
+    """The compiled weights row of ``task`` (``tasks.WEIGHTS``)."""
+    return tasks.task_weights_row(task.version, task.reward, task.control_interval_deg)
+
+
+def fit_ripple_history(batch, steps: int) -> None:
+    """Grow the per-step ripple history (for the episode's median ripple) to at least ``steps`` +
+    1 entries; reset options and curricula can lengthen episodes beyond the task's range."""
+    if batch.ripple_hist.shape[1] <= steps:
+        grown = np.zeros((batch.ripple_hist.shape[0], steps + 1))
+        grown[:, : batch.ripple_hist.shape[1]] = batch.ripple_hist
+        batch.ripple_hist = grown
 
 
 def _validated(scenario: Scenario, task: TaskConfig) -> Scenario:
-    from dataclasses import asdict
-
-    from .config import validate_scenario
-
     return validate_scenario(asdict(scenario), task)

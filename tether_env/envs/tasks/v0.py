@@ -13,17 +13,62 @@ from numba import njit
 from ...physics.kernel import S
 from ..rows import END_COLLAPSE, END_NONE, END_NONFINITE, C, P, R
 from .common import effort, final_length_error, succeeded
-from .weights import RewardWeights, W
+from .weights import RewardWeights, W, refuse_shaping_gamma
 
 VERSION = 0
-DEFAULT_WEIGHTS: dict[str, float] = {}  # the RewardWeights field defaults
+# Released (frozen): every value the v0 ids read is pinned here, so no class default of
+# ``TaskConfig`` or ``RewardWeights`` can change them (the golden records in the tests prove it).
+# The task constants of the ids (``TaskConfig.for_version``; each id then sets its manoeuvre,
+# stiffness, spin range, control interval and spin-error scale):
+TASK_CONSTANTS = {
+    "stiffness_m": 1e6,
+    "initial_lengths_m": (500.0, 500.0, 500.0),
+    "final_lengths_m": (1000.0, 1000.0, 1000.0),
+    "spin_rate_range": (6.0, 8.0),
+    "duration_orbits_range": (0.5, 1.5),
+    "settle_orbits": 1.5,
+    "control_interval_deg": 1.0,
+    "spin_rate_error_scale": 1e-2,
+    "out_of_plane_rate_std": 0.02,
+    "tilt_std_deg": 2.0,
+    "eccentricity_range": (0.0, 0.02),
+    "stiffness_spread": 0.1,
+    "mass_ratio_spread": 0.03,
+    "action_scale_factor": 1.2,
+    "offset_limit_fraction": 0.3,
+    "action_mode": "hold",
+    "max_out_of_plane_deg": 30.0,
+    "success_length_tolerance": 0.01,
+    "phase_per_step_rad": 0.5,
+    "damping": 0.0,
+}
+# The weights (``RewardWeights.for_version(0)``), every field.
+DEFAULT_WEIGHTS = {
+    "slack": 1.0,
+    "ripple": 0.05,
+    "tracking": 0.02,
+    "effort": 0.01,
+    "final_length": 300.0,
+    "collapse": 100.0,
+    "success": 50.0,
+    "alive": 0.0,
+    "ripple_cap": 1.0,
+    "saturation": 0.0,
+    "tolerance": 0.0,
+    "slack_depth": 0.0,
+    "slack_depth_scale": 1.0,
+    "first_slack": 0.0,
+    "shaping_gamma": None,
+}
 PER_STEP = ("slack", "ripple", "tracking", "effort")
 OBS_FIELDS: tuple[tuple[str, int], ...] = ()
 ENDS_AT_SLACK = False
 
 
 def check_weights(weights: RewardWeights, offset_limit_fraction: float) -> None:
-    """v0 makes no promise beyond non-negative weights (checked by ``RewardWeights``)."""
+    """v0 makes no promise beyond non-negative weights (checked by ``RewardWeights``); it has no
+    potential-based shaping, so no ``shaping_gamma``."""
+    refuse_shaping_gamma(weights, VERSION)
 
 
 @njit(cache=True, error_model="numpy")

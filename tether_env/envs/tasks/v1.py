@@ -12,10 +12,14 @@ from __future__ import annotations
 from numba import njit
 
 from ..rows import END_HORIZON, END_NONE, END_NONFINITE, END_SLACK, R
+from . import v0
 from .common import BREATHING_FIELDS, bounded_per_step, length_potential, succeeded
-from .weights import RewardWeights, W
+from .weights import RewardWeights, W, refuse_shaping_gamma
 
 VERSION = 1
+# Released (frozen), every value pinned (see v0): v0's task constants with the finer-checked
+# integration step (strain error 8.5e-5 of the mean strain against a 4x finer step).
+TASK_CONSTANTS = {**v0.TASK_CONSTANTS, "phase_per_step_rad": 0.8}
 # Per degree of true anomaly for the per-step terms. alive >= ripple + effort + 2 saturation makes
 # every step's reward >= 0 before the length term, so ending an episode early never pays;
 # slack, collapse >= final_length x offset_limit_fraction + tolerance makes failing worse than
@@ -32,6 +36,10 @@ DEFAULT_WEIGHTS = {
     "slack": 200.0,  # a one-off penalty: the first slack substep ends the episode
     "collapse": 200.0,
     "success": 50.0,
+    "slack_depth": 0.0,
+    "slack_depth_scale": 1.0,
+    "first_slack": 0.0,
+    "shaping_gamma": None,
 }
 PER_STEP = ("alive", "ripple", "tracking", "effort", "saturation")
 OBS_FIELDS = BREATHING_FIELDS
@@ -39,7 +47,9 @@ ENDS_AT_SLACK = True
 
 
 def check_weights(w: RewardWeights, offset_limit_fraction: float) -> None:
-    """The v1 reward's guarantees (surviving never scores below failing) hold for ``w``."""
+    """The v1 reward's guarantees (surviving never scores below failing) hold for ``w``; v1's
+    length term is kept on failure (not potential-based), so no ``shaping_gamma``."""
+    refuse_shaping_gamma(w, VERSION)
     worst_step = w.ripple + w.effort + 2.0 * w.saturation
     if w.alive < worst_step:
         raise ValueError(

@@ -13,7 +13,8 @@ min-strain over the interval) / eps_bar the depth of the slack in units of the s
 the episode's first slack substep (the success it rules out, charged when it is ruled out: a
 success bonus at the horizon reaches the start of a ~900-step episode discounted by 0.995^900 ~
 0.01), and F_k = Phi_k+1 - Phi_k the length shaping, Phi = -L
-(the v1 length potential) and Phi = 0 at a failure terminal. A failure (collapse, out-of-plane,
+(the v1 length potential) and Phi = 0 at a failure terminal (with ``reward.shaping_gamma`` = g
+set: F_k = g Phi_k+1 - Phi_k, see the last point below). A failure (collapse, out-of-plane,
 length, non-finite) costs w_collapse + w_alive x the degrees left to the horizon (``reward_alive``:
 the most the rest of the episode could have cost); success adds w_success at the horizon.
 Episodes do not end at slack.
@@ -38,8 +39,15 @@ Why the graded slack signal cannot be gamed by failing earlier:
   add w_alive x the horizon, a constant of the scenario, to every return, and change nothing
   else (undiscounted); charging the forfeit at failure keeps returns and values O(100) instead
   of O(w_alive x 1000), so value errors do not swamp the slack signal.
-* Potential-based shaping (Ng, Harada & Russell 1999) changes no optimum: the length term only
-  moves the final-length penalty to the step at which the offset is made.
+* Potential-based shaping (Ng, Harada & Russell 1999) moves the final-length penalty to the step
+  at which the offset is made. As shipped (F = Phi' - Phi) it changes no optimum of the
+  undiscounted return only: the sum telescopes to Phi_K - Phi_0 on every episode. A learner that
+  discounts by gamma < 1 (PPO here trains with 0.995) optimises sum_k gamma^k r_k, for which Ng
+  et al.'s invariance needs F = gamma Phi' - Phi; Phi' - Phi differs from it by (1 - gamma) Phi'
+  = -(1 - gamma) L', a small per-step cost on carrying an offset, so the discounted optimum can
+  move. ``reward.shaping_gamma = gamma`` (a constructor option, 0 < gamma <= 1) gives F = gamma
+  Phi' - Phi, for which sum_k gamma^k F_k = gamma^K Phi_K - Phi_0 on every episode (tested); the
+  default (None) is the shipped F = Phi' - Phi, bit for bit.
 """
 
 from __future__ import annotations
@@ -48,10 +56,13 @@ from numba import njit
 
 from ...physics.kernel import S
 from ..rows import END_HORIZON, END_NONE, END_NONFINITE, RW, P, R, T
+from . import v1
 from .common import BREATHING_FIELDS, bounded_per_step, length_potential, succeeded
 from .weights import RewardWeights, W
 
 VERSION = 2
+# Released, every value pinned (see v0): v1's task constants, unchanged.
+TASK_CONSTANTS = dict(v1.TASK_CONSTANTS)
 DEFAULT_WEIGHTS = {
     "ripple": 1.0,  # the strain margin: rho ~ 0.4 leaves a tether near slack (v1: 0.05)
     "ripple_cap": 1.0,
@@ -67,6 +78,7 @@ DEFAULT_WEIGHTS = {
     "first_slack": 100.0,
     "collapse": 300.0,
     "success": 50.0,
+    "shaping_gamma": None,  # F = Phi' - Phi (see the module docstring)
 }
 PER_STEP = ("alive", "ripple", "tracking", "effort", "saturation", "slack", "slack_depth")
 OBS_FIELDS = BREATHING_FIELDS
@@ -128,7 +140,9 @@ def reward_parts(
     depth = slack_depth(istats, work)
     parts[R.slack_depth] = -wts[W.slack_depth] * depth / (depth + wts[W.slack_depth_scale])
     if code == END_NONE or code == END_HORIZON:
-        parts[R.final_length] = -(length_potential(wts, prm, ctrl) - before)
+        # F = g Phi' - Phi with Phi = -L; g = 1 (exactly, so bit for bit Phi' - Phi) unless
+        # ``shaping_gamma`` is set
+        parts[R.final_length] = -(wts[W.shaping_gamma] * length_potential(wts, prm, ctrl) - before)
         if succeeded(prm, tally, lengths, code):
             parts[R.success] = wts[W.success]
     else:

@@ -34,18 +34,37 @@ class RewardWeights:
     slack_depth: float = 0.0
     slack_depth_scale: float = 1.0
     first_slack: float = 0.0
+    # The discount of potential-based shaping, F = shaping_gamma Phi' - Phi (task version 2 only;
+    # None: F = Phi' - Phi, the shipped v2). Not a weight: it is not scaled per step.
+    shaping_gamma: float | None = None
 
     def __post_init__(self) -> None:
         for f in fields(self):
+            if f.name == "shaping_gamma":
+                continue
             value = check.finite_float(f"reward.{f.name}", getattr(self, f.name))
             if value < 0:
                 raise ValueError(f"reward.{f.name} must be >= 0, got {value!r}")
         check.positive_float("reward.ripple_cap", self.ripple_cap)
         check.positive_float("reward.slack_depth_scale", self.slack_depth_scale)
+        if self.shaping_gamma is not None:
+            gamma = self.shaping_gamma
+            value = (
+                None
+                if isinstance(gamma, bool)
+                else check.finite_float("reward.shaping_gamma", gamma)
+            )
+            if value is None or not 0.0 < value <= 1.0:
+                raise ValueError(
+                    f"reward.shaping_gamma must lie in (0, 1] (the learner's discount) or be "
+                    f"None, got {gamma!r}"
+                )
+            object.__setattr__(self, "shaping_gamma", value)
 
     @classmethod
     def for_version(cls, version: int, **overrides: float) -> RewardWeights:
-        """The default weights of task ``version`` with ``overrides`` applied."""
+        """The weights of task ``version`` (its module's ``DEFAULT_WEIGHTS``, which name every
+        field, so no class default is read) with ``overrides`` applied."""
         from . import task_module  # the version modules import this one
 
         unknown = sorted(set(overrides) - {f.name for f in fields(cls)})
@@ -55,6 +74,15 @@ class RewardWeights:
                 f"{[f.name for f in fields(cls)]}"
             )
         return cls(**{**task_module(version).DEFAULT_WEIGHTS, **overrides})
+
+
+def refuse_shaping_gamma(weights: RewardWeights, version: int) -> None:
+    """``ValueError`` when ``shaping_gamma`` is set for a version without potential shaping."""
+    if weights.shaping_gamma is not None:
+        raise ValueError(
+            f"reward.shaping_gamma must be None in task version {version} (only version 2 has "
+            f"potential-based shaping), got {weights.shaping_gamma!r}"
+        )
 
 
 WEIGHT_NAMES = tuple(f.name for f in fields(RewardWeights))
@@ -76,5 +104,7 @@ def weights_row(
     row[W.version] = version
     for name in WEIGHT_NAMES:
         value = getattr(weights, name)
+        if value is None:  # shaping_gamma None: F = 1.0 Phi' - Phi, which is Phi' - Phi exactly
+            value = 1.0
         row[WEIGHTS[name]] = value * scale if name in per_step else value
     return row
