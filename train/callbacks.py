@@ -18,6 +18,8 @@ from stable_baselines3.common.callbacks import (
 )
 from stable_baselines3.common.vec_env import VecNormalize, unwrap_vec_normalize
 
+from tether_env.envs.config import RANGE_FIELDS
+
 from .config import split
 from .envs import make_eval_env
 from .seeds import eval_callback_seed
@@ -114,19 +116,32 @@ class TaskCurriculum(BaseCallback):
     def __init__(self, spec: dict) -> None:
         super().__init__()
         spec = dict(spec)
+        if "steps" not in spec:
+            raise ValueError(f"curriculum.steps is required (env steps to anneal over), got {spec}")
         self.steps = int(spec.pop("steps"))
         if self.steps < 1:
             raise ValueError(f"curriculum.steps must be >= 1, got {self.steps}")
-        self.start = {k: tuple(float(x) for x in v) for k, v in spec.items()}
+        unknown = sorted(set(spec) - set(RANGE_FIELDS))
+        if unknown:
+            raise ValueError(
+                f"curriculum: unknown task range field(s) {unknown}; valid fields are "
+                f"{list(RANGE_FIELDS)} (and steps)"
+            )
+        self.start = {}
+        for k, v in spec.items():
+            try:
+                pair = tuple(float(x) for x in v)
+            except (TypeError, ValueError):
+                pair = ()
+            if len(pair) != 2:
+                raise ValueError(f"curriculum.{k} must be a (low, high) pair, got {v!r}")
+            self.start[k] = pair
         self.nominal = None
 
     def apply(self, env, steps: int) -> None:
         """Set ``env``'s task ranges to those of env step ``steps``."""
         task = env.get_attr("task")[0]
         if self.nominal is None:
-            unknown = sorted(k for k in self.start if not hasattr(task, k))
-            if unknown:
-                raise ValueError(f"curriculum: unknown task field(s) {unknown}")
             self.nominal = {k: getattr(task, k) for k in self.start}
         f = min(1.0, steps / self.steps)
         ranges = {
