@@ -102,6 +102,7 @@ def test_a_task_that_changes_the_spaces_is_refused():
         env.task = {"duration_orbits_range": (6.0, 8.0)}
     assert env.task.action_mode == "hold" and env.task.version == 2  # unchanged
     venv = TetherFormationVectorEnv(2, **RETRIEVE)
-    venv.task = replace(venv.task, action_mode="value_slope")  # refused at the next reset
     with pytest.raises(ValueError, match="changes the spaces"):
+        # at the assignment where the vector env has TASK_PROPERTY, else at the next reset
+        venv.task = replace(venv.task, action_mode="value_slope")
         venv.reset(seed=0)

@@ -72,6 +72,28 @@ def as_seed(seed: numbers.Integral | None, name: str = "seed") -> int | None:
 _ROW_0 = np.zeros(1, dtype=np.int64)  # the single env's one batch row
 
 
+def _get_task(env) -> TaskConfig:
+    return env._task
+
+
+def _set_task(env, task: TaskConfig) -> None:
+    if hasattr(env, "_batch"):  # validates (type, spaces) before anything changes
+        reset.use_task(env._batch, task)
+    env._task = task
+
+
+# The ``task`` attribute of an env that holds an ``EpisodeBatch`` in ``_batch`` (single env; the
+# vector env can take the same line).
+TASK_PROPERTY = property(
+    _get_task,
+    _set_task,
+    doc="""The env's :class:`TaskConfig`. Assigning one (a scenario curriculum does, between
+    resets) applies everything it determines (scenario draws, row constants, reward weights, the
+    ripple history's length) from each row's next reset on; a task that would change the
+    observation or action space raises ``ValueError`` at once (``reset.use_task``).""",
+)
+
+
 class TetherFormationEnv(gym.Env):
     r"""Deploy or retrieve the three tethers of a spinning triangular formation.
 
@@ -272,6 +294,7 @@ class TetherFormationEnv(gym.Env):
     """
 
     metadata = {"render_modes": ["rgb_array"], "render_fps": 30}
+    task = TASK_PROPERTY
 
     def __init__(self, render_mode: str | None = None, **kwargs: Any) -> None:
         self.render_mode = check_render_mode(render_mode)
@@ -316,20 +339,6 @@ class TetherFormationEnv(gym.Env):
         return render_frame(self._batch, 0)
 
     # -- helpers ---------------------------------------------------------------------------------
-    @property
-    def task(self) -> TaskConfig:
-        """The env's :class:`TaskConfig`. Assigning one (a scenario curriculum does, between
-        resets) applies everything it determines (scenario draws, row constants, reward weights,
-        the ripple history's length) from the next reset on; a task that would change the
-        observation or action space raises ``ValueError`` at once (``reset.use_task``)."""
-        return self._task
-
-    @task.setter
-    def task(self, task: TaskConfig) -> None:
-        if hasattr(self, "_batch"):  # validates (type, spaces) before anything changes
-            reset.use_task(self._batch, task)
-        self._task = task
-
     def _obs(self) -> np.ndarray:
         return self._batch.obs[0].astype(np.float32)
 
