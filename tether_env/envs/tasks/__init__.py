@@ -8,7 +8,10 @@ weights and their guarantees), compiled through one dispatch on the weights row'
   slack events (the episode runs on), and the length term as potential-based shaping that a
   failure gives back.
 
-Dynamics, scenarios, action and success are the same in every version.
+Dynamics, scenarios, action and success are the same in every version. Each module pins every
+value its ids read (``TASK_CONSTANTS``, the task constants; ``DEFAULT_WEIGHTS``, every weight),
+so no class default of ``TaskConfig`` or ``RewardWeights`` reaches a released version
+(``TaskConfig.for_version``; the golden records in ``tests/envs/test_golden.py`` check it).
 """
 
 from __future__ import annotations
