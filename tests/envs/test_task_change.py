@@ -29,15 +29,21 @@ def _episode_end_info(env, seed: int, options=None) -> dict:
 
 
 def _vector_end_infos(venv, seed: int) -> list[dict]:
-    """The end-of-episode info of each row's first episode (zero action, next_step mode)."""
+    """The end-of-episode info of each row's first episode (zero action, next_step mode), with
+    the per-step ripple terms of the step infos (``reward_ripple``) of that episode."""
     venv.reset(seed=seed)
     out: list = [None] * venv.num_envs
+    terms: list[list] = [[] for _ in range(venv.num_envs)]
     zero = np.zeros(venv.action_space.shape)
     while any(x is None for x in out):
         _, _, terminated, _, infos = venv.step(zero)
+        for i in range(venv.num_envs):
+            if out[i] is None:
+                terms[i].append(infos["reward_ripple"][i])
         for i in np.flatnonzero(terminated):
             if out[i] is None:
                 out[i] = {k: infos[k][i] for k in ("ripple", "episode_steps", "is_success")}
+                out[i]["ripple_terms"] = np.array(terms[i])
     return out
 
 
@@ -53,6 +59,11 @@ def test_vector_env_median_ripple_under_a_long_tau_curriculum():
         ref = _episode_end_info(TetherFormationEnv(**RETRIEVE, **LONG_TAU), seed=5 + i)
         assert row["episode_steps"] == ref["episode_steps"] > 2 * 1082
         assert row["ripple"] == ref["ripple"], (i, row, ref)
+        # and the median of the per-step ripples: the v2 term is -w min(rho, cap) / cap with w =
+        # cap = 1 on the soft task, so -reward_ripple is rho itself while rho < cap
+        rho = -row["ripple_terms"]
+        assert rho.size == row["episode_steps"] and rho.max() < 1.0
+        assert row["ripple"] == np.median(rho)
 
 
 @pytest.mark.parametrize("options", [None, {"nominal": True}])
