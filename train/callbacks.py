@@ -124,8 +124,8 @@ class TaskCurriculum(BaseCallback):
         unknown = sorted(set(spec) - set(RANGE_FIELDS))
         if unknown:
             raise ValueError(
-                f"curriculum: unknown task range field(s) {unknown}; valid fields are "
-                f"{list(RANGE_FIELDS)} (and steps)"
+                f"curriculum: unknown task field(s) {unknown}; valid fields are the task's "
+                f"ranges {list(RANGE_FIELDS)} (and steps)"
             )
         self.start = {}
         for k, v in spec.items():

@@ -12,11 +12,11 @@ from train.callbacks import TaskCurriculum  # noqa: E402
 def test_unknown_field_is_refused_at_construction_naming_it_and_the_valid_ones():
     with pytest.raises(
         ValueError,
-        match=r"unknown task range field\(s\) \['spin_rate_rnage'\]; valid fields are "
-        r"\['spin_rate_range', 'duration_orbits_range', 'eccentricity_range'\]",
+        match=r"unknown task field\(s\) \['spin_rate_rnage'\]; valid fields are the task's "
+        r"ranges \['spin_rate_range', 'duration_orbits_range', 'eccentricity_range'\]",
     ):
         TaskCurriculum({"steps": 10, "spin_rate_rnage": (6.0, 7.0)})
-    with pytest.raises(ValueError, match=r"unknown task range field\(s\) \['settle_orbits'\]"):
+    with pytest.raises(ValueError, match=r"unknown task field\(s\) \['settle_orbits'\]"):
         TaskCurriculum({"steps": 10, "settle_orbits": (1.0, 2.0)})  # a field, not a range
 
 
