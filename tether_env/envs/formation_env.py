@@ -11,9 +11,10 @@ import numpy as np
 from gymnasium import spaces
 
 from ..physics import FormationParams, FormationState
-from . import core, infos
+from . import core, infos, reset
 from .batch import EpisodeBatch
 from .config import TaskConfig, sample_scenario
+from .tasks import NEWEST_VERSION
 
 RENDER_MODES = (None, "rgb_array")
 
@@ -34,7 +35,10 @@ def make_task(kwargs: dict[str, Any]) -> TaskConfig:
     unknown = sorted(set(kwargs) - valid)
     if unknown:
         raise TypeError(f"unknown env argument(s) {unknown}; valid arguments are {sorted(valid)}")
-    return TaskConfig(**kwargs)  # a ``reward`` dict is merged over the version's default weights
+    # every value not given comes from the version's module (released versions are frozen there),
+    # none from the class defaults; a ``reward`` dict is merged over the version's weights
+    kwargs = dict(kwargs)
+    return TaskConfig.for_version(kwargs.pop("version", NEWEST_VERSION), **kwargs)
 
 
 def validate_action(action, dim: int, batch: int | None = None) -> np.ndarray:
@@ -66,6 +70,28 @@ def as_seed(seed: numbers.Integral | None, name: str = "seed") -> int | None:
 
 
 _ROW_0 = np.zeros(1, dtype=np.int64)  # the single env's one batch row
+
+
+def _get_task(env) -> TaskConfig:
+    return env._task
+
+
+def _set_task(env, task: TaskConfig) -> None:
+    if hasattr(env, "_batch"):  # validates (type, spaces) before anything changes
+        reset.use_task(env._batch, task)
+    env._task = task
+
+
+# The ``task`` attribute of an env that holds an ``EpisodeBatch`` in ``_batch`` (single env; the
+# vector env can take the same line).
+TASK_PROPERTY = property(
+    _get_task,
+    _set_task,
+    doc="""The env's :class:`TaskConfig`. Assigning one (a scenario curriculum does, between
+    resets) applies everything it determines (scenario draws, row constants, reward weights, the
+    ripple history's length) from each row's next reset on; a task that would change the
+    observation or action space raises ``ValueError`` at once (``reset.use_task``).""",
+)
 
 
 class TetherFormationEnv(gym.Env):
@@ -209,10 +235,12 @@ class TetherFormationEnv(gym.Env):
       step, so no penalty is avoided by failing earlier. (An alive credit of w_alive per step would
       do the same but add a constant ~6,500 to every return; with the forfeit a policy that
       survives scores minus its costs: held out on Deploy-v2, damper +19.7, sine law -4654.)
-    * the length term is potential-based shaping (Ng, Harada & Russell 1999), so it changes no
-      optimum: it nets to zero on a failed episode and to - L_final at the horizon, and arrives
-      when the offset is made; v1 kept it on failure, so surviving longer with an offset scored
-      below failing at once;
+    * the length term is potential-based shaping (Ng, Harada & Russell 1999): it nets to zero on a
+      failed episode and to - L_final at the horizon, and arrives when the offset is made; v1
+      kept it on failure, so surviving longer with an offset scored below failing at once. As
+      shipped (Phi' - Phi) it changes no optimum of the undiscounted return only; for a learner
+      discounting by gamma (PPO: 0.995) the invariance needs gamma Phi' - Phi, which
+      ``reward=dict(shaping_gamma=gamma)`` gives (default None: Phi' - Phi, as shipped);
     * returns rank sine < smooth < damper, and constant +-1 or a parked offset score below the
       smooth open loop.
 
@@ -269,6 +297,7 @@ class TetherFormationEnv(gym.Env):
     """
 
     metadata = {"render_modes": ["rgb_array"], "render_fps": 30}
+    task = TASK_PROPERTY
 
     def __init__(self, render_mode: str | None = None, **kwargs: Any) -> None:
         self.render_mode = check_render_mode(render_mode)
