@@ -25,9 +25,8 @@ from stable_baselines3.common.vec_env import (
 )
 
 from agents.pretrained import stats_dict
-from tether_env.evaluation import FAILURE_CLASSES, episode_outcome
-
 from tether_env.envs.config import RANGE_FIELDS
+from tether_env.evaluation import FAILURE_CLASSES, episode_outcome
 
 from .config import split
 from .envs import make_eval_env
