@@ -20,9 +20,9 @@ whole, not merged). Keys (zoo names where zoo has one):
 * ``curriculum`` (``{duration_orbits_range: [6, 8], steps: 1500000}``: start the training env's
   scenario ranges there and anneal them linearly to the task's own,
   :class:`train.callbacks.TaskCurriculum`);
-* ``truncated_starts`` (``{n_envs: 8, steps: 64}``: over-sample episode starts by cutting the
-  first sub-envs' episodes short as time-limit truncations, :class:`train.envs.TruncatedStarts`;
-  training env only);
+* ``truncated_starts`` (``{share: 0.5, steps: 64}``: over-sample episode starts by cutting that
+  share of the sub-envs' episodes short as time-limit truncations,
+  :class:`train.envs.TruncatedStarts`; training env only);
 * ``eval_freq``, ``n_eval_episodes``, ``save_freq``, ``report_episodes`` (run bookkeeping, in
   env steps summed over sub-envs / episodes);
 * everything else is passed to the SB3 algorithm's constructor (``learning_rate: lin_3e-4`` is a

@@ -41,10 +41,10 @@ class SpawnedSeeds(VecEnvWrapper):
 
 
 class TruncatedStarts(VecEnvWrapper):
-    """Over-sample episode starts: the first ``n_envs`` sub-envs end every episode after
-    ``steps`` steps as a time-limit truncation, and start a fresh one.
+    """Over-sample episode starts: the first ``round(share x num_envs)`` sub-envs end every
+    episode after ``steps`` steps as a time-limit truncation, and start a fresh one.
 
-    A start state is about 1/900 of a full v2 episode's samples; with 8 of 16 sub-envs cut at 64
+    A start state is about 1/900 of a full v2 episode's samples; with half the sub-envs cut at 64
     steps, starts are ~7 % of each rollout. SB3 bootstraps a truncated episode from
     ``info["terminal_observation"]`` (``TimeLimit.truncated``), so the value targets stay those of
     the full task: the task itself is unchanged (training side only, never in evaluation). The
@@ -52,20 +52,22 @@ class TruncatedStarts(VecEnvWrapper):
     ``is_success`` False; the EvalCallback's numbers are on full episodes.
     """
 
-    def __init__(self, venv: VecEnv, n_envs: int, steps: int) -> None:
+    def __init__(self, venv: VecEnv, share: float, steps: int) -> None:
         super().__init__(venv)
-        if not 1 <= int(n_envs) < venv.num_envs:
+        n = venv.num_envs
+        cut = round(float(share) * n)
+        if not 0.0 < float(share) < 1.0 or not 1 <= cut < n:
             raise ValueError(
-                f"truncated_starts.n_envs must lie in [1, {venv.num_envs - 1}] (the training env "
-                f"has {venv.num_envs} sub-envs and at least one must run whole episodes), "
-                f"got {n_envs!r}"
+                f"truncated_starts.share must lie in (0, 1) and cut between 1 and {n - 1} of the "
+                f"{n} sub-envs (at least one must run whole episodes), got {share!r} "
+                f"(round(share x {n}) = {cut})"
             )
         if int(steps) < 1:
             raise ValueError(f"truncated_starts.steps must be >= 1, got {steps!r}")
-        self.cut = np.zeros(venv.num_envs, dtype=np.bool_)
-        self.cut[: int(n_envs)] = True
+        self.cut = np.zeros(n, dtype=np.bool_)
+        self.cut[:cut] = True
         self.steps = int(steps)
-        self.count = np.zeros(venv.num_envs, dtype=np.int64)
+        self.count = np.zeros(n, dtype=np.int64)
 
     def reset(self) -> np.ndarray:
         self.count[:] = 0
@@ -137,7 +139,7 @@ def make_raw_env(
 ) -> VecEnv:
     """Vector env (with episode statistics for the logger), residual wrapper if configured;
     sub-env i seeded from child ``first + i`` of ``SeedSequence(seed)``; ``truncated_starts``
-    (``{n_envs, steps}``, training only): :class:`TruncatedStarts`."""
+    (``{share, steps}``, training only): :class:`TruncatedStarts`."""
     venv: VecEnv = TetherSB3VecEnv(env_id, num_envs=n_envs, **(env_kwargs or {}))
     venv = SpawnedSeeds(venv, first)
     venv.seed(seed)

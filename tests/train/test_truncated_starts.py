@@ -18,7 +18,7 @@ N, CUT, STEPS = 4, 2, 5
 def _env(wrap: bool):
     venv = SpawnedSeeds(TetherSB3VecEnv(ENV_ID, num_envs=N))
     venv.seed(11)
-    return TruncatedStarts(venv, n_envs=CUT, steps=STEPS) if wrap else venv
+    return TruncatedStarts(venv, share=CUT / N, steps=STEPS) if wrap else venv
 
 
 def _actions(steps: int) -> np.ndarray:
@@ -70,9 +70,10 @@ def test_fresh_episode_after_a_cut_is_drawn_from_the_rows_generator():
 @pytest.mark.parametrize(
     ("kwargs", "match"),
     [
-        ({"n_envs": 0, "steps": 64}, r"truncated_starts.n_envs must lie in \[1, 3\].*got 0"),
-        ({"n_envs": 4, "steps": 64}, r"truncated_starts.n_envs must lie in \[1, 3\].*got 4"),
-        ({"n_envs": 2, "steps": 0}, r"truncated_starts.steps must be >= 1, got 0"),
+        ({"share": 0.0, "steps": 64}, r"truncated_starts.share must lie in \(0, 1\).*got 0.0"),
+        ({"share": 1.0, "steps": 64}, r"truncated_starts.share must lie in \(0, 1\).*got 1.0"),
+        ({"share": 0.1, "steps": 64}, r"round\(share x 4\) = 0"),
+        ({"share": 0.5, "steps": 0}, r"truncated_starts.steps must be >= 1, got 0"),
     ],
 )
 def test_bad_settings_are_refused_by_name(kwargs, match):

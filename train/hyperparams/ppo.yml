@@ -27,6 +27,15 @@ default:
   save_freq: 1000000
   report_episodes: 200
 
+# Deploy-v2, the main job (issue 17): a learning rate decaying linearly to 0 keeps the policy from
+# swinging by tens of points between checkpoints, and half the sub-envs cut at 64 steps
+# (time-limit truncations that SB3 bootstraps, train.envs.TruncatedStarts) make the start, where
+# every remaining failure is, ~7 % of each rollout instead of ~0.1 %. Pilot seed 542679, 3M
+# steps, 200 held-out episodes: constant 3e-4 91.5 %; lin_3e-4 93.0 % with the truncated starts.
+tether_env/Deploy-v2:
+  learning_rate: lin_3e-4
+  truncated_starts: {share: 0.5, steps: 64}
+
 # Retrieve starts with a tether only ~0.5 m stretched, and the sine law's initial rate jump slackens
 # it within 3 steps whatever a policy with small noise tries, so nothing is learned at the nominal
 # tau. The curriculum starts at tau ~ U[6, 8] orbits (where the sine law itself stays taut) and
