@@ -15,8 +15,9 @@ from ..physics import FormationParams, FormationState
 from . import core
 from .batch import EpisodeBatch
 from .config import sample_scenario
-from .formation_env import (
-    TetherFormationEnv,
+from .formation_env import TetherFormationEnv
+from .infos import batched_step_info, episode_info, last_info, reset_info
+from .interface import (
     action_space,
     as_seed,
     check_render_mode,
@@ -25,7 +26,6 @@ from .formation_env import (
     observation_space,
     validate_action,
 )
-from .infos import batched_step_info, episode_info, last_info, reset_info
 
 _MODE_NAMES = {"next_step": AutoresetMode.NEXT_STEP, "same_step": AutoresetMode.SAME_STEP}
 
@@ -192,7 +192,7 @@ class TetherFormationVectorEnv(VectorEnv):
         return self._batch.obs.astype(np.float32)
 
     def formation_state(self, i: int) -> tuple[FormationParams, FormationState]:
-        """(params, state) of sub-env ``i`` now, read-only (``formation_env.formation_state``)."""
+        """(params, state) of sub-env ``i`` now, read-only (``interface.formation_state``)."""
         if not 0 <= int(i) < self.num_envs:
             raise ValueError(f"i must lie in [0, {self.num_envs}), got {i!r}")
         return formation_state(self._batch, int(i))
