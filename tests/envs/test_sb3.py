@@ -84,6 +84,6 @@ def test_set_attr_honours_indices():
     assert env.get_attr("marker") == [5] * 4
     env.set_attr("marker", 6, indices=range(4))
     assert env.get_attr("marker", indices=[0]) == [6]
-    with pytest.raises(ValueError, match="set_attr: indices=0 name a subset"):
+    with pytest.raises(ValueError, match=r"set_attr\(.marker.\): indices=0 name a subset"):
         env.set_attr("marker", 7, indices=0)
     assert env.get_attr("marker") == [6] * 4

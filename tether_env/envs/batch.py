@@ -8,14 +8,10 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..physics import FormationParams, perturbed_equilibrium_state
-from ..physics.frames import KINEMATICS, formation_kinematics
 from ..physics.kernel import N_STATS
-from ..physics.topology import inertia_sum, spin_rate_after_inertia_change
 from . import core, reset, tasks
 from .config import Scenario, TaskConfig
-from .tasks.common import final_length_error, succeeded
-
-KIN = KINEMATICS.index
+from .metrics import metrics_dict, metrics_table
 
 
 def initial_state(scenario: Scenario, damping: float = 0.0):
@@ -142,39 +138,9 @@ class EpisodeBatch:
         fn(*self.rows, action, self.codes, active)
 
     def episode_metrics(self, i: int) -> dict:
-        """End-of-episode metrics of row ``i`` (see the env docstring, 'Info')."""
-        prm, tally, T = self.prm[i], self.tally[i], core.T
-        lengths, rates = np.empty(3), np.empty(3)
-        core.unstretched_lengths(prm, self.ctrl[i], self.theta[i], lengths, rates)
-        err_m, err_rel, _ = final_length_error(prm, lengths)
-        steps = int(tally[T.steps])
-        code = int(self.codes[i])
-        kin = np.empty(KINEMATICS.size)
-        formation_kinematics(
-            self.pos[i], self.vel[i], self.theta[i], prm[core.P.e], prm[core.PRM["mu"]], kin
-        )
-        # Eq 63 (analysis.spin_rate_after_length_change) from the row's constants, unvalidated
-        final_inertia = inertia_sum(prm[core.PRM["mu"]], prm[core.PRM["lf"]])
-        predicted = spin_rate_after_inertia_change(
-            prm[core.P.spin0], prm[core.P.inertia0], final_inertia
-        )
-        slack = float(tally[T.slack_evals] / max(tally[T.evals], 1.0))
-        collapsed = bool(np.isfinite(tally[T.collapse_anomaly]))
-        return {
-            "is_success": bool(succeeded(prm, tally, lengths, code)),
-            "slack_fraction": slack,
-            "max_strain": float(np.max(tally[core.TALLY["max_strain"]])),
-            "min_strain": float(np.min(tally[core.TALLY["min_strain"]])),
-            "ripple": float(np.median(self.ripple_hist[i, : max(steps, 1)])),
-            "final_length_error_m": float(err_m),
-            "final_length_error_relative": float(err_rel),
-            "final_lengths_m": lengths.copy(),
-            "final_spin_rate": float(kin[KIN.beta1_rate]),
-            "predicted_final_spin_rate": float(predicted),
-            "collapsed": collapsed,
-            "termination_reason": core.END_REASONS[code],
-            "episode_steps": steps,
-        }
+        """End-of-episode metrics of row ``i`` (see the env docstring, 'Info'): the compiled
+        :func:`tether_env.envs.metrics.metrics_rows`, the vector env's source too."""
+        return metrics_dict(metrics_table(self, np.array([i]))[0])
 
 
 def _steps(duration_orbits: float, task: TaskConfig) -> int:

@@ -6,13 +6,14 @@ Three infos, each of one row of :class:`~tether_env.envs.batch.EpisodeBatch`:
 * :func:`step_info` - every step: ``cost``, ``slack_fraction_step`` and ``reward_<term>`` (the
   terms of :data:`~tether_env.envs.rows.REWARD_NAMES`, which sum to the reward);
 * :func:`last_info` - the step that ends an episode: the step info and :func:`episode_info`
-  (``is_success``, ``termination_reason``, ...; ``EpisodeBatch.episode_metrics``).
+  (``is_success``, ``termination_reason``, ...; the compiled :mod:`~tether_env.envs.metrics`).
 
 The single env returns them as dicts of scalars. The vector env batches them as Gymnasium does
-(``VectorEnv._add_info``: an array per key with a ``_key`` mask), except the per-step info, which
-every active row has on every step: :func:`batched_step_info` builds it from whole columns, equal to
-``_add_info`` row by row (tested) at a fraction of the cost. :func:`row_info` is the inverse: the
-info of one sub-env out of batched infos.
+(``VectorEnv._add_info``: an array per key with a ``_key`` mask), built from whole columns for all
+the rows concerned at once (:func:`batched_reset_info`, :func:`batched_step_info`,
+:func:`batched_last_info`), equal to ``_add_info`` row by row (tested) at a fraction of the cost.
+:func:`unbatched` is the inverse, in one pass over the keys: the list of the sub-envs' infos (what
+the SB3 adapter returns); :func:`row_info` is one sub-env's.
 """
 
 from __future__ import annotations
@@ -23,6 +24,7 @@ import numpy as np
 
 from ..physics.kernel import S
 from .batch import EpisodeBatch
+from .metrics import batched_metrics
 from .rows import REWARD, REWARD_NAMES
 
 STEP_KEYS = ("cost", "slack_fraction_step", *(f"reward_{name}" for name in REWARD_NAMES))
@@ -32,6 +34,19 @@ assert list(REWARD) == list(REWARD_NAMES) and REWARD.size == len(REWARD_NAMES)  
 def reset_info(batch: EpisodeBatch, i: int) -> dict[str, Any]:
     """The info ``reset`` returns for row ``i``: the episode's :class:`Scenario`."""
     return {"scenario": batch.scenarios[i]}
+
+
+def batched_reset_info(batch: EpisodeBatch, rows) -> dict[str, np.ndarray]:
+    """:func:`reset_info` of ``rows``, batched as ``VectorEnv._add_info`` batches it (an object
+    array, None elsewhere, and its mask; no key when ``rows`` is empty)."""
+    if len(rows) == 0:
+        return {}
+    scenarios = np.full(len(batch.scenarios), None, dtype=object)
+    mask = np.zeros(len(batch.scenarios), dtype=np.bool_)
+    for i in rows:
+        scenarios[i] = batch.scenarios[i]
+    mask[rows] = True
+    return {"scenario": scenarios, "_scenario": mask}
 
 
 def step_table(batch: EpisodeBatch, rows=slice(None)) -> np.ndarray:
@@ -59,9 +74,25 @@ def episode_info(batch: EpisodeBatch, i: int) -> dict[str, Any]:
     return batch.episode_metrics(i)
 
 
+def batched_episode_info(batch: EpisodeBatch, rows) -> dict[str, np.ndarray]:
+    """:func:`episode_info` of ``rows``, batched (:func:`~tether_env.envs.metrics.batched_metrics`,
+    one compiled pass)."""
+    return batched_metrics(batch, rows, batch.codes.shape[0])
+
+
 def last_info(batch: EpisodeBatch, i: int) -> dict[str, Any]:
     """The info of the step that ends row ``i``'s episode: step info and episode metrics."""
     return {**step_info(batch, i), **episode_info(batch, i)}
+
+
+def batched_last_info(batch: EpisodeBatch, rows) -> dict[str, np.ndarray]:
+    """:func:`last_info` of ``rows``, batched: step info and episode metrics (no key when
+    ``rows`` is empty)."""
+    if len(rows) == 0:
+        return {}
+    has_info = np.zeros(batch.codes.shape[0], dtype=np.bool_)
+    has_info[rows] = True
+    return {**batched_step_info(batch, has_info), **batched_episode_info(batch, rows)}
 
 
 def batched_step_info(batch: EpisodeBatch, has_info: np.ndarray) -> dict[str, np.ndarray]:
@@ -79,13 +110,31 @@ def batched_step_info(batch: EpisodeBatch, has_info: np.ndarray) -> dict[str, np
     return infos
 
 
-def row_info(infos: dict[str, Any], i: int) -> dict[str, Any]:
-    """The info of sub-env ``i`` out of batched ``infos`` (the inverse of ``_add_info``): each key
-    whose ``_key`` mask is set for ``i``, nested dicts (``final_info``) unbatched too."""
-    out: dict[str, Any] = {}
+def unbatched(infos: dict[str, Any], num_envs: int) -> list[dict[str, Any]]:
+    """The info of each of ``num_envs`` sub-envs out of batched ``infos`` (the inverse of
+    ``_add_info``), key by key: each key whose ``_key`` mask is set for the sub-env, nested dicts
+    (``final_info``) unbatched too. Numbers come back as Python scalars (as the single env gives
+    them), arrays of more dimensions and object arrays as their entries."""
+    out: list[dict[str, Any]] = [{} for _ in range(num_envs)]
     for key, value in infos.items():
-        mask = infos.get(f"_{key}")
-        if key.startswith("_") or (mask is not None and not mask[i]):
+        if key.startswith("_"):
             continue
-        out[key] = row_info(value, i) if isinstance(value, dict) else value[i]
+        mask = infos.get(f"_{key}")
+        rows = range(num_envs) if mask is None else np.flatnonzero(mask).tolist()
+        if isinstance(value, dict):
+            entries = unbatched(value, num_envs)
+        elif value.ndim == 1 and value.dtype != object:
+            entries = value.tolist()
+        else:
+            entries = value
+        for i in rows:
+            out[i][key] = entries[i]
     return out
+
+
+def row_info(infos: dict[str, Any], i: int) -> dict[str, Any]:
+    """The info of sub-env ``i`` out of batched ``infos`` (:func:`unbatched`)."""
+    masks = [v for k, v in infos.items() if k.startswith("_")]
+    if not masks:
+        return {}
+    return unbatched(infos, masks[0].shape[0])[i]

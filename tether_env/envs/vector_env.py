@@ -16,7 +16,12 @@ from . import core
 from .batch import EpisodeBatch
 from .config import sample_scenario
 from .formation_env import TetherFormationEnv
-from .infos import batched_step_info, episode_info, last_info, reset_info
+from .infos import (
+    batched_episode_info,
+    batched_last_info,
+    batched_reset_info,
+    batched_step_info,
+)
 from .interface import (
     action_space,
     as_seed,
@@ -27,7 +32,11 @@ from .interface import (
     validate_action,
 )
 
-_MODE_NAMES = {"next_step": AutoresetMode.NEXT_STEP, "same_step": AutoresetMode.SAME_STEP}
+_MODE_NAMES = {
+    "next_step": AutoresetMode.NEXT_STEP,
+    "same_step": AutoresetMode.SAME_STEP,
+    "disabled": AutoresetMode.DISABLED,
+}
 
 
 def _autoreset_mode(value) -> AutoresetMode:
@@ -70,8 +79,11 @@ class TetherFormationVectorEnv(VectorEnv):
     after an episode ends returns the new episode's first observation and reset info, reward 0, and
     the action is ignored); ``autoreset_mode="same_step"`` resets at once, puts ``final_obs`` and
     ``final_info`` (the single env's last info) in the info and merges the reset info into it
-    (used by the SB3 adapter). Infos are those of the single env (:mod:`.infos`), batched as
-    ``SyncVectorEnv`` batches them: an array per key with a ``_key`` mask.
+    (used by the SB3 adapter); ``autoreset_mode="disabled"`` never resets: an ended sub-env keeps
+    its last observation, and the caller starts its next episode with
+    ``reset(options={"reset_mask": mask})`` before the next ``step`` (a step with an ended sub-env
+    raises). Infos are those of the single env (:mod:`.infos`), batched as ``SyncVectorEnv``
+    batches them: an array per key with a ``_key`` mask, built once per step for all rows.
     """
 
     def __init__(
@@ -87,10 +99,6 @@ class TetherFormationVectorEnv(VectorEnv):
         self.num_envs = int(num_envs)
         self.task = make_task(kwargs)
         mode = _autoreset_mode(autoreset_mode)
-        if mode not in (AutoresetMode.NEXT_STEP, AutoresetMode.SAME_STEP):
-            raise ValueError(
-                f"autoreset_mode must be next_step or same_step, got {autoreset_mode!r}"
-            )
         self.autoreset_mode = mode
         self.metadata = {**TetherFormationEnv.metadata, "autoreset_mode": mode}
         self.render_mode = check_render_mode(render_mode)
@@ -120,12 +128,7 @@ class TetherFormationVectorEnv(VectorEnv):
         for i in rows:
             if seeds[i] is not None:  # as gym.Env.reset: no seed keeps the sub-env's generator
                 self._rngs[i] = seeding.np_random(seeds[i])[0]
-        infos: dict[str, Any] = {}
-        if options:  # the Python path (reset options change the scenario)
-            for i in rows:
-                self._reset_row(i, infos, options)
-        else:
-            self._reset_rows(np.asarray(rows, dtype=np.int64), infos)
+        infos = self._reset_rows(rows, options)
         self._ended[rows] = False
         return self._obs(), infos
 
@@ -146,45 +149,50 @@ class TetherFormationVectorEnv(VectorEnv):
             raise ValueError("options['reset_mask'] must have at least one True entry")
         return np.flatnonzero(mask).tolist()
 
-    def _reset_row(self, i: int, infos: dict, options: dict | None = None) -> None:
-        """Start a new episode in row ``i`` and add its reset info to ``infos``."""
-        self._batch.reset_row(i, sample_scenario(self._rngs[i], self.task, options), self.task)
-        self._add_info(infos, reset_info(self._batch, i), i)
-
-    def _reset_rows(self, rows: np.ndarray, infos: dict) -> None:
-        """Start a sampled episode in each of ``rows`` in one compiled pass (the same episodes as
-        :meth:`_reset_row` without options) and add their reset infos to ``infos``."""
-        if rows.size == 0:
-            return
-        self._batch.reset_rows(rows, self._rngs, self.task)
-        for i in rows.tolist():
-            self._add_info(infos, reset_info(self._batch, i), i)
+    def _reset_rows(self, rows, options: dict | None = None) -> dict[str, Any]:
+        """Start a new episode in each of ``rows`` and return their batched reset infos: without
+        options in one compiled pass, with options row by row in Python (reset options change
+        the scenario); the same episodes either way."""
+        if len(rows) == 0:
+            return {}
+        if options:
+            for i in rows:
+                scenario = sample_scenario(self._rngs[i], self.task, options)
+                self._batch.reset_row(i, scenario, self.task)
+        else:
+            self._batch.reset_rows(np.asarray(rows, dtype=np.int64), self._rngs, self.task)
+        return batched_reset_info(self._batch, rows)
 
     def step(self, actions):
         acts = validate_action(actions, self.task.action_dim, self.num_envs)
-        infos: dict[str, Any] = {}
         restart = self._ended.copy()
-        self._reset_rows(np.flatnonzero(restart), infos)  # NEXT_STEP only: SAME_STEP ends none
+        if self.autoreset_mode is AutoresetMode.DISABLED and restart.any():
+            raise RuntimeError(
+                f"sub-envs {np.flatnonzero(restart).tolist()} have ended and autoreset_mode is "
+                "disabled: call reset(options={'reset_mask': mask}) for them before step()"
+            )
+        infos = self._reset_rows(np.flatnonzero(restart).tolist())  # NEXT_STEP only
         np.logical_not(restart, out=self._active)
         self._batch.step(acts, self._active, self.parallel)
         terminated = (self._batch.codes != core.END_NONE) & self._active
         rewards = np.where(self._active, self._batch.parts.sum(axis=1), 0.0)
         obs = self._obs()
-        ended = np.flatnonzero(terminated)
+        ended = np.flatnonzero(terminated).tolist()
         if self.autoreset_mode is AutoresetMode.SAME_STEP:
             # as SyncVectorEnv: an ended row's last info goes to final_info, its reset info to infos
             infos.update(batched_step_info(self._batch, self._active & ~terminated))
-            for i in ended:
-                self._add_info(
-                    infos, {"final_obs": obs[i], "final_info": last_info(self._batch, i)}, i
-                )
-            self._reset_rows(ended, infos)
-            if ended.size:
+            if ended:
+                final_obs = np.full(self.num_envs, None, dtype=object)
+                for i in ended:
+                    final_obs[i] = obs[i]
+                infos["final_obs"], infos["_final_obs"] = final_obs, terminated.copy()
+                infos["final_info"] = batched_last_info(self._batch, ended)
+                infos["_final_info"] = terminated.copy()
+                infos.update(self._reset_rows(ended))
                 obs = self._obs()
         else:
             infos.update(batched_step_info(self._batch, self._active))
-            for i in ended:
-                self._add_info(infos, episode_info(self._batch, i), i)
+            infos.update(batched_episode_info(self._batch, ended))
             self._ended = terminated.copy()  # the caller may write to the array it gets
         return obs, rewards, terminated, np.zeros(self.num_envs, dtype=np.bool_), infos
 
@@ -198,8 +206,18 @@ class TetherFormationVectorEnv(VectorEnv):
         return formation_state(self._batch, int(i))
 
     def render(self):
+        """The rgb_array frame of every sub-env (a tuple), or None without a render mode."""
+        if self.render_mode != "rgb_array":
+            return None
+        return tuple(self.render_sub_env(i) for i in range(self.num_envs))
+
+    def render_sub_env(self, i: int):
+        """The rgb_array frame of sub-env ``i`` (as the single env's ``render``), or None without
+        a render mode."""
+        if not 0 <= int(i) < self.num_envs:
+            raise ValueError(f"i must lie in [0, {self.num_envs}), got {i!r}")
         if self.render_mode != "rgb_array":
             return None
         from .render import render_frame
 
-        return tuple(render_frame(self._batch, i) for i in range(self.num_envs))
+        return render_frame(self._batch, int(i))
