@@ -7,7 +7,12 @@ warmed up by one rollout + update, then ``collect_rollouts`` under cProfile. Sha
 profiled time: reset = the vector env's resets (``_reset_row``/``_reset_rows``, reset infos
 included), compiled step = ``core.step_batch_*``, policy = the policy's ``forward`` and
 ``obs_as_tensor``, Python glue = the rest (infos, the SB3 adapter, VecMonitor, VecNormalize,
-the rollout buffer). Results: docs/profile_resets.md.
+the rollout buffer); env + adapter = everything under ``TetherSB3VecEnv.step_wait`` (vector env,
+compiled step, resets, infos, the adapter's list of dicts).
+
+Then the same number of rollouts without the profiler (which inflates Python calls), timing
+``TetherSB3VecEnv.step_wait`` with ``perf_counter``: the env + adapter share of the rollouts' wall
+time, the issue-18 target (<= 15 %). Results: docs/profile_resets.md.
 """
 
 from __future__ import annotations
@@ -60,6 +65,7 @@ def main(argv: list[str] | None = None) -> None:
         return sum(v[3] for k, v in stats.stats.items() if k[2] in names and k[0].endswith(module))
 
     reset = cumulative(("_reset_row", "_reset_rows"), "vector_env.py")
+    adapter = cumulative(("step_wait",), "sb3.py")
     step = sum(v[2] for k, v in stats.stats.items() if k[2].startswith("step_batch_"))
     policy = cumulative(("forward",), "policies.py") + cumulative(("obs_as_tensor",), "utils.py")
     glue = total - reset - step - policy
@@ -72,9 +78,35 @@ def main(argv: list[str] | None = None) -> None:
     )
     print(
         f"shares: reset {reset / total:.1%} | compiled step {step / total:.1%} | policy "
-        f"{policy / total:.1%} | Python glue {glue / total:.1%}"
+        f"{policy / total:.1%} | Python glue {glue / total:.1%} | env + adapter "
+        f"{adapter / total:.1%}"
     )
     stats.sort_stats("tottime").print_stats(args.top)
+    in_env, wall = timed_rollouts(model, callback, args.rollouts)
+    print(
+        f"without the profiler: {steps / wall:,.0f} env-steps/s; env + adapter (step_wait) "
+        f"{in_env:.2f} s of {wall:.2f} s = {in_env / wall:.1%} of the rollouts' wall time"
+    )
+
+
+def timed_rollouts(model, callback, rollouts: int) -> tuple[float, float]:
+    """(seconds inside the adapter's ``step_wait``, wall seconds) of ``rollouts`` rollouts."""
+    adapter = model.env.unwrapped
+    inner, spent = adapter.step_wait, [0.0]
+
+    def step_wait():
+        start = time.perf_counter()
+        out = inner()
+        spent[0] += time.perf_counter() - start
+        return out
+
+    adapter.step_wait = step_wait  # VecEnv.step and every wrapper call it through the instance
+    start = time.perf_counter()
+    for _ in range(rollouts):
+        model.collect_rollouts(model.env, callback, model.rollout_buffer, n_rollout_steps=N_STEPS)
+    wall = time.perf_counter() - start
+    del adapter.step_wait
+    return spent[0], wall
 
 
 if __name__ == "__main__":

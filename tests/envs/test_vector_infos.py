@@ -1,9 +1,12 @@
 """The vector env's infos, resets and seeds follow Gymnasium's SyncVectorEnv over the single env.
 
 The oracle is ``SyncVectorEnv`` of single envs (``gym.make_vec(..., vectorization_mode="sync")``):
-same observations, rewards, terminations and infos (every key, mask and value, exactly), in both
-autoreset modes, across autoresets and with reset options given once.
+same observations, rewards, terminations and infos (every key, mask and value, exactly), in the
+three autoreset modes, across autoresets, with reset options given once and with masked resets
+(Gymnasium's ``reset_mask`` option).
 """
+
+import re
 
 import gymnasium as gym
 import numpy as np
@@ -11,15 +14,19 @@ import pytest
 from gymnasium.vector import AutoresetMode
 
 from tests.envs.conftest import SOFT_IDS
-from tests.envs.info_checks import assert_infos_equal, assert_same_value
-from tether_env.envs import TetherFormationEnv
+from tests.envs.info_checks import assert_info_equal, assert_infos_equal, assert_same_value
+from tether_env.envs import TetherFormationEnv, core
 from tether_env.envs.config import Scenario
 from tether_env.envs.infos import (
     STEP_KEYS,
+    batched_last_info,
+    batched_reset_info,
     batched_step_info,
     last_info,
+    reset_info,
     row_info,
     step_info,
+    unbatched,
 )
 from tether_env.envs.vector_env import TetherFormationVectorEnv
 
@@ -27,7 +34,17 @@ from tether_env.envs.vector_env import TetherFormationVectorEnv
 # every version; the first episode's options make it shorter still
 SHORT = {"duration_orbits_range": (0.1, 0.2), "settle_orbits": 0.1}
 OPTIONS = {"duration_orbits": 0.05}
-MODES = {"next_step": AutoresetMode.NEXT_STEP, "same_step": AutoresetMode.SAME_STEP}
+MODES = {
+    "next_step": AutoresetMode.NEXT_STEP,
+    "same_step": AutoresetMode.SAME_STEP,
+    "disabled": AutoresetMode.DISABLED,
+}
+AUTORESETTING = ("next_step", "same_step")
+
+
+def _assert_same_reset(a, b, where: str) -> None:
+    np.testing.assert_array_equal(a[0], b[0], err_msg=where)
+    assert_infos_equal(a[1], b[1], where)
 
 
 def _pair(env_id, mode, n=3, **kwargs):
@@ -45,7 +62,7 @@ def _pair(env_id, mode, n=3, **kwargs):
     return native, sync
 
 
-@pytest.mark.parametrize("mode", sorted(MODES))
+@pytest.mark.parametrize("mode", AUTORESETTING)
 @pytest.mark.parametrize("env_id", SOFT_IDS + ("tether_env/Deploy-v2",))
 def test_vector_env_equals_sync_vector_env_of_single_envs(env_id, mode):
     native, sync = _pair(env_id, mode, **SHORT)
@@ -200,3 +217,112 @@ def test_sb3_adapter_gives_the_last_info_at_done_and_the_reset_info_in_reset_inf
     for key in last:
         assert_same_value(out[0][key], last[key], key)
     assert adapter.reset_infos[0]["scenario"] != single.unwrapped.scenario  # the next episode's
+
+
+@pytest.mark.parametrize("options", [{}, {"duration_orbits": 0.05, "nominal": True}])
+@pytest.mark.parametrize("mode", sorted(MODES))
+def test_reset_mask_equals_sync_vector_env(mode, options):
+    """Masked resets (some seeded, with and without other options) between steps, and in the
+    disabled mode the caller's resets of the ended rows: as SyncVectorEnv, step for step."""
+    n = 4
+    native, sync = _pair("tether_env/Deploy-v2", mode, n=n, **SHORT)
+    _assert_same_reset(native.reset(seed=7), sync.reset(seed=7), "reset")
+    rng = np.random.default_rng(3)
+    ended = np.zeros(n, dtype=bool)
+    episodes = 0
+    for k in range(300):
+        planned = k % 60 == 30  # a masked reset every 60 steps (episodes last 36-108 steps)
+        if planned or (mode == "disabled" and ended.any()):
+            mask = ended | (rng.random(n) < 0.4) if planned else ended.copy()
+            mask[k % n] |= planned
+            seed = 100 + k if k % 120 == 30 else None
+            a = native.reset(seed=seed, options={**options, "reset_mask": mask.copy()})
+            b = sync.reset(seed=seed, options={**options, "reset_mask": mask.copy()})
+            _assert_same_reset(a, b, f"masked reset before step {k}")
+            if options:  # the options reach the masked rows, and only those
+                assert [sc.duration_orbits for sc in a[1]["scenario"][mask]] == [0.05] * mask.sum()
+                assert not a[1]["_scenario"][~mask].any()
+        actions = rng.uniform(-1, 1, (n, 3)).astype(np.float32)
+        a, b = native.step(actions), sync.step(actions)
+        for x, y in zip(a[:4], b[:4], strict=True):
+            np.testing.assert_array_equal(x, y, err_msg=f"step {k}")
+        assert_infos_equal(a[4], b[4], f"step {k}")
+        ended = a[2] | a[3]
+        episodes += int(ended.sum())
+    assert episodes >= 6  # episode ends (and, disabled, the caller's resets) are compared too
+
+
+def test_disabled_mode_never_resets_and_refuses_a_step_of_an_ended_sub_env():
+    venv = TetherFormationVectorEnv(
+        2, autoreset_mode="disabled", **gym.spec("tether_env/Deploy-v1").kwargs
+    )
+    assert venv.metadata["autoreset_mode"] is AutoresetMode.DISABLED
+    venv.reset(seed=3)
+    terminated = np.zeros(2, dtype=bool)
+    while not terminated.any():
+        obs, _, terminated, _, info = venv.step(np.ones((2, 3)))
+    i = int(np.flatnonzero(terminated)[0])
+    assert info["_is_success"][i] and "_scenario" not in info  # the last info; no reset
+    assert obs[i, core.O.remaining_time] < 1.0  # the episode's last observation, kept
+    ended = re.escape(str(np.flatnonzero(terminated).tolist()))
+    with pytest.raises(RuntimeError, match=rf"sub-envs {ended} have ended and autoreset_mode is"):
+        venv.step(np.ones((2, 3)))
+    obs, info = venv.reset(options={"reset_mask": terminated})
+    assert info["_scenario"].tolist() == terminated.tolist()
+    assert obs[i, core.O.remaining_time] == pytest.approx(1.0)
+    venv.step(np.ones((2, 3)))  # every sub-env runs again
+
+
+@pytest.mark.parametrize("mode", ["sometimes", "NEXT_STEP", 3])
+def test_unknown_autoreset_modes_are_refused_naming_the_valid_ones(mode):
+    with pytest.raises(
+        ValueError, match=r"autoreset_mode must be one of \['disabled', 'next_step', 'same_step'\]"
+    ):
+        TetherFormationVectorEnv(2, autoreset_mode=mode)
+
+
+def test_batched_reset_and_last_infos_equal_add_info_row_by_row_and_unbatch_back():
+    """The infos built for all rows at once equal Gymnasium's ``_add_info`` row by row (keys,
+    masks, dtypes: bool, float64, int64, object for strings and scenarios, (n, 3) arrays), and
+    ``unbatched`` gives back each row's dict with the single env's types."""
+    venv = TetherFormationVectorEnv(4, **gym.spec("tether_env/Deploy-v1").kwargs)
+    venv.reset(seed=2)
+    rows = [0, 2, 3]
+    expected: dict = {}
+    for i in rows:
+        venv._add_info(expected, reset_info(venv._batch, i), i)
+    assert_infos_equal(batched_reset_info(venv._batch, rows), expected)
+    terminated = np.zeros(4, dtype=bool)
+    while terminated.sum() < 2:
+        _, _, terminated, _, _ = venv.step(np.ones((4, 3)))
+    ended = np.flatnonzero(terminated).tolist()
+    expected = {}
+    for i in ended:
+        venv._add_info(expected, last_info(venv._batch, i), i)
+    assert expected["termination_reason"].dtype == object
+    assert expected["final_lengths_m"].shape == (4, 3)
+    assert_infos_equal(batched_last_info(venv._batch, ended), expected)
+    back = unbatched(expected, 4)
+    for i in range(4):
+        reference_info = last_info(venv._batch, i) if i in ended else {}
+        assert back[i].keys() == reference_info.keys()
+        for key, value in back[i].items():
+            reference = reference_info[key]
+            assert type(value) is type(reference), (key, type(value), type(reference))
+            assert_same_value(value, reference, key)
+    assert_info_equal(row_info(expected, ended[0]), last_info(venv._batch, ended[0]))
+    assert batched_last_info(venv._batch, []) == {} and batched_reset_info(venv._batch, []) == {}
+
+
+def test_episode_metrics_treat_a_nan_strain_as_numpy_does():
+    """The compiled max/min of the tally's strains propagate NaN, as np.max/np.min did."""
+    env = TetherFormationEnv(**gym.spec("tether_env/Deploy-v2").kwargs)
+    env.reset(seed=0)
+    env.step(np.zeros(3))
+    tally = env.unwrapped._batch.tally[0]
+    tally[core.TALLY["max_strain"].start + 1] = np.nan
+    metrics = env.unwrapped._batch.episode_metrics(0)
+    assert np.isnan(metrics["max_strain"])
+    assert metrics["min_strain"] == np.min(tally[core.TALLY["min_strain"]])
+    tally[core.TALLY["min_strain"].start] = np.nan
+    assert np.isnan(env.unwrapped._batch.episode_metrics(0)["min_strain"])

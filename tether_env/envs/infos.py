@@ -28,6 +28,7 @@ from .metrics import batched_metrics
 from .rows import REWARD, REWARD_NAMES
 
 STEP_KEYS = ("cost", "slack_fraction_step", *(f"reward_{name}" for name in REWARD_NAMES))
+_STEP_MASK_KEYS = tuple(f"_{key}" for key in STEP_KEYS)
 assert list(REWARD) == list(REWARD_NAMES) and REWARD.size == len(REWARD_NAMES)  # one column each
 
 
@@ -105,31 +106,43 @@ def batched_step_info(batch: EpisodeBatch, has_info: np.ndarray) -> dict[str, np
     if not has_info.all():
         table[:, ~has_info] = 0.0
     infos: dict[str, np.ndarray] = dict(zip(STEP_KEYS, table, strict=True))
-    for key in STEP_KEYS:
-        infos[f"_{key}"] = has_info.copy()
+    for mask_key in _STEP_MASK_KEYS:
+        infos[mask_key] = has_info.copy()
     return infos
 
 
 def unbatched(infos: dict[str, Any], num_envs: int) -> list[dict[str, Any]]:
     """The info of each of ``num_envs`` sub-envs out of batched ``infos`` (the inverse of
-    ``_add_info``), key by key: each key whose ``_key`` mask is set for the sub-env, nested dicts
-    (``final_info``) unbatched too. Numbers come back as Python scalars (as the single env gives
-    them), arrays of more dimensions and object arrays as their entries."""
-    out: list[dict[str, Any]] = [{} for _ in range(num_envs)]
+    ``_add_info``) in one pass over the keys: each key whose ``_key`` mask is set for the sub-env,
+    nested dicts (``final_info``) unbatched too. Numbers come back as Python scalars (as the single
+    env gives them), arrays of more dimensions and object arrays as their entries. Keys with the
+    same mask (the step info's) are assigned together, row by row."""
+    groups: dict[bytes, tuple[list, list, list]] = {}  # mask -> (rows, keys, entries per key)
     for key, value in infos.items():
-        if key.startswith("_"):
+        if key[0] == "_":
             continue
-        mask = infos.get(f"_{key}")
-        rows = range(num_envs) if mask is None else np.flatnonzero(mask).tolist()
+        mask = infos[f"_{key}"]
         if isinstance(value, dict):
             entries = unbatched(value, num_envs)
         elif value.ndim == 1 and value.dtype != object:
             entries = value.tolist()
         else:
             entries = value
+        group = groups.get(mask.tobytes())
+        if group is None:
+            group = groups[mask.tobytes()] = (np.flatnonzero(mask).tolist(), [], [])
+        group[1].append(key)
+        group[2].append(entries)
+    out: list[dict[str, Any]] | None = None
+    for rows, keys, columns in groups.values():
+        if len(rows) == num_envs and out is None:  # the first group has every row: build them
+            out = [dict(zip(keys, values, strict=True)) for values in zip(*columns, strict=True)]
+            continue
+        if out is None:
+            out = [{} for _ in range(num_envs)]
         for i in rows:
-            out[i][key] = entries[i]
-    return out
+            out[i].update(zip(keys, [column[i] for column in columns], strict=True))
+    return out if out is not None else [{} for _ in range(num_envs)]
 
 
 def row_info(infos: dict[str, Any], i: int) -> dict[str, Any]:

@@ -48,9 +48,10 @@ def validate_action(action, dim: int, batch: int | None = None) -> np.ndarray:
     shape = (dim,) if batch is None else (batch, dim)
     if arr.shape != shape:
         raise ValueError(f"action must have shape {shape}, got {arr.shape}")
-    if not np.all(np.isfinite(arr)):
+    if not np.isfinite(arr).all():
         raise ValueError(f"action must be finite, got {action!r}")
-    return np.clip(arr, -1.0, 1.0)
+    clipped = np.maximum(arr, -1.0)  # np.clip, without its Python wrapper (a new array)
+    return np.minimum(clipped, 1.0, out=clipped)
 
 
 def check_render_mode(render_mode: str | None) -> str | None:

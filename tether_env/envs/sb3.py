@@ -159,30 +159,27 @@ class TetherSB3VecEnv(VecEnv):
     def step_wait(self):
         obs, rewards, terminated, truncated, infos = self.venv.step(self._actions)
         dones = terminated | truncated
-        time_limit = (truncated & ~terminated).tolist()
         out = self._unbatch(infos)
-        done_rows = np.flatnonzero(dones).tolist()
-        if done_rows:
+        if "final_info" in infos:
             # as SB3's DummyVecEnv: a done env's info is its episode's last info, and the new
             # episode's reset info waits in reset_infos
             final_infos = unbatched(infos["final_info"], self.num_envs)
-            for i in done_rows:
+            final_obs = infos["final_obs"]
+            for i in np.flatnonzero(dones).tolist():
                 self.reset_infos[i] = out[i]
                 out[i] = final_infos[i]
-                out[i]["terminal_observation"] = infos["final_obs"][i]
-        for info, truncated_by_time in zip(out, time_limit, strict=True):
+                out[i]["terminal_observation"] = final_obs[i]
+        for info, truncated_by_time in zip(out, (truncated & ~terminated).tolist(), strict=True):
             info["TimeLimit.truncated"] = truncated_by_time
         if self.monitor:
             self._monitor(rewards, dones, out)
-        return obs, rewards.astype(np.float32), dones, list(out)
+        return obs, rewards.astype(np.float32), dones, out
 
-    def _unbatch(self, infos: dict) -> np.ndarray:
-        """The sub-envs' infos (an object array of dicts) without the same-step final keys."""
-        out = np.empty(self.num_envs, dtype=object)
-        out[:] = unbatched(
-            {k: v for k, v in infos.items() if k.lstrip("_") not in _SAME_STEP_KEYS}, self.num_envs
-        )
-        return out
+    def _unbatch(self, infos: dict) -> list[dict]:
+        """The sub-envs' infos without the same-step final keys (``infos.unbatched``)."""
+        if "final_info" in infos:
+            infos = {k: v for k, v in infos.items() if k.lstrip("_") not in _SAME_STEP_KEYS}
+        return unbatched(infos, self.num_envs)
 
     def _monitor(self, rewards: np.ndarray, dones: np.ndarray, out) -> None:
         """``Monitor``'s ``info["episode"]`` at each episode's end: the return rounded to 6

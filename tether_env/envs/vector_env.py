@@ -165,14 +165,18 @@ class TetherFormationVectorEnv(VectorEnv):
 
     def step(self, actions):
         acts = validate_action(actions, self.task.action_dim, self.num_envs)
-        restart = self._ended.copy()
-        if self.autoreset_mode is AutoresetMode.DISABLED and restart.any():
-            raise RuntimeError(
-                f"sub-envs {np.flatnonzero(restart).tolist()} have ended and autoreset_mode is "
-                "disabled: call reset(options={'reset_mask': mask}) for them before step()"
-            )
-        infos = self._reset_rows(np.flatnonzero(restart).tolist())  # NEXT_STEP only
-        np.logical_not(restart, out=self._active)
+        infos: dict[str, Any] = {}
+        if self._ended.any():  # NEXT_STEP only: SAME_STEP ends none, DISABLED refuses
+            restart = np.flatnonzero(self._ended).tolist()
+            if self.autoreset_mode is AutoresetMode.DISABLED:
+                raise RuntimeError(
+                    f"sub-envs {restart} have ended and autoreset_mode is disabled: call "
+                    "reset(options={'reset_mask': mask}) for them before step()"
+                )
+            infos = self._reset_rows(restart)
+            np.logical_not(self._ended, out=self._active)
+        else:
+            self._active.fill(True)
         self._batch.step(acts, self._active, self.parallel)
         terminated = (self._batch.codes != core.END_NONE) & self._active
         rewards = np.where(self._active, self._batch.parts.sum(axis=1), 0.0)
