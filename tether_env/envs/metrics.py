@@ -46,28 +46,6 @@ KIN = KINEMATICS.index
 P, T = core.P, core.T
 
 
-@njit(cache=True, error_model="numpy", inline="always")
-def _max_nan(values):
-    """np.max of a 1-D array: NaN if any entry is NaN."""
-    out = values[0]
-    for k in range(values.shape[0]):
-        if math.isnan(values[k]):
-            return values[k]
-        out = max(out, values[k])
-    return out
-
-
-@njit(cache=True, error_model="numpy", inline="always")
-def _min_nan(values):
-    """np.min of a 1-D array: NaN if any entry is NaN."""
-    out = values[0]
-    for k in range(values.shape[0]):
-        if math.isnan(values[k]):
-            return values[k]
-        out = min(out, values[k])
-    return out
-
-
 @njit(cache=True, error_model="numpy")
 def metrics_rows(rows, pos, vel, theta, prm, ctrl, tally, ripple_hist, codes, out):
     """The ``METRICS`` row ``out[k]`` of batch row ``rows[k]`` at the end of its episode.
@@ -89,8 +67,8 @@ def metrics_rows(rows, pos, vel, theta, prm, ctrl, tally, ripple_hist, codes, ou
         final_inertia = inertia_sum(row[P.mu : P.mu + 3], row[P.lf : P.lf + 3])
         o[M.is_success] = 1.0 if succeeded(row, tal, lengths, code) else 0.0
         o[M.slack_fraction] = tal[T.slack_evals] / max(tal[T.evals], 1.0)
-        o[M.max_strain] = _max_nan(tal[T.max_strain : T.max_strain + 3])
-        o[M.min_strain] = _min_nan(tal[T.min_strain : T.min_strain + 3])
+        o[M.max_strain] = np.max(tal[T.max_strain : T.max_strain + 3])  # NaN propagates
+        o[M.min_strain] = np.min(tal[T.min_strain : T.min_strain + 3])
         o[M.ripple] = np.median(ripple_hist[i, : max(steps, 1)])
         o[M.final_length_error_m] = err_m
         o[M.final_length_error_relative] = err_rel
