@@ -82,31 +82,42 @@ def main(argv: list[str] | None = None) -> None:
         f"{adapter / total:.1%}"
     )
     stats.sort_stats("tottime").print_stats(args.top)
-    in_env, wall = timed_rollouts(model, callback, args.rollouts)
+    in_env, compiled, wall = timed_rollouts(model, callback, args.rollouts)
     print(
         f"without the profiler: {steps / wall:,.0f} env-steps/s; env + adapter (step_wait) "
-        f"{in_env:.2f} s of {wall:.2f} s = {in_env / wall:.1%} of the rollouts' wall time"
+        f"{in_env:.2f} s of {wall:.2f} s = {in_env / wall:.1%} of the rollouts' wall time, of "
+        f"which the compiled step (EpisodeBatch.step) {compiled / wall:.1%} and Python "
+        f"{(in_env - compiled) / wall:.1%}"
     )
 
 
-def timed_rollouts(model, callback, rollouts: int) -> tuple[float, float]:
-    """(seconds inside the adapter's ``step_wait``, wall seconds) of ``rollouts`` rollouts."""
-    adapter = model.env.unwrapped
-    inner, spent = adapter.step_wait, [0.0]
+def _timed(obj, name: str, spent: list, slot: int) -> None:
+    """Replace ``obj.name`` by a wrapper adding its wall time to ``spent[slot]``."""
+    inner = getattr(obj, name)
 
-    def step_wait():
+    def timed(*args, **kwargs):
         start = time.perf_counter()
-        out = inner()
-        spent[0] += time.perf_counter() - start
+        out = inner(*args, **kwargs)
+        spent[slot] += time.perf_counter() - start
         return out
 
-    adapter.step_wait = step_wait  # VecEnv.step and every wrapper call it through the instance
+    setattr(obj, name, timed)
+
+
+def timed_rollouts(model, callback, rollouts: int) -> tuple[float, float, float]:
+    """(seconds inside the adapter's ``step_wait``, of those in the compiled batch step, wall
+    seconds) of ``rollouts`` rollouts without the profiler."""
+    adapter = model.env.unwrapped
+    batch = adapter.venv._batch
+    spent = [0.0, 0.0]
+    _timed(adapter, "step_wait", spent, 0)  # VecEnv.step and every wrapper call it on the instance
+    _timed(batch, "step", spent, 1)
     start = time.perf_counter()
     for _ in range(rollouts):
         model.collect_rollouts(model.env, callback, model.rollout_buffer, n_rollout_steps=N_STEPS)
     wall = time.perf_counter() - start
-    del adapter.step_wait
-    return spent[0], wall
+    del adapter.step_wait, batch.step
+    return spent[0], spent[1], wall
 
 
 if __name__ == "__main__":

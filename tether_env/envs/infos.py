@@ -100,10 +100,11 @@ def batched_step_info(batch: EpisodeBatch, has_info: np.ndarray) -> dict[str, np
     """:func:`step_info` of the rows where ``has_info`` is set, batched as Gymnasium's
     ``VectorEnv._add_info`` batches it row by row (0 elsewhere, a ``_key`` mask per key; no key
     when no row has it)."""
-    if not has_info.any():
+    every = has_info.all()
+    if not every and not has_info.any():
         return {}
     table = step_table(batch)
-    if not has_info.all():
+    if not every:
         table[:, ~has_info] = 0.0
     infos: dict[str, np.ndarray] = dict(zip(STEP_KEYS, table, strict=True))
     for mask_key in _STEP_MASK_KEYS:
@@ -128,9 +129,10 @@ def unbatched(infos: dict[str, Any], num_envs: int) -> list[dict[str, Any]]:
             entries = value.tolist()
         else:
             entries = value
-        group = groups.get(mask.tobytes())
+        rows_of = mask.tobytes()
+        group = groups.get(rows_of)
         if group is None:
-            group = groups[mask.tobytes()] = (np.flatnonzero(mask).tolist(), [], [])
+            group = groups[rows_of] = (np.flatnonzero(mask).tolist(), [], [])
         group[1].append(key)
         group[2].append(entries)
     out: list[dict[str, Any]] | None = None

@@ -42,6 +42,7 @@ _FIELDS = (
 METRICS = Layout("Metrics", [(name, width) for name, width, _ in _FIELDS])
 M = METRICS.index
 METRIC_TYPES = {name: kind for name, _, kind in _FIELDS}
+_DTYPES = {bool: np.bool_, float: np.float64, int: np.int64}
 KIN = KINEMATICS.index
 P, T = core.P, core.T
 
@@ -141,8 +142,8 @@ def batched_metrics(batch, rows: np.ndarray, num_envs: int) -> dict[str, np.ndar
         elif kind is str:
             array = np.full(num_envs, None, dtype=object)
             array[rows] = _as_info(name, column)
-        else:
-            array = np.zeros(num_envs, dtype=kind)
-            array[rows] = _as_info(name, column)
+        else:  # bool, float64 or int64, as _add_info makes them of bool, float and int
+            array = np.zeros(num_envs, dtype=_DTYPES[kind])
+            array[rows] = column
         infos[name], infos[f"_{name}"] = array, mask.copy()
     return infos
