@@ -122,7 +122,9 @@ def unbatched(infos: dict[str, Any], num_envs: int) -> list[dict[str, Any]]:
     for key, value in infos.items():
         if key[0] == "_":
             continue
-        mask = infos[f"_{key}"]
+        mask = infos.get(f"_{key}")
+        if mask is None:  # a key without a mask (not Gymnasium's batching): every row has it
+            mask = np.ones(num_envs, dtype=np.bool_)
         if isinstance(value, dict):
             entries = unbatched(value, num_envs)
         elif value.ndim == 1 and value.dtype != object:

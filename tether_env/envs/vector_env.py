@@ -12,7 +12,7 @@ from gymnasium.vector import AutoresetMode, VectorEnv
 from gymnasium.vector.utils import batch_space
 
 from ..physics import FormationParams, FormationState
-from . import core
+from . import core, interface
 from .batch import EpisodeBatch
 from .config import sample_scenario
 from .formation_env import TetherFormationEnv
@@ -21,15 +21,6 @@ from .infos import (
     batched_last_info,
     batched_reset_info,
     batched_step_info,
-)
-from .interface import (
-    action_space,
-    as_seed,
-    check_render_mode,
-    formation_state,
-    make_task,
-    observation_space,
-    validate_action,
 )
 
 _MODE_NAMES = {
@@ -66,7 +57,7 @@ def sub_env_seeds(seed, num_envs: int) -> list[int | None]:
         )
     if len(seed) != num_envs:
         raise ValueError(f"seed list must have {num_envs} entries, got {len(seed)}")
-    return [as_seed(s, f"seed[{i}]") for i, s in enumerate(seed)]
+    return [interface.as_seed(s, f"seed[{i}]") for i, s in enumerate(seed)]
 
 
 class TetherFormationVectorEnv(VectorEnv):
@@ -97,14 +88,14 @@ class TetherFormationVectorEnv(VectorEnv):
         if int(num_envs) < 1:
             raise ValueError(f"num_envs must be >= 1, got {num_envs!r}")
         self.num_envs = int(num_envs)
-        self.task = make_task(kwargs)
+        self.task = interface.make_task(kwargs)
         mode = _autoreset_mode(autoreset_mode)
         self.autoreset_mode = mode
         self.metadata = {**TetherFormationEnv.metadata, "autoreset_mode": mode}
-        self.render_mode = check_render_mode(render_mode)
+        self.render_mode = interface.check_render_mode(render_mode)
         self.parallel = bool(parallel)
-        self.single_observation_space = observation_space(self.task)
-        self.single_action_space = action_space(self.task)
+        self.single_observation_space = interface.observation_space(self.task)
+        self.single_action_space = interface.action_space(self.task)
         self.observation_space = batch_space(self.single_observation_space, self.num_envs)
         self.action_space = batch_space(self.single_action_space, self.num_envs)
         self._batch = EpisodeBatch.allocate(self.num_envs, self.task)
@@ -164,7 +155,7 @@ class TetherFormationVectorEnv(VectorEnv):
         return batched_reset_info(self._batch, rows)
 
     def step(self, actions):
-        acts = validate_action(actions, self.task.action_dim, self.num_envs)
+        acts = interface.validate_action(actions, self.task.action_dim, self.num_envs)
         infos: dict[str, Any] = {}
         if self._ended.any():  # NEXT_STEP only: SAME_STEP ends none, DISABLED refuses
             restart = np.flatnonzero(self._ended).tolist()
@@ -207,7 +198,7 @@ class TetherFormationVectorEnv(VectorEnv):
         """(params, state) of sub-env ``i`` now, read-only (``interface.formation_state``)."""
         if not 0 <= int(i) < self.num_envs:
             raise ValueError(f"i must lie in [0, {self.num_envs}), got {i!r}")
-        return formation_state(self._batch, int(i))
+        return interface.formation_state(self._batch, int(i))
 
     def render(self):
         """The rgb_array frame of every sub-env (a tuple), or None without a render mode."""
