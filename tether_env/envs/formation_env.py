@@ -13,6 +13,7 @@ from . import core, infos
 from .batch import EpisodeBatch
 from .config import sample_scenario
 from .interface import (
+    TASK_PROPERTY,
     action_space,
     as_seed,
     check_render_mode,
@@ -164,10 +165,12 @@ class TetherFormationEnv(gym.Env):
       w_alive + w_first_slack: from any state, surviving scores more than failing at any later
       step, so no penalty is avoided by failing earlier. (An alive credit of w_alive per step would
       do the same but add a constant ~6,500 to every return; the forfeit keeps returns O(100).)
-    * the length term is potential-based shaping (Ng, Harada & Russell 1999), so it changes no
-      optimum: it nets to zero on a failed episode and to - L_final at the horizon, and arrives
-      when the offset is made; v1 kept it on failure, so surviving longer with an offset scored
-      below failing at once;
+    * the length term is potential-based shaping (Ng, Harada & Russell 1999): it nets to zero on a
+      failed episode and to - L_final at the horizon, and arrives when the offset is made; v1
+      kept it on failure, so surviving longer with an offset scored below failing at once. As
+      shipped (Phi' - Phi) it changes no optimum of the undiscounted return only; for a learner
+      discounting by gamma (PPO: 0.995) the invariance needs gamma Phi' - Phi, which
+      ``reward=dict(shaping_gamma=gamma)`` gives (default None: Phi' - Phi, as shipped);
     * returns rank sine < smooth < damper, and constant +-1 or a parked offset score below the
       smooth open loop.
 
@@ -223,6 +226,7 @@ class TetherFormationEnv(gym.Env):
     """
 
     metadata = {"render_modes": ["rgb_array"], "render_fps": 30}
+    task = TASK_PROPERTY
 
     def __init__(self, render_mode: str | None = None, **kwargs: Any) -> None:
         self.render_mode = check_render_mode(render_mode)

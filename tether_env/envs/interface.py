@@ -16,9 +16,10 @@ import numpy as np
 from gymnasium import spaces
 
 from ..physics import FormationParams, FormationState
-from . import core
+from . import core, reset
 from .batch import EpisodeBatch
 from .config import TaskConfig
+from .tasks import NEWEST_VERSION
 
 RENDER_MODES = (None, "rgb_array")
 
@@ -39,7 +40,10 @@ def make_task(kwargs: dict[str, Any]) -> TaskConfig:
     unknown = sorted(set(kwargs) - valid)
     if unknown:
         raise TypeError(f"unknown env argument(s) {unknown}; valid arguments are {sorted(valid)}")
-    return TaskConfig(**kwargs)  # a ``reward`` dict is merged over the version's default weights
+    # every value not given comes from the version's module (released versions are frozen there),
+    # none from the class defaults; a ``reward`` dict is merged over the version's weights
+    kwargs = dict(kwargs)
+    return TaskConfig.for_version(kwargs.pop("version", NEWEST_VERSION), **kwargs)
 
 
 def validate_action(action, dim: int, batch: int | None = None) -> np.ndarray:
@@ -69,6 +73,28 @@ def as_seed(seed: numbers.Integral | None, name: str = "seed") -> int | None:
     if isinstance(seed, numbers.Integral) and not isinstance(seed, bool):
         return int(seed)
     raise TypeError(f"{name} must be an integer or None, got {seed!r}")
+
+
+def _get_task(env) -> TaskConfig:
+    return env._task
+
+
+def _set_task(env, task: TaskConfig) -> None:
+    if hasattr(env, "_batch"):  # validates (type, spaces) before anything changes
+        reset.use_task(env._batch, task)
+    env._task = task
+
+
+# The ``task`` attribute of an env that holds an ``EpisodeBatch`` in ``_batch`` (single env; the
+# vector env can take the same line).
+TASK_PROPERTY = property(
+    _get_task,
+    _set_task,
+    doc="""The env's :class:`TaskConfig`. Assigning one (a scenario curriculum does, between
+    resets) applies everything it determines (scenario draws, row constants, reward weights, the
+    ripple history's length) from each row's next reset on; a task that would change the
+    observation or action space raises ``ValueError`` at once (``reset.use_task``).""",
+)
 
 
 def formation_state(batch: EpisodeBatch, i: int) -> tuple[FormationParams, FormationState]:

@@ -77,6 +77,8 @@ class TetherFormationVectorEnv(VectorEnv):
     batches them: an array per key with a ``_key`` mask, built once per step for all rows.
     """
 
+    task = interface.TASK_PROPERTY  # assigning a task validates it and applies it at each reset
+
     def __init__(
         self,
         num_envs: int = 1,
