@@ -57,7 +57,7 @@ from stable_baselines3.common.callbacks import BaseCallback, CallbackList, EvalC
 import tether_env
 from tether_env import DEFAULT_ENV_ID
 
-from .callbacks import save_stats
+from .callbacks import EvalHistory, save_stats
 from .config import ALGOS, load_hyperparams, to_yaml
 from .run import RunSpec, train
 from .rundir import MODEL_FILE, stats_for
@@ -316,24 +316,27 @@ class TuneReport(BaseCallback):
     def __init__(self, report, run_dir: Path) -> None:
         super().__init__()
         self.report, self.run_dir = report, run_dir
-        self.evaluator: EvalCallback | None = None
+        self.history: dict | None = None
         self.reported = 0
 
     def _on_training_start(self) -> None:
-        # learn()'s own CallbackList (the run's callbacks and this one) is in its locals
-        self.evaluator = find_evaluator(self.locals["callback"])
-        if self.evaluator is None:
-            raise RuntimeError("TuneReport needs the run's EvalCallback in the same learn() call")
-        self.reported = len(self.evaluator.evaluations_timesteps)  # a resume's earlier ones
+        # learn()'s own CallbackList (the run's callbacks and this one) is in its locals; the
+        # run's evaluation history is the EvalCallback's callback_after_eval (EvalHistory)
+        evaluator = find_evaluator(self.locals["callback"])
+        if evaluator is None or not isinstance(evaluator.callback, EvalHistory):
+            raise RuntimeError(
+                "TuneReport needs the run's EvalCallback, with its EvalHistory, in the same "
+                "learn() call"
+            )
+        self.history = evaluator.callback.history
+        self.reported = len(self.history["timesteps"])  # a resume's earlier ones
 
     def _on_step(self) -> bool:
-        evaluator = self.evaluator
-        if len(evaluator.evaluations_timesteps) > self.reported:
-            self.reported = len(evaluator.evaluations_timesteps)
+        history = self.history
+        if len(history["timesteps"]) > self.reported:
+            self.reported = len(history["timesteps"])
             metrics = evaluation_metrics(
-                evaluator.evaluations_timesteps,
-                evaluator.evaluations_results,
-                evaluator.evaluations_successes,
+                history["timesteps"], history["results"], history["successes"]
             )
             metrics.update(
                 timesteps=int(self.num_timesteps), final=False, run_dir=str(self.run_dir)
