@@ -18,7 +18,7 @@ def test_zero_action_reproduces_the_sine_law_of_the_physics_api(env_id):
     env.reset(seed=3)
     scenario = env.scenario
     params, state = initial_state(scenario)
-    spo = int(env._batch.prm[0, core.P.steps_per_orbit])
+    spo = int(env._batch.prm[0, core.PRM_COL.steps_per_orbit])
     n_steps = 50
     strains = []
     for _ in range(n_steps):
@@ -136,14 +136,14 @@ def test_formation_kinematics_match_an_independent_rotation_and_hz_over_iz():
     rotation and the rate by finite differences of the angles, and its spin against H_z / I_z,
     on a tilted eccentric state."""
     from tether_env.physics import FormationState, angular_momentum
-    from tether_env.physics.frames import KINEMATICS, K, formation_kinematics
+    from tether_env.physics.frames import KINEMATICS, KINEMATICS_COL, formation_kinematics
 
     env = gym.make("tether_env/Deploy-v0").unwrapped
     env.reset(seed=8, options={"tilt_deg": 5.0, "eccentricity": 0.15, "out_of_plane_rate": 0.05})
     for _ in range(37):
         env.step(np.full(3, 0.2))
     b = env._batch
-    e = float(b.prm[0, core.P.e])
+    e = float(b.prm[0, core.PRM_COL.e])
     mu = b.prm[0, core.PRM["mu"]]
     theta = float(b.theta[0])
 
@@ -156,8 +156,10 @@ def test_formation_kinematics_match_an_independent_rotation_and_hz_over_iz():
     kin = np.empty(KINEMATICS.size)
     formation_kinematics(b.pos[0], b.vel[0], theta, e, mu, kin)
     beta, eta = angles(b.pos[0], theta)
-    assert np.mod(kin[K.beta1] - beta[0] + np.pi, 2 * np.pi) - np.pi == pytest.approx(0, abs=1e-12)
-    np.testing.assert_allclose(kin[K.eta : K.eta + 3], eta, atol=1e-12)
+    assert np.mod(kin[KINEMATICS_COL.beta1] - beta[0] + np.pi, 2 * np.pi) - np.pi == pytest.approx(
+        0, abs=1e-12
+    )
+    np.testing.assert_allclose(kin[KINEMATICS_COL.eta : KINEMATICS_COL.eta + 3], eta, atol=1e-12)
     # rates d/dtheta by central differences of the free-flight motion over +-dt
     dt = 1e-6
     rate = anomaly_rate(theta, e)
@@ -165,10 +167,12 @@ def test_formation_kinematics_match_an_independent_rotation_and_hz_over_iz():
     bwd = angles(b.pos[0] - dt * b.vel[0], theta - rate * dt)
     beta_rate = (fwd[0][0] - bwd[0][0]) / (2 * rate * dt)
     eta_rate = (fwd[1] - bwd[1]) / (2 * rate * dt)
-    assert kin[K.beta1_rate] == pytest.approx(beta_rate, rel=1e-6)
-    np.testing.assert_allclose(kin[K.eta_rate : K.eta_rate + 3], eta_rate, rtol=1e-5, atol=1e-9)
+    assert kin[KINEMATICS_COL.beta1_rate] == pytest.approx(beta_rate, rel=1e-6)
+    np.testing.assert_allclose(
+        kin[KINEMATICS_COL.eta_rate : KINEMATICS_COL.eta_rate + 3], eta_rate, rtol=1e-5, atol=1e-9
+    )
     params, _ = initial_state(env.scenario)
     state = FormationState(b.pos[0], b.vel[0], theta, float(b.time[0]), np.ones(3))
     h = angular_momentum(params, state)[2]
     inertia = np.sum(params.mu * (b.pos[0, :, 0] ** 2 + b.pos[0, :, 1] ** 2))
-    assert kin[K.spin] == pytest.approx(h / inertia, rel=1e-12)
+    assert kin[KINEMATICS_COL.spin] == pytest.approx(h / inertia, rel=1e-12)

@@ -50,7 +50,7 @@ def test_bad_actions_raise(deploy_env, action):
 def test_options_outside_the_training_ranges_are_accepted(deploy_env):
     obs, info = deploy_env.reset(seed=0, options={"duration_orbits": 4.0, "spin_rate": 10.0})
     assert info["scenario"].duration_orbits == 4.0 and info["scenario"].spin_rate == 10.0
-    assert obs[core.O.tau] == pytest.approx(4.0 / 1.5)
+    assert obs[core.OBS_COL.tau] == pytest.approx(4.0 / 1.5)
 
 
 def test_nominal_removes_perturbations(deploy_env):

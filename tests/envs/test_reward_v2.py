@@ -114,7 +114,7 @@ def test_the_length_shaping_nets_to_zero_on_a_failed_episode(reason):
     assert sum(i["reward_final_length"] for i in infos) == pytest.approx(0.0, abs=1e-9)
     assert infos[-1]["reward_collapse"] == -env.task.reward.collapse
     steps_left = infos[-1]["reward_alive"] / -env.task.reward.alive
-    horizon = env._batch.prm[0, core.P.theta_end]
+    horizon = env._batch.prm[0, core.PRM_COL.theta_end]
     expected = (horizon - env._batch.theta[0]) / env.task.control_interval_rad
     assert steps_left == pytest.approx(expected) and steps_left > 100
 

@@ -25,7 +25,7 @@ def test_adapter_resets_in_the_same_step_and_keeps_the_terminal_observation():
             terminal = infos[i]["terminal_observation"]
             assert terminal.shape == (33,)
             assert terminal[19] <= 1e-9  # no episode time left in the terminal observation
-            assert obs[i, core.O.remaining_time] == pytest.approx(
+            assert obs[i, core.OBS_COL.remaining_time] == pytest.approx(
                 1.0
             )  # the returned observation starts a new one
             assert "is_success" in infos[i]

@@ -270,13 +270,13 @@ def test_disabled_mode_never_resets_and_refuses_a_step_of_an_ended_sub_env():
         obs, _, terminated, _, info = venv.step(np.ones((2, 3)))
     i = int(np.flatnonzero(terminated)[0])
     assert info["_is_success"][i] and "_scenario" not in info  # the last info; no reset
-    assert obs[i, core.O.remaining_time] < 1.0  # the episode's last observation, kept
+    assert obs[i, core.OBS_COL.remaining_time] < 1.0  # the episode's last observation, kept
     ended = re.escape(str(np.flatnonzero(terminated).tolist()))
     with pytest.raises(RuntimeError, match=rf"sub-envs {ended} have ended and autoreset_mode is"):
         venv.step(np.ones((2, 3)))
     obs, info = venv.reset(options={"reset_mask": terminated})
     assert info["_scenario"].tolist() == terminated.tolist()
-    assert obs[i, core.O.remaining_time] == pytest.approx(1.0)
+    assert obs[i, core.OBS_COL.remaining_time] == pytest.approx(1.0)
     venv.step(np.ones((2, 3)))  # every sub-env runs again
 
 

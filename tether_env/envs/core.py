@@ -18,8 +18,8 @@ import math
 import numpy as np
 from numba import njit, prange
 
-from ..physics.frames import N_KINEMATICS, K, formation_kinematics, out_of_plane_angle
-from ..physics.kernel import N_STATS, N_WORK, S, advance, reset_statistics, reset_stats
+from ..physics.frames import KINEMATICS_COL, N_KINEMATICS, formation_kinematics, out_of_plane_angle
+from ..physics.kernel import N_STATS, N_WORK, STAT_COL, advance, reset_statistics, reset_stats
 from ..physics.layout import Layout
 from ..physics.orbit import TWO_PI, time_from_anomaly
 from ..physics.reel import offset_increment
@@ -29,6 +29,7 @@ from ..physics.topology import inertia_sum, spin_rate_after_inertia_change, teth
 from . import tasks
 from .rows import (  # noqa: F401  (re-exported: the row layouts' one declaration is rows.py)
     CTRL,
+    CTRL_COL,
     END_COLLAPSE,
     END_HORIZON,
     END_LENGTH,
@@ -46,20 +47,19 @@ from .rows import (  # noqa: F401  (re-exported: the row layouts' one declaratio
     N_ROW_WORK,
     N_TALLY,
     OBS_BASE,
+    OBS_COL,
     OBS_ETA_RATE_SCALE,
     OBS_LIMIT,
     OBS_SPIN_ERROR_SCALE,
     OBS_SPIN_SCALE,
     OBS_TAU_SCALE,
     PRM,
+    PRM_COL,
     REWARD_NAMES,
     ROW_WORK,
-    RW,
+    ROW_WORK_COL,
     TALLY,
-    C,
-    O,
-    P,
-    T,
+    TALLY_COL,
 )
 
 
@@ -78,11 +78,11 @@ def obs_size(action_dim: int, version: int) -> int:
 def law_of(prm):
     """The reel law of a row as the kernel's tuple (kind, theta_r0, span, l_i, l_f)."""
     return (
-        int(prm[P.law_kind]),
-        prm[P.law_start],
-        prm[P.law_span],
-        prm[P.li : P.li + 3],
-        prm[P.lf : P.lf + 3],
+        int(prm[PRM_COL.law_kind]),
+        prm[PRM_COL.law_start],
+        prm[PRM_COL.law_span],
+        prm[PRM_COL.li : PRM_COL.li + 3],
+        prm[PRM_COL.lf : PRM_COL.lf + 3],
     )
 
 
@@ -90,10 +90,10 @@ def law_of(prm):
 def offset_of(ctrl):
     """The reel-rate offset of a row as the kernel's tuple (o, u, s, theta_k)."""
     return (
-        ctrl[C.offset : C.offset + 3],
-        ctrl[C.rate : C.rate + 3],
-        ctrl[C.slope : C.slope + 3],
-        ctrl[C.theta_k],
+        ctrl[CTRL_COL.offset : CTRL_COL.offset + 3],
+        ctrl[CTRL_COL.rate : CTRL_COL.rate + 3],
+        ctrl[CTRL_COL.slope : CTRL_COL.slope + 3],
+        ctrl[CTRL_COL.theta_k],
     )
 
 
@@ -111,24 +111,24 @@ def apply_action(prm, ctrl, action, theta):
     Value u = a U (m/rad); in value-slope mode the slope is a_slope U / dtheta. The offset at the
     end of the interval saturates at +-offset_limit (the rate is reduced to land on the limit).
     """
-    dth = prm[P.dtheta]
-    scale = prm[P.action_scale]
-    lim = prm[P.offset_limit]
-    slope_mode = prm[P.slope_mode] > 0.5
+    dth = prm[PRM_COL.dtheta]
+    scale = prm[PRM_COL.action_scale]
+    lim = prm[PRM_COL.offset_limit]
+    slope_mode = prm[PRM_COL.slope_mode] > 0.5
     for j in range(3):
         u = action[j] * scale
         s = action[3 + j] * scale / dth if slope_mode else 0.0
-        end = ctrl[C.offset + j] + u * dth + 0.5 * s * dth * dth
+        end = ctrl[CTRL_COL.offset + j] + u * dth + 0.5 * s * dth * dth
         if end > lim:
             u -= (end - lim) / dth
         elif end < -lim:
             u += (-lim - end) / dth
-        ctrl[C.rate + j] = u
-        ctrl[C.slope + j] = s
-    ctrl[C.theta_k] = theta
+        ctrl[CTRL_COL.rate + j] = u
+        ctrl[CTRL_COL.slope + j] = s
+    ctrl[CTRL_COL.theta_k] = theta
     n_act = 6 if slope_mode else 3
     for j in range(n_act):
-        ctrl[C.prev_action + j] = action[j]
+        ctrl[CTRL_COL.prev_action + j] = action[j]
 
 
 @njit(cache=True, error_model="numpy")
@@ -137,15 +137,17 @@ def advance_row(pos, vel, time, theta, prm, ctrl, istats, work, steps):
 
     ``work`` (N_ROW_WORK,) and ``steps`` (1,) int64 are the row's scratch.
     """
-    e = prm[P.e]
-    theta_next = theta + prm[P.dtheta]
-    targets = work[RW.target : RW.target + 1]
+    e = prm[PRM_COL.e]
+    theta_next = theta + prm[PRM_COL.dtheta]
+    targets = work[ROW_WORK_COL.target : ROW_WORK_COL.target + 1]
     targets[0] = time_from_anomaly(theta_next, e)
-    steps[0] = max(1, int(math.ceil((targets[0] - time) * prm[P.steps_per_orbit] / TWO_PI - 1e-9)))
-    out_p = work[RW.out_pos : RW.out_pos + 9].reshape((1, 3, 3))
-    out_v = work[RW.out_vel : RW.out_vel + 9].reshape((1, 3, 3))
+    steps[0] = max(
+        1, int(math.ceil((targets[0] - time) * prm[PRM_COL.steps_per_orbit] / TWO_PI - 1e-9))
+    )
+    out_p = work[ROW_WORK_COL.out_pos : ROW_WORK_COL.out_pos + 9].reshape((1, 3, 3))
+    out_v = work[ROW_WORK_COL.out_vel : ROW_WORK_COL.out_vel + 9].reshape((1, 3, 3))
     reset_stats(istats)
-    formation = (e, prm[P.mu : P.mu + 3], prm[P.c], prm[P.damping], True)
+    formation = (e, prm[PRM_COL.mu : PRM_COL.mu + 3], prm[PRM_COL.c], prm[PRM_COL.damping], True)
     done = advance(
         pos,
         vel,
@@ -158,33 +160,41 @@ def advance_row(pos, vel, time, theta, prm, ctrl, istats, work, steps):
         out_p,
         out_v,
         istats,
-        work[RW.kernel : RW.kernel + N_WORK],
+        work[ROW_WORK_COL.kernel : ROW_WORK_COL.kernel + N_WORK],
     )
     # the offset at the end of the interval becomes the new base
-    d = theta_next - ctrl[C.theta_k]
+    d = theta_next - ctrl[CTRL_COL.theta_k]
     for j in range(3):
-        ctrl[C.offset + j] += offset_increment(ctrl[C.rate + j], ctrl[C.slope + j], d)
-    ctrl[C.theta_k] = theta_next
+        ctrl[CTRL_COL.offset + j] += offset_increment(
+            ctrl[CTRL_COL.rate + j], ctrl[CTRL_COL.slope + j], d
+        )
+    ctrl[CTRL_COL.theta_k] = theta_next
     return targets[0], theta_next, done == 1
 
 
 @njit(cache=True, error_model="numpy")
 def tally_interval(tally, istats):
     """Fold the interval statistics into the episode totals."""
-    tally[T.evals] += istats[S.evals]
-    tally[T.slack_evals] += istats[S.slack_evals]
+    tally[TALLY_COL.evals] += istats[STAT_COL.evals]
+    tally[TALLY_COL.slack_evals] += istats[STAT_COL.slack_evals]
     for j in range(3):
-        tally[T.min_strain + j] = min(tally[T.min_strain + j], istats[S.min_strain + j])
-        tally[T.max_strain + j] = max(tally[T.max_strain + j], istats[S.max_strain + j])
-    tally[T.collapse_anomaly] = min(tally[T.collapse_anomaly], istats[S.collapse_anomaly])
-    tally[T.nonfinite] = max(tally[T.nonfinite], istats[S.nonfinite])
-    tally[T.steps] += 1.0
+        tally[TALLY_COL.min_strain + j] = min(
+            tally[TALLY_COL.min_strain + j], istats[STAT_COL.min_strain + j]
+        )
+        tally[TALLY_COL.max_strain + j] = max(
+            tally[TALLY_COL.max_strain + j], istats[STAT_COL.max_strain + j]
+        )
+    tally[TALLY_COL.collapse_anomaly] = min(
+        tally[TALLY_COL.collapse_anomaly], istats[STAT_COL.collapse_anomaly]
+    )
+    tally[TALLY_COL.nonfinite] = max(tally[TALLY_COL.nonfinite], istats[STAT_COL.nonfinite])
+    tally[TALLY_COL.steps] += 1.0
 
 
 @njit(cache=True, error_model="numpy")
 def reset_tally(tally):
     """Episode totals (``TALLY``) at the start (see :func:`physics.kernel.reset_statistics`)."""
-    reset_statistics(tally, T.min_strain, T.max_strain, T.collapse_anomaly)
+    reset_statistics(tally, TALLY_COL.min_strain, TALLY_COL.max_strain, TALLY_COL.collapse_anomaly)
 
 
 @njit(cache=True, error_model="numpy", inline="always")
@@ -342,17 +352,17 @@ def step_row(
     apply_action(prm, ctrl, action, theta)
     time, theta, ok = advance_row(pos, vel, time, theta, prm, ctrl, istats, work, steps)
     tally_interval(tally, istats)
-    lengths = work[RW.lengths : RW.lengths + 3]
-    rates = work[RW.rates : RW.rates + 3]
+    lengths = work[ROW_WORK_COL.lengths : ROW_WORK_COL.lengths + 3]
+    rates = work[ROW_WORK_COL.rates : ROW_WORK_COL.rates + 3]
     unstretched_lengths(prm, ctrl, theta, lengths, rates)
-    step = int(tally[T.steps]) - 1
+    step = int(tally[TALLY_COL.steps]) - 1
     ripple = 0.0
     if ok:
         ripple, ok = observe_state(pos, vel, theta, prm, wts, ctrl, istats, work, obs)
     if not ok:  # no state to observe: a finite, neutral observation, and the episode ends
         obs[:] = 0.0
         ripple = 0.0
-        work[RW.mean_steady_strain] = 0.0
+        work[ROW_WORK_COL.mean_steady_strain] = 0.0
     if step < ripple_hist.shape[0]:
         ripple_hist[step] = ripple
     code = termination(prm, wts, tally, istats, theta, lengths, pos, ok)
@@ -366,19 +376,27 @@ def step_row(
 def observe_state(pos, vel, theta, prm, wts, ctrl, istats, work, obs):
     """Fill ``obs`` from a state; returns (the strain ripple rho, every entry finite).
 
-    ``work`` holds the row's current lengths and rates (``RW.lengths``, ``RW.rates``) and the
-    buffers for the kinematics and strains; eps_bar is left in ``RW.mean_steady_strain``. Entries
-    saturate at +-OBS_LIMIT; a non-finite entry is reported, never clamped into range.
+    ``work`` holds the row's current lengths and rates (``ROW_WORK_COL.lengths``,
+    ``ROW_WORK_COL.rates``) and the buffers for the kinematics and strains; eps_bar is left in
+    ``ROW_WORK_COL.mean_steady_strain``. Entries saturate at +-OBS_LIMIT; a non-finite entry is
+    reported, never clamped into range.
     """
-    lengths = work[RW.lengths : RW.lengths + 3]
-    rates = work[RW.rates : RW.rates + 3]
-    kin = work[RW.kinematics : RW.kinematics + N_KINEMATICS]
-    strain = work[RW.strain : RW.strain + 3]
-    steady = work[RW.steady : RW.steady + 3]
-    formation_kinematics(pos, vel, theta, prm[P.e], prm[P.mu : P.mu + 3], kin)
+    lengths = work[ROW_WORK_COL.lengths : ROW_WORK_COL.lengths + 3]
+    rates = work[ROW_WORK_COL.rates : ROW_WORK_COL.rates + 3]
+    kin = work[ROW_WORK_COL.kinematics : ROW_WORK_COL.kinematics + N_KINEMATICS]
+    strain = work[ROW_WORK_COL.strain : ROW_WORK_COL.strain + 3]
+    steady = work[ROW_WORK_COL.steady : ROW_WORK_COL.steady + 3]
+    formation_kinematics(pos, vel, theta, prm[PRM_COL.e], prm[PRM_COL.mu : PRM_COL.mu + 3], kin)
     tether_strains(pos, lengths, strain)
-    mean_ss = steady_strains(prm[P.c], lengths, kin[K.spin], kin[K.beta1], kin[K.tidal], steady)
-    work[RW.mean_steady_strain] = mean_ss
+    mean_ss = steady_strains(
+        prm[PRM_COL.c],
+        lengths,
+        kin[KINEMATICS_COL.spin],
+        kin[KINEMATICS_COL.beta1],
+        kin[KINEMATICS_COL.tidal],
+        steady,
+    )
+    work[ROW_WORK_COL.mean_steady_strain] = mean_ss
     ripple = 0.0
     for j in range(3):
         ripple += abs(strain[j] - steady[j]) / (3.0 * mean_ss)
@@ -395,53 +413,59 @@ def observe_state(pos, vel, theta, prm, wts, ctrl, istats, work, obs):
 @njit(cache=True, error_model="numpy")
 def observe(prm, ctrl, istats, theta, lengths, rates, kin, strain, mean_ss, obs):
     """Fill the base entries and the previous action (see the env docstring's table)."""
-    span = prm[P.law_span]
+    span = prm[PRM_COL.law_span]
     for j in range(3):
-        dl = prm[P.lf + j] - prm[P.li + j]
-        obs[O.strain + j] = strain[j] / mean_ss
-        obs[O.min_strain + j] = istats[S.min_strain + j] / mean_ss
-        obs[O.max_strain + j] = istats[S.max_strain + j] / mean_ss
-        obs[O.remaining_length + j] = (prm[P.lf + j] - lengths[j]) / dl
-        obs[O.reel_rate + j] = rates[j] / prm[P.action_scale]
-        obs[O.offset + j] = ctrl[C.offset + j] / prm[P.offset_limit]
-    start = prm[P.law_start]
-    obs[O.phase] = min(1.0, max(0.0, (theta - start) / span))
-    obs[O.remaining_time] = (prm[P.theta_end] - theta) / (prm[P.theta_end] - start)
-    obs[O.sin_2beta] = math.sin(2.0 * kin[K.beta1])
-    obs[O.cos_2beta] = math.cos(2.0 * kin[K.beta1])
-    obs[O.spin] = kin[K.beta1_rate] / OBS_SPIN_SCALE
-    inertia = inertia_sum(prm[P.mu : P.mu + 3], lengths)
-    expected = spin_rate_after_inertia_change(prm[P.spin0], prm[P.inertia0], inertia)  # Eq 63
-    obs[O.spin_error] = OBS_SPIN_ERROR_SCALE * ((1.0 + kin[K.beta1_rate]) / (1.0 + expected) - 1.0)
-    max_eta = prm[P.max_eta]
+        dl = prm[PRM_COL.lf + j] - prm[PRM_COL.li + j]
+        obs[OBS_COL.strain + j] = strain[j] / mean_ss
+        obs[OBS_COL.min_strain + j] = istats[STAT_COL.min_strain + j] / mean_ss
+        obs[OBS_COL.max_strain + j] = istats[STAT_COL.max_strain + j] / mean_ss
+        obs[OBS_COL.remaining_length + j] = (prm[PRM_COL.lf + j] - lengths[j]) / dl
+        obs[OBS_COL.reel_rate + j] = rates[j] / prm[PRM_COL.action_scale]
+        obs[OBS_COL.offset + j] = ctrl[CTRL_COL.offset + j] / prm[PRM_COL.offset_limit]
+    start = prm[PRM_COL.law_start]
+    obs[OBS_COL.phase] = min(1.0, max(0.0, (theta - start) / span))
+    obs[OBS_COL.remaining_time] = (prm[PRM_COL.theta_end] - theta) / (
+        prm[PRM_COL.theta_end] - start
+    )
+    obs[OBS_COL.sin_2beta] = math.sin(2.0 * kin[KINEMATICS_COL.beta1])
+    obs[OBS_COL.cos_2beta] = math.cos(2.0 * kin[KINEMATICS_COL.beta1])
+    obs[OBS_COL.spin] = kin[KINEMATICS_COL.beta1_rate] / OBS_SPIN_SCALE
+    inertia = inertia_sum(prm[PRM_COL.mu : PRM_COL.mu + 3], lengths)
+    expected = spin_rate_after_inertia_change(
+        prm[PRM_COL.spin0], prm[PRM_COL.inertia0], inertia
+    )  # Eq 63
+    obs[OBS_COL.spin_error] = OBS_SPIN_ERROR_SCALE * (
+        (1.0 + kin[KINEMATICS_COL.beta1_rate]) / (1.0 + expected) - 1.0
+    )
+    max_eta = prm[PRM_COL.max_eta]
     for i in range(2):
-        obs[O.eta + i] = kin[K.eta + i] / max_eta
-        obs[O.eta_rate + i] = kin[K.eta_rate + i] / OBS_ETA_RATE_SCALE
-    obs[O.spin0] = prm[P.spin0] / OBS_SPIN_SCALE
-    obs[O.tau] = prm[P.tau] / OBS_TAU_SCALE
-    n_act = 6 if prm[P.slope_mode] > 0.5 else 3
+        obs[OBS_COL.eta + i] = kin[KINEMATICS_COL.eta + i] / max_eta
+        obs[OBS_COL.eta_rate + i] = kin[KINEMATICS_COL.eta_rate + i] / OBS_ETA_RATE_SCALE
+    obs[OBS_COL.spin0] = prm[PRM_COL.spin0] / OBS_SPIN_SCALE
+    obs[OBS_COL.tau] = prm[PRM_COL.tau] / OBS_TAU_SCALE
+    n_act = 6 if prm[PRM_COL.slope_mode] > 0.5 else 3
     for j in range(n_act):
-        obs[N_OBS_BASE + j] = ctrl[C.prev_action + j]
+        obs[N_OBS_BASE + j] = ctrl[CTRL_COL.prev_action + j]
 
 
 @njit(cache=True, error_model="numpy")
 def termination(prm, wts, tally, istats, theta, lengths, pos, ok):
     """End code for the row (END_NONE if the episode goes on)."""
-    if not ok or tally[T.nonfinite] > 0:
+    if not ok or tally[TALLY_COL.nonfinite] > 0:
         return END_NONFINITE
-    if tally[T.collapse_anomaly] < np.inf:
+    if tally[TALLY_COL.collapse_anomaly] < np.inf:
         return END_COLLAPSE
-    if tasks.ends_at_slack(wts) and istats[S.slack_evals] > 0:
+    if tasks.ends_at_slack(wts) and istats[STAT_COL.slack_evals] > 0:
         return END_SLACK
     for i in range(3):
-        if abs(out_of_plane_angle(pos[i])) > prm[P.max_eta]:
+        if abs(out_of_plane_angle(pos[i])) > prm[PRM_COL.max_eta]:
             return END_OUT_OF_PLANE
     for j in range(3):
-        short = min(prm[P.li + j], prm[P.lf + j])
-        long = max(prm[P.li + j], prm[P.lf + j])
+        short = min(prm[PRM_COL.li + j], prm[PRM_COL.lf + j])
+        long = max(prm[PRM_COL.li + j], prm[PRM_COL.lf + j])
         if lengths[j] < LENGTH_MIN_FACTOR * short or lengths[j] > LENGTH_MAX_FACTOR * long:
             return END_LENGTH
-    if theta >= prm[P.theta_end] - 1e-9:
+    if theta >= prm[PRM_COL.theta_end] - 1e-9:
         return END_HORIZON
     return END_NONE
 
@@ -450,10 +474,12 @@ def termination(prm, wts, tally, istats, theta, lengths, pos, ok):
 def observe_row(pos, vel, theta, prm, wts, ctrl, work, obs):
     """Observation of a freshly reset row (no interval statistics yet: min = max = strain);
     returns whether every entry is finite."""
-    lengths = work[RW.lengths : RW.lengths + 3]
-    rates = work[RW.rates : RW.rates + 3]
+    lengths = work[ROW_WORK_COL.lengths : ROW_WORK_COL.lengths + 3]
+    rates = work[ROW_WORK_COL.rates : ROW_WORK_COL.rates + 3]
     unstretched_lengths(prm, ctrl, theta, lengths, rates)
     istats = np.empty(N_STATS)
-    tether_strains(pos, lengths, istats[S.min_strain : S.min_strain + 3])
-    istats[S.max_strain : S.max_strain + 3] = istats[S.min_strain : S.min_strain + 3]
+    tether_strains(pos, lengths, istats[STAT_COL.min_strain : STAT_COL.min_strain + 3])
+    istats[STAT_COL.max_strain : STAT_COL.max_strain + 3] = istats[
+        STAT_COL.min_strain : STAT_COL.min_strain + 3
+    ]
     return observe_state(pos, vel, theta, prm, wts, ctrl, istats, work, obs)[1]

@@ -22,7 +22,7 @@ from typing import Any
 
 import numpy as np
 
-from ..physics.kernel import S
+from ..physics.kernel import STAT_COL
 from .batch import EpisodeBatch
 from .metrics import batched_metrics
 from .rows import REWARD, REWARD_NAMES
@@ -59,7 +59,9 @@ def step_table(batch: EpisodeBatch, rows=slice(None)) -> np.ndarray:
     """
     istats, parts = batch.istats[rows], batch.parts[rows]
     table = np.empty((len(STEP_KEYS), parts.shape[0]))
-    np.divide(istats[:, S.slack_evals], np.maximum(istats[:, S.evals], 1.0), out=table[1])
+    np.divide(
+        istats[:, STAT_COL.slack_evals], np.maximum(istats[:, STAT_COL.evals], 1.0), out=table[1]
+    )
     table[0] = table[1] > 0.0
     table[2:] = parts.T  # the reward terms in REWARD_NAMES order (rows.REWARD)
     return table

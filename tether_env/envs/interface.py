@@ -111,9 +111,9 @@ def formation_state(batch: EpisodeBatch, i: int) -> tuple[FormationParams, Forma
     core.unstretched_lengths(prm, batch.ctrl[i], batch.theta[i], lengths, rates)
     params = FormationParams(
         mass_ratios=tuple(prm[core.PRM["mu"]]),
-        stiffness_m=float(prm[core.P.c]),
-        eccentricity=float(prm[core.P.e]),
-        damping=float(prm[core.P.damping]),
+        stiffness_m=float(prm[core.PRM_COL.c]),
+        eccentricity=float(prm[core.PRM_COL.e]),
+        damping=float(prm[core.PRM_COL.damping]),
     )
     state = FormationState(
         batch.pos[i].copy(),

@@ -17,10 +17,11 @@ import math
 import numpy as np
 from numba import njit
 
-from ..physics.frames import KINEMATICS, N_KINEMATICS, formation_kinematics
+from ..physics.frames import KINEMATICS_COL, N_KINEMATICS, formation_kinematics
 from ..physics.layout import Layout
 from ..physics.topology import inertia_sum, spin_rate_after_inertia_change
 from . import core
+from .rows import PRM_COL, TALLY_COL
 from .tasks.common import final_length_error, succeeded
 
 # The metrics of an episode, in the order of the info: name -> (columns, type in the info).
@@ -40,11 +41,9 @@ _FIELDS = (
     ("episode_steps", 1, int),
 )
 METRICS = Layout("Metrics", [(name, width) for name, width, _ in _FIELDS])
-M = METRICS.index
+METRIC_COL = METRICS.index
 METRIC_TYPES = {name: kind for name, _, kind in _FIELDS}
 _DTYPES = {bool: np.bool_, float: np.float64, int: np.int64}
-KIN = KINEMATICS.index
-P, T = core.P, core.T
 
 
 @njit(cache=True, error_model="numpy")
@@ -62,25 +61,31 @@ def metrics_rows(rows, pos, vel, theta, prm, ctrl, tally, ripple_hist, codes, ou
         row, tal, o = prm[i], tally[i], out[k]
         core.unstretched_lengths(row, ctrl[i], theta[i], lengths, rates)
         err_m, err_rel, _ = final_length_error(row, lengths)
-        steps = int(tal[T.steps])
+        steps = int(tal[TALLY_COL.steps])
         code = codes[i]
-        formation_kinematics(pos[i], vel[i], theta[i], row[P.e], row[P.mu : P.mu + 3], kin)
-        final_inertia = inertia_sum(row[P.mu : P.mu + 3], row[P.lf : P.lf + 3])
-        o[M.is_success] = 1.0 if succeeded(row, tal, lengths, code) else 0.0
-        o[M.slack_fraction] = tal[T.slack_evals] / max(tal[T.evals], 1.0)
-        o[M.max_strain] = np.max(tal[T.max_strain : T.max_strain + 3])  # NaN propagates
-        o[M.min_strain] = np.min(tal[T.min_strain : T.min_strain + 3])
-        o[M.ripple] = np.median(ripple_hist[i, : max(steps, 1)])
-        o[M.final_length_error_m] = err_m
-        o[M.final_length_error_relative] = err_rel
-        o[M.final_lengths_m : M.final_lengths_m + 3] = lengths
-        o[M.final_spin_rate] = kin[KIN.beta1_rate]
-        o[M.predicted_final_spin_rate] = spin_rate_after_inertia_change(
-            row[P.spin0], row[P.inertia0], final_inertia
+        formation_kinematics(
+            pos[i], vel[i], theta[i], row[PRM_COL.e], row[PRM_COL.mu : PRM_COL.mu + 3], kin
         )
-        o[M.collapsed] = 1.0 if math.isfinite(tal[T.collapse_anomaly]) else 0.0
-        o[M.termination_reason] = code
-        o[M.episode_steps] = steps
+        final_inertia = inertia_sum(
+            row[PRM_COL.mu : PRM_COL.mu + 3], row[PRM_COL.lf : PRM_COL.lf + 3]
+        )
+        o[METRIC_COL.is_success] = 1.0 if succeeded(row, tal, lengths, code) else 0.0
+        o[METRIC_COL.slack_fraction] = tal[TALLY_COL.slack_evals] / max(tal[TALLY_COL.evals], 1.0)
+        o[METRIC_COL.max_strain] = np.max(
+            tal[TALLY_COL.max_strain : TALLY_COL.max_strain + 3]
+        )  # NaN propagates
+        o[METRIC_COL.min_strain] = np.min(tal[TALLY_COL.min_strain : TALLY_COL.min_strain + 3])
+        o[METRIC_COL.ripple] = np.median(ripple_hist[i, : max(steps, 1)])
+        o[METRIC_COL.final_length_error_m] = err_m
+        o[METRIC_COL.final_length_error_relative] = err_rel
+        o[METRIC_COL.final_lengths_m : METRIC_COL.final_lengths_m + 3] = lengths
+        o[METRIC_COL.final_spin_rate] = kin[KINEMATICS_COL.beta1_rate]
+        o[METRIC_COL.predicted_final_spin_rate] = spin_rate_after_inertia_change(
+            row[PRM_COL.spin0], row[PRM_COL.inertia0], final_inertia
+        )
+        o[METRIC_COL.collapsed] = 1.0 if math.isfinite(tal[TALLY_COL.collapse_anomaly]) else 0.0
+        o[METRIC_COL.termination_reason] = code
+        o[METRIC_COL.episode_steps] = steps
 
 
 def metrics_table(batch, rows: np.ndarray) -> np.ndarray:

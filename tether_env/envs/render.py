@@ -34,7 +34,7 @@ def orbital_plane_positions(batch, i: int) -> np.ndarray:
         batch.pos[i][None],
         batch.vel[i][None],
         batch.theta[i : i + 1],
-        float(batch.prm[i, core.P.e]),
+        float(batch.prm[i, core.PRM_COL.e]),
     )
     return pos[0][:, _DRAWING_AXES]
 
@@ -51,7 +51,7 @@ def render_frame(batch, i: int) -> np.ndarray:
     ax, bars = fig.add_axes((0.02, 0.05, 0.55, 0.88)), fig.add_axes((0.68, 0.15, 0.28, 0.7))
     _draw_formation(ax, xy, strain)
     _draw_bars(bars, strain)
-    phase = float(batch.obs[i, core.O.phase])
+    phase = float(batch.obs[i, core.OBS_COL.phase])
     fig.suptitle(f"theta = {math.degrees(theta):7.1f} deg   phase = {phase:4.2f}", fontsize=10)
     fig.canvas.draw()
     return np.asarray(fig.canvas.buffer_rgba())[..., :3].copy()

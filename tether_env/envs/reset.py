@@ -37,6 +37,7 @@ from ..physics.steady_strain import unstretched_from_stretched
 from ..physics.topology import inertia_sum, spin_rate_after_inertia_change
 from . import core, tasks
 from .config import Scenario, TaskConfig, control_steps, validate_scenario
+from .rows import PRM_COL
 
 # A scenario as a float row: the fields of ``config.Scenario``, in order.
 SCENARIO = Layout(
@@ -54,14 +55,14 @@ SCENARIO = Layout(
         ("final_lengths_m", 3),
     ],
 )
-SC = SCENARIO.index
+SCENARIO_COL = SCENARIO.index
 # The random numbers of one scenario, in the order ``config.sample_scenario`` draws them: spin,
 # duration, eccentricity (uniform); out-of-plane rates (2), tilt, spin errors (2) (normal);
 # stiffness, mass ratio (uniform).
 DRAWS = Layout(
     "Draws", [("spin", 1), ("tau", 1), ("ecc", 1), ("normal", 5), ("stiff", 1), ("mu1", 1)]
 )
-D = DRAWS.index
+DRAW_COL = DRAWS.index
 N_HEAD_UNIFORMS, N_NORMALS, N_TAIL_UNIFORMS = 3, 5, 2
 # A task's constants as a float row (what scenario draws and row constants read).
 TASK_ROW = Layout(
@@ -89,7 +90,7 @@ TASK_ROW = Layout(
         ("damping", 1),
     ],
 )
-TK = TASK_ROW.index
+TASK_ROW_COL = TASK_ROW.index
 
 
 def initial_state(scenario: Scenario, damping: float = 0.0):
@@ -141,14 +142,17 @@ def scenario_row(scenario: Scenario) -> np.ndarray:
 def scenario_of(row: list, task: TaskConfig) -> Scenario:
     """The :class:`Scenario` of a ``SCENARIO`` row (a list of floats), unvalidated."""
     return Scenario(
-        spin_rate=row[SC.spin_rate],
-        duration_orbits=row[SC.duration_orbits],
-        eccentricity=row[SC.eccentricity],
-        out_of_plane_rate=(row[SC.out_of_plane_rate], row[SC.out_of_plane_rate + 1]),
-        tilt_deg=row[SC.tilt_deg],
-        spin_rate_error=(row[SC.spin_rate_error], row[SC.spin_rate_error + 1]),
-        stiffness_m=row[SC.stiffness_m],
-        mass_ratios=tuple(row[SC.mass_ratios : SC.mass_ratios + 3]),
+        spin_rate=row[SCENARIO_COL.spin_rate],
+        duration_orbits=row[SCENARIO_COL.duration_orbits],
+        eccentricity=row[SCENARIO_COL.eccentricity],
+        out_of_plane_rate=(
+            row[SCENARIO_COL.out_of_plane_rate],
+            row[SCENARIO_COL.out_of_plane_rate + 1],
+        ),
+        tilt_deg=row[SCENARIO_COL.tilt_deg],
+        spin_rate_error=(row[SCENARIO_COL.spin_rate_error], row[SCENARIO_COL.spin_rate_error + 1]),
+        stiffness_m=row[SCENARIO_COL.stiffness_m],
+        mass_ratios=tuple(row[SCENARIO_COL.mass_ratios : SCENARIO_COL.mass_ratios + 3]),
         initial_lengths_m=task.initial_lengths_m,
         final_lengths_m=task.final_lengths_m,
     )
@@ -178,30 +182,44 @@ def scenarios_from_numbers(numbers, task, out):
     :func:`draw_numbers`, as ``config.sample_scenario`` builds them without options."""
     for n in range(numbers.shape[0]):
         d, s = numbers[n], out[n]
-        spin = _uniform(d[D.spin], task[TK.spin_rate_range], task[TK.spin_rate_range + 1])
-        s[SC.spin_rate] = spin
-        s[SC.duration_orbits] = _uniform(
-            d[D.tau], task[TK.duration_orbits_range], task[TK.duration_orbits_range + 1]
+        spin = _uniform(
+            d[DRAW_COL.spin],
+            task[TASK_ROW_COL.spin_rate_range],
+            task[TASK_ROW_COL.spin_rate_range + 1],
         )
-        s[SC.eccentricity] = _uniform(
-            d[D.ecc], task[TK.eccentricity_range], task[TK.eccentricity_range + 1]
+        s[SCENARIO_COL.spin_rate] = spin
+        s[SCENARIO_COL.duration_orbits] = _uniform(
+            d[DRAW_COL.tau],
+            task[TASK_ROW_COL.duration_orbits_range],
+            task[TASK_ROW_COL.duration_orbits_range + 1],
+        )
+        s[SCENARIO_COL.eccentricity] = _uniform(
+            d[DRAW_COL.ecc],
+            task[TASK_ROW_COL.eccentricity_range],
+            task[TASK_ROW_COL.eccentricity_range + 1],
         )
         for k in range(2):
-            s[SC.out_of_plane_rate + k] = 0.0 + task[TK.out_of_plane_rate_std] * d[D.normal + k]
-        s[SC.tilt_deg] = 0.0 + task[TK.tilt_std_deg] * d[D.normal + 2]
-        error_scale = task[TK.spin_rate_error_scale] * (1.0 + spin)
+            s[SCENARIO_COL.out_of_plane_rate + k] = (
+                0.0 + task[TASK_ROW_COL.out_of_plane_rate_std] * d[DRAW_COL.normal + k]
+            )
+        s[SCENARIO_COL.tilt_deg] = 0.0 + task[TASK_ROW_COL.tilt_std_deg] * d[DRAW_COL.normal + 2]
+        error_scale = task[TASK_ROW_COL.spin_rate_error_scale] * (1.0 + spin)
         for k in range(2):
-            s[SC.spin_rate_error + k] = error_scale * (0.0 + 1.0 * d[D.normal + 3 + k])
-        spread = task[TK.stiffness_spread]
-        s[SC.stiffness_m] = task[TK.stiffness_m] * (1.0 + _uniform(d[D.stiff], -spread, spread))
-        spread = task[TK.mass_ratio_spread]
-        mu1 = 1.0 / 3.0 + _uniform(d[D.mu1], -spread, spread)
-        s[SC.mass_ratios] = mu1
-        s[SC.mass_ratios + 1] = 0.5 * (1.0 - mu1)
-        s[SC.mass_ratios + 2] = 0.5 * (1.0 - mu1)
+            s[SCENARIO_COL.spin_rate_error + k] = error_scale * (
+                0.0 + 1.0 * d[DRAW_COL.normal + 3 + k]
+            )
+        spread = task[TASK_ROW_COL.stiffness_spread]
+        s[SCENARIO_COL.stiffness_m] = task[TASK_ROW_COL.stiffness_m] * (
+            1.0 + _uniform(d[DRAW_COL.stiff], -spread, spread)
+        )
+        spread = task[TASK_ROW_COL.mass_ratio_spread]
+        mu1 = 1.0 / 3.0 + _uniform(d[DRAW_COL.mu1], -spread, spread)
+        s[SCENARIO_COL.mass_ratios] = mu1
+        s[SCENARIO_COL.mass_ratios + 1] = 0.5 * (1.0 - mu1)
+        s[SCENARIO_COL.mass_ratios + 2] = 0.5 * (1.0 - mu1)
         for j in range(3):
-            s[SC.initial_lengths_m + j] = task[TK.initial_lengths_m + j]
-            s[SC.final_lengths_m + j] = task[TK.final_lengths_m + j]
+            s[SCENARIO_COL.initial_lengths_m + j] = task[TASK_ROW_COL.initial_lengths_m + j]
+            s[SCENARIO_COL.final_lengths_m + j] = task[TASK_ROW_COL.final_lengths_m + j]
 
 
 @njit(cache=True, error_model="numpy")
@@ -209,15 +227,15 @@ def fill_row_constants(scenario, task, prm):
     """The ``prm`` row (``core.PRM``) of a ``SCENARIO`` row under a ``TASK_ROW``: the sine law
     (Eqs 57-58), the offset limit and action scale, the integration step from the fastest mode at
     the shortest reachable lengths and the faster of the initial and final spins (Eq 63)."""
-    li = scenario[SC.initial_lengths_m : SC.initial_lengths_m + 3]
-    lf = scenario[SC.final_lengths_m : SC.final_lengths_m + 3]
-    mu = scenario[SC.mass_ratios : SC.mass_ratios + 3]
-    spin, tau = scenario[SC.spin_rate], scenario[SC.duration_orbits]
-    e, c = scenario[SC.eccentricity], scenario[SC.stiffness_m]
+    li = scenario[SCENARIO_COL.initial_lengths_m : SCENARIO_COL.initial_lengths_m + 3]
+    lf = scenario[SCENARIO_COL.final_lengths_m : SCENARIO_COL.final_lengths_m + 3]
+    mu = scenario[SCENARIO_COL.mass_ratios : SCENARIO_COL.mass_ratios + 3]
+    spin, tau = scenario[SCENARIO_COL.spin_rate], scenario[SCENARIO_COL.duration_orbits]
+    e, c = scenario[SCENARIO_COL.eccentricity], scenario[SCENARIO_COL.stiffness_m]
     delta = 0.0
     for j in range(3):
         delta = max(delta, abs(lf[j] - li[j]))
-    offset_limit = task[TK.offset_limit_fraction] * delta
+    offset_limit = task[TASK_ROW_COL.offset_limit_fraction] * delta
     inertia0 = inertia_sum(mu, li)
     final_spin = spin_rate_after_inertia_change(spin, inertia0, inertia_sum(mu, lf))
     shortest = np.empty(3)
@@ -225,22 +243,27 @@ def fill_row_constants(scenario, task, prm):
         short = min(li[j], lf[j])
         shortest[j] = max(short - offset_limit, core.LENGTH_MIN_FACTOR * short)
     fastest_spin = max(abs(spin), abs(final_spin))
-    spo = steps_per_orbit_of(mu, c, e, shortest, fastest_spin, task[TK.phase_per_step_rad])
-    P = core.P
-    prm[P.e], prm[P.c], prm[P.damping] = e, c, task[TK.damping]
+    spo = steps_per_orbit_of(
+        mu, c, e, shortest, fastest_spin, task[TASK_ROW_COL.phase_per_step_rad]
+    )
+    prm[PRM_COL.e], prm[PRM_COL.c], prm[PRM_COL.damping] = e, c, task[TASK_ROW_COL.damping]
     for j in range(3):
-        prm[P.mu + j], prm[P.li + j], prm[P.lf + j] = mu[j], li[j], lf[j]
-    prm[P.law_kind], prm[P.law_start], prm[P.law_span] = LAW_SINE, 0.0, 2.0 * math.pi * tau
-    prm[P.action_scale] = task[TK.action_scale_factor] * delta / (4.0 * tau)
-    prm[P.offset_limit] = offset_limit
-    prm[P.spin0], prm[P.tau] = spin, tau
-    prm[P.theta_end] = 0.0 + 2 * math.pi * (tau + task[TK.settle_orbits])
-    prm[P.steps_per_orbit] = spo
-    prm[P.dtheta] = task[TK.control_interval_rad]
-    prm[P.max_eta] = task[TK.max_eta_rad]
-    prm[P.length_tolerance] = task[TK.success_length_tolerance]
-    prm[P.inertia0] = inertia0
-    prm[P.slope_mode] = task[TK.slope_mode]
+        prm[PRM_COL.mu + j], prm[PRM_COL.li + j], prm[PRM_COL.lf + j] = mu[j], li[j], lf[j]
+    prm[PRM_COL.law_kind], prm[PRM_COL.law_start], prm[PRM_COL.law_span] = (
+        LAW_SINE,
+        0.0,
+        2.0 * math.pi * tau,
+    )
+    prm[PRM_COL.action_scale] = task[TASK_ROW_COL.action_scale_factor] * delta / (4.0 * tau)
+    prm[PRM_COL.offset_limit] = offset_limit
+    prm[PRM_COL.spin0], prm[PRM_COL.tau] = spin, tau
+    prm[PRM_COL.theta_end] = 0.0 + 2 * math.pi * (tau + task[TASK_ROW_COL.settle_orbits])
+    prm[PRM_COL.steps_per_orbit] = spo
+    prm[PRM_COL.dtheta] = task[TASK_ROW_COL.control_interval_rad]
+    prm[PRM_COL.max_eta] = task[TASK_ROW_COL.max_eta_rad]
+    prm[PRM_COL.length_tolerance] = task[TASK_ROW_COL.success_length_tolerance]
+    prm[PRM_COL.inertia0] = inertia0
+    prm[PRM_COL.slope_mode] = task[TASK_ROW_COL.slope_mode]
 
 
 @njit(cache=True, error_model="numpy")
@@ -257,7 +280,7 @@ def load_rows(
         pos[i] = start_pos[k]
         vel[i] = start_vel[k]
         theta[i] = 0.0
-        time[i] = time_from_anomaly(0.0, scenarios[k, SC.eccentricity])
+        time[i] = time_from_anomaly(0.0, scenarios[k, SCENARIO_COL.eccentricity])
         fill_row_constants(scenarios[k], task, prm[i])
         wts[i] = task_wts
         ctrl[i] = 0.0
@@ -275,12 +298,12 @@ def _steady_start_checks(scenarios, task_max_tilt_deg, k, stretched, status, ok)
     """Rows whose draws pass ``validate_scenario``'s tilt check, whose steady spin solved and
     meets Eq 43 with every tether taut (else the Python path raises or warns as before)."""
     for n in range(scenarios.shape[0]):
-        c = scenarios[n, SC.stiffness_m]
-        l30 = scenarios[n, SC.initial_lengths_m + 2]
+        c = scenarios[n, SCENARIO_COL.stiffness_m]
+        l30 = scenarios[n, SCENARIO_COL.initial_lengths_m + 2]
         implied = unstretched_from_stretched(stretched[n, 2], k[n, 2], c)
         ok[n] = (
             status[n] == EQ_OK
-            and abs(scenarios[n, SC.tilt_deg]) < task_max_tilt_deg
+            and abs(scenarios[n, SCENARIO_COL.tilt_deg]) < task_max_tilt_deg
             and abs(implied - l30) <= EQ43_RELATIVE_TOL * l30
             and k[n, 0] > 0.0
             and k[n, 1] > 0.0
@@ -295,14 +318,14 @@ def steady_starts(scenarios: np.ndarray, task_max_tilt_deg: float):
     sc = SCENARIO
     pos, vel, k, stretched, status = perturbed_equilibrium_states(
         np.ascontiguousarray(scenarios[:, sc["mass_ratios"]]),
-        scenarios[:, SC.stiffness_m].copy(),
-        scenarios[:, SC.eccentricity].copy(),
+        scenarios[:, SCENARIO_COL.stiffness_m].copy(),
+        scenarios[:, SCENARIO_COL.eccentricity].copy(),
         np.ascontiguousarray(scenarios[:, sc["initial_lengths_m"]]),
-        scenarios[:, SC.spin_rate].copy(),
+        scenarios[:, SCENARIO_COL.spin_rate].copy(),
         np.zeros(scenarios.shape[0]),
         np.ascontiguousarray(scenarios[:, sc["spin_rate_error"]]),
         np.ascontiguousarray(scenarios[:, sc["out_of_plane_rate"]]),
-        np.radians(scenarios[:, SC.tilt_deg]),
+        np.radians(scenarios[:, SCENARIO_COL.tilt_deg]),
         True,
     )
     ok = np.empty(scenarios.shape[0], dtype=np.bool_)
@@ -315,7 +338,9 @@ def load(batch, rows: np.ndarray, scenarios: np.ndarray, task: TaskConfig, pos, 
     under ``task`` (:func:`use_task`)."""
     use_task(batch, task)
     if rows.size:
-        fit_ripple_history(batch, int(control_steps(scenarios[:, SC.duration_orbits], task).max()))
+        fit_ripple_history(
+            batch, int(control_steps(scenarios[:, SCENARIO_COL.duration_orbits], task).max())
+        )
     finite = np.empty(rows.shape[0], dtype=np.bool_)
     load_rows(
         rows, scenarios, batch.task_row, batch.task_weights, pos, vel, batch.pos, batch.vel,

@@ -2,7 +2,9 @@
 
 Each row array of :class:`tether_env.envs.batch.EpisodeBatch` is a float64 array whose columns are
 named by one ``Layout`` here; compiled code reads start columns through the ``index`` namedtuples
-(``P``, ``C``, ``T``, ``RW``, ``O``) and Python code slices by name (``prm[PRM["mu"]]``).
+(``PRM_COL``, ``CTRL_COL``, ``TALLY_COL``, ``ROW_WORK_COL``, ``REWARD_COL``, ``OBS_COL``: the
+layout's name and ``_COL``, as in ``prm[PRM_COL.mu + j]``) and Python code slices by name
+(``prm[PRM["mu"]]``).
 
 * ``prm`` (B, N_PRM): the episode's physics and manoeuvre constants (no reward weights: those are
   the task version's row, :data:`tether_env.envs.tasks.WEIGHTS`);
@@ -45,14 +47,14 @@ PRM = Layout(
         ("slope_mode", 1),
     ],
 )
-P = PRM.index
+PRM_COL = PRM.index
 N_PRM = PRM.size
 # --- control state (ctrl) ----------------------------------------------------------------------
 CTRL = Layout(
     "Ctrl",
     [("offset", 3), ("rate", 3), ("slope", 3), ("theta_k", 1), ("prev_action", 6)],
 )
-C = CTRL.index
+CTRL_COL = CTRL.index
 N_CTRL = CTRL.size
 # --- episode totals (tally) --------------------------------------------------------------------
 TALLY = Layout(
@@ -67,7 +69,7 @@ TALLY = Layout(
         ("nonfinite", 1),
     ],
 )
-T = TALLY.index
+TALLY_COL = TALLY.index
 N_TALLY = TALLY.size
 # --- per-row scratch (work): kernel scratch, one target, kinematics and per-tether buffers -----
 ROW_WORK = Layout(
@@ -86,7 +88,7 @@ ROW_WORK = Layout(
         ("mean_steady_strain", 1),  # eps_bar of the last observation (0 if none)
     ],
 )
-RW = ROW_WORK.index
+ROW_WORK_COL = ROW_WORK.index
 N_ROW_WORK = ROW_WORK.size
 # --- reward parts (per step): the union over task versions, unused ones stay 0 -----------------
 REWARD_NAMES = (
@@ -103,7 +105,7 @@ REWARD_NAMES = (
     "first_slack",
 )
 REWARD = Layout("Reward", [(name, 1) for name in REWARD_NAMES])
-R = REWARD.index
+REWARD_COL = REWARD.index
 N_REWARD = REWARD.size
 # --- termination codes -------------------------------------------------------------------------
 END_NONE, END_HORIZON, END_COLLAPSE, END_OUT_OF_PLANE, END_LENGTH, END_NONFINITE, END_SLACK = range(
@@ -152,5 +154,5 @@ OBS_BASE = Layout(
         ("tau", 1),
     ],
 )
-O = OBS_BASE.index
+OBS_COL = OBS_BASE.index
 N_OBS_BASE = OBS_BASE.size

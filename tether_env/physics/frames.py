@@ -32,7 +32,7 @@ KINEMATICS = Layout(
         ("tidal", 1),  # tidal factor n3 = (a/R)^3
     ],
 )
-K = KINEMATICS.index
+KINEMATICS_COL = KINEMATICS.index
 N_KINEMATICS = KINEMATICS.size
 # Rows of the (6, 3) output of :func:`paper_coordinates_of`.
 COORDINATES = ("r", "beta", "eta", "r_rate", "beta_rate", "eta_rate")
@@ -94,15 +94,15 @@ def formation_kinematics(pos, vel, theta, e, mu, out):
     for i in range(3):
         _, beta, eta, _, beta_rate, eta_rate = satellite_coordinates(pos, vel, i, c, s, rate)
         if i == 0:
-            out[K.beta1] = beta
-            out[K.beta1_rate] = beta_rate
-        out[K.eta + i] = eta
-        out[K.eta_rate + i] = eta_rate
+            out[KINEMATICS_COL.beta1] = beta
+            out[KINEMATICS_COL.beta1_rate] = beta_rate
+        out[KINEMATICS_COL.eta + i] = eta
+        out[KINEMATICS_COL.eta_rate + i] = eta_rate
         x, y = pos[i, 0], pos[i, 1]
         h += mu[i] * (x * vel[i, 1] - y * vel[i, 0])
         inertia += mu[i] * (x * x + y * y)
-    out[K.spin] = h / inertia
-    out[K.tidal] = tidal_factor(theta, e)
+    out[KINEMATICS_COL.spin] = h / inertia
+    out[KINEMATICS_COL.tidal] = tidal_factor(theta, e)
 
 
 @njit(cache=True, error_model="numpy")

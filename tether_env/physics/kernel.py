@@ -21,8 +21,8 @@ for e > 0.1); in between it is the cubic Hermite interpolant in (theta, dtheta/d
 error < ~2e-10 rad for every e. With damping > 0 the kick uses the velocity at the stage (an
 explicit treatment of a dissipative term; the scheme is then no longer symplectic).
 
-Running statistics (``stats``, see ``STAT_*``) are accumulated at every force evaluation, so no
-slack event between output samples is missed.
+Running statistics (``stats``, columns ``STAT_COL``) are accumulated at every force evaluation, so
+no slack event between output samples is missed.
 """
 
 from __future__ import annotations
@@ -62,17 +62,11 @@ STATS = Layout(
         ("nonfinite", 1),  # 1.0 if the state became non-finite
     ],
 )
-S = STATS.index
-STAT_MIN_STRAIN = S.min_strain
-STAT_MAX_STRAIN = S.max_strain
-STAT_EVALS = S.evals
-STAT_SLACK_EVALS = S.slack_evals
-STAT_COLLAPSE_ANOMALY = S.collapse_anomaly
-STAT_NONFINITE = S.nonfinite
+STAT_COL = STATS.index
 N_STATS = STATS.size
 # Scratch of one ``advance`` call: accelerations (3, 3) and strains.
 WORK = Layout("Work", [("accelerations", 9), ("strain", 3)])
-W = WORK.index
+WORK_COL = WORK.index
 N_WORK = WORK.size
 
 COLLAPSE_STRAIN = -0.5
@@ -118,7 +112,7 @@ def reset_statistics(vec, min_strain, max_strain, collapse_anomaly):
 @njit(cache=True, error_model="numpy")
 def reset_stats(stats):
     """Set a statistics vector (``STATS``) to its start (see :func:`reset_statistics`)."""
-    reset_statistics(stats, S.min_strain, S.max_strain, S.collapse_anomaly)
+    reset_statistics(stats, STAT_COL.min_strain, STAT_COL.max_strain, STAT_COL.collapse_anomaly)
 
 
 def new_stats() -> np.ndarray:
@@ -210,17 +204,17 @@ def _hermite(x, span, theta_a, rate_a, theta_b, rate_b):
 @njit(cache=True, error_model="numpy", inline="always")
 def _record(stats, strain, n_slack, theta):
     """Fold one force evaluation into the running statistics."""
-    stats[S.evals] += 1.0
+    stats[STAT_COL.evals] += 1.0
     if n_slack > 0:
-        stats[S.slack_evals] += 1.0
+        stats[STAT_COL.slack_evals] += 1.0
     for j in range(3):
         eps = strain[j]
-        if eps < stats[S.min_strain + j]:
-            stats[S.min_strain + j] = eps
-        if eps > stats[S.max_strain + j]:
-            stats[S.max_strain + j] = eps
-        if eps < COLLAPSE_STRAIN and theta < stats[S.collapse_anomaly]:
-            stats[S.collapse_anomaly] = theta
+        if eps < stats[STAT_COL.min_strain + j]:
+            stats[STAT_COL.min_strain + j] = eps
+        if eps > stats[STAT_COL.max_strain + j]:
+            stats[STAT_COL.max_strain + j] = eps
+        if eps < COLLAPSE_STRAIN and theta < stats[STAT_COL.collapse_anomaly]:
+            stats[STAT_COL.collapse_anomaly] = theta
 
 
 @njit(cache=True, error_model="numpy")
@@ -238,8 +232,8 @@ def advance(
     Returns the number of targets completed; fewer than K means the state became non-finite.
     """
     e = formation[0]
-    acc = work[W.accelerations : W.accelerations + 9].reshape((3, 3))
-    strain = work[W.strain : W.strain + 3]
+    acc = work[WORK_COL.accelerations : WORK_COL.accelerations + 9].reshape((3, 3))
+    strain = work[WORK_COL.strain : WORK_COL.strain + 3]
     t = t0
     theta_a = anomaly_from_time(t, e)
     rate_a = anomaly_rate(theta_a, e)
@@ -299,7 +293,7 @@ def advance(
                 if not (math.isfinite(pos[i, c]) and math.isfinite(vel[i, c])):
                     finite = False
         if not finite:
-            stats[S.nonfinite] = 1.0
+            stats[STAT_COL.nonfinite] = 1.0
             return k
         out_pos[k] = pos
         out_vel[k] = vel

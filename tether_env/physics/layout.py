@@ -5,12 +5,13 @@ float64 array whose columns are named fields of fixed width. ``Layout`` builds t
 from the list of (name, width) pairs, so no index is written by hand:
 
     ROW = Layout("Row", [("e", 1), ("mu", 3), ("c", 1)])
-    R = ROW.index          # a namedtuple of start columns: R.e == 0, R.mu == 1, R.c == 4
+    ROW_COL = ROW.index    # a namedtuple of start columns: ROW_COL.e == 0, .mu == 1, .c == 4
     row[ROW["mu"]]         # slice(1, 4), for Python callers
     ROW.size               # 5
 
 ``index`` is a namedtuple of ints, which numba freezes as compile-time constants when a compiled
-function reads it as a module global (``prm[R.mu + j]``), so compiled and Python code share it.
+function reads it as a module global (``prm[ROW_COL.mu + j]``), so compiled and Python code share
+it. Its module global is named for the layout with ``_COL`` (``PRM_COL``, ``STAT_COL``, ...).
 """
 
 from __future__ import annotations

@@ -12,12 +12,8 @@ from numba import njit
 from .. import _validation as check
 from .kernel import (
     N_WORK,
-    STAT_COLLAPSE_ANOMALY,
-    STAT_EVALS,
-    STAT_MAX_STRAIN,
-    STAT_MIN_STRAIN,
-    STAT_NONFINITE,
-    STAT_SLACK_EVALS,
+    STAT_COL,
+    STATS,
     advance,
     new_stats,
 )
@@ -72,15 +68,15 @@ class SubstepStats:
     @classmethod
     def from_array(cls, stats: np.ndarray) -> SubstepStats:
         """Decode the kernel's statistics vector."""
-        evals = stats[STAT_EVALS]
-        collapse = stats[STAT_COLLAPSE_ANOMALY]
+        evals = stats[STAT_COL.evals]
+        collapse = stats[STAT_COL.collapse_anomaly]
         return cls(
-            min_strain=stats[STAT_MIN_STRAIN : STAT_MIN_STRAIN + 3].copy(),
-            max_strain=stats[STAT_MAX_STRAIN : STAT_MAX_STRAIN + 3].copy(),
-            slack_fraction=float(stats[STAT_SLACK_EVALS] / evals) if evals else 0.0,
+            min_strain=stats[STATS["min_strain"]].copy(),
+            max_strain=stats[STATS["max_strain"]].copy(),
+            slack_fraction=float(stats[STAT_COL.slack_evals] / evals) if evals else 0.0,
             collapse_anomaly_rad=None if math.isinf(collapse) else float(collapse),
             substeps=int(evals),
-            nonfinite=bool(stats[STAT_NONFINITE]),
+            nonfinite=bool(stats[STAT_COL.nonfinite]),
         )
 
 

@@ -22,7 +22,7 @@ from numba import njit
 
 from . import v0, v1, v2
 from .common import N_BREATHING, breathing_phase_plane, length_potential
-from .weights import N_WEIGHTS, WEIGHTS, RewardWeights, W, weights_row
+from .weights import N_WEIGHTS, WEIGHT_COL, WEIGHTS, RewardWeights, weights_row
 
 TASKS: tuple[ModuleType, ...] = (v0, v1, v2)  # index = version
 TASK_VERSIONS = tuple(module.VERSION for module in TASKS)
@@ -69,13 +69,13 @@ def observation_fields(version: int) -> tuple[tuple[str, int], ...]:
 @njit(cache=True, error_model="numpy", inline="always")
 def ends_at_slack(wts) -> bool:
     """Whether the first slack substep ends the episode (the version's ``ENDS_AT_SLACK``)."""
-    return _ENDS_AT_SLACK[int(wts[W.version])]
+    return _ENDS_AT_SLACK[int(wts[WEIGHT_COL.version])]
 
 
 @njit(cache=True, error_model="numpy")
 def potential(wts, prm, ctrl):
     """The length potential L of the row's version now (0 for v0, which has none)."""
-    if int(wts[W.version]) == 0:
+    if int(wts[WEIGHT_COL.version]) == 0:
         return 0.0
     return length_potential(wts, prm, ctrl)
 
@@ -86,7 +86,7 @@ def reward_parts(
 ):
     """This step's signed reward terms into ``parts`` (their sum is the reward)."""
     parts[:] = 0.0
-    version = int(wts[W.version])
+    version = int(wts[WEIGHT_COL.version])
     if version == 0:
         v0.reward_parts(
             wts, prm, ctrl, tally, istats, action, ripple, lengths, code, before, work, parts, theta
@@ -105,7 +105,7 @@ def reward_parts(
 def observe_extra(wts, pos, vel, theta, prm, work, obs):
     """The version's fields at the end of ``obs``: the breathing-mode phase plane in v1 (its rate
     in the frozen d/d theta form) and v2 (per time), none in v0. Not yet saturated."""
-    version = int(wts[W.version])
+    version = int(wts[WEIGHT_COL.version])
     if version >= 1:
         base = obs.shape[0] - N_BREATHING
         breathing_phase_plane(pos, vel, theta, prm, work, obs, base, version >= 2)

@@ -13,8 +13,8 @@ from numba import njit
 
 from ...physics.orbit import anomaly_rate
 from ...physics.topology import tether_strain_rates
-from ..rows import END_HORIZON, RW, C, P, R, T
-from .weights import W
+from ..rows import CTRL_COL, END_HORIZON, PRM_COL, REWARD_COL, ROW_WORK_COL, TALLY_COL
+from .weights import WEIGHT_COL
 
 # The breathing-mode phase plane (v1, v2): (eps - eps_ss) / eps_bar and its rate, per tether, both
 # x OBS_DEVIATION_SCALE (a damped formation keeps them ~0.3); the rate is divided by the breathing
@@ -41,17 +41,21 @@ def saturation(prm, ctrl, action):
     limit does nothing, so without this term a parked offset has no gradient back)."""
     wasted = 0.0
     for j in range(3):
-        wasted += abs(action[j] - ctrl[C.rate + j] / prm[P.action_scale]) / 3.0
+        wasted += abs(action[j] - ctrl[CTRL_COL.rate + j] / prm[PRM_COL.action_scale]) / 3.0
     return wasted
 
 
 @njit(cache=True, error_model="numpy")
 def bounded_per_step(wts, prm, ctrl, action, ripple, parts):
     """The bounded per-step terms of v1 and v2: alive, capped ripple, effort and saturation."""
-    parts[R.effort] = -wts[W.effort] * effort(action)
-    parts[R.alive] = wts[W.alive]
-    parts[R.saturation] = -wts[W.saturation] * saturation(prm, ctrl, action)
-    parts[R.ripple] = -wts[W.ripple] * min(ripple, wts[W.ripple_cap]) / wts[W.ripple_cap]
+    parts[REWARD_COL.effort] = -wts[WEIGHT_COL.effort] * effort(action)
+    parts[REWARD_COL.alive] = wts[WEIGHT_COL.alive]
+    parts[REWARD_COL.saturation] = -wts[WEIGHT_COL.saturation] * saturation(prm, ctrl, action)
+    parts[REWARD_COL.ripple] = (
+        -wts[WEIGHT_COL.ripple]
+        * min(ripple, wts[WEIGHT_COL.ripple_cap])
+        / wts[WEIGHT_COL.ripple_cap]
+    )
 
 
 @njit(cache=True, error_model="numpy")
@@ -63,10 +67,10 @@ def length_potential(wts, prm, ctrl):
     linear = 0.0
     outside = 0.0
     for j in range(3):
-        off = abs(ctrl[C.offset + j])
-        linear += off / abs(prm[P.lf + j] - prm[P.li + j]) / 3.0
-        outside += min(1.0, off / (prm[P.length_tolerance] * prm[P.lf + j])) / 3.0
-    return wts[W.final_length] * linear + wts[W.tolerance] * outside
+        off = abs(ctrl[CTRL_COL.offset + j])
+        linear += off / abs(prm[PRM_COL.lf + j] - prm[PRM_COL.li + j]) / 3.0
+        outside += min(1.0, off / (prm[PRM_COL.length_tolerance] * prm[PRM_COL.lf + j])) / 3.0
+    return wts[WEIGHT_COL.final_length] * linear + wts[WEIGHT_COL.tolerance] * outside
 
 
 @njit(cache=True, error_model="numpy")
@@ -76,10 +80,10 @@ def final_length_error(prm, lengths):
     err_rel = 0.0
     within = True
     for j in range(3):
-        e = abs(lengths[j] - prm[P.lf + j])
+        e = abs(lengths[j] - prm[PRM_COL.lf + j])
         err_m = max(err_m, e)
-        err_rel = max(err_rel, e / abs(prm[P.lf + j] - prm[P.li + j]))
-        if e > prm[P.length_tolerance] * prm[P.lf + j]:
+        err_rel = max(err_rel, e / abs(prm[PRM_COL.lf + j] - prm[PRM_COL.li + j]))
+        if e > prm[PRM_COL.length_tolerance] * prm[PRM_COL.lf + j]:
             within = False
     return err_m, err_rel, within
 
@@ -88,7 +92,7 @@ def final_length_error(prm, lengths):
 def succeeded(prm, tally, lengths, code):
     """The success definition of every version: the horizon reached, no slack substep in the
     whole episode and every final unstretched length within tolerance."""
-    if code != END_HORIZON or tally[T.slack_evals] != 0.0:
+    if code != END_HORIZON or tally[TALLY_COL.slack_evals] != 0.0:
         return False
     return final_length_error(prm, lengths)[2]
 
@@ -104,16 +108,18 @@ def breathing_phase_plane(pos, vel, theta, prm, work, obs, base, per_time):
     per-time frequency, which is off by the factor theta' (1 +- 2e at eccentricity e); it is kept
     so v1 stays frozen.
     """
-    lengths = work[RW.lengths : RW.lengths + 3]
-    strain = work[RW.strain : RW.strain + 3]
-    steady = work[RW.steady : RW.steady + 3]
-    strain_rate = work[RW.strain_rate : RW.strain_rate + 3]
-    mean_ss = work[RW.mean_steady_strain]
-    theta_dot = anomaly_rate(theta, prm[P.e])
-    tether_strain_rates(pos, vel, lengths, work[RW.rates : RW.rates + 3], theta_dot, strain_rate)
+    lengths = work[ROW_WORK_COL.lengths : ROW_WORK_COL.lengths + 3]
+    strain = work[ROW_WORK_COL.strain : ROW_WORK_COL.strain + 3]
+    steady = work[ROW_WORK_COL.steady : ROW_WORK_COL.steady + 3]
+    strain_rate = work[ROW_WORK_COL.strain_rate : ROW_WORK_COL.strain_rate + 3]
+    mean_ss = work[ROW_WORK_COL.mean_steady_strain]
+    theta_dot = anomaly_rate(theta, prm[PRM_COL.e])
+    tether_strain_rates(
+        pos, vel, lengths, work[ROW_WORK_COL.rates : ROW_WORK_COL.rates + 3], theta_dot, strain_rate
+    )
     to_time = theta_dot if per_time else 1.0
     for j in range(3):
-        omega = BREATHING_FREQUENCY_FACTOR * math.sqrt(prm[P.c] / lengths[j])
+        omega = BREATHING_FREQUENCY_FACTOR * math.sqrt(prm[PRM_COL.c] / lengths[j])
         deviation = OBS_DEVIATION_SCALE * (strain[j] - steady[j]) / mean_ss
         rate = OBS_DEVIATION_SCALE * strain_rate[j] * to_time / (omega * mean_ss)
         obs[base + j] = deviation

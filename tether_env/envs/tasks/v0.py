@@ -10,10 +10,10 @@ from __future__ import annotations
 
 from numba import njit
 
-from ...physics.kernel import S
-from ..rows import END_COLLAPSE, END_NONE, END_NONFINITE, C, P, R
+from ...physics.kernel import STAT_COL
+from ..rows import CTRL_COL, END_COLLAPSE, END_NONE, END_NONFINITE, PRM_COL, REWARD_COL
 from .common import effort, final_length_error, succeeded
-from .weights import RewardWeights, W, refuse_shaping_gamma
+from .weights import WEIGHT_COL, RewardWeights, refuse_shaping_gamma
 
 VERSION = 0
 # Released (frozen): every value the v0 ids read is pinned here, so no class default of
@@ -76,18 +76,18 @@ def reward_parts(
     wts, prm, ctrl, tally, istats, action, ripple, lengths, code, before, work, parts, theta
 ):
     """Signed reward terms of this step (their sum is the reward)."""
-    parts[R.effort] = -wts[W.effort] * effort(action)
-    evals = max(istats[S.evals], 1.0)
-    parts[R.slack] = -wts[W.slack] * istats[S.slack_evals] / evals
-    parts[R.ripple] = -wts[W.ripple] * ripple
+    parts[REWARD_COL.effort] = -wts[WEIGHT_COL.effort] * effort(action)
+    evals = max(istats[STAT_COL.evals], 1.0)
+    parts[REWARD_COL.slack] = -wts[WEIGHT_COL.slack] * istats[STAT_COL.slack_evals] / evals
+    parts[REWARD_COL.ripple] = -wts[WEIGHT_COL.ripple] * ripple
     track = 0.0
     for j in range(3):
-        track += abs(ctrl[C.offset + j]) / (3.0 * prm[P.offset_limit])
-    parts[R.tracking] = -wts[W.tracking] * track
+        track += abs(ctrl[CTRL_COL.offset + j]) / (3.0 * prm[PRM_COL.offset_limit])
+    parts[REWARD_COL.tracking] = -wts[WEIGHT_COL.tracking] * track
     if code != END_NONE:
         _, err_rel, _ = final_length_error(prm, lengths)
-        parts[R.final_length] = -wts[W.final_length] * min(err_rel, 1.0)
+        parts[REWARD_COL.final_length] = -wts[WEIGHT_COL.final_length] * min(err_rel, 1.0)
         if code == END_COLLAPSE or code == END_NONFINITE:
-            parts[R.collapse] = -wts[W.collapse]
+            parts[REWARD_COL.collapse] = -wts[WEIGHT_COL.collapse]
         if succeeded(prm, tally, lengths, code):
-            parts[R.success] = wts[W.success]
+            parts[REWARD_COL.success] = wts[WEIGHT_COL.success]

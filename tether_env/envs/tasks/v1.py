@@ -11,10 +11,10 @@ from __future__ import annotations
 
 from numba import njit
 
-from ..rows import END_HORIZON, END_NONE, END_NONFINITE, END_SLACK, R
+from ..rows import END_HORIZON, END_NONE, END_NONFINITE, END_SLACK, REWARD_COL
 from . import v0
 from .common import BREATHING_FIELDS, bounded_per_step, length_potential, succeeded
-from .weights import RewardWeights, W, refuse_shaping_gamma
+from .weights import WEIGHT_COL, RewardWeights, refuse_shaping_gamma
 
 VERSION = 1
 # Released (frozen), every value pinned (see v0): v0's task constants with the finer-checked
@@ -74,12 +74,12 @@ def reward_parts(
     """Signed reward terms of this step; ``before`` is L at the start of the step."""
     bounded_per_step(wts, prm, ctrl, action, ripple, parts)
     if code == END_NONFINITE:
-        parts[R.collapse] = -wts[W.collapse]
+        parts[REWARD_COL.collapse] = -wts[WEIGHT_COL.collapse]
         return
-    parts[R.final_length] = -(length_potential(wts, prm, ctrl) - before)
+    parts[REWARD_COL.final_length] = -(length_potential(wts, prm, ctrl) - before)
     if code == END_SLACK:
-        parts[R.slack] = -wts[W.slack]
+        parts[REWARD_COL.slack] = -wts[WEIGHT_COL.slack]
     elif code != END_NONE and code != END_HORIZON:
-        parts[R.collapse] = -wts[W.collapse]
+        parts[REWARD_COL.collapse] = -wts[WEIGHT_COL.collapse]
     elif succeeded(prm, tally, lengths, code):
-        parts[R.success] = wts[W.success]
+        parts[REWARD_COL.success] = wts[WEIGHT_COL.success]

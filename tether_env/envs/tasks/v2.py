@@ -55,11 +55,19 @@ from __future__ import annotations
 
 from numba import njit
 
-from ...physics.kernel import S
-from ..rows import END_HORIZON, END_NONE, END_NONFINITE, RW, P, R, T
+from ...physics.kernel import STAT_COL
+from ..rows import (
+    END_HORIZON,
+    END_NONE,
+    END_NONFINITE,
+    PRM_COL,
+    REWARD_COL,
+    ROW_WORK_COL,
+    TALLY_COL,
+)
 from . import v1
 from .common import BREATHING_FIELDS, bounded_per_step, length_potential, succeeded
-from .weights import RewardWeights, W
+from .weights import WEIGHT_COL, RewardWeights
 
 VERSION = 2
 # Released, every value pinned (see v0): v1's task constants, unchanged.
@@ -117,8 +125,12 @@ def check_weights(w: RewardWeights, offset_limit_fraction: float) -> None:
 @njit(cache=True, error_model="numpy")
 def slack_depth(istats, work):
     """d = max(0, -min_j min-strain) / eps_bar over the interval (0 while taut or unobserved)."""
-    mean_ss = work[RW.mean_steady_strain]
-    lowest = min(istats[S.min_strain], istats[S.min_strain + 1], istats[S.min_strain + 2])
+    mean_ss = work[ROW_WORK_COL.mean_steady_strain]
+    lowest = min(
+        istats[STAT_COL.min_strain],
+        istats[STAT_COL.min_strain + 1],
+        istats[STAT_COL.min_strain + 2],
+    )
     if not mean_ss > 0.0 or not lowest < 0.0:
         return 0.0
     return -lowest / mean_ss
@@ -130,22 +142,31 @@ def reward_parts(
 ):
     """Signed reward terms of this step; ``before`` is L at the start of the step."""
     bounded_per_step(wts, prm, ctrl, action, ripple, parts)
-    parts[R.alive] = 0.0  # no credit per step: a failure forfeits it for the degrees not lived
+    parts[REWARD_COL.alive] = (
+        0.0  # no credit per step: a failure forfeits it for the degrees not lived
+    )
     if code == END_NONFINITE:  # no state to measure: the step is a failure, the shaping is undone
         fail(wts, prm, theta, before, parts)
         return
-    evals = max(istats[S.evals], 1.0)
-    parts[R.slack] = -wts[W.slack] * istats[S.slack_evals] / evals
-    if istats[S.slack_evals] > 0 and tally[T.slack_evals] == istats[S.slack_evals]:
-        parts[R.first_slack] = -wts[W.first_slack]
+    evals = max(istats[STAT_COL.evals], 1.0)
+    parts[REWARD_COL.slack] = -wts[WEIGHT_COL.slack] * istats[STAT_COL.slack_evals] / evals
+    if (
+        istats[STAT_COL.slack_evals] > 0
+        and tally[TALLY_COL.slack_evals] == istats[STAT_COL.slack_evals]
+    ):
+        parts[REWARD_COL.first_slack] = -wts[WEIGHT_COL.first_slack]
     depth = slack_depth(istats, work)
-    parts[R.slack_depth] = -wts[W.slack_depth] * depth / (depth + wts[W.slack_depth_scale])
+    parts[REWARD_COL.slack_depth] = (
+        -wts[WEIGHT_COL.slack_depth] * depth / (depth + wts[WEIGHT_COL.slack_depth_scale])
+    )
     if code == END_NONE or code == END_HORIZON:
         # F = g Phi' - Phi with Phi = -L; g = 1 (exactly, so bit for bit Phi' - Phi) unless
         # ``shaping_gamma`` is set
-        parts[R.final_length] = -(wts[W.shaping_gamma] * length_potential(wts, prm, ctrl) - before)
+        parts[REWARD_COL.final_length] = -(
+            wts[WEIGHT_COL.shaping_gamma] * length_potential(wts, prm, ctrl) - before
+        )
         if succeeded(prm, tally, lengths, code):
-            parts[R.success] = wts[W.success]
+            parts[REWARD_COL.success] = wts[WEIGHT_COL.success]
     else:
         fail(wts, prm, theta, before, parts)
 
@@ -154,7 +175,7 @@ def reward_parts(
 def fail(wts, prm, theta, before, parts):
     """A failure terminal: Phi = 0, so the shaping gives back what it charged; the failure costs
     w_collapse plus w_alive for each control step left to the horizon."""
-    parts[R.final_length] = before
-    parts[R.collapse] = -wts[W.collapse]
-    steps_left = max(0.0, (prm[P.theta_end] - theta) / prm[P.dtheta])
-    parts[R.alive] = -wts[W.alive] * steps_left
+    parts[REWARD_COL.final_length] = before
+    parts[REWARD_COL.collapse] = -wts[WEIGHT_COL.collapse]
+    steps_left = max(0.0, (prm[PRM_COL.theta_end] - theta) / prm[PRM_COL.dtheta])
+    parts[REWARD_COL.alive] = -wts[WEIGHT_COL.alive] * steps_left

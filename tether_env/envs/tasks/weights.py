@@ -88,7 +88,7 @@ def refuse_shaping_gamma(weights: RewardWeights, version: int) -> None:
 WEIGHT_NAMES = tuple(f.name for f in fields(RewardWeights))
 # The compiled row: the task version first, then every weight (per-step ones already scaled).
 WEIGHTS = Layout("Weights", [("version", 1), *((name, 1) for name in WEIGHT_NAMES)])
-W = WEIGHTS.index
+WEIGHT_COL = WEIGHTS.index
 N_WEIGHTS = WEIGHTS.size
 # Per-step weights are per degree of true anomaly at this control interval.
 REWARD_REFERENCE_INTERVAL_DEG = 1.0
@@ -101,7 +101,7 @@ def weights_row(
     control interval / 1 deg (they are rates per degree), the others are per event."""
     scale = control_interval_deg / REWARD_REFERENCE_INTERVAL_DEG
     row = np.zeros(N_WEIGHTS)
-    row[W.version] = version
+    row[WEIGHT_COL.version] = version
     for name in WEIGHT_NAMES:
         value = getattr(weights, name)
         if value is None:  # shaping_gamma None: F = 1.0 Phi' - Phi, which is Phi' - Phi exactly
