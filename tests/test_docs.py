@@ -190,9 +190,9 @@ def test_order_of_magnitude_return_claims_hold_for_the_baselines():
             bound = 10 * int(value)
             for policy, mean in returns.items():
                 assert abs(mean) < bound, f"{name}: returns O({value}), but {policy}: {mean:.0f}"
-    # and the numbers the docstrings quote instead are the record's
-    assert f"sine law {returns['sine_law']:.0f}" in " ".join(ENV_DOC.split())
-    assert f"damper +{returns['damper']:.1f}" in " ".join(ENV_DOC.split())
+    # and the numbers the v2 module quotes instead are the record's
+    assert f"sine law {returns['sine_law']:.0f}" in " ".join(v2.__doc__.split())
+    assert f"damper +{returns['damper']:.1f}" in " ".join(v2.__doc__.split())
 
 
 @pytest.mark.parametrize("env_id", ["tether_env/Deploy-v1", "tether_env/Deploy-v2"])

@@ -84,97 +84,51 @@ class TetherFormationEnv(gym.Env):
     | 33-35 (36-38) | v1, v2: strain deviation (eps_j - eps_ss,j) / eps_bar | x 10 |
     | 36-38 (39-41) | v1, v2: its rate d eps_j/dt / (eps_bar omega_j) (v1: d eps_j/d theta) | x 10 |
 
-    The v1/v2 pair is the phase plane of each tether's breathing mode (omega_j = 3 sqrt(C/l_j) is
-    the equal-mass breathing frequency in 1/rad, so deviation and rate have the same size), with
-    the steady-spin and tidal strain removed: the signal a damping controller needs, which the
-    raw strain (where the tidal part is ~20x the ripple on Retrieve) and a single
-    end-of-interval sample (2.7-3.8 samples per breathing period) do not give. Every entry is
-    O(1) for a taut formation, so fixed normalisation works (the v1 training configs use no
-    running observation statistics). v2 takes the rate per unit time, the unit of omega_j; v1
-    divides the d/d theta rate by it, which is off by the factor theta' (+-4 % at e = 0.02), and
-    stays so because released versions are frozen.
+    The v1/v2 pair is the phase plane of each tether's breathing mode, with the steady-spin and
+    tidal strain removed; omega_j = 3 sqrt(C/l_j) is the equal-mass breathing frequency in 1/rad.
+    v1 divides the d/d theta rate by it (off by the factor theta', +-4 % at e = 0.02, and frozen);
+    v2 takes the rate per unit time. Why these entries: ``tether_env.envs.tasks.v1``.
 
     ## Rewards
-    Per step k: r_k = -w_slack f_slack - w_ripple rho - w_tracking mean_j |o_j| / o_max
-    - w_effort mean(a^2), with f_slack the fraction of the interval's substeps with a slack tether,
-    rho = mean_j |eps_j - eps_ss,j| / eps_bar the strain ripple relative to the steady-spin strain,
-    o_j the length offset. On the last step: - w_final_length min(1, max_j |l_j - l_f,j| /
-    |l_f - l_i|) - w_collapse [collapse or non-finite] + w_success [success]. Defaults
-    (``RewardWeights``): 1, 0.05, 0.02, 0.01, 300, 100, 50; the four per-step weights are per degree
-    of true anomaly and are multiplied by ``control_interval_deg`` (0.1 on the stiff envs), so an
-    episode's return does not depend on the control interval. The final-length weight makes ending
-    15 % short (parking the offset at its clip) cost ~45 + the lost success bonus, far more than the
-    slack it avoids. ``info["cost"]`` is the slack indicator for safe-RL users.
+    The task version's, one module each (``tether_env.envs.tasks.v0``, ``v1``, ``v2``): its
+    docstring gives the reason for each term and the guarantees (each tested), and
+    ``TaskConfig`` checks them for any weights given. ``info["reward_<term>"]`` holds each term;
+    their sum is the reward. The per-step weights are per degree of true anomaly and are
+    multiplied by ``control_interval_deg`` (0.1 on the stiff envs), so an episode's return does
+    not depend on the control interval. Notation: f_slack the fraction of the interval's substeps
+    with a slack tether, rho = mean_j |eps_j - eps_ss,j| / eps_bar the strain ripple relative to
+    the steady-spin strain, o_j the length offset (o_max its limit), a the action, u_j the offset
+    rate actually applied (it differs from a_j U only when the offset limit cuts the rate), L =
+    w_final_length mean_j |o_j| / |l_f,j - l_i,j| + w_tolerance mean_j min(1, |o_j| / (tol
+    l_f,j)) the length penalty the episode would pay if it ended now (tol =
+    ``success_length_tolerance``). ``info["cost"]`` is the slack indicator for safe-RL users.
 
-    **Task version 1** (the ``-v1`` ids; ``version=1``). Per step k, with the per-step weights per
-    degree of true anomaly as above:
+    **Task version 0** (the ``-v0`` ids; ``tether_env.envs.tasks.v0``). Per step k:
+    r_k = -w_slack f_slack - w_ripple rho - w_tracking mean_j |o_j| / o_max - w_effort mean(a^2).
+    On the last step: - w_final_length min(1, max_j |l_j - l_f,j| / |l_f - l_i|) - w_collapse
+    [collapse or non-finite] + w_success [success]. Defaults
+    (``RewardWeights.for_version(0)``): slack 1, ripple 0.05, tracking 0.02, effort 0.01,
+    final_length 300, collapse 100, success 50, alive 0.
+
+    **Task version 1** (the ``-v1`` ids; ``tether_env.envs.tasks.v1``). Per step k:
     r_k = w_alive - w_ripple min(rho, rho_cap)/rho_cap - w_effort mean(a^2)
-    - w_saturation mean_j |a_j - u_j/U| - (L_k+1 - L_k), where u_j is the offset rate actually
-    applied (it differs from a_j U only when the offset limit cuts the rate) and
-    L = w_final_length mean_j |o_j| / |l_f,j - l_i,j| + w_tolerance mean_j min(1, |o_j| / (tol
-    l_f,j)) is the length penalty the episode would pay if it ended now (the offset o is the only
-    departure from l_f once the law is done; tol = ``success_length_tolerance``). The first slack
-    substep ends the episode with - w_slack (reason "slack"); collapse, out-of-plane, length or
-    non-finite ends with - w_collapse; a success adds w_success at the horizon. Defaults
+    - w_saturation mean_j |a_j - u_j/U| - (L_k+1 - L_k). The first slack substep ends the episode
+    with - w_slack (reason "slack"); collapse, out-of-plane, length or non-finite ends with
+    - w_collapse; a success adds w_success at the horizon. Defaults
     (``RewardWeights.for_version(1)``): alive 0.2, ripple 0.05 (rho_cap 1), effort 0.02,
-    saturation 0.05, final_length 300, tolerance 100, slack 200, collapse 200, success 50. Why:
+    saturation 0.05, final_length 300, tolerance 100, slack 200, collapse 200, success 50.
 
-    * every per-step term is bounded, so exploration noise around a good policy costs at most
-      w_ripple + w_effort per degree (v0's ripple term is unbounded: slack tethers snap taut);
-    * the saturation term gives a parked offset a gradient back: a rate into the limit does
-      nothing, so without it every action beyond the limit scores the same;
-    * alive >= ripple + effort + 2 saturation keeps each step's reward >= 0 before the length
-      term, and slack, collapse >= final_length x offset_limit_fraction + tolerance (both checked
-      by ``TaskConfig``), so from any state surviving never scores below failing there;
-    * ending at the first slack makes the slack signal immediate and removes the v0 trap where
-      collapsing early was cheaper than a noisy survival;
-    * the length term telescopes: it sums to - L_final (the offset starts at 0), so parking the
-      offset at its clip costs w_final_length x offset_limit_fraction + w_tolerance = 190 plus
-      the success bonus, while its gradient reaches the step at which the offset is made, not
-      only the last of ~1000 steps. The tolerance ramp is the success criterion made dense: in
-      PPO pilots without it the agent settled 15-60 m short (a shorter formation spins faster and
-      is tauter) and succeeded in 0-22 % of training episodes; with it, 80-93 %.
-
-    **Task version 2** (the ``-v2`` ids, the default; ``tether_env.envs.tasks.v2``). The return
-    rises along the straight path from the zero action (the sine law) to each baseline, so a
-    learner started at the zero action is pulled towards the solution (``python -m
-    train.homotopy``; v1 falls first, then stays flat on Retrieve). Per step k:
+    **Task version 2** (the ``-v2`` ids, the default; ``tether_env.envs.tasks.v2``). Per step k:
     r_k = - w_ripple min(rho, rho_cap)/rho_cap - w_effort mean(a^2) - w_saturation mean_j |a_j -
     u_j/U| - w_slack f_slack - w_slack_depth d/(d + d_0) - w_first_slack [first slack]
     + (Phi_k+1 - Phi_k), with d = max(0, -min_j min-strain over the interval)/eps_bar the depth of
     the slack, d_0 = ``slack_depth_scale``, [first slack] = 1 on the step that holds the episode's
-    first slack substep, Phi = -L (L the v1 length potential) and Phi = 0 at a failure terminal.
-    Slack does not end the episode; collapse, out-of-plane, length or non-finite cost w_collapse
-    + w_alive x the degrees not lived (``reward_collapse``, ``reward_alive``); success adds
-    w_success. Defaults (``RewardWeights.for_version(2)``): ripple 1 (rho_cap 1), effort 0.02,
-    saturation 0.05, slack 1, slack_depth 5 (d_0 0.25, so the slope at zero depth is 20 per unit
-    of d), first_slack 100, final_length 300, tolerance 100, alive 7.2, collapse 300, success 50.
-    Why (full argument in the module docstring, each point tested):
-
-    * the depth of a slack event is the strong, graded signal (holding back Retrieve's reel-in by
-      0, 0.1, ..., 0.4 makes the first slack steadily shallower), and it is measured over the
-      whole event, every interval and substep of it, because the episode runs on: v1's
-      termination let a policy hide depth by slackening late in an interval;
-    * the ripple is the strain margin (rho ~ 0.4 leaves a tether near slack); with v1's weight
-      0.05 PPO learned no damping on Retrieve-v2 (median ripple 0.37-0.43), with 1 the damper's
-      0.034;
-    * the first slack substep is charged w_first_slack (100, twice the success bonus of 50 it
-      rules out) when it happens: a success bonus at the horizon reaches the first steps
-      discounted by 0.995^900 ~ 0.01;
-    * every per-step cost is at most w_alive per degree (7.2 >= 7.12), and a failure forfeits
-      w_alive for every degree not lived and costs w_collapse >= the worst length penalty (190) +
-      w_alive + w_first_slack: from any state, surviving scores more than failing at any later
-      step, so no penalty is avoided by failing earlier. (An alive credit of w_alive per step would
-      do the same but add a constant ~6,500 to every return; with the forfeit a policy that
-      survives scores minus its costs: held out on Deploy-v2, damper +19.7, sine law -4654.)
-    * the length term is potential-based shaping (Ng, Harada & Russell 1999): it nets to zero on a
-      failed episode and to - L_final at the horizon, and arrives when the offset is made; v1
-      kept it on failure, so surviving longer with an offset scored below failing at once. As
-      shipped (Phi' - Phi) it changes no optimum of the undiscounted return only; for a learner
-      discounting by gamma (PPO: 0.995) the invariance needs gamma Phi' - Phi, which
-      ``reward=dict(shaping_gamma=gamma)`` gives (default None: Phi' - Phi, as shipped);
-    * returns rank sine < smooth < damper, and constant +-1 or a parked offset score below the
-      smooth open loop.
+    first slack substep, Phi = -L and Phi = 0 at a failure terminal (``reward=dict(shaping_gamma=
+    gamma)``: gamma Phi_k+1 - Phi_k). Slack does not end the episode; collapse, out-of-plane,
+    length or non-finite cost w_collapse + w_alive x the degrees not lived (``reward_collapse``,
+    ``reward_alive``); success adds w_success. Defaults (``RewardWeights.for_version(2)``):
+    ripple 1 (rho_cap 1), effort 0.02, saturation 0.05, slack 1, slack_depth 5 (d_0 0.25),
+    first_slack 100, final_length 300, tolerance 100, alive 7.2, collapse 300, success 50.
 
     ## Starting State
     The orbit-consistent steady spin of Eqs 35-43 at perigee (satellite 1 on the local vertical,

@@ -4,6 +4,9 @@ Per step: - w_slack f_slack - w_ripple rho - w_tracking mean_j |o_j| / o_max - w
 On the last step: - w_final_length min(1, max relative length error) - w_collapse [collapse or
 non-finite] + w_success [success]. Episodes end on collapse, out-of-plane, length or non-finite
 state, or at the horizon (not at slack).
+
+The final-length weight makes ending 15 % short (parking the offset at its clip) cost ~45 + the
+lost success bonus, far more than the slack it avoids. What version 1 changes, and why: ``v1``.
 """
 
 from __future__ import annotations

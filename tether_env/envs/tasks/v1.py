@@ -5,6 +5,34 @@ Per step: alive - capped ripple - effort - saturation - (L_k+1 - L_k), L the len
 (:func:`common.length_potential`, paid when the offset is made and kept at any end). The first
 slack substep ends the episode with - w_slack; any other failure costs - w_collapse; success adds
 w_success. Observations add the breathing-mode phase plane (its rate in d/d theta units).
+
+Why each term (the formula and the defaults: the env docstring's Rewards):
+
+* every per-step term is bounded, so exploration noise around a good policy costs at most
+  w_ripple + w_effort per degree (v0's ripple term is unbounded: slack tethers snap taut);
+* the saturation term gives a parked offset a gradient back: a rate into the limit does
+  nothing, so without it every action beyond the limit scores the same;
+* alive >= ripple + effort + 2 saturation keeps each step's reward >= 0 before the length
+  term, and slack, collapse >= final_length x offset_limit_fraction + tolerance (both checked
+  by :func:`check_weights`, through ``TaskConfig``), so from any state surviving never scores
+  below failing there;
+* ending at the first slack makes the slack signal immediate and removes the v0 trap where
+  collapsing early was cheaper than a noisy survival;
+* the length term telescopes: it sums to - L_final (the offset starts at 0), so parking the
+  offset at its clip costs w_final_length x offset_limit_fraction + w_tolerance = 190 plus
+  the success bonus, while its gradient reaches the step at which the offset is made, not
+  only the last of ~1000 steps. The tolerance ramp is the success criterion made dense: in
+  PPO pilots without it the agent settled 15-60 m short (a shorter formation spins faster and
+  is tauter) and succeeded in 0-22 % of training episodes; with it, 80-93 %.
+
+The breathing-mode observations (v1 and v2: strain deviation (eps_j - eps_ss,j) / eps_bar and its
+rate over omega_j, so that deviation and rate have the same size) are the signal a damping
+controller needs, which the raw strain (where the tidal part is ~20x the ripple on Retrieve) and a
+single end-of-interval sample (2.7-3.8 samples per breathing period) do not give. Every entry is
+O(1) for a taut formation, so fixed normalisation works (the v1 training configs use no running
+observation statistics). omega_j is a frequency per unit time: v2 divides the rate per unit time
+by it, v1 the d/d theta rate, which is off by the factor theta' (+-4 % at e = 0.02) and stays so
+because released versions are frozen.
 """
 
 from __future__ import annotations

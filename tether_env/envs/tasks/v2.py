@@ -1,6 +1,10 @@
 """Task version 2: a reward along which a learner started at the zero action (the sine law) is
 pulled towards the solution.
 
+The return rises along the straight path from the zero action to each baseline (``python -m
+train.homotopy``; v1 falls first, then stays flat on Retrieve), and returns rank sine < smooth <
+damper, with constant +-1 actions or a parked offset below the smooth open loop (tested).
+
 Per step k (per-step weights per degree of true anomaly):
 
     r_k = - w_ripple min(rho, rho_cap)/rho_cap - w_effort mean(a^2) - w_saturation mean_j |a_j -
@@ -10,14 +14,22 @@ Per step k (per-step weights per degree of true anomaly):
 with f_slack the fraction of the interval's substeps with a slack tether, d = max(0, -min_j
 min-strain over the interval) / eps_bar the depth of the slack in units of the steady-spin strain
 (0 while taut), d_0 = ``slack_depth_scale``, [first slack] = 1 on the step whose interval holds
-the episode's first slack substep (a one-off charge when the success is ruled out, larger than
-the success bonus itself: a success bonus at the horizon reaches the start of a ~900-step
+the episode's first slack substep (a one-off charge when the success is ruled out, by default
+twice the success bonus: a success bonus at the horizon reaches the start of a ~900-step
 episode discounted by 0.995^900 ~ 0.01), and F_k = Phi_k+1 - Phi_k the length shaping, Phi = -L
 (the v1 length potential) and Phi = 0 at a failure terminal (with ``reward.shaping_gamma`` = g
 set: F_k = g Phi_k+1 - Phi_k, see the last point below). A failure (collapse, out-of-plane,
 length, non-finite) costs w_collapse + w_alive x the degrees left to the horizon (``reward_alive``:
 the most the rest of the episode could have cost); success adds w_success at the horizon.
 Episodes do not end at slack.
+
+Why these terms:
+
+* The depth of a slack event is the strong, graded signal: holding back Retrieve's reel-in by 0,
+  0.1, ..., 0.4 makes the first slack steadily shallower. d/(d + d_0) has slope w_slack_depth/d_0
+  (20) at zero depth and stays bounded.
+* The ripple is the strain margin (rho ~ 0.4 leaves a tether near slack): with v1's weight 0.05
+  PPO learned no damping on Retrieve-v2 (median ripple 0.37-0.43), with 1 the damper's 0.034.
 
 Why the graded slack signal cannot be gamed by failing earlier:
 
@@ -36,12 +48,13 @@ Why the graded slack signal cannot be gamed by failing earlier:
   slack substep first, e.g. out of the plane, could avoid the first-slack charge still to come,
   so that is in the bound too: w_collapse >= worst L + w_alive + w_first_slack.)
 * This is v1's alive credit paid the other way round: an alive credit of w_alive per degree would
-  add w_alive x the horizon, a constant of the scenario, to every return, and change nothing
-  else (undiscounted); charging the forfeit at failure removes that constant (O(w_alive x
-  1000)) from every return and value, so value errors do not swamp the slack signal (a good
-  policy's return stays near zero: the damper's is +19.7 held out on Deploy-v2).
+  add w_alive x the horizon, a constant of the scenario (~6,500), to every return, and change
+  nothing else (undiscounted); charging the forfeit at failure removes that constant from every
+  return and value, so value errors do not swamp the slack signal: a policy that survives scores
+  minus its costs (held out on Deploy-v2, damper +19.7, sine law -4654).
 * Potential-based shaping (Ng, Harada & Russell 1999) moves the final-length penalty to the step
-  at which the offset is made. As shipped (F = Phi' - Phi) it changes no optimum of the
+  at which the offset is made; v1 kept its length term on failure, so surviving longer with an
+  offset scored below failing at once. As shipped (F = Phi' - Phi) it changes no optimum of the
   undiscounted return only: the sum telescopes to Phi_K - Phi_0 on every episode. A learner that
   discounts by gamma < 1 (PPO here trains with 0.995) optimises sum_k gamma^k r_k, for which Ng
   et al.'s invariance needs F = gamma Phi' - Phi; Phi' - Phi differs from it by (1 - gamma) Phi'
