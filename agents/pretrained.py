@@ -78,7 +78,7 @@ class PretrainedAgent:
         """The ``TaskConfig`` of the training env (registered kwargs of ``env_id`` and the
         config's ``env_kwargs``, without reward weights)."""
         from tether_env._registration import ENV_KWARGS
-        from tether_env.envs.formation_env import make_task
+        from tether_env.envs.interface import make_task
 
         if self.env_id not in ENV_KWARGS:
             raise PretrainedAgentError(
