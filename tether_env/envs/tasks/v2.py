@@ -1,6 +1,10 @@
 """Task version 2: a reward along which a learner started at the zero action (the sine law) is
 pulled towards the solution.
 
+The return rises along the straight path from the zero action to each baseline (``python -m
+train.homotopy``; v1 falls first, then stays flat on Retrieve), and returns rank sine < smooth <
+damper, with constant +-1 actions or a parked offset below the smooth open loop (tested).
+
 Per step k (per-step weights per degree of true anomaly):
 
     r_k = - w_ripple min(rho, rho_cap)/rho_cap - w_effort mean(a^2) - w_saturation mean_j |a_j -
@@ -10,14 +14,22 @@ Per step k (per-step weights per degree of true anomaly):
 with f_slack the fraction of the interval's substeps with a slack tether, d = max(0, -min_j
 min-strain over the interval) / eps_bar the depth of the slack in units of the steady-spin strain
 (0 while taut), d_0 = ``slack_depth_scale``, [first slack] = 1 on the step whose interval holds
-the episode's first slack substep (a one-off charge when the success is ruled out, larger than
-the success bonus itself: a success bonus at the horizon reaches the start of a ~900-step
+the episode's first slack substep (a one-off charge when the success is ruled out, by default
+twice the success bonus: a success bonus at the horizon reaches the start of a ~900-step
 episode discounted by 0.995^900 ~ 0.01), and F_k = Phi_k+1 - Phi_k the length shaping, Phi = -L
 (the v1 length potential) and Phi = 0 at a failure terminal (with ``reward.shaping_gamma`` = g
 set: F_k = g Phi_k+1 - Phi_k, see the last point below). A failure (collapse, out-of-plane,
 length, non-finite) costs w_collapse + w_alive x the degrees left to the horizon (``reward_alive``:
 the most the rest of the episode could have cost); success adds w_success at the horizon.
 Episodes do not end at slack.
+
+Why these terms:
+
+* The depth of a slack event is the strong, graded signal: holding back Retrieve's reel-in by 0,
+  0.1, ..., 0.4 makes the first slack steadily shallower. d/(d + d_0) has slope w_slack_depth/d_0
+  (20) at zero depth and stays bounded.
+* The ripple is the strain margin (rho ~ 0.4 leaves a tether near slack): with v1's weight 0.05
+  PPO learned no damping on Retrieve-v2 (median ripple 0.37-0.43), with 1 the damper's 0.034.
 
 Why the graded slack signal cannot be gamed by failing earlier:
 
@@ -36,12 +48,13 @@ Why the graded slack signal cannot be gamed by failing earlier:
   slack substep first, e.g. out of the plane, could avoid the first-slack charge still to come,
   so that is in the bound too: w_collapse >= worst L + w_alive + w_first_slack.)
 * This is v1's alive credit paid the other way round: an alive credit of w_alive per degree would
-  add w_alive x the horizon, a constant of the scenario, to every return, and change nothing
-  else (undiscounted); charging the forfeit at failure removes that constant (O(w_alive x
-  1000)) from every return and value, so value errors do not swamp the slack signal (a good
-  policy's return stays near zero: the damper's is +19.7 held out on Deploy-v2).
+  add w_alive x the horizon, a constant of the scenario (~6,500), to every return, and change
+  nothing else (undiscounted); charging the forfeit at failure removes that constant from every
+  return and value, so value errors do not swamp the slack signal: a policy that survives scores
+  minus its costs (held out on Deploy-v2, damper +19.7, sine law -4654).
 * Potential-based shaping (Ng, Harada & Russell 1999) moves the final-length penalty to the step
-  at which the offset is made. As shipped (F = Phi' - Phi) it changes no optimum of the
+  at which the offset is made; v1 kept its length term on failure, so surviving longer with an
+  offset scored below failing at once. As shipped (F = Phi' - Phi) it changes no optimum of the
   undiscounted return only: the sum telescopes to Phi_K - Phi_0 on every episode. A learner that
   discounts by gamma < 1 (PPO here trains with 0.995) optimises sum_k gamma^k r_k, for which Ng
   et al.'s invariance needs F = gamma Phi' - Phi; Phi' - Phi differs from it by (1 - gamma) Phi'
@@ -55,11 +68,19 @@ from __future__ import annotations
 
 from numba import njit
 
-from ...physics.kernel import S
-from ..rows import END_HORIZON, END_NONE, END_NONFINITE, RW, P, R, T
+from ...physics.kernel import STAT_COL
+from ..rows import (
+    END_HORIZON,
+    END_NONE,
+    END_NONFINITE,
+    PRM_COL,
+    REWARD_COL,
+    ROW_WORK_COL,
+    TALLY_COL,
+)
 from . import v1
 from .common import BREATHING_FIELDS, bounded_per_step, length_potential, succeeded
-from .weights import RewardWeights, W
+from .weights import WEIGHT_COL, RewardWeights
 
 VERSION = 2
 # Released, every value pinned (see v0): v1's task constants, unchanged.
@@ -117,8 +138,12 @@ def check_weights(w: RewardWeights, offset_limit_fraction: float) -> None:
 @njit(cache=True, error_model="numpy")
 def slack_depth(istats, work):
     """d = max(0, -min_j min-strain) / eps_bar over the interval (0 while taut or unobserved)."""
-    mean_ss = work[RW.mean_steady_strain]
-    lowest = min(istats[S.min_strain], istats[S.min_strain + 1], istats[S.min_strain + 2])
+    mean_ss = work[ROW_WORK_COL.mean_steady_strain]
+    lowest = min(
+        istats[STAT_COL.min_strain],
+        istats[STAT_COL.min_strain + 1],
+        istats[STAT_COL.min_strain + 2],
+    )
     if not mean_ss > 0.0 or not lowest < 0.0:
         return 0.0
     return -lowest / mean_ss
@@ -130,22 +155,31 @@ def reward_parts(
 ):
     """Signed reward terms of this step; ``before`` is L at the start of the step."""
     bounded_per_step(wts, prm, ctrl, action, ripple, parts)
-    parts[R.alive] = 0.0  # no credit per step: a failure forfeits it for the degrees not lived
+    parts[REWARD_COL.alive] = (
+        0.0  # no credit per step: a failure forfeits it for the degrees not lived
+    )
     if code == END_NONFINITE:  # no state to measure: the step is a failure, the shaping is undone
         fail(wts, prm, theta, before, parts)
         return
-    evals = max(istats[S.evals], 1.0)
-    parts[R.slack] = -wts[W.slack] * istats[S.slack_evals] / evals
-    if istats[S.slack_evals] > 0 and tally[T.slack_evals] == istats[S.slack_evals]:
-        parts[R.first_slack] = -wts[W.first_slack]
+    evals = max(istats[STAT_COL.evals], 1.0)
+    parts[REWARD_COL.slack] = -wts[WEIGHT_COL.slack] * istats[STAT_COL.slack_evals] / evals
+    if (
+        istats[STAT_COL.slack_evals] > 0
+        and tally[TALLY_COL.slack_evals] == istats[STAT_COL.slack_evals]
+    ):
+        parts[REWARD_COL.first_slack] = -wts[WEIGHT_COL.first_slack]
     depth = slack_depth(istats, work)
-    parts[R.slack_depth] = -wts[W.slack_depth] * depth / (depth + wts[W.slack_depth_scale])
+    parts[REWARD_COL.slack_depth] = (
+        -wts[WEIGHT_COL.slack_depth] * depth / (depth + wts[WEIGHT_COL.slack_depth_scale])
+    )
     if code == END_NONE or code == END_HORIZON:
         # F = g Phi' - Phi with Phi = -L; g = 1 (exactly, so bit for bit Phi' - Phi) unless
         # ``shaping_gamma`` is set
-        parts[R.final_length] = -(wts[W.shaping_gamma] * length_potential(wts, prm, ctrl) - before)
+        parts[REWARD_COL.final_length] = -(
+            wts[WEIGHT_COL.shaping_gamma] * length_potential(wts, prm, ctrl) - before
+        )
         if succeeded(prm, tally, lengths, code):
-            parts[R.success] = wts[W.success]
+            parts[REWARD_COL.success] = wts[WEIGHT_COL.success]
     else:
         fail(wts, prm, theta, before, parts)
 
@@ -154,7 +188,7 @@ def reward_parts(
 def fail(wts, prm, theta, before, parts):
     """A failure terminal: Phi = 0, so the shaping gives back what it charged; the failure costs
     w_collapse plus w_alive for each control step left to the horizon."""
-    parts[R.final_length] = before
-    parts[R.collapse] = -wts[W.collapse]
-    steps_left = max(0.0, (prm[P.theta_end] - theta) / prm[P.dtheta])
-    parts[R.alive] = -wts[W.alive] * steps_left
+    parts[REWARD_COL.final_length] = before
+    parts[REWARD_COL.collapse] = -wts[WEIGHT_COL.collapse]
+    steps_left = max(0.0, (prm[PRM_COL.theta_end] - theta) / prm[PRM_COL.dtheta])
+    parts[REWARD_COL.alive] = -wts[WEIGHT_COL.alive] * steps_left
