@@ -51,7 +51,7 @@ Why the graded slack signal cannot be gamed by failing earlier:
   add w_alive x the horizon, a constant of the scenario (~6,500), to every return, and change
   nothing else (undiscounted); charging the forfeit at failure removes that constant from every
   return and value, so value errors do not swamp the slack signal: a policy that survives scores
-  minus its costs (held out on Deploy-v2, damper +19.7, sine law -4654).
+  minus its costs (held out on Deploy-v2, damper +19.7, sine law -4659).
 * Potential-based shaping (Ng, Harada & Russell 1999) moves the final-length penalty to the step
   at which the offset is made; v1 kept its length term on failure, so surviving longer with an
   offset scored below failing at once. As shipped (F = Phi' - Phi) it changes no optimum of the

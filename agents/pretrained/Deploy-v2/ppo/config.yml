@@ -1,6 +1,6 @@
 env_id: tether_env/Deploy-v2
 algo: ppo
-seed: 0
+seed: 719685
 from_scratch: true
 hyperparams:
   n_envs: 16
@@ -25,7 +25,10 @@ hyperparams:
   n_epochs: 10
   gamma: 0.995
   gae_lambda: 0.95
-  learning_rate: 0.0003
+  learning_rate: lin_3e-4
   clip_range: 0.2
   ent_coef: 0.0
   max_grad_norm: 0.5
+  truncated_starts:
+    share: 0.5
+    steps: 64
