@@ -18,6 +18,7 @@ from stable_baselines3.common.noise import NormalActionNoise
 from stable_baselines3.common.utils import set_random_seed
 from stable_baselines3.common.vec_env import unwrap_vec_normalize
 
+from agents.policies import POLICIES
 from tether_env import DEFAULT_ENV_ID
 
 from . import bc
@@ -106,8 +107,9 @@ def build_model(config: dict, env, run_dir: Path):
         dim = env.action_space.shape[0]
         algo_kwargs["action_noise"] = NormalActionNoise(np.zeros(dim), noise_std * np.ones(dim))
     cls = ALGO_CLASSES[config["algo"]]
+    policy = run.get("policy", "MlpPolicy")
     return cls(
-        run.get("policy", "MlpPolicy"),
+        POLICIES.get(policy, policy),
         env,
         seed=config["seed"],
         device="cpu",

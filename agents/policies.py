@@ -1,0 +1,118 @@
+"""Custom SB3 policies for learning the tether tasks from scratch.
+
+:class:`StartStdPolicy` is PPO's Gaussian MLP policy with exploration that is wider at the start
+of the manoeuvre. Why: on the v2 tasks nearly every failure of a from-scratch PPO agent is a slack
+tether in the first ~20 control steps, where a good policy must move its action far from the
+sine law (the damper's first Deploy action is about -0.83) while the rest of the episode needs
+small noise (white noise pumps the undamped breathing mode). With one state-independent std the
+start is learned slowly: PPO's clip stops the mean of a Gaussian after it moves ~0.2 std per
+update, so at std 0.03 a move of 0.8 takes more than a hundred consistent updates. A std that is
+large at the start and small after it lets the start move fast without noise elsewhere.
+
+Nothing here knows a baseline: the mean network starts at zero action (the sine law) and the
+std depends only on the schedule phase, an entry of the observation.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import torch as th
+from stable_baselines3.common.distributions import DiagGaussianDistribution, Distribution
+from stable_baselines3.common.policies import ActorCriticPolicy
+from torch import nn
+
+from tether_env.envs.rows import OBS_COL
+
+# The schedule phase runs 0 -> 1 over the manoeuvre; on Deploy-v2 and Retrieve-v2 (tau 0.5-1.5
+# orbits) control step 20 is at phase 0.04-0.075, on the stiff tasks at a tenth of that.
+DEFAULT_PHASE_SCALE = 0.03
+DEFAULT_START_LOG_STD = -1.0
+
+
+class StartStdPolicy(ActorCriticPolicy):
+    """Actor-critic MLP whose Gaussian log-std rises towards the start of the manoeuvre:
+
+    ``log_std(s) = log_std + (start_log_std - log_std) * exp(-phase(s) / phase_scale)``
+
+    with ``phase(s) = obs[phase_index]`` (the raw schedule phase in [0, 1]: use it without
+    observation normalisation, as the shipped configs do) and both ``log_std`` (initialised to
+    ``log_std_init``) and ``start_log_std`` (``start_log_std_init``) learned, one per action
+    dimension. The mean network is SB3's. Only the diagonal Gaussian (no gSDE) is supported.
+    """
+
+    def __init__(
+        self,
+        *args: Any,
+        start_log_std_init: float = DEFAULT_START_LOG_STD,
+        phase_scale: float = DEFAULT_PHASE_SCALE,
+        phase_index: int = OBS_COL.phase,
+        **kwargs: Any,
+    ) -> None:
+        if kwargs.get("use_sde"):
+            raise ValueError("StartStdPolicy: use_sde=True is not supported (diagonal Gaussian only)")
+        if not phase_scale > 0.0:
+            raise ValueError(f"StartStdPolicy: phase_scale must be > 0, got {phase_scale!r}")
+        # read by _build, which ActorCriticPolicy.__init__ calls
+        self.start_log_std_init = float(start_log_std_init)
+        self.phase_scale = float(phase_scale)
+        self.phase_index = int(phase_index)
+        super().__init__(*args, **kwargs)
+        if not isinstance(self.action_dist, DiagGaussianDistribution):
+            raise ValueError("StartStdPolicy needs a Box action space (diagonal Gaussian)")
+
+    def _build(self, lr_schedule) -> None:
+        # created before the optimizer, which ActorCriticPolicy._build makes from parameters()
+        dim = int(self.action_space.shape[0])
+        self.start_log_std = nn.Parameter(th.full((dim,), self.start_log_std_init))
+        super()._build(lr_schedule)
+
+    def _get_constructor_parameters(self) -> dict[str, Any]:
+        data = super()._get_constructor_parameters()
+        data.update(
+            start_log_std_init=self.start_log_std_init,
+            phase_scale=self.phase_scale,
+            phase_index=self.phase_index,
+        )
+        return data
+
+    def state_log_std(self, obs: th.Tensor) -> th.Tensor:
+        """(batch, action_dim) log-std at each observation."""
+        phase = obs[:, self.phase_index : self.phase_index + 1].clamp(min=0.0)
+        weight = th.exp(-phase / self.phase_scale)
+        return self.log_std + (self.start_log_std - self.log_std) * weight
+
+    def _distribution(self, obs: th.Tensor, latent_pi: th.Tensor) -> Distribution:
+        mean_actions = self.action_net(latent_pi)
+        return self.action_dist.proba_distribution(mean_actions, self.state_log_std(obs.float()))
+
+    def _latents(self, obs: th.Tensor) -> tuple[th.Tensor, th.Tensor]:
+        features = self.extract_features(obs)
+        if self.share_features_extractor:
+            return self.mlp_extractor(features)
+        pi_features, vf_features = features
+        return (
+            self.mlp_extractor.forward_actor(pi_features),
+            self.mlp_extractor.forward_critic(vf_features),
+        )
+
+    def forward(self, obs: th.Tensor, deterministic: bool = False):
+        latent_pi, latent_vf = self._latents(obs)
+        distribution = self._distribution(obs, latent_pi)
+        actions = distribution.get_actions(deterministic=deterministic)
+        log_prob = distribution.log_prob(actions)
+        actions = actions.reshape((-1, *self.action_space.shape))
+        return actions, self.value_net(latent_vf), log_prob
+
+    def evaluate_actions(self, obs: th.Tensor, actions: th.Tensor):
+        latent_pi, latent_vf = self._latents(obs)
+        distribution = self._distribution(obs, latent_pi)
+        return self.value_net(latent_vf), distribution.log_prob(actions), distribution.entropy()
+
+    def get_distribution(self, obs: th.Tensor) -> Distribution:
+        features = super(ActorCriticPolicy, self).extract_features(obs, self.pi_features_extractor)
+        return self._distribution(obs, self.mlp_extractor.forward_actor(features))
+
+
+# Custom policies a config may name in its ``policy`` key (``policy: StartStdPolicy``).
+POLICIES = {"StartStdPolicy": StartStdPolicy}
