@@ -50,7 +50,7 @@ class StartStdPolicy(ActorCriticPolicy):
         **kwargs: Any,
     ) -> None:
         if kwargs.get("use_sde"):
-            raise ValueError("StartStdPolicy: use_sde=True is not supported (diagonal Gaussian only)")
+            raise ValueError("StartStdPolicy: use_sde=True is not supported (diagonal Gaussian)")
         if not phase_scale > 0.0:
             raise ValueError(f"StartStdPolicy: phase_scale must be > 0, got {phase_scale!r}")
         # read by _build, which ActorCriticPolicy.__init__ calls
