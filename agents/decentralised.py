@@ -84,21 +84,24 @@ class LocalDamperPolicy(ShapingDamperPolicy):
             )
         layout = core.observation_layout(self.task.action_dim, self.task.version)
         self._deviation = layout["strain_deviation"]
-        self._initial = np.asarray(self.task.initial_lengths_m)
-        self._inertia0 = inertia_sum(EQUAL_MASSES, self._initial)
+        self._inertia0 = inertia_sum(EQUAL_MASSES, np.asarray(self.task.initial_lengths_m))
+        # Eq 60 at the lengths lf - r (lf - li) of a schedule r of the way from the end is a
+        # quadratic a r^2 + b r + c in r; its coefficients from Eq 60 itself at r = 0, +-1
+        at = {r: inertia_sum(EQUAL_MASSES, self.final - r * self.delta) for r in (-1.0, 0.0, 1.0)}
+        self._inertia_quadratic = (
+            0.5 * (at[1.0] + at[-1.0]) - at[0.0],
+            0.5 * (at[1.0] - at[-1.0]),
+            at[0.0],
+        )
 
     def scheduled_spin(self, obs: np.ndarray) -> np.ndarray:
         """(n, 3) inertial spin 1 + beta' per tether: Eq 63 from beta'_0 at the lengths of every
-        tether as far along its schedule as tether j."""
-        spin0 = obs[:, core.OBS_COL.spin0] * SPIN_SCALE
-        remaining = obs[:, core.OBS_BASE["remaining_length"]]
-        spin = np.empty(remaining.shape)
-        for n in range(remaining.shape[0]):
-            for j in range(3):
-                lengths = self.final - remaining[n, j] * self.delta
-                inertia = inertia_sum(EQUAL_MASSES, lengths)
-                spin[n, j] = 1.0 + spin_rate_after_inertia_change(spin0[n], self._inertia0, inertia)
-        return spin
+        tether as far along its schedule as tether j (nominal masses)."""
+        remaining = np.ascontiguousarray(obs[:, core.OBS_BASE["remaining_length"]])
+        a, b, c = self._inertia_quadratic
+        inertia = (a * remaining + b) * remaining + c
+        spin0 = np.repeat(obs[:, core.OBS_COL.spin0 : core.OBS_COL.spin0 + 1], 3, axis=1)
+        return 1.0 + spin_rate_after_inertia_change(spin0 * SPIN_SCALE, self._inertia0, inertia)
 
     def strain_excess(self, obs: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         lengths = self.final - obs[:, core.OBS_BASE["remaining_length"]] * self.delta
