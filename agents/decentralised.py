@@ -9,10 +9,12 @@
   the strain excess taken from the tether's own breathing-phase entry (``strain_deviation``)
   instead of the formation's attitude (satellite 1's orientation and spin), and eps_bar from the
   scheduled spin (Eq 63 from the scenario's beta'_0) instead of the measured one.
-* :func:`local_sine_laws`, :func:`local_dampers` - one law per agent (a dict by agent name), for
-  the Parallel env; :class:`DecentralisedPolicy` runs them on single-env observations, so the
-  benchmark's held-out protocol (``tether_env.evaluation.run_episodes``) scores them as it scores
-  any policy.
+* :class:`StrainOnlyDamperPolicy` - the same without the breathing-phase entry (the strain over
+  its turn-mean steady value): what the satellite's tension alone gives.
+* :func:`local_sine_laws`, :func:`local_dampers`, :func:`strain_only_dampers` - one law per
+  agent (a dict by agent name), for the Parallel env; :class:`DecentralisedPolicy` runs them on
+  single-env observations, so the benchmark's held-out protocol
+  (``tether_env.evaluation.run_episodes``) scores them as it scores any policy.
 * :class:`SharedParameterPolicy` - a model trained on agent rows
   (``tether_env.multiagent.sb3.SharedParameterSB3VecEnv``), on single-env observations.
 """
@@ -64,26 +66,15 @@ class SatelliteLaw:
         return (mine[0] if single else mine), state
 
 
-class LocalDamperPolicy(ShapingDamperPolicy):
-    """The shaping + damper law on what each tether's own reel observes (task versions 1, 2).
-
-    The central damper rebuilds the strain excess eps_j - eps_ss,j from the formation's spin and
-    satellite 1's orientation; here it is the observed breathing-phase entry
-    ``strain_deviation`` (x eps_bar / 10), with eps_bar = kbar l_j / C at the spin that
-    conservation of angular momentum (Eq 63) gives for the scenario's beta'_0 and the lengths
-    the schedule has reached (every tether as far along as this one, nominal masses 1/3): no
-    entry of another satellite is read. Gains and shaping are the central damper's.
-    """
+class ScheduledDamper(ShapingDamperPolicy):
+    """The central damper's shaping, gains and feedback with eps_bar from the schedule: kbar l_j
+    / C at the spin that conservation of angular momentum (Eq 63) gives for the scenario's
+    beta'_0 and the lengths the schedule has reached (every tether as far along as tether j,
+    nominal masses 1/3 and C, circular orbit), instead of the measured spin. Subclasses say how
+    the strain excess is read (:meth:`strain_excess`)."""
 
     def __init__(self, env_or_task, **kwargs) -> None:
         super().__init__(env_or_task, **kwargs)
-        if self.task.version < 1:
-            raise ValueError(
-                f"LocalDamperPolicy needs the breathing-phase observation of task version >= 1, "
-                f"got version {self.task.version}"
-            )
-        layout = core.observation_layout(self.task.action_dim, self.task.version)
-        self._deviation = layout["strain_deviation"]
         self._inertia0 = inertia_sum(EQUAL_MASSES, np.asarray(self.task.initial_lengths_m))
         # Eq 60 at the lengths lf - r (lf - li) of a schedule r of the way from the end is a
         # quadratic a r^2 + b r + c in r; its coefficients from Eq 60 itself at r = 0, +-1
@@ -95,19 +86,53 @@ class LocalDamperPolicy(ShapingDamperPolicy):
         )
 
     def scheduled_spin(self, obs: np.ndarray) -> np.ndarray:
-        """(n, 3) inertial spin 1 + beta' per tether: Eq 63 from beta'_0 at the lengths of every
-        tether as far along its schedule as tether j (nominal masses)."""
+        """(n, 3) inertial spin 1 + beta' per tether (Eq 63 on the schedule)."""
         remaining = np.ascontiguousarray(obs[:, core.OBS_BASE["remaining_length"]])
         a, b, c = self._inertia_quadratic
         inertia = (a * remaining + b) * remaining + c
         spin0 = np.repeat(obs[:, core.OBS_COL.spin0 : core.OBS_COL.spin0 + 1], 3, axis=1)
         return 1.0 + spin_rate_after_inertia_change(spin0 * SPIN_SCALE, self._inertia0, inertia)
 
-    def strain_excess(self, obs: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    def scheduled_eps_bar(self, obs: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """(eps_bar, lengths [m]), each (n, 3), at the scheduled spin."""
         lengths = self.final - obs[:, core.OBS_BASE["remaining_length"]] * self.delta
-        kbar = mean_equal_mass_tension(self.scheduled_spin(obs), 1.0)  # circular, as the central
-        eps_bar = kbar * lengths / self.task.stiffness_m
+        kbar = mean_equal_mass_tension(self.scheduled_spin(obs), 1.0)
+        return kbar * lengths / self.task.stiffness_m, lengths
+
+
+class LocalDamperPolicy(ScheduledDamper):
+    """The shaping + damper law on what each tether's own reel observes (task versions 1, 2).
+
+    The central damper rebuilds the strain excess eps_j - eps_ss,j from the formation's spin and
+    satellite 1's orientation; here it is the tether's breathing-phase entry
+    ``strain_deviation`` x eps_bar / 10, with the scheduled eps_bar (:class:`ScheduledDamper`):
+    no entry of another satellite is read.
+    """
+
+    def __init__(self, env_or_task, **kwargs) -> None:
+        super().__init__(env_or_task, **kwargs)
+        if self.task.version < 1:
+            raise ValueError(
+                f"LocalDamperPolicy needs the breathing-phase observation of task version >= 1, "
+                f"got version {self.task.version}"
+            )
+        layout = core.observation_layout(self.task.action_dim, self.task.version)
+        self._deviation = layout["strain_deviation"]
+
+    def strain_excess(self, obs: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        eps_bar, lengths = self.scheduled_eps_bar(obs)
         return obs[:, self._deviation] / OBS_DEVIATION_SCALE * eps_bar, lengths
+
+
+class StrainOnlyDamperPolicy(ScheduledDamper):
+    """The local damper without the breathing-phase entry: the strain excess is the tether's
+    strain over the turn-mean steady-spin strain eps_bar (observed strain / eps_bar - 1), so the
+    orientation-dependent tidal part of the steady strain, +-3 n3 / (w^2 + n3 / 2) of it (most
+    at low spin), is fed back as if it were breathing. Any task version."""
+
+    def strain_excess(self, obs: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        eps_bar, lengths = self.scheduled_eps_bar(obs)
+        return (obs[:, core.OBS_BASE["strain"]] - 1.0) * eps_bar, lengths
 
 
 def satellite_laws(law, task: TaskConfig) -> dict[str, SatelliteLaw]:
@@ -125,6 +150,12 @@ def local_dampers(env_or_task, **kwargs) -> dict[str, SatelliteLaw]:
     """:class:`LocalDamperPolicy` per satellite, by agent name (``kwargs``: its gains)."""
     task = _task_of(env_or_task)
     return satellite_laws(LocalDamperPolicy(task, **kwargs), task)
+
+
+def strain_only_dampers(env_or_task, **kwargs) -> dict[str, SatelliteLaw]:
+    """:class:`StrainOnlyDamperPolicy` per satellite, by agent name."""
+    task = _task_of(env_or_task)
+    return satellite_laws(StrainOnlyDamperPolicy(task, **kwargs), task)
 
 
 class DecentralisedPolicy:

@@ -55,3 +55,27 @@ def test_the_probe_can_fail():
         "import tether_env.physics,", "import tether_env.envs.sb3\nimport tether_env.physics,"
     )
     assert "torch" in _probe(code)["loaded"]
+
+
+MARL = ("pettingzoo", "supersuit")
+_MARL_PROBE = """
+import json, sys
+import gymnasium as gym
+import tether_env, tether_env.envs, tether_env.evaluation
+gym.make(tether_env.DEFAULT_ENV_ID).reset(seed=0)
+import tether_env.multiagent.satellites, tether_env.multiagent.vector, agents.decentralised
+loaded = lambda: sorted(m for m in %r if m in sys.modules)
+before = loaded()
+from tether_env.multiagent import parallel_env
+print(json.dumps({"before": before, "after": loaded()}))
+"""
+
+
+def test_tether_env_and_the_numpy_only_multiagent_modules_load_no_pettingzoo():
+    # the Parallel env loads it (the probe can fail); gym.make, the rest of tether_env.multiagent
+    # and the decentralised laws do not need the marl extra
+    import pytest
+
+    pytest.importorskip("pettingzoo")
+    result = _probe(_MARL_PROBE % (MARL,))
+    assert result == {"before": [], "after": ["pettingzoo"]}

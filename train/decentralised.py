@@ -39,6 +39,7 @@ from agents.decentralised import (
     SharedParameterPolicy,
     local_dampers,
     local_sine_laws,
+    strain_only_dampers,
 )
 from tether_env.envs.config import TaskConfig
 from tether_env.envs.interface import make_task
@@ -185,20 +186,25 @@ def load_shared_policy(run_dir: Path) -> SharedParameterPolicy:
 
 
 # --- held-out table ----------------------------------------------------------------------------
+CENTRAL_DAMPER = "shaping + damper (central)"
+LOCAL_DAMPERS = ("shaping + damper per satellite", "shaping + damper per satellite, strain only")
+
+
 def baselines(env_id: str) -> dict:
     """The classical laws of the table, by label, as policies on single-env observations."""
     task = registered_task(env_id)
     return {
         "sine law (central)": SineLawPolicy(task),
         "sine law per satellite": DecentralisedPolicy(local_sine_laws(task), task),
-        "shaping + damper (central)": ShapingDamperPolicy(task),
-        "shaping + damper per satellite": DecentralisedPolicy(local_dampers(task), task),
+        CENTRAL_DAMPER: ShapingDamperPolicy(task),
+        LOCAL_DAMPERS[0]: DecentralisedPolicy(local_dampers(task), task),
+        LOCAL_DAMPERS[1]: DecentralisedPolicy(strain_only_dampers(task), task),
     }
 
 
 def evaluate(env_id: str, episodes: int, agents=(), seed: int = HELD_OUT_SEED) -> dict:
     """Held-out summaries of the baselines and ``agents`` (run dirs) on ``env_id``, with the
-    per-seed successes and the local-vs-central damper comparison."""
+    per-seed successes and each decentralised damper against the central one."""
     policies = baselines(env_id)
     for run_dir in agents:
         policies[f"shared-parameter PPO ({run_dir})"] = load_shared_policy(Path(run_dir))
@@ -206,23 +212,25 @@ def evaluate(env_id: str, episodes: int, agents=(), seed: int = HELD_OUT_SEED) -
     for label, policy in policies.items():
         eps, _ = run_episodes(env_id, policy, episodes, seed, trace=False)
         rows[label] = {"summary": summarize(eps), "success": [bool(e["is_success"]) for e in eps]}
-    central = rows["shaping + damper (central)"]
-    local = rows["shaping + damper per satellite"]
+    central = rows[CENTRAL_DAMPER]
     return {
         "env_id": env_id,
         "episodes": episodes,
         "seed": seed,
         "policies": rows,
-        "local_vs_central_damper": damper_loss(central, local),
+        "against_central_damper": {
+            label: damper_loss(central, rows[label]) for label in LOCAL_DAMPERS
+        },
     }
 
 
 def damper_loss(central: dict, local: dict) -> dict:
-    """What the local damper loses against the central one on the same seeds."""
+    """What a decentralised damper loses against the central one on the same seeds (losses are
+    central - local: negative where it gains)."""
     c, loc = np.array(central["success"]), np.array(local["success"])
     cs, ls = central["summary"], local["summary"]
     return {
-        "success_rate_loss": float(c.mean() - loc.mean()),
+        "success_rate_loss": cs["success_rate"] - ls["success_rate"],
         "return_mean_loss": cs["return_mean"] - ls["return_mean"],
         "ripple_median_ratio": ls["ripple_median"] / cs["ripple_median"],
         "central_only_successes": int((c & ~loc).sum()),
@@ -251,18 +259,22 @@ def table(rows) -> str:
 
 
 def report(result: dict) -> str:
-    """The Markdown section of one env's evaluation (table and damper comparison)."""
-    loss = result["local_vs_central_damper"]
+    """The Markdown section of one env's evaluation (table and damper comparisons)."""
     rows = [(label, row["summary"]) for label, row in result["policies"].items()]
-    return (
+    lines = [
         f"**{result['env_id']}**, {result['episodes']} held-out episodes (seeds "
-        f"{result['seed']} + i)\n\n{table(rows)}\n\n"
-        f"Local damper against the central one: success "
-        f"{-100 * loss['success_rate_loss']:+.1f} points, return "
-        f"{-loss['return_mean_loss']:+.3f}, ripple x {loss['ripple_median_ratio']:.3f}; "
-        f"{loss['central_only_successes']} seeds won by the central damper only, "
-        f"{loss['local_only_successes']} by the local one only."
-    )
+        f"{result['seed']} + i)",
+        table(rows),
+    ]
+    for label, loss in result["against_central_damper"].items():
+        lines.append(
+            f"{label[0].upper()}{label[1:]} against the central damper: "
+            f"{100 * -loss['success_rate_loss'] + 0.0:+.1f} points of success, "
+            f"{-loss['return_mean_loss'] + 0.0:+.3f} mean return, ripple median x "
+            f"{loss['ripple_median_ratio']:.3f}; seeds won by the central damper only: "
+            f"{loss['central_only_successes']}, by this one only: {loss['local_only_successes']}."
+        )
+    return "\n\n".join(lines)
 
 
 # --- command line ------------------------------------------------------------------------------

@@ -170,22 +170,32 @@ def local_actions(action: np.ndarray, task: TaskConfig) -> np.ndarray:
     return np.asarray(action)[..., action_columns(task)]
 
 
-def observation_table(task: TaskConfig) -> list[tuple[str, str, str]]:
-    """(field, scope, what satellite i observes of it) for every field of the single env's
-    observation: the table of docs/multiagent.md, computed."""
-    single = single_layout(task)
+def _columns_text(cols) -> str:
+    cols = list(cols)
+    if not cols:
+        return "-"
+    if cols == list(range(cols[0], cols[-1] + 1)):
+        return str(cols[0]) if len(cols) == 1 else f"{cols[0]}-{cols[-1]}"
+    return ", ".join(str(c) for c in cols)
+
+
+SCOPE_TEXT = {
+    "tethers": "its two tethers (i, then i-1)",
+    "reel": "its own tether i",
+    "shared": "as the single env",
+    "central": "not observed",
+}
+
+
+def observation_table(task: TaskConfig) -> list[tuple[str, str, str, str]]:
+    """(field, single-env columns, what a satellite observes, its columns: the same for all) for
+    every field of the single env's observation: the table of docs/multiagent.md, computed."""
+    single, local = single_layout(task), local_layout(task)
     rows = []
     for name in single:
-        scope = FIELD_SCOPE[name]
-        if scope == "central":
-            what = "-"
-        elif scope == "shared":
-            what = "as the single env"
-        elif scope == "tethers":
-            what = "tethers i, i-1"
-        else:
-            what = "tether i"
-        rows.append((name, scope, what))
+        cols = range(single[name].start, single[name].stop)
+        mine = range(local[name].start, local[name].stop) if name in local else []
+        rows.append((name, _columns_text(cols), SCOPE_TEXT[FIELD_SCOPE[name]], _columns_text(mine)))
     return rows
 
 

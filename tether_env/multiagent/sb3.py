@@ -73,8 +73,8 @@ class SharedParameterSB3VecEnv(VecEnv):
         self.reset_infos = self._repeat_infos(self.formations.unwrapped.reset_infos)
         return (
             self._rows(obs),
-            np.repeat(rewards, N),
-            np.repeat(dones, N),
+            rewards.repeat(N),
+            dones.repeat(N),
             self._repeat_infos(infos),
         )
 

@@ -111,9 +111,9 @@ class SharedParameterVectorEnv(VectorEnv):
         obs, rewards, terminated, truncated, infos = self.formations.step(joint)
         return (
             self._rows(obs),
-            np.repeat(rewards, N),
-            np.repeat(terminated, N),
-            np.repeat(truncated, N),
+            rewards.repeat(N),
+            terminated.repeat(N),
+            truncated.repeat(N),
             self._repeat(infos),
         )
 
@@ -151,7 +151,7 @@ class SharedParameterVectorEnv(VectorEnv):
             elif key == "final_obs":
                 out[key] = self._final_rows(value)
             else:
-                out[key] = np.repeat(value, N, axis=0)
+                out[key] = value.repeat(N, axis=0)
         return out
 
     def _final_rows(self, final_obs: np.ndarray) -> np.ndarray:
