@@ -1,6 +1,8 @@
 """The library boundary: ``import tether_env``, ``gym.make`` of every id and the benchmark's
 evaluation protocol (``tether_env.evaluation``) load no deep-learning stack (torch,
-Stable-Baselines3); only ``tether_env.envs.sb3`` does, on request."""
+Stable-Baselines3) and no multi-agent library (PettingZoo), nor do the numpy-only multi-agent
+modules and the decentralised laws; only ``tether_env.envs.sb3`` loads SB3, on request, and only
+the Parallel env (``tether_env.multiagent.parallel``) loads PettingZoo."""
 
 from __future__ import annotations
 
@@ -8,7 +10,7 @@ import json
 import subprocess
 import sys
 
-HEAVY = ("torch", "stable_baselines3", "rich", "tqdm")
+HEAVY = ("torch", "stable_baselines3", "rich", "tqdm", "pettingzoo", "supersuit")
 
 _PROBE = """
 import json, sys
@@ -20,6 +22,7 @@ for env_id in tether_env.ENV_IDS:
     env.step(env.action_space.sample())
     gym.make_vec(env_id, num_envs=2, vectorization_mode="vector_entry_point").reset(seed=0)
 import tether_env.physics, tether_env.analysis, tether_env.envs, tether_env.paper
+import tether_env.multiagent.satellites, tether_env.multiagent.vector, agents.decentralised
 import numpy as np
 from tether_env.evaluation import HELD_OUT_SEED, run_episodes, summarize
 
@@ -47,35 +50,16 @@ def test_import_and_make_load_no_torch_or_sb3():
 
 
 def test_the_probe_can_fail():
-    # the same probe sees torch once the SB3 adapter is imported (skipped without the extra)
+    # the same probe sees torch once the SB3 adapter is imported and pettingzoo once the Parallel
+    # env is (skipped without the extras)
     import pytest
 
     pytest.importorskip("stable_baselines3")
-    code = (_PROBE % (HEAVY,)).replace(
-        "import tether_env.physics,", "import tether_env.envs.sb3\nimport tether_env.physics,"
-    )
-    assert "torch" in _probe(code)["loaded"]
-
-
-MARL = ("pettingzoo", "supersuit")
-_MARL_PROBE = """
-import json, sys
-import gymnasium as gym
-import tether_env, tether_env.envs, tether_env.evaluation
-gym.make(tether_env.DEFAULT_ENV_ID).reset(seed=0)
-import tether_env.multiagent.satellites, tether_env.multiagent.vector, agents.decentralised
-loaded = lambda: sorted(m for m in %r if m in sys.modules)
-before = loaded()
-from tether_env.multiagent import parallel_env
-print(json.dumps({"before": before, "after": loaded()}))
-"""
-
-
-def test_tether_env_and_the_numpy_only_multiagent_modules_load_no_pettingzoo():
-    # the Parallel env loads it (the probe can fail); gym.make, the rest of tether_env.multiagent
-    # and the decentralised laws do not need the marl extra
-    import pytest
-
     pytest.importorskip("pettingzoo")
-    result = _probe(_MARL_PROBE % (MARL,))
-    assert result == {"before": [], "after": ["pettingzoo"]}
+    code = (_PROBE % (HEAVY,)).replace(
+        "import tether_env.physics,",
+        "import tether_env.envs.sb3\nfrom tether_env.multiagent import env\n"
+        "import tether_env.physics,",
+    )
+    loaded = _probe(code)["loaded"]
+    assert "torch" in loaded and "pettingzoo" in loaded
