@@ -9,8 +9,9 @@ In one run, alternating ``--rounds`` times: the native vector env of N formation
 seconds (autoresets included); with ``--sb3`` also SB3's pair (``TetherSB3VecEnv`` and
 ``SharedParameterSB3VecEnv``). The clock is this process's CPU time by default, so that other
 load on the machine does not enter the ratio. Prints formation steps per second of each,
-agent-row steps per second, and the median over rounds of the ratio agent rows / native in
-formation steps (1.0: the adapter costs nothing; the physics is the same call).
+agent-row steps per second, and the ratio agent rows / native in formation steps (1.0: the
+adapter costs nothing; the physics is the same call), as the median of the rounds' ratios and
+as the ratio of each one's best round (timeit's estimate, the least disturbed by other load).
 """
 
 from __future__ import annotations
@@ -112,10 +113,14 @@ def main() -> None:
     if args.sb3:
         pairs.append(("agent rows (SharedParameterSB3VecEnv)", "SB3 adapter"))
     for rows_label, base in pairs:
-        ratio = statistics.median(
+        per_round = statistics.median(
             a / b for a, b in zip(rates[rows_label], rates[base], strict=True)
         )
-        print(f"ratio {rows_label} / {base}: {ratio:.3f} (formation steps)")
+        best = max(rates[rows_label]) / max(rates[base])
+        print(
+            f"ratio {rows_label} / {base}: {per_round:.3f} (median of the rounds' ratios), "
+            f"{best:.3f} (best round of each)"
+        )
 
 
 if __name__ == "__main__":

@@ -82,7 +82,6 @@ def test_the_sine_law_per_satellite_is_the_sine_law(observations):
         DecentralisedPolicy({"satellite_1": None}, task)
 
 
-@pytest.mark.slow
 def test_the_local_damper_beats_the_local_sine_law_on_test_seeds():
     task = gym.make(ID).unwrapped.task
     outcome = {}

@@ -41,6 +41,7 @@ def test_agent_rows_are_the_formations_step_for_step():
             for i in range(3):
                 np.testing.assert_array_equal(infos[3 * f + i]["terminal_observation"], last[i])
                 assert infos[3 * f + i]["termination_reason"] == "slack"
+                assert rows_env.reset_infos[3 * f + i] == ref.reset_infos[f]  # the new episode's
     assert ends >= 2
     assert rows_env.get_attr("task", indices=[4]) == [task]
     rows_env.set_attr("task", task)

@@ -149,10 +149,17 @@ def local_action_dim(task: TaskConfig) -> int:
 
 
 def action_columns(task: TaskConfig) -> np.ndarray:
-    """(3, local_action_dim) int64: row i holds the columns of the joint action that satellite
-    i sets (tether i's value, and its slope in value-slope mode)."""
-    groups = range(0, task.action_dim, 3)
-    return np.array([[g + REELED_TETHER[i] for g in groups] for i in range(N_AGENTS)])
+    """(3, local_action_dim) int64, read-only: row i holds the columns of the joint action that
+    satellite i sets (tether i's value, and its slope in value-slope mode)."""
+    return _action_columns(task.action_dim)
+
+
+@cache
+def _action_columns(action_dim: int) -> np.ndarray:
+    groups = range(0, action_dim, 3)
+    cols = np.array([[g + REELED_TETHER[i] for g in groups] for i in range(N_AGENTS)])
+    cols.setflags(write=False)
+    return cols
 
 
 def joint_action(actions: np.ndarray, task: TaskConfig) -> np.ndarray:

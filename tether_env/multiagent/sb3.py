@@ -70,7 +70,8 @@ class SharedParameterSB3VecEnv(VecEnv):
 
     def step_wait(self):
         obs, rewards, dones, infos = self.formations.step_wait()
-        self.reset_infos = self._repeat_infos(self.formations.unwrapped.reset_infos)
+        if dones.any():  # the reset infos change with the autoresets only
+            self.reset_infos = self._repeat_infos(self.formations.unwrapped.reset_infos)
         return (
             self._rows(obs),
             rewards.repeat(N),
