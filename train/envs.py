@@ -1,5 +1,5 @@
 """Training and EvalCallback envs: native vector env -> SB3 adapter -> spawned sub-env seeds ->
-residual -> VecNormalize."""
+truncated starts (training, if configured) -> whole-episode monitor -> residual -> VecNormalize."""
 
 from __future__ import annotations
 
@@ -44,13 +44,19 @@ class TruncatedStarts(VecEnvWrapper):
     """Over-sample episode starts: the first ``round(share x num_envs)`` sub-envs end every
     episode after ``steps`` steps as a time-limit truncation, and start a fresh one.
 
-    A start state is about 1/900 of a full v2 episode's samples; with half the sub-envs cut at 64
-    steps, starts are ~7 % of each rollout. SB3 bootstraps a truncated episode from
+    A start state is about 1/900 of a full v2 episode's samples (~0.11 %); with a share s of the
+    sub-envs cut at K steps it is ``s / K + (1 - s) / 900`` of each rollout: 0.84 % at s = 0.5,
+    K = 64, 7.5x the uncut share (:func:`start_share`). SB3 bootstraps a truncated episode from
     ``info["terminal_observation"]`` (``TimeLimit.truncated``), so the value targets stay those of
-    the full task: the task itself is unchanged (training side only, never in evaluation). The
-    cut episodes count in the training episode statistics (``rollout/ep_*``) with
-    ``is_success`` False; the EvalCallback's numbers are on full episodes.
+    the full task: the task itself is unchanged (training side only, never in evaluation).
+
+    A cut's info carries ``CUT_KEY`` (and ``is_success`` False): :class:`WholeEpisodeMonitor` leaves
+    cut episodes out of the training episode statistics (``rollout/ep_*``,
+    ``rollout/success_rate``), and :func:`fit_reward_scale_on` fits ``VecNormalize``'s reward
+    scale on the rows that run whole episodes only, so both describe the task, not the cuts.
     """
+
+    CUT_KEY = "truncated_start"
 
     def __init__(self, venv: VecEnv, share: float, steps: int) -> None:
         super().__init__(venv)
@@ -86,12 +92,53 @@ class TruncatedStarts(VecEnvWrapper):
                     "terminal_observation": obs[i].copy(),
                     "TimeLimit.truncated": True,
                     "is_success": False,
+                    self.CUT_KEY: True,
                 }
             obs = obs.copy()
             obs[due] = fresh[due]
             dones = dones | due
             self.count[due] = 0
         return obs, rewards, dones, infos
+
+
+def start_share(share: float, steps: int, episode_steps: int = 900) -> float:
+    """Fraction of a rollout's samples that are episode starts when ``share`` of the sub-envs
+    are cut at ``steps`` and the others run ``episode_steps``-step episodes."""
+    return share / steps + (1.0 - share) / episode_steps
+
+
+class WholeEpisodeMonitor(VecMonitor):
+    """``VecMonitor`` that logs whole episodes only: an episode ended by a
+    :class:`TruncatedStarts` cut gets no ``info["episode"]`` (SB3 builds ``rollout/ep_*`` from
+    those) and carries no ``is_success`` (``rollout/success_rate``)."""
+
+    def step_wait(self):
+        obs, rewards, dones, infos = super().step_wait()
+        for info in infos:
+            if info.get(TruncatedStarts.CUT_KEY):
+                info.pop("episode", None)
+                info.pop("is_success", None)
+        return obs, rewards, dones, infos
+
+
+class RowRunningMeanStd(RunningMeanStd):
+    """Running statistics updated from the given rows of each batch only."""
+
+    def __init__(self, rows: np.ndarray, epsilon: float = 1e-4, shape: tuple = ()) -> None:
+        super().__init__(epsilon=epsilon, shape=shape)
+        self.rows = np.asarray(rows, dtype=np.bool_)
+
+    def update(self, arr: np.ndarray) -> None:
+        super().update(np.asarray(arr)[self.rows])
+
+
+def fit_reward_scale_on(norm: VecNormalize, rows: np.ndarray) -> None:
+    """Fit ``norm``'s reward scale (the running variance of the discounted return) on ``rows``
+    only: with :class:`TruncatedStarts`, the rows that run whole episodes, whose return
+    accumulator is the task's (a cut row's restarts every ``steps`` steps)."""
+    fitted = RowRunningMeanStd(rows, shape=norm.ret_rms.mean.shape)
+    fitted.mean, fitted.var, fitted.count = norm.ret_rms.mean, norm.ret_rms.var, norm.ret_rms.count
+    norm.ret_rms = fitted
 
 
 class ReseedOnReset(VecEnvWrapper):
@@ -145,10 +192,19 @@ def make_raw_env(
     venv.seed(seed)
     if truncated_starts:
         venv = TruncatedStarts(venv, **truncated_starts)
-    venv = VecMonitor(venv, info_keywords=("is_success",))
+    venv = WholeEpisodeMonitor(venv, info_keywords=("is_success",))
     if residual:
         venv = ResidualVecEnv(venv, ResidualSpec(**residual))
     return venv
+
+
+def find_wrapper(venv: VecEnv, cls: type) -> VecEnvWrapper | None:
+    """The outermost ``cls`` wrapper in ``venv``'s wrapper chain, or None."""
+    while isinstance(venv, VecEnvWrapper):
+        if isinstance(venv, cls):
+            return venv
+        venv = venv.venv
+    return None
 
 
 def normalize_kwargs(normalize: Any, gamma: float | None) -> dict | None:
@@ -184,11 +240,15 @@ def make_train_env(
     kwargs = normalize_kwargs(run.get("normalize"), gamma)
     if kwargs is None:
         return venv
-    if stats_path:
+    if stats_path:  # a fitted RowRunningMeanStd comes back with its rows
         venv = VecNormalize.load(stats_path, venv)
         venv.training = True
         return venv
-    return VecNormalize(venv, **kwargs)
+    norm = VecNormalize(venv, **kwargs)
+    starts = find_wrapper(venv, TruncatedStarts)
+    if starts is not None:
+        fit_reward_scale_on(norm, ~starts.cut)
+    return norm
 
 
 def make_eval_env(env_id: str, n_envs: int, seed: int, run: dict, gamma: float | None) -> VecEnv:
