@@ -121,26 +121,6 @@ class WholeEpisodeMonitor(VecMonitor):
         return obs, rewards, dones, infos
 
 
-class RowRunningMeanStd(RunningMeanStd):
-    """Running statistics updated from the given rows of each batch only."""
-
-    def __init__(self, rows: np.ndarray, epsilon: float = 1e-4, shape: tuple = ()) -> None:
-        super().__init__(epsilon=epsilon, shape=shape)
-        self.rows = np.asarray(rows, dtype=np.bool_)
-
-    def update(self, arr: np.ndarray) -> None:
-        super().update(np.asarray(arr)[self.rows])
-
-
-def fit_reward_scale_on(norm: VecNormalize, rows: np.ndarray) -> None:
-    """Fit ``norm``'s reward scale (the running variance of the discounted return) on ``rows``
-    only: with :class:`TruncatedStarts`, the rows that run whole episodes, whose return
-    accumulator is the task's (a cut row's restarts every ``steps`` steps)."""
-    fitted = RowRunningMeanStd(rows, shape=norm.ret_rms.mean.shape)
-    fitted.mean, fitted.var, fitted.count = norm.ret_rms.mean, norm.ret_rms.var, norm.ret_rms.count
-    norm.ret_rms = fitted
-
-
 class ReseedOnReset(VecEnvWrapper):
     """Reseed the wrapped env with the same seed at every ``reset()``.
 
@@ -244,11 +224,11 @@ def make_train_env(
         venv = VecNormalize.load(stats_path, venv)
         venv.training = True
         return venv
-    norm = VecNormalize(venv, **kwargs)
-    starts = find_wrapper(venv, TruncatedStarts)
-    if starts is not None:
-        fit_reward_scale_on(norm, ~starts.cut)
-    return norm
+    # The reward scale is fitted on every row's return accumulator, the cut rows' partial returns
+    # included, on purpose: fitted on the whole-episode rows only, the scale grew from 166 to 230
+    # at 2M steps and PPO's eval success at 3M fell from 66 % to 0 %
+    # (Deploy-v2, StartStdPolicy, seed 537308; docs/results.md).
+    return VecNormalize(venv, **kwargs)
 
 
 def make_eval_env(env_id: str, n_envs: int, seed: int, run: dict, gamma: float | None) -> VecEnv:

@@ -1,5 +1,5 @@
 """What the training statistics see under truncated starts (``train.envs``): the episode
-statistics and the reward scale describe whole episodes of the task, not the cuts."""
+statistics describe whole episodes of the task, not the cuts; the reward scale sees every row."""
 
 from __future__ import annotations
 
@@ -50,18 +50,20 @@ def test_cut_episodes_stay_out_of_the_episode_statistics_and_whole_ones_count():
     assert len(logged) >= (~starts.cut).sum() and all(n > STEPS for n in logged)
 
 
-def test_reward_scale_is_fitted_on_the_whole_episode_rows_only():
+def test_reward_scale_is_fitted_on_every_rows_return_accumulator_cuts_included():
+    """On purpose (train.envs.make_train_env): fitted on the whole-episode rows only, PPO learned
+    far less on Deploy-v2 (docs/results.md)."""
     env = make_train_env(ENV_ID, N, seed=6, run=RUN, gamma=GAMMA)
     assert isinstance(env, VecNormalize)
-    rows = ~find_wrapper(env, TruncatedStarts).cut
+    cut = find_wrapper(env, TruncatedStarts).cut
     oracle, returns = RunningMeanStd(shape=()), np.zeros(N)
     env.reset()
     rng = np.random.default_rng(0)
     for _ in range(3 * STEPS):
         _, _, dones, _ = env.step(rng.uniform(-0.2, 0.2, (N, 3)).astype(np.float32))
         returns = returns * GAMMA + env.get_original_reward()
-        oracle.update(returns[rows])
-        returns[dones] = 0.0
-    assert not rows.all() and rows.any()
+        oracle.update(returns)
+        returns[dones] = 0.0  # the cut rows' every STEPS steps
+    assert cut.any() and not cut.all()
     assert np.isclose(env.ret_rms.var, oracle.var, rtol=1e-12)
     assert np.isclose(env.ret_rms.count, oracle.count)
