@@ -27,26 +27,17 @@ default:
   save_freq: 1000000
   report_episodes: 200
 
-# Deploy-v2, the main job (issues 17, 22): a learning rate decaying linearly to 0 keeps the policy
-# from swinging by tens of points between checkpoints; half the sub-envs cut at 64 steps
-# (time-limit truncations that SB3 bootstraps, train.envs.TruncatedStarts) make starts 0.84 % of
-# each rollout instead of 0.11 % (0.5/64 + 0.5/900: 7.5x, train.envs.start_share); and the
-# policy's exploration is wider at the start of the manoeuvre (agents.policies.StartStdPolicy:
-# log-std -2.0 at phase 0 fading to -3.5 with exp(-phase/0.015), i.e. over the first ~10
-# control steps), where nearly every failure of the state-independent std was (139 of 162 over 10
-# seeds: the first action must move ~0.2 from the sine law's, and PPO's clip moves a Gaussian's
-# mean ~0.2 std per update). Pilot seed 537308, 3M steps, 200 held-out episodes: log_std -4.5
-# 91.5 %, -3.5 92.5 %, start std (-1.0, 0.03) 70.5 % (early slack gone, final lengths not
-# learned yet), start std (-2.0, 0.015) 95.0 %.
+# Deploy-v2, the main job (issue 17): a learning rate decaying linearly to 0 keeps the policy from
+# swinging by tens of points between checkpoints, and half the sub-envs cut at 64 steps
+# (time-limit truncations that SB3 bootstraps, train.envs.TruncatedStarts) make starts, where most
+# failures are, 0.84 % of each rollout instead of 0.11 % (0.5/64 + 0.5/900: 7.5x,
+# train.envs.start_share). Pilot seed 542679, 3M steps, 200 held-out episodes: constant 3e-4
+# 91.5 %; lin_3e-4 93.0 % with the truncated starts. A start-dependent std
+# (agents.policies.StartStdPolicy, docs/figures/Deploy-v2/startstd/config.yml) removes the early
+# slack but parks one tether's offset on 3 of 10 seeds (issue 22, docs/results.md): not the default.
 tether_env/Deploy-v2:
   learning_rate: lin_3e-4
   truncated_starts: {share: 0.5, steps: 64}
-  policy: StartStdPolicy
-  policy_kwargs:
-    net_arch: [64, 64]
-    log_std_init: -3.5
-    start_log_std_init: -2.0
-    phase_scale: 0.015
 
 # Retrieve starts with a tether only ~0.5 m stretched, and the sine law's initial rate jump slackens
 # it within 3 steps whatever a policy with small noise tries, so nothing is learned at the nominal
