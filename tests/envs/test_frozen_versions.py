@@ -53,6 +53,17 @@ def test_class_defaults_are_the_newest_version():
     assert TaskConfig().reward == RewardWeights.for_version(NEWEST_VERSION)
 
 
+@pytest.mark.parametrize("module", TASKS, ids=lambda m: f"v{m.VERSION}")
+def test_a_task_built_directly_is_its_versions_task(module):
+    """``TaskConfig(version=v)`` reads v's module, not the newest version's values (v0's step is
+    0.5 rad, not v2's 0.8); an explicit field still wins."""
+    direct = TaskConfig(version=module.VERSION)
+    assert direct == TaskConfig.for_version(module.VERSION)
+    assert {name: getattr(direct, name) for name in module.TASK_CONSTANTS} == module.TASK_CONSTANTS
+    assert direct.reward == RewardWeights.for_version(module.VERSION)
+    assert TaskConfig(version=module.VERSION, damping=0.25).damping == 0.25
+
+
 def test_poisoned_defaults_fail(poisoned_defaults):
     """The fixture works: a task built from class defaults is refused."""
     with pytest.raises(ValueError):

@@ -110,13 +110,20 @@ def test_every_record_has_a_case(records):
 def test_records_cover_the_ends():
     """The default-suite records hold failures and horizons in every version, and both
     autoreset modes with ended rows (so the end-of-episode infos are checked)."""
+    default = {c.name for c in CASES if not c.slow}
+    assert 0 < len(default) < len(CASES)  # the slow cases are left out
     with np.load(golden.RECORDS) as data:
         reasons: dict[int, set] = {0: set(), 1: set(), 2: set()}
+        ended_modes = set()
         for name in data.files:
             case, key, part = name.split(golden.SEP)
-            if "termination_reason" in key and part == "values" and "slow" not in case:
+            if "termination_reason" in key and part == "values" and case in default:
                 if data[name].dtype.kind == "U":
-                    reasons[int(case.split(":")[0][-1])].update(data[name].ravel().tolist())
+                    values = set(data[name].ravel().tolist())
+                    reasons[int(case.split(":")[0][-1])].update(values)
+                    if values - {""}:
+                        ended_modes.add(case.split(":")[1])
     assert {"horizon", "collapse"} <= reasons[0]
     assert {"horizon", "collapse"} <= reasons[2]
     assert "slack" in reasons[1]
+    assert {"next_step", "same_step"} <= ended_modes

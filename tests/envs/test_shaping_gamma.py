@@ -79,4 +79,4 @@ def test_bad_gamma_is_refused_naming_it(bad):
 @pytest.mark.parametrize("version", [0, 1])
 def test_versions_without_potential_shaping_refuse_gamma(version):
     with pytest.raises(ValueError, match=rf"shaping_gamma must be None in task version {version}"):
-        TaskConfig(version=version, reward={"shaping_gamma": 0.99})
+        TaskConfig.for_version(version, reward={"shaping_gamma": 0.99})

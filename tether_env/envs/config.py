@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, fields
+from typing import Any
 
 import numpy as np
 
@@ -18,40 +19,60 @@ ACTION_MODES = ("hold", "value_slope")
 MAX_ECCENTRICITY = 0.9
 
 
+class _VersionValue:
+    """The default of every ``TaskConfig`` task field: "the value of the task version's module"."""
+
+    def __repr__(self) -> str:
+        return "<the version's value>"
+
+
+# Typed Any so that the fields keep their own annotations.
+VERSION_VALUE: Any = _VersionValue()
+
+
 @dataclass(frozen=True)
 class TaskConfig:
     """Everything that defines a task; every field is a constructor kwarg of ``TetherFormationEnv``.
 
-    Lengths in m, angles as named, rates d/dtheta. Ranges are (low, high) of uniform draws. The
-    class defaults are the newest task version's values (tested); the envs and the registered ids
-    build their task with :meth:`for_version`, which reads every value from the version's module,
-    so that editing a default here cannot change a released version.
+    Lengths in m, angles as named, rates d/dtheta. Ranges are (low, high) of uniform draws. A
+    field left out takes the value of ``version``'s module (``TASK_CONSTANTS``; ``reward``: its
+    ``DEFAULT_WEIGHTS``), on every path: ``TaskConfig(version=0)`` is v0 as released and
+    ``TaskConfig()`` the newest version. No value lives in this class, so no edit here can change
+    a released version. ``dataclasses.replace(task, version=v)`` keeps ``task``'s values (it
+    passes every field); :meth:`for_version` builds version ``v`` with named overrides.
     """
 
-    stiffness_m: float = 1e6
-    initial_lengths_m: tuple[float, float, float] = (500.0, 500.0, 500.0)
-    final_lengths_m: tuple[float, float, float] = (1000.0, 1000.0, 1000.0)
-    spin_rate_range: tuple[float, float] = (6.0, 8.0)
-    duration_orbits_range: tuple[float, float] = (0.5, 1.5)
-    settle_orbits: float = 1.5
-    control_interval_deg: float = 1.0
-    spin_rate_error_scale: float = 1e-2
-    out_of_plane_rate_std: float = 0.02
-    tilt_std_deg: float = 2.0
-    eccentricity_range: tuple[float, float] = (0.0, 0.02)
-    stiffness_spread: float = 0.1
-    mass_ratio_spread: float = 0.03
-    action_scale_factor: float = 1.2
-    offset_limit_fraction: float = 0.3
-    action_mode: str = "hold"
-    max_out_of_plane_deg: float = 30.0
-    success_length_tolerance: float = 0.01
-    phase_per_step_rad: float = 0.8
-    damping: float = 0.0
+    stiffness_m: float = VERSION_VALUE
+    initial_lengths_m: tuple[float, float, float] = VERSION_VALUE
+    final_lengths_m: tuple[float, float, float] = VERSION_VALUE
+    spin_rate_range: tuple[float, float] = VERSION_VALUE
+    duration_orbits_range: tuple[float, float] = VERSION_VALUE
+    settle_orbits: float = VERSION_VALUE
+    control_interval_deg: float = VERSION_VALUE
+    spin_rate_error_scale: float = VERSION_VALUE
+    out_of_plane_rate_std: float = VERSION_VALUE
+    tilt_std_deg: float = VERSION_VALUE
+    eccentricity_range: tuple[float, float] = VERSION_VALUE
+    stiffness_spread: float = VERSION_VALUE
+    mass_ratio_spread: float = VERSION_VALUE
+    action_scale_factor: float = VERSION_VALUE
+    offset_limit_fraction: float = VERSION_VALUE
+    action_mode: str = VERSION_VALUE
+    max_out_of_plane_deg: float = VERSION_VALUE
+    success_length_tolerance: float = VERSION_VALUE
+    phase_per_step_rad: float = VERSION_VALUE
+    damping: float = VERSION_VALUE
     version: int = NEWEST_VERSION
     reward: RewardWeights | dict | None = None
 
     def __post_init__(self) -> None:
+        if isinstance(self.version, bool) or self.version not in TASK_VERSIONS:
+            raise ValueError(f"version must be one of {TASK_VERSIONS}, got {self.version!r}")
+        object.__setattr__(self, "version", int(self.version))
+        pinned = task_module(self.version).TASK_CONSTANTS
+        for name in pinned:
+            if getattr(self, name) is VERSION_VALUE:
+                object.__setattr__(self, name, pinned[name])
         check.positive_float("stiffness_m", self.stiffness_m)
         li = check.triple("initial_lengths_m", self.initial_lengths_m)
         lf = check.triple("final_lengths_m", self.final_lengths_m)
@@ -96,9 +117,6 @@ class TaskConfig:
         check.in_range("mass_ratio_spread", self.mass_ratio_spread, 0.0, 1.0 / 6.0)
         if self.action_mode not in ACTION_MODES:
             raise ValueError(f"action_mode must be one of {ACTION_MODES}, got {self.action_mode!r}")
-        if isinstance(self.version, bool) or self.version not in TASK_VERSIONS:
-            raise ValueError(f"version must be one of {TASK_VERSIONS}, got {self.version!r}")
-        object.__setattr__(self, "version", int(self.version))
         if self.reward is None:
             object.__setattr__(self, "reward", RewardWeights.for_version(self.version))
         elif not isinstance(self.reward, RewardWeights):
@@ -109,9 +127,9 @@ class TaskConfig:
 
     @classmethod
     def for_version(cls, version: int = NEWEST_VERSION, **overrides) -> TaskConfig:
-        """The task of ``version`` as released: every field from its module's ``TASK_CONSTANTS``
-        (and its ``DEFAULT_WEIGHTS``), none from the class defaults, with ``overrides`` applied
-        (``reward`` as a dict is merged over the version's weights)."""
+        """The task of ``version`` as released, with ``overrides`` applied: every other field from
+        its module's ``TASK_CONSTANTS`` (and its ``DEFAULT_WEIGHTS``; ``reward`` as a dict is
+        merged over them), passed explicitly, so not even a patched class default is read."""
         valid = not isinstance(version, bool) and version in TASK_VERSIONS
         pinned = task_module(version).TASK_CONSTANTS if valid else {}  # else __post_init__ raises
         return cls(**{**pinned, **overrides, "version": version})
