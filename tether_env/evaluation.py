@@ -18,6 +18,7 @@ from dataclasses import dataclass, field
 import gymnasium as gym
 import numpy as np
 
+from .envs.tasks.common import outside_tolerance
 from .physics.state import to_orbital_frame
 
 HELD_OUT_SEED = 2_000_000
@@ -78,6 +79,31 @@ class Trace:
 
     def arrays(self) -> dict:
         return {k: np.asarray(getattr(self, k)) for k in ("theta", "lengths", "strain", "position")}
+
+
+class EpisodeTally:
+    """The running return, step count and first slack step of each row's episode in progress:
+    the one bookkeeping of :func:`run_episodes` and of the training EvalCallback
+    (``train.callbacks.RunEvaluator``). ``rows`` below is an index, an index array or a mask."""
+
+    def __init__(self, n: int) -> None:
+        self.returns = np.zeros(n)
+        self.steps = np.zeros(n, dtype=np.int64)
+        self.first_slack = np.full(n, -1, dtype=np.int64)
+
+    def add(self, rows, rewards, costs) -> None:
+        """One step of ``rows``: their rewards and ``info["cost"]`` (> 0: a slack substep), both
+        shaped like ``rows``; the first slack step is the control step (from 0) it happened on."""
+        first = self.first_slack[rows]
+        self.first_slack[rows] = np.where(
+            (first < 0) & (np.asarray(costs) > 0), self.steps[rows], first
+        )
+        self.steps[rows] += 1
+        self.returns[rows] += rewards
+
+    def restart(self, rows) -> None:
+        """``rows`` start a new episode."""
+        self.returns[rows], self.steps[rows], self.first_slack[rows] = 0.0, 0, -1
 
 
 def wilson_interval(successes: int, n: int, confidence: float = 0.95) -> tuple[float, float]:
@@ -141,8 +167,7 @@ def _run_chunk(env_id, policy, n, batch, seed, rec, options, env_kwargs) -> list
     obs, reset_infos = env.reset(seed=seed, options=options)
     targets = np.array([s.final_lengths_m for s in reset_infos["scenario"]])
     done = np.zeros(n, dtype=bool)
-    returns = np.zeros(n)
-    first_slack = np.full(n, -1)
+    tally = EpisodeTally(n)
     first_actions = np.full((n, FIRST_ACTION_STEPS, env.single_action_space.shape[0]), np.nan)
     out: list[dict] = [{} for _ in range(n)]
     if rec is not None:
@@ -153,19 +178,19 @@ def _run_chunk(env_id, policy, n, batch, seed, rec, options, env_kwargs) -> list
         if step < FIRST_ACTION_STEPS:
             first_actions[:, step] = action
         obs, reward, terminated, truncated, info = env.step(action)
-        returns += np.where(done, 0.0, reward)
-        first_slack[~done & (first_slack < 0) & (info["cost"] > 0)] = step
-        end = (terminated | truncated) & ~done
+        running = ~done
+        tally.add(running, reward[running], info["cost"][running])
+        end = (terminated | truncated) & running
         if rec is not None and not done[0]:
             rec.record(formation)
         for i in np.flatnonzero(end):
             out[i] = {k: _plain(info[k][i]) for k in EPISODE_KEYS if k in info}
             out[i].update(
                 seed=int(seed + i),
-                episode_return=float(returns[i]),
+                episode_return=float(tally.returns[i]),
                 first_actions=first_actions[i].tolist(),
                 **episode_outcome(
-                    out[i], first_slack[i], info["final_lengths_m"][i], targets[i], tolerance
+                    out[i], tally.first_slack[i], info["final_lengths_m"][i], targets[i], tolerance
                 ),
             )
         done |= end
@@ -191,15 +216,19 @@ def episode_outcome(
     success tolerance (of the target length, ``TaskConfig.success_length_tolerance``).
 
     Returns ``first_slack_step`` (None for none), ``length_error_m`` (final - target per tether
-    [m]), ``length_out_of_tolerance`` (per tether, |error| > tolerance x target, the success
-    test of ``tasks.common.final_length_error``) and ``failure`` (:func:`failure_class`).
+    [m]), ``length_out_of_tolerance`` (per tether, the env's own success test,
+    :func:`tether_env.envs.tasks.common.outside_tolerance`) and ``failure``
+    (:func:`failure_class`).
     """
-    error = np.asarray(final_lengths_m, dtype=float) - np.asarray(target_lengths_m, dtype=float)
-    outside = np.abs(error) > tolerance * np.asarray(target_lengths_m, dtype=float)
+    final = np.asarray(final_lengths_m, dtype=float)
+    target = np.asarray(target_lengths_m, dtype=float)
     fields = {
         "first_slack_step": None if first_slack_step < 0 else int(first_slack_step),
-        "length_error_m": error.tolist(),
-        "length_out_of_tolerance": outside.tolist(),
+        "length_error_m": (final - target).tolist(),
+        "length_out_of_tolerance": [
+            bool(outside_tolerance(f, t, float(tolerance)))
+            for f, t in zip(final, target, strict=True)
+        ],
     }
     fields["failure"] = failure_class({**end_info, **fields})
     return fields

@@ -1,6 +1,6 @@
 """Callbacks of a training run: EvalCallback with its VecNormalize statistics, its history and
-failure taxonomy, checkpoints, critic warm-up after a behaviour-cloned start, the scenario
-curriculum and progress lines."""
+failure taxonomy (:class:`RunEvaluator`), checkpoints, critic warm-up after a behaviour-cloned
+start, the scenario curriculum and progress lines."""
 
 from __future__ import annotations
 
@@ -17,16 +17,11 @@ from stable_baselines3.common.callbacks import (
     CheckpointCallback,
     EvalCallback,
 )
-from stable_baselines3.common.vec_env import (
-    VecEnv,
-    VecEnvWrapper,
-    VecNormalize,
-    unwrap_vec_normalize,
-)
+from stable_baselines3.common.vec_env import unwrap_vec_normalize
 
 from agents.pretrained import stats_dict
 from tether_env.envs.config import RANGE_FIELDS
-from tether_env.evaluation import FAILURE_CLASSES, episode_outcome
+from tether_env.evaluation import FAILURE_CLASSES, EpisodeTally, episode_outcome
 
 from .config import split
 from .envs import make_eval_env
@@ -140,8 +135,8 @@ class TaskCurriculum(BaseCallback):
 
 class ProgressLines(BaseCallback):
     """A line every ``interval_s`` seconds (steps of the run's budget ``total``, steps/s, the latest
-    EvalCallback success): the progress display when stdout is not a terminal (a log file, CI),
-    where a bar shows nothing."""
+    success of ``evaluator``, a :class:`RunEvaluator`): the progress display when stdout is not a
+    terminal (a log file, CI), where a bar shows nothing."""
 
     def __init__(self, total: int, interval_s: float = 30.0, evaluator=None, stream=None) -> None:
         super().__init__()
@@ -172,104 +167,20 @@ class ProgressLines(BaseCallback):
         )
 
 
-class EpisodeOutcomes(VecEnvWrapper):
-    """Records the outcome of every episode of the EvalCallback env since its last reset: return
-    and length (VecMonitor's ``info["episode"]``, as ``evaluate_policy`` counts them), success and
-    the failure-taxonomy fields of :func:`tether_env.evaluation.episode_outcome` (the first slack
-    step from the per-step ``info["cost"]``; targets and tolerance from the task, as the
-    EvalCallback env takes no reset options)."""
-
-    def __init__(self, venv: VecEnv) -> None:
-        super().__init__(venv)
-        task = venv.get_attr("task")[0]
-        self.targets = np.asarray(task.final_lengths_m, dtype=float)
-        self.tolerance = float(task.success_length_tolerance)
-        self.episodes: list[dict] = []
-
-    def reset(self) -> np.ndarray:
-        self.episodes = []
-        self._steps = np.zeros(self.num_envs, dtype=np.int64)
-        self._first_slack = np.full(self.num_envs, -1)
-        self._returns = np.zeros(self.num_envs)
-        self._done_in_env = np.zeros(self.num_envs, dtype=np.int64)
-        return self.venv.reset()
-
-    def step_wait(self):
-        obs, rewards, dones, infos = self.venv.step_wait()
-        self._returns += rewards
-        for i, info in enumerate(infos):
-            if self._first_slack[i] < 0 and info.get("cost", 0.0) > 0.0:
-                self._first_slack[i] = self._steps[i]
-            self._steps[i] += 1
-            if dones[i]:
-                self._ended(i, info)
-        return obs, rewards, dones, infos
-
-    def _ended(self, i: int, info: dict) -> None:
-        monitor = info.get("episode", {})
-        end = {
-            "is_success": bool(info["is_success"]),
-            "termination_reason": info["termination_reason"],
-        }
-        self.episodes.append(
-            {
-                "env": i,
-                "index_in_env": int(self._done_in_env[i]),
-                "return": float(monitor.get("r", self._returns[i])),
-                "length": int(monitor.get("l", self._steps[i])),
-                **end,
-                **episode_outcome(
-                    end, self._first_slack[i], info["final_lengths_m"], self.targets, self.tolerance
-                ),
-            }
-        )
-        self._done_in_env[i] += 1
-        self._steps[i], self._first_slack[i], self._returns[i] = 0, -1, 0.0
-
-    def counted(self, n_episodes: int) -> list[dict]:
-        """The episodes ``evaluate_policy(n_eval_episodes=n_episodes)`` scored, in its order: the
-        first (n_episodes + i) // num_envs episodes of sub-env i, in the order they ended."""
-        targets = [(n_episodes + i) // self.num_envs for i in range(self.num_envs)]
-        return [e for e in self.episodes if e["index_in_env"] < targets[e["env"]]]
-
-
-def record_outcomes(eval_env: VecEnv) -> tuple[VecEnv, EpisodeOutcomes]:
-    """``eval_env`` with an :class:`EpisodeOutcomes` recorder, and the recorder. It goes below a
-    VecNormalize: ``sync_envs_normalization`` walks the training and eval wrapper chains in step,
-    so the VecNormalize must stay on top."""
-    if isinstance(eval_env, VecNormalize):
-        eval_env.venv = recorder = EpisodeOutcomes(eval_env.venv)
-        return eval_env, recorder
-    recorder = EpisodeOutcomes(eval_env)
-    return recorder, recorder
-
-
-class EvalHistory(BaseCallback):
-    """EvalCallback's ``callback_after_eval``: keeps the history of every evaluation (env steps,
-    returns, lengths, successes, wall-clock seconds of training, failure counts per class of
-    ``FAILURE_CLASSES``) from the
-    :class:`EpisodeOutcomes` of the eval env, writes it to ``path`` (``evaluations.npz``, SB3's
-    keys plus ``fail_<class>``) and logs ``eval/fail_<class>`` (counts) and
-    ``eval/fail_<class>_share`` (of the evaluation's episodes) at the evaluation's step.
-    EvalCallback itself logs ``eval/success_rate`` (from ``info["is_success"]``); a resumed run
-    seeds the history from the file (:meth:`restore`)."""
+class EvalHistory:
+    """The history of a run's evaluations, written to ``path`` (``evaluations.npz``) after each:
+    SB3's keys (env steps, returns, lengths, successes), ``wall_s`` (seconds of training) and
+    ``fail_<class>`` (failure counts per class of ``FAILURE_CLASSES``). A resumed run seeds it
+    from the file (:meth:`restore`)."""
 
     KEYS = ("timesteps", "results", "ep_lengths", "successes", "wall_s")
+    FAILURE_KEYS = tuple(f"fail_{c}" for c in FAILURE_CLASSES)
 
-    def __init__(self, outcomes: EpisodeOutcomes, n_eval_episodes: int, path: Path) -> None:
-        super().__init__()
-        self.outcomes, self.n_eval_episodes, self.path = outcomes, int(n_eval_episodes), path
-        self.history: dict[str, list] = {k: [] for k in (*self.KEYS, *self.failure_keys())}
+    def __init__(self, path: Path) -> None:
+        self.path = path
+        self.columns: dict[str, list] = {k: [] for k in (*self.KEYS, *self.FAILURE_KEYS)}
         self._wall0 = 0.0  # the wall-clock seconds of training before this attempt (a resume)
         self._start = time.time()  # built just before learn(); wall_s counts evaluations too
-
-    @staticmethod
-    def failure_keys() -> list[str]:
-        return [f"fail_{c}" for c in FAILURE_CLASSES]
-
-    @property
-    def evaluations_successes(self) -> list:
-        return self.history["successes"]
 
     def restore(self, upto: int) -> float:
         """Seed the history with the file's evaluations up to env step ``upto`` (the resumed
@@ -279,47 +190,111 @@ class EvalHistory(BaseCallback):
             return -np.inf
         data = np.load(self.path)
         keep = [i for i, t in enumerate(data["timesteps"]) if t <= upto]
-        for key in self.history:
+        for key in self.columns:
             if key in data:
-                self.history[key] = [data[key][i].tolist() for i in keep]
-        self._wall0 = max(self.history["wall_s"], default=0.0)
-        results = self.history["results"]
-        return max((float(np.mean(r)) for r in results), default=-np.inf)
+                self.columns[key][:] = [data[key][i].tolist() for i in keep]  # in place
+        self._wall0 = max(self.columns["wall_s"], default=0.0)
+        return max((float(np.mean(r)) for r in self.columns["results"]), default=-np.inf)
+
+    def append(self, timesteps: int, episodes: list[dict]) -> dict[str, int]:
+        """Add the evaluation at env step ``timesteps`` of ``episodes`` (:class:`RunEvaluator`'s)
+        and write the file; returns the failure counts by key."""
+        failures = [e["failure"] for e in episodes]
+        counts = {
+            key: failures.count(c)
+            for c, key in zip(FAILURE_CLASSES, self.FAILURE_KEYS, strict=True)
+        }
+        row = {
+            "timesteps": int(timesteps),
+            "results": [e["return"] for e in episodes],
+            "ep_lengths": [e["length"] for e in episodes],
+            "successes": [e["is_success"] for e in episodes],
+            "wall_s": self._wall0 + time.time() - self._start,
+            **counts,
+        }
+        for key, value in row.items():
+            self.columns[key].append(value)
+        np.savez(self.path, **{k: np.asarray(v) for k, v in self.columns.items()})
+        return counts
+
+
+class RunEvaluator(EvalCallback):
+    """SB3's EvalCallback that also classifies every episode it scores.
+
+    ``evaluate_policy`` calls :meth:`_log_success_callback` (EvalCallback's hook) at each step of
+    each episode it counts, with that step's info; this override keeps each row's first slack
+    step (:class:`tether_env.evaluation.EpisodeTally`) and, at every counted end, the episode's
+    return and length (as ``evaluate_policy`` counts them), success and failure class
+    (:func:`tether_env.evaluation.episode_outcome`; targets and tolerance from the task, as the
+    EvalCallback env takes no reset options). After each evaluation it appends them to its
+    :class:`EvalHistory` (``history_path``), logs ``eval/fail_<class>`` (counts) and
+    ``eval/fail_<class>_share`` at the evaluation's step (EvalCallback logs
+    ``eval/success_rate``; its ``evaluations_*`` lists are the history's columns) and calls
+    each of ``on_evaluation`` with itself (the sweep's Tune report). Other keyword arguments are
+    EvalCallback's (its ``log_path`` is the history's).
+    """
+
+    def __init__(self, eval_env, history_path: Path, on_evaluation=(), **kwargs) -> None:
+        super().__init__(eval_env, log_path=None, **kwargs)
+        self.history = EvalHistory(history_path)
+        # EvalCallback's public lists, filled as with a log_path: the history's own columns
+        columns = self.history.columns
+        self.evaluations_timesteps = columns["timesteps"]
+        self.evaluations_results = columns["results"]
+        self.evaluations_length = columns["ep_lengths"]
+        self.evaluations_successes = columns["successes"]
+        self.on_evaluation = tuple(on_evaluation)
+        task = self.eval_env.get_attr("task")[0]
+        self.targets = np.asarray(task.final_lengths_m, dtype=float)
+        self.tolerance = float(task.success_length_tolerance)
+        self.episodes: list[dict] = []  # those of the evaluation in progress
+        self._tally = EpisodeTally(self.eval_env.num_envs)
+
+    def _log_success_callback(self, locals_: dict, globals_: dict) -> None:
+        super()._log_success_callback(locals_, globals_)
+        i, info = locals_["i"], locals_["info"]
+        self._tally.add(i, locals_["reward"], info.get("cost", 0.0))
+        if not locals_["done"]:
+            return
+        monitor = info.get("episode")
+        if monitor is not None or not locals_["is_monitor_wrapped"]:  # evaluate_policy counts it
+            end = {
+                "is_success": bool(info["is_success"]),
+                "termination_reason": info["termination_reason"],
+            }
+            first_slack, lengths = self._tally.first_slack[i], info["final_lengths_m"]
+            outcome = episode_outcome(end, first_slack, lengths, self.targets, self.tolerance)
+            counted = (monitor["r"], monitor["l"]) if monitor is not None else None
+            ret, length = counted or (self._tally.returns[i], self._tally.steps[i])
+            self.episodes.append({"return": float(ret), "length": int(length), **end, **outcome})
+        self._tally.restart(i)
 
     def _on_step(self) -> bool:
-        episodes = self.outcomes.counted(self.n_eval_episodes)
-        returns = [e["return"] for e in episodes]
-        # the recorder must have seen the episodes EvalCallback scored (its public last mean;
-        # float32 sums on one side, so to float32 precision)
-        if len(episodes) != self.n_eval_episodes or not np.isclose(
-            np.mean(returns), self.parent.last_mean_reward, rtol=1e-6, atol=1e-6
-        ):
-            raise RuntimeError(
-                f"EvalHistory: the recorded episodes (n = {len(episodes)}, mean return "
-                f"{np.mean(returns) if returns else float('nan')}) are not those EvalCallback "
-                f"scored (n = {self.n_eval_episodes}, mean {self.parent.last_mean_reward})"
-            )
-        failures = [e["failure"] for e in episodes]
-        self.history["timesteps"].append(int(self.num_timesteps))
-        self.history["results"].append(returns)
-        self.history["ep_lengths"].append([e["length"] for e in episodes])
-        self.history["successes"].append([e["is_success"] for e in episodes])
-        self.history["wall_s"].append(self._wall0 + time.time() - self._start)
-        for c, key in zip(FAILURE_CLASSES, self.failure_keys(), strict=True):
-            count = failures.count(c)
-            self.history[key].append(count)
-            self.logger.record(f"eval/{key}", count)
-            self.logger.record(f"eval/{key}_share", count / len(episodes))
-        self.logger.dump(self.num_timesteps)  # EvalCallback dumped its own keys at this step
-        np.savez(self.path, **{k: np.asarray(v) for k, v in self.history.items()})
-        return True
+        continue_training = super()._on_step()
+        if self.episodes:  # an evaluation ran
+            counts = self.history.append(self.num_timesteps, self.episodes)
+            for key, count in counts.items():
+                self.logger.record(f"eval/{key}", count)
+                self.logger.record(f"eval/{key}_share", count / len(self.episodes))
+            self.logger.dump(self.num_timesteps)  # EvalCallback dumped its own keys at this step
+            self.episodes = []
+            self._tally = EpisodeTally(self.eval_env.num_envs)  # evaluate_policy resets the env
+            for hook in self.on_evaluation:
+                hook(self)
+        return continue_training
 
 
 def callbacks(
-    config: dict, env, run_dir: Path, progress_lines: bool = False, resumed_at: int = 0
+    config: dict,
+    env,
+    run_dir: Path,
+    progress_lines: bool = False,
+    resumed_at: int = 0,
+    on_evaluation=(),
 ) -> CallbackList:
-    """EvalCallback, checkpoints and the configured extras; ``resumed_at`` (env steps of the
-    model a resume starts from) keeps the EvalCallback history up to that step."""
+    """EvalCallback (:class:`RunEvaluator`), checkpoints and the configured extras; ``resumed_at``
+    (env steps of the model a resume starts from) keeps the evaluation history up to that step;
+    ``on_evaluation``: functions called with the evaluator after each of its evaluations."""
     hp = config["hyperparams"]
     run, _ = split(hp)
     n_envs = hp["n_envs"]
@@ -332,21 +307,19 @@ def callbacks(
     )
     per_env = lambda steps: max(1, int(steps) // n_envs)  # noqa: E731 - SB3 counts calls
     (run_dir / "checkpoints").mkdir(parents=True, exist_ok=True)
-    eval_env, outcomes = record_outcomes(eval_env)
-    history = EvalHistory(outcomes, hp["n_eval_episodes"], run_dir / EVALUATIONS_FILE)
-    evaluator = EvalCallback(
+    evaluator = RunEvaluator(
         eval_env,
+        run_dir / EVALUATIONS_FILE,
+        on_evaluation,
         n_eval_episodes=hp["n_eval_episodes"],
         eval_freq=per_env(hp["eval_freq"]),
-        log_path=None,  # the history (evaluations.npz) is EvalHistory's
         best_model_save_path=str(run_dir),
         deterministic=True,
         verbose=0,
         callback_on_new_best=StatsOnNewBest(run_dir),
-        callback_after_eval=history,
     )
     if resumed_at:
-        evaluator.best_mean_reward = history.restore(resumed_at)
+        evaluator.best_mean_reward = evaluator.history.restore(resumed_at)
     cbs = [
         evaluator,
         CheckpointCallback(
@@ -363,5 +336,5 @@ def callbacks(
         curriculum.apply(env, resumed_at)  # before learn() draws the first episodes
         cbs.append(curriculum)
     if progress_lines:
-        cbs.append(ProgressLines(hp["n_timesteps"], evaluator=history))
+        cbs.append(ProgressLines(hp["n_timesteps"], evaluator=evaluator))
     return CallbackList(cbs)

@@ -124,10 +124,11 @@ def train(
     spec: RunSpec,
     resume: str | None = None,
     argv: list[str] | None = None,
-    extra_callbacks: tuple = (),
+    on_evaluation: tuple = (),
 ) -> Path:
     """Train a run, or resume an interrupted one up to its budget; returns its directory.
-    ``extra_callbacks`` (SB3 callbacks) run after the run's own, e.g. the sweep's Tune report."""
+    ``on_evaluation``: functions called with the run's evaluator after each of its evaluations
+    (:class:`train.callbacks.RunEvaluator`), e.g. the sweep's Tune report."""
     th.set_num_threads(1)
     if resume:
         run_dir = Path(resume)
@@ -177,10 +178,7 @@ def train(
     lines = spec.progress_bar and not bar
     model.learn(
         hp["n_timesteps"] - model.num_timesteps,  # counted on from the checkpoint when resuming
-        callback=[
-            callbacks(config, env, run_dir, lines, resumed_at=model.num_timesteps),
-            *extra_callbacks,
-        ],
+        callback=callbacks(config, env, run_dir, lines, model.num_timesteps, on_evaluation),
         progress_bar=bar,
         reset_num_timesteps=not resume,
         tb_log_name=config["algo"],

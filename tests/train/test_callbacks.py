@@ -8,7 +8,7 @@ import pytest
 from stable_baselines3.common.logger import KVWriter, Logger
 
 from tether_env.evaluation import FAILURE_CLASSES
-from train.callbacks import EvalHistory, callbacks
+from train.callbacks import EvalHistory, RunEvaluator, callbacks
 from train.config import split
 from train.envs import make_train_env
 from train.run import DEFAULTS, build_model
@@ -36,13 +36,13 @@ def test_restore_keeps_the_evaluations_up_to_the_checkpoint(tmp_path):
         wall_s=[1.0, 2.0, 3.0],
         **{f"fail_{c}": [1, 0, 0] for c in FAILURE_CLASSES},
     )
-    history = EvalHistory(outcomes=None, n_eval_episodes=2, path=path)
+    history = EvalHistory(path)
     assert history.restore(1024) == 6.0  # the best mean return up to step 1024, not 10
-    assert history.history["timesteps"] == [512, 1024]
-    assert history.history["results"] == results[:2]
-    assert history.evaluations_successes == [[True, False]] * 2
-    assert history.history["fail_slack_early"] == [1, 0]
-    assert EvalHistory(None, 2, tmp_path / "none.npz").restore(1024) == -np.inf
+    assert history.columns["timesteps"] == [512, 1024]
+    assert history.columns["results"] == results[:2]
+    assert history.columns["successes"] == [[True, False]] * 2
+    assert history.columns["fail_slack_early"] == [1, 0]
+    assert EvalHistory(tmp_path / "none.npz").restore(1024) == -np.inf
 
 
 def test_every_evaluation_logs_its_failure_taxonomy(tmp_path):
@@ -66,8 +66,16 @@ def test_every_evaluation_logs_its_failure_taxonomy(tmp_path):
     model = build_model(config, env, tmp_path)
     capture = Capture()
     model.set_logger(Logger(None, [capture]))
-    model.learn(hp["n_timesteps"], callback=callbacks(config, env, tmp_path))
+    seen = []  # what a hook (the sweep's Tune report) is handed after each evaluation
+    run_callbacks = callbacks(config, env, tmp_path, on_evaluation=[seen.append])
+    model.learn(hp["n_timesteps"], callback=run_callbacks)
+    evaluator = run_callbacks.callbacks[0]
+    assert isinstance(evaluator, RunEvaluator) and seen == [evaluator, evaluator]
     evals = np.load(tmp_path / "evaluations.npz")
+    # the episodes recorded are those evaluate_policy scored: its mean return, SB3's own lists
+    assert np.mean(evals["results"][-1]) == pytest.approx(evaluator.last_mean_reward, rel=1e-6)
+    assert evaluator.evaluations_timesteps == [128, 256]
+    assert evaluator.evaluations_successes == evals["successes"].tolist()
     assert evals["timesteps"].tolist() == [128, 256]
     assert np.asarray(evals["successes"]).shape == (2, 3)
     assert list((tmp_path / "checkpoints").glob("model_vecnormalize_*_steps.pkl"))

@@ -74,6 +74,14 @@ def length_potential(wts, prm, ctrl):
 
 
 @njit(cache=True, error_model="numpy")
+def outside_tolerance(length_m, target_m, tolerance):
+    """The success test of one tether: |l - l_f| > tolerance x l_f (lengths in m, ``tolerance``
+    the fraction ``TaskConfig.success_length_tolerance``). The one definition: the reward and
+    success of every version use it, and so does the evaluation's failure taxonomy (from Python)."""
+    return abs(length_m - target_m) > tolerance * target_m
+
+
+@njit(cache=True, error_model="numpy")
 def final_length_error(prm, lengths):
     """(max |l_j - l_f,j| [m], max |l_j - l_f,j| / |l_f,j - l_i,j|, all within tolerance)."""
     err_m = 0.0
@@ -83,7 +91,7 @@ def final_length_error(prm, lengths):
         e = abs(lengths[j] - prm[PRM_COL.lf + j])
         err_m = max(err_m, e)
         err_rel = max(err_rel, e / abs(prm[PRM_COL.lf + j] - prm[PRM_COL.li + j]))
-        if e > prm[PRM_COL.length_tolerance] * prm[PRM_COL.lf + j]:
+        if outside_tolerance(lengths[j], prm[PRM_COL.lf + j], prm[PRM_COL.length_tolerance]):
             within = False
     return err_m, err_rel, within
 
