@@ -1,6 +1,7 @@
 """``python -m train.sweep``: a trial reports every evaluation with a checkpoint and goes on from
 it after a failure (no Ray start-up, default suite); configurations ranked by their mean over
-seeds; tiny sweeps in a local Ray (results table, resume, ASHA; slow: each starts Ray)."""
+seeds at the budget all of them reached; tiny sweeps in a local Ray (results table, resume,
+ASHA; slow: each starts Ray)."""
 
 from __future__ import annotations
 
@@ -18,6 +19,7 @@ from tether_env import DEFAULT_ENV_ID
 pytest.importorskip("ray.tune")
 
 from tests.train.test_cli import TINY  # noqa: E402 - after the importorskip
+from train.rundir import checkpoint_stats, latest_checkpoint  # noqa: E402
 from train.sweep import (  # noqa: E402 - after the importorskip
     CHECKPOINT_META,
     SWEEPS_DIR,
@@ -27,6 +29,8 @@ from train.sweep import (  # noqa: E402 - after the importorskip
     main,
     make_scheduler,
     rank,
+    restore_checkpoint,
+    result_rows,
     set_dotted,
     thread_env,
     trial,
@@ -194,6 +198,7 @@ def test_sweep_resume_reruns_failed_trials(tmp_path):
 
 def test_configs_are_ranked_by_their_mean_over_seeds_not_by_their_luckiest_trial():
     def row(trial_id, lr, seed, success, ret):
+        reported = [{"eval_timesteps": 100, "success": success, "return": ret}]
         return {
             "trial_id": trial_id,
             "params": {"learning_rate": lr},
@@ -201,6 +206,7 @@ def test_configs_are_ranked_by_their_mean_over_seeds_not_by_their_luckiest_trial
             "success": success,
             "return": ret,
             "eval_timesteps": 100,
+            "history": reported if math.isfinite(success) else [],
         }
 
     rows = [
@@ -218,6 +224,80 @@ def test_configs_are_ranked_by_their_mean_over_seeds_not_by_their_luckiest_trial
     assert best["success"] == {"mean": 0.6875, "min": 0.625, "max": 0.75}
     assert best["return"]["mean"] == 7.5 and best["trials"] == ["b0", "b1"]
     assert configs[1]["n_reported"] == 1 and configs[1]["seeds"] == [0, 1]  # c0 failed
+
+
+class FakeResult:
+    """What ``result_rows`` reads of a Tune ``Result``: config, last metrics, error, path and
+    every report (``metrics_dataframe``)."""
+
+    def __init__(self, trial_id, lr, seed, reports, stopped=True):
+        import pandas as pd
+
+        self.config = {"seed": seed, "params": {"learning_rate": lr}}
+        self.metrics_dataframe = pd.DataFrame(
+            [{"eval_timesteps": t, "success": s, "return": r} for t, s, r in reports]
+        )
+        last = dict(self.metrics_dataframe.iloc[-1])
+        self.metrics = {**last, "trial_id": trial_id, "final": not stopped}
+        self.error, self.path = None, f"/sweep/{trial_id}"
+
+
+def test_configurations_are_ranked_at_the_budget_every_seed_reached():
+    """ASHA stops each seed's trial on its own. Configuration a's seed 0 survived to 400k steps
+    (0.9) while its seed 1 was stopped at 200k (0.4): the mean of their last reports (0.65) mixes
+    budgets. At 200k, the last step both reached, a scores 0.3 and b 0.5."""
+    results = [
+        FakeResult("a0", 1e-3, 0, [(200_000, 0.2, -9.0), (400_000, 0.9, 5.0)], stopped=False),
+        FakeResult("a1", 1e-3, 1, [(200_000, 0.4, -7.0)]),
+        FakeResult("b0", 3e-4, 0, [(200_000, 0.5, -4.0)]),
+        # restarted from its checkpoint: 200k reported again, and the last report counts
+        FakeResult("b1", 3e-4, 1, [(200_000, 0.1, -9.0), (200_000, 0.5, -6.0)]),
+    ]
+    rows = result_rows(results)
+    assert {r["trial_id"]: r["success"] for r in rows}["a0"] == 0.9  # trials: their last report
+    configs = config_rows(rows)
+    assert [c["params"]["learning_rate"] for c in configs] == [3e-4, 1e-3]
+    assert [c["at_step"] for c in configs] == [200_000, 200_000]
+    assert configs[0]["success"] == {"mean": 0.5, "min": 0.5, "max": 0.5}
+    assert configs[1]["success"]["mean"] == pytest.approx(0.3)
+    assert configs[1]["return"] == {"mean": -8.0, "min": -9.0, "max": -7.0}
+    # a configuration whose seeds all passed the next rung ranks above those stopped before it
+    results.append(FakeResult("c0", 1e-4, 0, [(200_000, 0.0, -20.0), (400_000, 0.1, -15.0)]))
+    results.append(FakeResult("c1", 1e-4, 1, [(200_000, 0.0, -20.0), (400_000, 0.2, -12.0)]))
+    configs = config_rows(result_rows(results))
+    assert [(c["params"]["learning_rate"], c["at_step"]) for c in configs] == [
+        (1e-4, 400_000),
+        (3e-4, 200_000),
+        (1e-3, 200_000),
+    ]
+
+
+def test_a_restored_tune_checkpoint_is_what_the_run_resumes_from(tmp_path):
+    """The failed attempt saved a CheckpointCallback file after Tune's last report: the run must
+    go on from Tune's checkpoint (with it, Tune's state and the evaluation history), not the
+    later file with more steps."""
+    run_dir = tmp_path / "run"
+    checkpoints = run_dir / "checkpoints"
+    checkpoints.mkdir(parents=True)
+    for steps in (1024, 3072):
+        (checkpoints / f"model_{steps}_steps.zip").write_text(f"attempt {steps}")
+        (checkpoints / f"model_vecnormalize_{steps}_steps.pkl").write_text(f"stats {steps}")
+    tune_checkpoint = tmp_path / "tune"
+    tune_checkpoint.mkdir()
+    (tune_checkpoint / CHECKPOINT_META).write_text(json.dumps({"timesteps": 2048}))
+    (tune_checkpoint / "model.zip").write_text("tune's model")
+    (tune_checkpoint / "vecnormalize.pkl").write_text("tune's stats")
+    assert restore_checkpoint(tune_checkpoint, run_dir) == 2048
+    model, steps = latest_checkpoint(run_dir)
+    assert (model.name, steps, model.read_text()) == ("model_2048_steps.zip", 2048, "tune's model")
+    assert checkpoint_stats(model, {"normalize": True}) == str(
+        checkpoints / "model_vecnormalize_2048_steps.pkl"
+    )
+    assert (checkpoints / "model_vecnormalize_2048_steps.pkl").read_text() == "tune's stats"
+    # the later file is set aside, not lost; the earlier one stays
+    assert (checkpoints / "failed1" / "model_3072_steps.zip").read_text() == "attempt 3072"
+    assert (checkpoints / "failed1" / "model_vecnormalize_3072_steps.pkl").is_file()
+    assert (checkpoints / "model_1024_steps.zip").is_file()
 
 
 def tiny_trial_config(root, n_timesteps=2048):

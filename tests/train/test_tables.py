@@ -34,6 +34,7 @@ def test_sweep_table_shows_failed_trials_as_dashes():
         "trial_wall_s": math.nan,
         "status": "RuntimeError",
         "error": "RuntimeError",
+        "history": [],
     }
     lines = results_table(SweepSpec(name="s"), config_rows([row]), [row]).splitlines()
     assert lines[2].startswith("| rank | learning_rate | success, mean [min, max] |")
