@@ -150,10 +150,14 @@ def test_a_learned_policy_scores_episode_i_the_same_at_any_episode_count():
         return predict(obs, *args, **kwargs)
 
     model.predict = counting
+    # EVAL_CHUNK + 2 episodes straddle two chunks: a full one and a short one padded to size
     few, _ = run_episodes(env_id, model, 2, HELD_OUT_SEED, trace=False, **SHORT)
-    more, _ = run_episodes(env_id, model, 5, HELD_OUT_SEED, trace=False, **SHORT)
+    more, _ = run_episodes(env_id, model, EVAL_CHUNK + 2, HELD_OUT_SEED, trace=False, **SHORT)
+    tail, _ = run_episodes(env_id, model, 2, HELD_OUT_SEED + EVAL_CHUNK, trace=False, **SHORT)
     assert set(seen) == {EVAL_CHUNK}
-    assert outcomes(few) == outcomes(more[:2])
+    assert [e["seed"] for e in more] == list(range(HELD_OUT_SEED, HELD_OUT_SEED + EVAL_CHUNK + 2))
+    assert outcomes(few) == outcomes(more[:2])  # the first two of a full chunk, or alone
+    assert outcomes(tail) == outcomes(more[EVAL_CHUNK:])  # the short second chunk, or alone
     assert [e["first_actions"] for e in few] == [e["first_actions"] for e in more[:2]]
 
 
