@@ -114,6 +114,7 @@ def test_a_task_that_changes_the_spaces_is_refused():
     assert env.task.action_mode == "hold" and env.task.version == 2  # unchanged
     venv = TetherFormationVectorEnv(2, **RETRIEVE)
     with pytest.raises(ValueError, match="changes the spaces"):
-        # at the assignment where the vector env has TASK_PROPERTY, else at the next reset
-        venv.task = replace(venv.task, action_mode="value_slope")
-        venv.reset(seed=0)
+        venv.task = replace(venv.task, action_mode="value_slope")  # refused at the assignment
+    assert venv.task.action_mode == "hold"
+    obs, _ = venv.reset(seed=0)  # and the env goes on with its own task
+    assert obs.shape == (2, 39)
