@@ -5,8 +5,9 @@
 Reads each run's held-out report (``report/results.json``, written by ``python -m train``) and its
 EvalCallback history (``evaluations.npz``); writes ``OUT/summary.md`` / ``summary.json`` (every
 seed's result, mean +- std; from ``MIN_RUNS_FOR_IQM`` runs up the interquartile mean with
-stratified-bootstrap 95 % CIs from rliable, below that mean, min and max: with fewer runs the
-IQM trims nothing and the bootstrap CI is [min, max]) and ``OUT/learning_curve.png`` (EvalCallback
+stratified-bootstrap 95 % CIs from rliable, below that mean, min and max, by the project's rule:
+see ``MIN_RUNS_FOR_IQM``; the run directories relative to the repository, see
+:func:`portable_paths`) and ``OUT/learning_curve.png`` (EvalCallback
 success over runs against env steps, and against wall-clock where every run's
 ``evaluations.npz`` holds it, drawn with rliable's ``plot_sample_efficiency_curve``: IQM and
 95 % CI from ``MIN_RUNS_FOR_IQM`` runs up, else mean and [min, max]; the held-out success of the
@@ -20,6 +21,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import os
 from pathlib import Path
 
 import numpy as np
@@ -31,9 +33,13 @@ from .tables import markdown_table
 
 METRICS = ("success_rate", "return_mean", "slack_fraction_mean", "ripple_median")
 BOOTSTRAP_REPS = 5000
-# Below 5 runs the 25 % trim of the IQM removes no run (it equals the mean) and the stratified
-# bootstrap CI is [min, max], so fewer runs report mean, min and max instead
+# The project's rule: an IQM and its stratified-bootstrap CI only from 5 runs up; fewer runs
+# report mean, min and max. It is a rule, not an identity: rliable's IQM is scipy's trim_mean
+# with a 25 % cut, int(0.25 n) runs from each end, which removes none of 3 runs (the IQM is then
+# the mean and the bootstrap CI [min, max]) but one from each end of 4 (the IQM of
+# [0.1, 0.5, 0.6, 0.9] is 0.55, its mean 0.525).
 MIN_RUNS_FOR_IQM = 5
+REPO_ROOT = Path(__file__).resolve().parent.parent
 
 
 def load_run(run_dir: str | Path, model: str = "final") -> dict:
@@ -76,8 +82,8 @@ def success_statistics(scores: np.ndarray) -> dict:
         "mean": float(scores.mean()),
         "min": float(scores.min()),
         "max": float(scores.max()),
-        "why": f"{scores.size} runs < {MIN_RUNS_FOR_IQM}: the IQM would equal the mean and its "
-        "bootstrap CI would be [min, max]",
+        "why": f"{scores.size} runs < {MIN_RUNS_FOR_IQM}: an IQM and its bootstrap CI are "
+        f"reported from {MIN_RUNS_FOR_IQM} runs up",
     }
 
 
@@ -160,6 +166,8 @@ def aggregate(
         raise ValueError(f"runs of one env expected, got {sorted(envs)}")
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
+    for r, path in zip(runs, portable_paths(run_dirs), strict=True):
+        r["run"] = path
     per_seed = {m: np.array([r["agent"][m] for r in runs]) for m in METRICS}
     summary = {
         "env_id": envs.pop(),
@@ -180,6 +188,19 @@ def aggregate(
     (out / "summary.md").write_text(markdown(summary))
     plot_curves(runs, out / "learning_curve.png")
     return summary
+
+
+def portable_paths(run_dirs: list[str | Path]) -> list[str]:
+    """The run directories as a summary stores them: relative to the repository where they lie in
+    it, else relative to the common parent of those outside it (so a committed summary holds no
+    machine's absolute paths)."""
+    paths = [Path(r).resolve() for r in run_dirs]
+    outside = [p for p in paths if not p.is_relative_to(REPO_ROOT)]
+    parent = Path(os.path.commonpath([p.parent for p in outside])) if outside else REPO_ROOT
+    return [
+        p.relative_to(REPO_ROOT if p.is_relative_to(REPO_ROOT) else parent).as_posix()
+        for p in paths
+    ]
 
 
 def statistics_sentence(summary: dict) -> str:

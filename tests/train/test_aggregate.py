@@ -106,6 +106,36 @@ def test_iqm_and_bootstrap_cis_only_from_five_runs():
     assert "4 runs < 5" in four["why"]
 
 
+def test_four_runs_report_the_range_by_rule_although_their_iqm_is_not_the_mean():
+    from rliable import metrics
+
+    from train.aggregate import success_statistics
+
+    four = np.array([0.1, 0.5, 0.6, 0.9])
+    # rliable's IQM (scipy's 25 % trim_mean) drops one run from each end of four runs
+    assert metrics.aggregate_iqm(four) == pytest.approx(0.55) != four.mean()
+    stats = success_statistics(four)
+    assert stats["method"] == "range" and stats["mean"] == pytest.approx(0.525)
+    assert "reported from 5 runs up" in stats["why"]
+
+
+def test_the_summary_stores_run_directories_relative_to_the_repository(tmp_path):
+    from train.aggregate import REPO_ROOT, portable_paths
+
+    inside = REPO_ROOT / "runs" / "seeds" / "s7"
+    assert portable_paths([inside]) == ["runs/seeds/s7"]
+    outside = [tmp_path / "pilot" / "a", tmp_path / "pilot" / "b"]
+    assert portable_paths(outside) == ["a", "b"]
+    assert portable_paths([tmp_path / "x" / "a", tmp_path / "y" / "b"]) == ["x/a", "y/b"]
+    agent, damper = table(5, 1, 9, 5)
+    runs = [fake_run(tmp_path, f"s{k}", agent, damper) for k in range(2)]
+    main([*runs, "--out", str(tmp_path / "out"), "--paired", "final", "damper"])
+    text = (tmp_path / "out" / "summary.json").read_text()
+    summary = json.loads(text)
+    assert summary["runs"] == ["s0", "s1"] == [t["run"] for t in summary["paired"]]
+    assert str(tmp_path) not in text
+
+
 def test_three_runs_print_mean_min_and_max(tmp_path, capsys):
     runs = [fake_run(tmp_path, f"s{k}", *table(5, 1 + k, 9 - k, 5)) for k in range(3)]
     assert main([*runs, "--out", str(tmp_path / "out")]) == 0
