@@ -114,6 +114,11 @@ def table_with(text: str, column: str) -> list[dict[str, str]]:
     return table
 
 
+def first_table(text: str, after: str) -> list[dict[str, str]]:
+    """The first table of ``text`` after the marker ``after``."""
+    return markdown_tables(text[text.index(after) :])[0]
+
+
 def bare(cell: str) -> str:
     return cell.replace("**", "").replace("`", "").strip()
 
@@ -615,13 +620,13 @@ def test_the_agent_tables_of_the_training_page_are_the_shipped_results():
     page = DOCS["training.md"]
     checked = 0
     for heading in ("**Task v2, from scratch**", "**Task v1, from scratch**", "**Task v0"):
-        for row in table_with(section(page, heading), "policy"):
+        for row in first_table(page, heading):
             data = row_data(bare(row["env"]), row)
             if data is not None:
                 checked += check_row(row, *data[:2], bare(row["env"]), data[2])
     assert checked >= 40
     # the distributions over training seeds
-    v2_rows = table_with(section(page, "**Task v2, from scratch**"), "policy")
+    v2_rows = first_table(page, "**Task v2, from scratch**")
     job = main_job()
     (ten,) = [r for r in v2_rows if f"{job['n']} random training seeds" in r["policy"]]
     assert bare(ten["success [95 % CI]"]) == (
@@ -698,6 +703,13 @@ def test_the_other_libraries_section_gives_the_shipped_recipe():
     assert f"below the sine law's {sine:.0f}" in text
     assert "`agents.policies.StartStdPolicy`" in text
     assert importlib.util.find_spec("agents.policies") is not None
+
+
+def test_the_aggregation_rule_the_training_page_states_is_the_codes():
+    from train.aggregate import MIN_RUNS_FOR_IQM
+
+    text = flat(section(DOCS["training.md"], "## Training, evaluating, aggregating"))
+    assert f"CIs from {MIN_RUNS_FOR_IQM} runs up (below {MIN_RUNS_FOR_IQM} runs" in text
 
 
 def test_the_seed_tables_in_the_docs_are_the_one_in_train_seeds():

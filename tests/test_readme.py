@@ -1,4 +1,5 @@
-"""The README's Python examples run as written and print what their comments say.
+"""The Python examples of the README and the docs pages run as written and print what their
+comments say.
 
 A comment after ``print(...)`` that starts with numbers is checked: with one number every printed
 value must match it, with several they match the printed values in order. ``~x`` means within
@@ -13,7 +14,12 @@ import numpy as np
 import pytest
 
 README = Path(__file__).resolve().parents[1] / "README.md"
-BLOCKS = re.findall(r"```python\n(.*?)```", README.read_text(), re.S)
+PAGES = [README, *sorted((README.parent / "docs").glob("*.md"))]
+BLOCKS = [
+    (f"{page.name} block {k}", block)
+    for page in PAGES
+    for k, block in enumerate(re.findall(r"```python\n(.*?)```", page.read_text(), re.S))
+]
 APPROX_REL = 0.02
 _NUMBER = re.compile(r"(~?)(-?\d+(?:\.\d+)?(?:e-?\d+)?)")
 _PRINT_WITH_COMMENT = re.compile(r"^\s*print\(.*\)\s*#\s*(.*)$")
@@ -56,15 +62,21 @@ def run_block(source: str, name: str) -> list[tuple[int, list[float]]]:
     return printed
 
 
-@pytest.mark.parametrize("index", range(len(BLOCKS)))
-def test_readme_example_prints_what_its_comments_say(index):
-    source = BLOCKS[index]
+def test_the_readme_and_the_pages_it_moved_to_hold_the_examples():
+    names = [name for name, _ in BLOCKS]
+    assert "README.md block 0" in names
+    assert any(n.startswith("physics.md") for n in names)  # the physics API
+    assert any(n.startswith("tasks.md") for n in names)  # an env and a vector env
+
+
+@pytest.mark.parametrize(("name", "source"), BLOCKS, ids=[name for name, _ in BLOCKS])
+def test_example_prints_what_its_comments_say(name, source):
     comments = {
         k: m.group(1)
         for k, line in enumerate(source.splitlines(), start=1)
         if (m := _PRINT_WITH_COMMENT.match(line))
     }
-    printed = run_block(source, f"README block {index}")
+    printed = run_block(source, name)
     checked = 0
     for line, values in printed:
         expected = expected_values(comments.get(line, ""))
@@ -73,7 +85,7 @@ def test_readme_example_prints_what_its_comments_say(index):
         targets = expected * len(values) if len(expected) == 1 else expected
         assert len(values) >= len(expected), (line, values, comments[line])
         for got, (want, tol) in zip(values, targets, strict=False):
-            assert abs(got - want) <= tol, f"README block {index} line {line}: {got} vs {want}"
+            assert abs(got - want) <= tol, f"{name} line {line}: {got} vs {want}"
             checked += 1
     numbered = [k for k, c in comments.items() if expected_values(c)]
     assert checked >= len(numbered)  # every numeric comment was checked
