@@ -391,6 +391,12 @@ def test_every_relative_link_and_figure_path_of_the_docs_exists():
     assert checked >= 20
 
 
+def test_every_code_block_of_the_docs_is_closed():
+    for name, text in TEXTS.items():
+        fences = re.findall(r"^```", text, re.M)
+        assert len(fences) % 2 == 0, f"{name}: an unclosed code block swallows what follows"
+
+
 def test_the_default_env_everywhere_is_default_env_id():
     pytest.importorskip("ray.tune")  # the sweep files' search spaces
     import train.evaluate
