@@ -688,6 +688,18 @@ def test_the_readme_task_table_is_the_tasks_and_the_shipped_data():
         assert re.search(rf"{short} {n}\b|the stiff tasks {n}\b", notes), (short, n)
 
 
+def test_the_stiff_baselines_equal_the_v1_table_as_the_tasks_page_says():
+    page = DOCS["tasks.md"]
+    assert "DeployStiff-v2 and RetrieveStiff-v2 equal v1's below" in flat(page)
+    v1 = first_table(page, "Task v1 (the same 100 seeds")
+    for short in ("DeployStiff-v2", "RetrieveStiff-v2"):
+        base, episodes = baseline_success(short)
+        assert episodes == 100
+        rows = {policy_of(r["policy"]): r for r in v1 if r["env"] == short.replace("-v2", "-v1")}
+        for name, success in base.items():
+            assert success_cell(rows[name]["success [95 % CI]"])[0] == pct(success), (short, name)
+
+
 def test_the_other_libraries_section_gives_the_shipped_recipe():
     text = flat(section(DOCS["training.md"], "## Using other libraries' defaults"))
     default = ppo_entry(DEFAULT_ENV_ID)
