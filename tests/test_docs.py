@@ -255,13 +255,30 @@ def test_the_results_page_on_the_main_job_is_the_data():
         f"**{job['slack_early']} are slack in the first 20 control steps**, {job['length']} a "
         f"final length {job['length_range']} off ({job['length_seeds']}; {job['length_top']}) "
         f"and {job['slack_late']} slack later; the mean first actions are {job['first_actions']}",
-        f"The shipped `ppo` is seed {job['best_seed']}'s final model ({job['best']}",
         f"that {job['early_share']} of scenarios need ({job['slack_early']} of the "
         f"{int(job['n']) * int(job['episodes'])} episodes",
     ):
         assert claim in prose, claim
     assert job["all_lose"] and "every seed loses" in prose
-    assert pct(shipped(MAIN_ENV, "ppo")["summary"]["success_rate"]) == job["best"]
+
+
+def test_the_shipped_main_agent_is_the_start_std_run_the_results_page_names():
+    """The shipped Deploy-v2 ``ppo`` is one of the judged start-dependent-std runs, its record is
+    that run's held-out success, and the results page says which."""
+    judged = load_json(FIGURES / MAIN_ENV / "startstd" / "summary.json")
+    agent = shipped(MAIN_ENV, "ppo")
+    seed = load_json(ROOT / "agents" / "pretrained" / MAIN_ENV / "ppo" / "run.json")["seed"]
+    per_seed = dict(
+        zip(
+            [r.rsplit("/", 1)[-1] for r in judged["runs"]],
+            judged["per_seed"]["success_rate"],
+            strict=True,
+        )
+    )
+    assert agent["summary"]["success_rate"] == per_seed[str(seed)]
+    text = flat(section(DOCS["results.md"], "### Deploy-v2 with a start-dependent std"))
+    success = pct(agent["summary"]["success_rate"])
+    assert f"The shipped `ppo` is now seed {seed}'s final model ({success}" in text
 
 
 def test_the_training_page_on_the_main_job_is_the_data():

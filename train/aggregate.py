@@ -186,8 +186,58 @@ def aggregate(
         ]
     (out / "summary.json").write_text(json.dumps(summary, indent=1))
     (out / "summary.md").write_text(markdown(summary))
+    (out / "seed_table.md").write_text(seed_table(run_dirs))
     plot_curves(runs, out / "learning_curve.png")
     return summary
+
+
+TAXONOMY_CLASSES = ("slack_early", "slack_late", "termination", "length")
+SEED_TABLE_HEADER = (
+    "| training seed | success, final model [95 % CI] | EvalCallback best | failures: slack in "
+    "steps 0-19 / slack later / other end / final length | length failures (tether: signed "
+    "error m) | mean first action | train wall [min] |"
+)
+
+
+LISTED_ERRORS = 5  # more length failures on a tether than this are summarised
+
+
+def length_errors(errors: list[float]) -> str:
+    """A tether's signed final-length errors: listed, or as "N x, mean [min, max]" when many."""
+    if len(errors) <= LISTED_ERRORS:
+        return ", ".join(f"{e:+.1f}" for e in errors)
+    return f"{len(errors)} x, {np.mean(errors):+.1f} [{min(errors):+.1f}, {max(errors):+.1f}]"
+
+
+def seed_table(run_dirs: list[str | Path]) -> str:
+    """Per training seed, from its held-out report and ``run.json``: the final and best models'
+    success, the final model's failure taxonomy, its length failures' signed errors per tether,
+    its mean first action and the training wall time (``seed_table.md``)."""
+    rows = [SEED_TABLE_HEADER, "|" + "---|" * 7]
+    for run_dir in map(Path, run_dirs):
+        final, best = load_run(run_dir, "final"), load_run(run_dir, "best")
+        agent = final["agent"]
+        lo, hi = agent["success_ci95"]
+        counts = agent["failure_taxonomy"]["counts"]
+        name = next(k for k in final["per_episode"] if k.endswith("(final model)"))
+        errors: dict[int, list[float]] = {}
+        for episode in final["per_episode"][name]:
+            if episode.get("failure") == "length":
+                for j, off in enumerate(episode["length_out_of_tolerance"]):
+                    if off:
+                        errors.setdefault(j + 1, []).append(episode["length_error_m"][j])
+        lengths = "; ".join(
+            f"tether {j}: " + length_errors(errs) for j, errs in sorted(errors.items())
+        )
+        first = ", ".join(f"{a:+.3f}" for a in agent["mean_first_actions"][0])
+        run = json.loads((run_dir / "run.json").read_text())
+        rows.append(
+            f"| {run['seed']} | {100 * agent['success_rate']:.1f} % [{100 * lo:.1f}, "
+            f"{100 * hi:.1f}] | {100 * best['agent']['success_rate']:.1f} % | "
+            + " / ".join(str(counts[c]) for c in TAXONOMY_CLASSES)
+            + f" | {lengths or '-'} | ({first}) | {run['train_wall_s'] / 60:.1f} |"
+        )
+    return "\n".join(rows) + "\n"
 
 
 def portable_paths(run_dirs: list[str | Path]) -> list[str]:

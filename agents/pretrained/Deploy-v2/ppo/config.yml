@@ -1,10 +1,10 @@
 env_id: tether_env/Deploy-v2
 algo: ppo
-seed: 719685
+seed: 89962
 from_scratch: true
 hyperparams:
   n_envs: 16
-  policy: MlpPolicy
+  policy: StartStdPolicy
   normalize:
     norm_obs: false
     norm_reward: true
@@ -18,7 +18,9 @@ hyperparams:
     net_arch:
     - 64
     - 64
-    log_std_init: -4.5
+    log_std_init: -3.5
+    start_log_std_init: -2.0
+    phase_scale: 0.015
   env_kwargs: {}
   n_steps: 256
   batch_size: 1024
