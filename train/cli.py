@@ -1,94 +1,141 @@
-"""Command line of ``python -m train`` (thin argparse over :func:`train.run.train`).
+"""Command line of ``python -m train`` (thin argparse over :mod:`train.runconfig` and
+:func:`train.run.execute`).
 
-With no arguments it runs the main job: PPO from scratch on ``tether_env/Deploy-v1`` with the
-budget of ``train/hyperparams/ppo.yml``, then evaluates the agent against the three baselines on
-200 held-out episodes, prints the table and writes the report into the run directory (the
-README gives the measured time).
+With no arguments it runs the main job: PPO from scratch on the default env
+(``tether_env.DEFAULT_ENV_ID``) with the budget of ``train/hyperparams/ppo.yml``, then evaluates
+the agent against the three baselines on held-out episodes, prints the table and writes the
+report into the run directory (the README gives the measured time). Bad input is refused before
+any work, in one line (:mod:`tether_env.cli`).
 """
 
 from __future__ import annotations
 
-import argparse
+import inspect
 import sys
+from pathlib import Path
 
 import tether_env
+from tether_env.cli import ArgumentParser, nonnegative_int, positive_int, refusals, writable_dir
 
-from .config import ALGOS
-from .run import RunSpec, train
+from .config import ALGOS, DEFAULT_ALGO, HYPERPARAMS_DIR, load_hyperparams
+from .rundir import RUN_DIR_PATTERN
+from .runconfig import DEFAULTS, RunSpec, resolve_run
+from .seeds import TRAIN_SEED_LIMIT, check_train_seed
+
+REPO = Path(__file__).resolve().parent.parent
 
 
-def parser() -> argparse.ArgumentParser:
-    p = argparse.ArgumentParser(
-        prog="python -m train",
-        description=__doc__.split("\n\n")[1],
-        formatter_class=argparse.ArgumentDefaultsHelpFormatter,
+def train_seed(text: str) -> int:
+    """``type=`` of ``--seed``: an integer in the training range (:mod:`train.seeds`)."""
+    import argparse
+
+    value = nonnegative_int(text)
+    try:
+        return check_train_seed(value)
+    except ValueError as exc:
+        raise argparse.ArgumentTypeError(str(exc).removeprefix("--seed ")) from None
+
+
+def main_job() -> str:
+    """The sentence of ``--help`` on what no arguments run, from the code's defaults."""
+    hp = {**DEFAULTS, **load_hyperparams(DEFAULT_ALGO, tether_env.DEFAULT_ENV_ID)}
+    budget, episodes = hp["n_timesteps"], hp["report_episodes"]
+    config = (HYPERPARAMS_DIR / f"{DEFAULT_ALGO}.yml").relative_to(REPO)
+    return (
+        f"With no arguments it runs the main job: {DEFAULT_ALGO.upper()} from scratch on "
+        f"{tether_env.DEFAULT_ENV_ID} for {budget:,} env steps (the budget of {config}), then "
+        f"evaluates the agent against the three baselines on {episodes} held-out episodes, "
+        "prints the table and writes the report into the run directory."
     )
+
+
+def progress_interval_s() -> float:
+    """Seconds between the progress lines written when stdout is not a terminal."""
+    from .callbacks import ProgressLines
+
+    return inspect.signature(ProgressLines).parameters["interval_s"].default
+
+
+def parser() -> ArgumentParser:
+    config_dir = HYPERPARAMS_DIR.relative_to(REPO)
+    p = ArgumentParser(prog="python -m train", description=main_job())
     p.add_argument(
         "--env",
-        default=tether_env.DEFAULT_ENV_ID,
+        default=None,
         choices=tether_env.ENV_IDS,
         metavar="ID",
-        help=f"env id, one of {list(tether_env.ENV_IDS)}",
+        help=f"env id, one of {list(tether_env.ENV_IDS)} (None: {tether_env.DEFAULT_ENV_ID}, "
+        "or the run's with --resume)",
     )
     p.add_argument(
         "--algo",
-        default="ppo",
+        default=None,
         choices=ALGOS,
         help="algorithm; a plain name learns from scratch, bc_* starts from a behaviour clone of "
-        "the damper, residual_ppo learns a correction on the damper",
+        f"the damper, residual_ppo learns a correction on the damper (None: {DEFAULT_ALGO}, or "
+        "the run's with --resume)",
     )
     p.add_argument(
         "--timesteps",
-        type=int,
+        type=positive_int,
         default=None,
-        help="env steps to train (None: n_timesteps of the config); not with --resume, which "
-        "trains to the budget of the run's config.yml",
+        help="env steps to train, >= 1 (None: n_timesteps of the config); not with --resume, "
+        "which trains to the budget of the run's config.yml",
     )
     p.add_argument(
         "--seed",
-        type=int,
-        default=0,
-        help="training seed; the sub-env seeds are spawned from SeedSequence(seed), see "
-        "train/seeds.py (must stay below 1_000_000)",
+        type=train_seed,
+        default=None,
+        help=f"training seed in [0, {TRAIN_SEED_LIMIT - 1}]; the sub-env seeds are spawned from "
+        "SeedSequence(seed), see train/seeds.py (None: 0, or the run's with --resume)",
     )
     p.add_argument(
-        "--n-envs", type=int, default=None, help="parallel envs (None: the config's n_envs)"
+        "--n-envs",
+        type=positive_int,
+        default=None,
+        help="parallel envs, >= 1 (None: the config's n_envs)",
     )
     p.add_argument(
         "--config",
         default=None,
         metavar="FILE",
         help="hyperparameter YAML keyed by env id, or a run's config.yml "
-        "(None: train/hyperparams/ALGO.yml)",
+        f"(None: {config_dir}/ALGO.yml)",
     )
     p.add_argument(
         "--resume",
         default=None,
         metavar="RUN_DIR",
-        help="continue the interrupted run in RUN_DIR from its latest checkpoint (model and "
-        "VecNormalize statistics) up to its budget (its config is reused)",
+        help="continue the interrupted run in RUN_DIR from its latest usable checkpoint (model "
+        "and VecNormalize statistics; a corrupt one is refused by name and the one before it "
+        "used) up to its budget (its config is reused)",
     )
     p.add_argument(
         "--out",
+        type=writable_dir,
         default=None,
         metavar="RUN_DIR",
-        help="run directory (None: runs/ALGO/ENV_sSEED_TIMESTAMP)",
+        help=f"run directory (None: {RUN_DIR_PATTERN})",
     )
     p.add_argument(
         "--no-progress",
         action="store_true",
-        help="hide the progress display (a bar in a terminal, a line every 30 s otherwise)",
+        help="hide the progress display (a bar in a terminal, a line every "
+        f"{progress_interval_s():g} s otherwise)",
     )
     p.add_argument(
         "--no-report", action="store_true", help="skip the held-out evaluation report at the end"
     )
-    p.add_argument("-v", "--verbose", type=int, default=1, help="verbosity (0 = quiet)")
+    p.add_argument("-v", "--verbose", type=nonnegative_int, default=1, help="verbosity (0: quiet)")
     return p
 
 
 def main(argv: list[str] | None = None) -> int:
-    argv = sys.argv[1:] if argv is None else argv
-    args = parser().parse_args(argv)
+    from .run import execute
+
+    argv = sys.argv[1:] if argv is None else list(argv)
+    p = parser()
+    args = p.parse_args(argv)
     spec = RunSpec(
         env_id=args.env,
         algo=args.algo,
@@ -96,11 +143,13 @@ def main(argv: list[str] | None = None) -> int:
         seed=args.seed,
         n_envs=args.n_envs,
         config_file=args.config,
-        out=args.out,
+        out=None if args.out is None else str(args.out),
         progress_bar=not args.no_progress,
         report=not args.no_report,
         verbose=args.verbose,
     )
-    run_dir = train(spec, resume=args.resume, argv=argv)  # the report prints its own table
+    with refusals(p):  # every check of the input; the work below is outside
+        run = resolve_run(spec, args.resume, argv)
+    run_dir = execute(run)  # the report prints its own table
     print(f"run directory: {run_dir}")
     return 0

@@ -42,6 +42,7 @@ import yaml
 # from scratch; "bc_" agents start from a behaviour clone of the damper; "residual_" agents learn a
 # correction on top of it. The config of each is checked against its name (``check_provenance``).
 ALGOS = ("ppo", "sac", "td3", "residual_ppo", "bc_ppo", "bc_sac")
+DEFAULT_ALGO = "ppo"  # python -m train's algorithm: the main job, PPO from scratch
 FROM_SCRATCH_ALGOS = ("ppo", "sac", "td3")
 PROVENANCE = {
     "ppo": "PPO from scratch (no behaviour cloning, no classical controller in the policy or loop)",
@@ -77,6 +78,93 @@ RUN_KEYS = (
 )
 
 
+# the SB3 class each algo name trains with (imported on use: this module stays light)
+ALGO_CLASS_NAMES = {
+    "ppo": "PPO",
+    "sac": "SAC",
+    "td3": "TD3",
+    "residual_ppo": "PPO",
+    "bc_ppo": "PPO",
+    "bc_sac": "SAC",
+}
+# constructor arguments the run itself passes (a config that sets one would collide with it)
+RUN_SET_ARGS = ("policy", "env", "seed", "device", "tensorboard_log", "verbose", "_init_setup_model")
+# config keys the run turns into constructor arguments itself
+TRANSLATED_KEYS = ("action_noise_std",)  # -> action_noise (NormalActionNoise)
+
+
+class ConfigError(ValueError):
+    """A configuration file that cannot be used: the message names the file, and the line or
+    the key."""
+
+
+def read_yaml(path: str | Path) -> Any:
+    """The YAML document in ``path``; a missing file, or one that does not parse, raises with
+    the file and, for a syntax error, its line and column."""
+    path = Path(path)
+    if not path.is_file():
+        raise FileNotFoundError(f"{str(path)!r} does not exist (or is not a file)")
+    try:
+        return yaml.safe_load(path.read_text())
+    except yaml.YAMLError as exc:
+        mark = getattr(exc, "problem_mark", None)
+        where = f"{path}:{mark.line + 1}:{mark.column + 1}" if mark else str(path)
+        what = getattr(exc, "problem", None) or type(exc).__name__
+        raise ConfigError(f"{where}: not valid YAML: {what}") from None
+    except UnicodeDecodeError as exc:
+        raise ConfigError(f"{path}: not a text file ({exc.reason})") from None
+
+
+def algo_class(algo: str) -> type:
+    """The Stable-Baselines3 class ``algo`` trains with."""
+    if algo not in ALGO_CLASS_NAMES:
+        raise ValueError(f"unknown algo {algo!r}; valid algos: {list(ALGOS)}")
+    import stable_baselines3
+
+    return getattr(stable_baselines3, ALGO_CLASS_NAMES[algo])
+
+
+def constructor_args(cls: type) -> set[str]:
+    """The keyword arguments of an SB3 algorithm's constructor."""
+    import inspect
+
+    return {
+        name
+        for name, p in inspect.signature(cls.__init__).parameters.items()
+        if name != "self" and p.kind in (p.POSITIONAL_OR_KEYWORD, p.KEYWORD_ONLY)
+    }
+
+
+def check_algo_keys(algo: str, hyperparams: dict, source: str) -> None:
+    """Refuse a config whose algorithm keys ``algo``'s SB3 class does not take, naming them, the
+    classes that do take them (a config written for another algorithm) and ``source``; and keys
+    the run sets itself."""
+    _, algo_kwargs = split(hyperparams)
+    cls = algo_class(algo)
+    takes = constructor_args(cls) - set(RUN_SET_ARGS)
+    collide = sorted(set(algo_kwargs) & set(RUN_SET_ARGS))
+    if collide:
+        raise ConfigError(
+            f"{source}: {collide} are set by the run itself (--seed, the policy key), not by "
+            "the config; remove them"
+        )
+    unknown = sorted(set(algo_kwargs) - takes - set(TRANSLATED_KEYS))
+    if not unknown:
+        return
+    owners = sorted(
+        {
+            name
+            for name in set(ALGO_CLASS_NAMES.values()) - {cls.__name__}
+            if set(unknown) <= constructor_args(algo_class(name.lower()))
+        }
+    )
+    hint = f"; they are {' and '.join(owners)} keys: a config for another algorithm?"
+    raise ConfigError(
+        f"{source}: {algo} trains with {cls.__name__}, which takes no {unknown}"
+        + (hint if owners else " (nor are they run keys, train.config.RUN_KEYS)")
+    )
+
+
 def load_hyperparams(algo: str, env_id: str, config_file: str | Path | None = None) -> dict:
     """The resolved hyperparameters of ``algo`` on ``env_id`` (from ``config_file`` if given)."""
     if algo not in ALGOS:
@@ -84,29 +172,34 @@ def load_hyperparams(algo: str, env_id: str, config_file: str | Path | None = No
     path = Path(config_file) if config_file else HYPERPARAMS_DIR / f"{algo}.yml"
     if not path.is_file():
         raise FileNotFoundError(f"hyperparameter file {str(path)!r} does not exist")
-    with open(path) as f:
-        table = yaml.safe_load(f) or {}
+    table = read_yaml(path) or {}
     if not isinstance(table, dict):
-        raise ValueError(f"{path}: expected a mapping of env ids to hyperparameters")
+        raise ConfigError(f"{path}: expected a mapping of env ids to hyperparameters")
     if "hyperparams" in table and "env_id" in table:  # a run's / shipped agent's config.yml
         if table["env_id"] != env_id or table.get("algo", algo) != algo:
-            raise ValueError(
-                f"{path} is the config of {table['algo']} on {table['env_id']}, "
+            raise ConfigError(
+                f"{path} is the config of {table.get('algo')} on {table['env_id']}, "
                 f"not of {algo} on {env_id}"
             )
+        if not isinstance(table["hyperparams"], dict):
+            raise ConfigError(f"{path}: hyperparams must be a mapping")
         return copy.deepcopy(table["hyperparams"])
     if env_id not in table and DEFAULT_KEY not in table:
-        raise ValueError(
+        raise ConfigError(
             f"{path} has no entry for {env_id!r} and no {DEFAULT_KEY!r} entry; "
-            f"entries: {sorted(table)}"
+            f"entries: {sorted(map(str, table))}"
         )
+    for key in (DEFAULT_KEY, env_id):
+        if not isinstance(table.get(key) or {}, dict):
+            raise ConfigError(f"{path}: the {key!r} entry must be a mapping of hyperparameters")
     resolved = copy.deepcopy(table.get(DEFAULT_KEY, {}) or {})
     resolved.update(copy.deepcopy(table.get(env_id, {}) or {}))
-    for key in ("policy_kwargs", "env_kwargs"):
+    for key in ("policy_kwargs", "env_kwargs", "normalize"):  # zoo: "dict(...)", "{...}"
         if isinstance(resolved.get(key), str):
-            resolved[key] = parse_dict_string(resolved[key])
-    if isinstance(resolved.get("normalize"), str):  # zoo: "{'norm_obs': True, ...}"
-        resolved["normalize"] = parse_dict_string(resolved["normalize"])
+            try:
+                resolved[key] = parse_dict_string(resolved[key])
+            except ValueError as exc:
+                raise ConfigError(f"{path}: {key}: {exc}") from None
     for key in SCHEDULE_KEYS:
         if key in resolved:
             schedule(resolved[key], f"{path}: {key}")  # refuse a bad schedule string up front

@@ -18,17 +18,19 @@ from __future__ import annotations
 
 import importlib
 import json
+import pickle
 import re
 import shlex
 import subprocess
 import sys
 import time
+import zipfile
 from pathlib import Path
 
 from agents.pretrained import stats_for
 from tether_env.evaluation import HELD_OUT_SEED
 
-from .config import PROVENANCE, to_yaml
+from .config import PROVENANCE, ConfigError, read_yaml, to_yaml
 from .seeds import eval_callback_seed
 
 MODEL_FILE = "model.zip"
@@ -58,8 +60,11 @@ def git_revision() -> dict:
     }
 
 
+RUN_DIR_PATTERN = "runs/ALGO/ENV_sSEED_TIMESTAMP"  # default_run_dir's, as --help names it
+
+
 def default_run_dir(env_id: str, algo: str, seed: int) -> Path:
-    """``runs/ALGO/ENV_sSEED_TIMESTAMP`` (ENV without the namespace)."""
+    """``RUN_DIR_PATTERN``: ``runs/ALGO/ENV_sSEED_TIMESTAMP`` (ENV without the namespace)."""
     name = env_id.split("/")[-1]
     return Path("runs") / algo / f"{name}_s{seed}_{time.strftime('%Y%m%d-%H%M%S')}"
 
@@ -112,31 +117,59 @@ def update_metadata(run_dir: Path, config: dict, **extra) -> dict:
     return meta
 
 
-def load_run_config(run_dir: Path) -> dict:
-    import yaml
+# the members of an SB3 model archive a resume needs
+MODEL_MEMBERS = ("data", "policy.pth")
+RUN_CONFIG_KEYS = ("env_id", "algo", "seed", "hyperparams")
 
+
+def load_run_config(run_dir: Path) -> dict:
+    """The resolved config (``config.yml``) of a ``python -m train`` run directory; anything
+    else (no such file, a run of ``train.rllib``, a file that does not parse) raises, naming
+    the directory."""
     path = Path(run_dir) / "config.yml"
     if not path.is_file():
-        raise FileNotFoundError(f"{run_dir} is not a run directory (no config.yml)")
-    return yaml.safe_load(path.read_text())
+        other = " (a train.rllib run: resume it with python -m train.rllib)"
+        rllib = (Path(run_dir) / "config.json").is_file()
+        raise FileNotFoundError(
+            f"{run_dir} is not a run directory of python -m train (no config.yml)"
+            + (other if rllib else "")
+        )
+    config = read_yaml(path)
+    missing = [k for k in RUN_CONFIG_KEYS if not isinstance(config, dict) or k not in config]
+    if missing:
+        raise ConfigError(f"{path}: not a run's config (missing {missing})")
+    if not isinstance(config["hyperparams"], dict):
+        raise ConfigError(f"{path}: hyperparams must be a mapping")
+    return config
 
 
-def latest_checkpoint(run_dir: Path) -> tuple[Path, int]:
-    """The newest model of a run and its env steps: ``model.zip`` once the run has finished
-    (steps from run.json), else the checkpoint in ``checkpoints/`` with the most steps."""
-    final = run_dir / MODEL_FILE
-    if final.is_file():
-        meta = json.loads((run_dir / "run.json").read_text())
-        return final, int(meta["total_timesteps"])
-    found = [
-        (int(match.group(1)), path)
-        for path in (run_dir / "checkpoints").glob("model_*_steps.zip")
-        if (match := CHECKPOINT_NAME.fullmatch(path.name))
-    ]
-    if not found:
-        raise FileNotFoundError(f"{run_dir} has no {MODEL_FILE} and no checkpoint to resume from")
-    steps, path = max(found)
-    return path, steps
+def checkpoint_problem(model: Path, stats: Path | None) -> str | None:
+    """Why a checkpoint cannot be resumed from (None if it can): the model archive must open,
+    hold SB3's members and pass its CRC checks; ``stats`` (its VecNormalize pickle, None for a
+    run without) must unpickle. A SIGKILL during a save leaves either file truncated."""
+    try:
+        with zipfile.ZipFile(model) as archive:
+            missing = [m for m in MODEL_MEMBERS if m not in archive.namelist()]
+            if missing:
+                return f"the archive has no {missing}"
+            broken = archive.testzip()
+            if broken is not None:
+                return f"{broken} in the archive fails its CRC check"
+    except (zipfile.BadZipFile, OSError, EOFError) as exc:
+        return f"not a readable zip archive ({exc})"
+    if stats is None:
+        return None
+    if not stats.is_file():
+        return f"its VecNormalize statistics {stats.name} are missing"
+    try:
+        with open(stats, "rb") as f:
+            pickle.load(f)
+    # a truncated or overwritten pickle fails in any of many ways (EOFError, UnpicklingError,
+    # a bad opcode's ValueError, a half-read class name's AttributeError ...): each means the
+    # file is unusable, which is all this probe reports
+    except Exception as exc:  # noqa: BLE001
+        return f"its VecNormalize statistics {stats.name} do not unpickle ({type(exc).__name__})"
+    return None
 
 
 def checkpoint_stats(checkpoint: Path, run: dict) -> str | None:
@@ -146,6 +179,34 @@ def checkpoint_stats(checkpoint: Path, run: dict) -> str | None:
     path = stats_for(checkpoint)
     if path.suffix != ".pkl":  # model.zip: vecnormalize.pkl beside vecnormalize.json
         path = path.with_suffix(".pkl")
-    if not path.is_file():
-        raise FileNotFoundError(f"{path} (the VecNormalize statistics of {checkpoint}) is missing")
     return str(path)
+
+
+def latest_checkpoint(run_dir: Path, run: dict | None = None) -> tuple[Path, int, list[str]]:
+    """The newest usable model of a run, its env steps, and the newer ones refused (one line
+    each, naming the file and why): ``model.zip`` once the run has finished (steps from
+    run.json), else the checkpoint in ``checkpoints/`` with the most steps that passes
+    :func:`checkpoint_problem` (with its VecNormalize statistics when ``run`` normalises)."""
+    final = run_dir / MODEL_FILE
+    meta_path = run_dir / "run.json"
+    meta = json.loads(meta_path.read_text()) if meta_path.is_file() else {}
+    if final.is_file() and "total_timesteps" in meta:  # else killed between the two writes
+        return final, int(meta["total_timesteps"]), []
+    found = sorted(
+        (
+            (int(match.group(1)), path)
+            for path in (run_dir / "checkpoints").glob("model_*_steps.zip")
+            if (match := CHECKPOINT_NAME.fullmatch(path.name))
+        ),
+        reverse=True,
+    )
+    refused = []
+    for steps, path in found:
+        stats = checkpoint_stats(path, run or {})
+        problem = checkpoint_problem(path, Path(stats) if stats else None)
+        if problem is None:
+            return path, steps, refused
+        refused.append(f"refused checkpoint {path}: {problem}")
+    if not found:
+        raise FileNotFoundError(f"{run_dir} has no {MODEL_FILE} and no checkpoint to resume from")
+    raise FileNotFoundError(f"{run_dir} has no usable checkpoint: " + "; ".join(refused))
