@@ -141,11 +141,13 @@ def write_attempt(run: RunConfig) -> dict:
         "refused_checkpoints": list(resume.refused) if resume else [],
         "seed_children": [run.first_child, run.first_child + run.n_envs - 1],
     }
-    extra = {"resumed_from": {"model": attempt["checkpoint"], "timesteps": resume.timesteps}}
+    extra = {}
+    if resume:
+        extra["resumed_from"] = {"model": str(resume.checkpoint), "timesteps": resume.timesteps}
     return update_metadata(
         run.run_dir,
         run.saved(),
         resumes=run.attempt,
         attempts=[*previous.get("attempts", []), attempt],
-        **(extra if resume else {}),
+        **extra,
     )

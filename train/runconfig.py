@@ -172,17 +172,24 @@ def resolve(spec: RunSpec) -> dict:
 
 
 def check_hyperparams(algo: str, env_id: str, hp: dict, source: str) -> bool:
-    """Refuse hyperparameters a run could not use, naming ``source`` and the key; returns
-    whether they learn from scratch (:func:`train.config.check_provenance`)."""
+    """Refuse hyperparameters a run could not use, naming ``source`` and the key (the counts
+    of ``COUNT_KEYS`` become ints in ``hp``); returns whether they learn from scratch
+    (:func:`train.config.check_provenance`)."""
     for key in COUNT_KEYS:
-        value = hp.get(key)
-        if not isinstance(value, int) or isinstance(value, bool) or value < 1:
-            raise ConfigError(f"{source}: {key} must be an integer >= 1, got {value!r}")
+        hp[key] = count(hp.get(key), f"{source}: {key}")
     from_scratch = check_provenance(algo, hp)
     check_algo_keys(algo, hp, source)
     _check_policy(algo, hp.get("policy", "MlpPolicy"), source)
     _check_entries(env_id, hp, source)
     return from_scratch
+
+
+def count(value: Any, where: str) -> int:
+    """``value`` as an int >= 1; an integral float passes (zoo writes ``!!float 3e6``)."""
+    integral = isinstance(value, int) or (isinstance(value, float) and value.is_integer())
+    if isinstance(value, bool) or not integral or value < 1:
+        raise ConfigError(f"{where} must be an integer >= 1, got {value!r}")
+    return int(value)
 
 
 def _check_policy(algo: str, policy: Any, source: str) -> None:

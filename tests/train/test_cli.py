@@ -14,6 +14,7 @@ from tether_env import DEFAULT_ENV_ID
 from train.cli import main, parser
 from train.config import ALGOS, HYPERPARAMS_DIR, load_hyperparams, split
 from train.run import RunSpec, resolve
+from train.runconfig import resolve_run
 
 TINY = {
     "default": {
@@ -110,7 +111,7 @@ class Interrupt(BaseCallback):
         return True
 
 
-def test_resume_continues_an_interrupted_run_to_its_budget(tmp_path, monkeypatch):
+def test_resume_continues_an_interrupted_run_to_its_budget(tmp_path, monkeypatch, capsys):
     import pickle
 
     import train.run
@@ -141,8 +142,9 @@ def test_resume_continues_an_interrupted_run_to_its_budget(tmp_path, monkeypatch
     agent = load_agent(run_dir / "checkpoints" / "model_512_steps.zip")
     assert agent._stats == stats_dict(saved)
     resume = ["--resume", str(run_dir), "--no-progress", "--no-report", "-v", "0"]
-    with pytest.raises(ValueError, match="budget of its config.yml"):
+    with pytest.raises(SystemExit):
         main([*resume, "--timesteps", "512"])
+    assert "budget of its config.yml" in capsys.readouterr().err
     assert main(resume) == 0
     meta = json.loads((run_dir / "run.json").read_text())
     assert meta["total_timesteps"] == 1024 and meta["resumes"] == 1  # the budget, not 1024 more
@@ -155,17 +157,19 @@ def test_resume_continues_an_interrupted_run_to_its_budget(tmp_path, monkeypatch
     # the statistics went on from the checkpoint's: 512 more observations on top of its count
     assert final.obs_rms.count >= saved.obs_rms.count + 512
     assert final.ret_rms.count >= saved.ret_rms.count + 512
-    with pytest.raises(ValueError, match="is finished"):
+    with pytest.raises(SystemExit):
         main(resume)
+    assert "is finished" in capsys.readouterr().err
 
 
-def test_existing_run_is_not_overwritten(tiny_run):
+def test_existing_run_is_not_overwritten(tiny_run, capsys):
     run_dir, config = tiny_run
-    with pytest.raises(FileExistsError, match="--resume"):
+    with pytest.raises(SystemExit):
         main(
             ["--algo", "bc_ppo", "--config", str(config), "--out", str(run_dir), "-v", "0"]
             + ["--no-progress"]
         )
+    assert f"use --resume {run_dir}" in capsys.readouterr().err
 
 
 def test_the_held_out_table_is_printed_once(tmp_path, capsys):
@@ -207,10 +211,11 @@ def test_the_main_job_learns_from_scratch():
     """``python -m train`` with no arguments: PPO from scratch on the default env (no behaviour
     cloning, no residual base, no loaded weights), recorded as such in the resolved config."""
     args = parser().parse_args([])
-    assert (args.env, args.algo, args.resume) == (DEFAULT_ENV_ID, "ppo", None)
-    config = resolve(RunSpec(env_id=args.env, algo=args.algo, seed=args.seed))
-    assert config["from_scratch"] is True
-    hp = config["hyperparams"]
+    assert (args.env, args.algo, args.seed, args.resume) == (None, None, None, None)
+    run = resolve_run(RunSpec(env_id=args.env, algo=args.algo, seed=args.seed))
+    assert (run.env_id, run.algo, run.seed) == (DEFAULT_ENV_ID, "ppo", 0)
+    assert run.from_scratch is True
+    hp = run.hyperparams
     assert (
         not hp.get("bc_warmstart") and not hp.get("residual") and not hp.get("freeze_actor_steps")
     )
