@@ -28,11 +28,12 @@ USER_ERRORS = (ValueError, FileNotFoundError, FileExistsError, NotADirectoryErro
 
 class DefaultsHelpFormatter(argparse.ArgumentDefaultsHelpFormatter):
     """``--help`` names every option's default as the code has it, ``(default: X)``; a help
-    that says itself what None means (``(None: ...)``) is left as it is."""
+    that says itself what None means (``(None: ...)``), and a required option's, is left as it
+    is."""
 
     def _get_help_string(self, action: argparse.Action) -> str:
         text = action.help or ""
-        if action.default is None and "(None: " in text:
+        if action.required or (action.default is None and "(None: " in text):
             return text
         return super()._get_help_string(action)
 

@@ -18,12 +18,12 @@ agent (``final``, ``best``).
 
 from __future__ import annotations
 
-import argparse
 import json
 from pathlib import Path
 
 import numpy as np
 
+from tether_env.cli import ArgumentParser, refusals, writable_dir
 from tether_env.figures import agg_figure
 
 from .evaluate import LABELS
@@ -43,7 +43,11 @@ def load_run(run_dir: str | Path, model: str = "final") -> dict:
     report = run_dir / "report" / "results.json"
     if not report.is_file():
         raise FileNotFoundError(f"{report} is missing (train without --no-report)")
-    result = json.loads(report.read_text())
+    try:
+        result = json.loads(report.read_text())
+        result["env_id"], result["summaries"].items()
+    except (ValueError, KeyError, TypeError, AttributeError) as exc:
+        raise ValueError(f"{report}: not a held-out report of train.evaluate ({exc!r})") from None
     baselines = set(LABELS.values())
     tag = "(final model)" if model == "final" else "(EvalCallback best)"
     agent = [k for k in result["summaries"] if k not in baselines and k.endswith(tag)]
@@ -154,12 +158,20 @@ def aggregate(
 ) -> dict:
     """Write the seed summary and the learning-curve plot; returns the summary. ``paired``:
     two policies compared per run with :func:`paired_comparison`."""
+    summary, runs = summarize_runs(run_dirs, model, paired)
+    write_summary(out, summary, runs)
+    return summary
+
+
+def summarize_runs(
+    run_dirs: list[str | Path], model: str = "final", paired: tuple[str, str] | None = None
+) -> tuple[dict, list[dict]]:
+    """(the seed summary, the loaded runs); every input is checked here, before anything is
+    written (a run without its report, runs of two envs, a ``paired`` name that is no row)."""
     runs = [load_run(r, model) for r in run_dirs]
     envs = {r["env_id"] for r in runs}
     if len(envs) != 1:
         raise ValueError(f"runs of one env expected, got {sorted(envs)}")
-    out = Path(out)
-    out.mkdir(parents=True, exist_ok=True)
     per_seed = {m: np.array([r["agent"][m] for r in runs]) for m in METRICS}
     summary = {
         "env_id": envs.pop(),
@@ -176,10 +188,16 @@ def aggregate(
         summary["paired"] = [
             {"run": r["run"], **paired_comparison(r["per_episode"], *paired)} for r in runs
         ]
+    return summary, runs
+
+
+def write_summary(out: str | Path, summary: dict, runs: list[dict]) -> None:
+    """``OUT/summary.json``, ``OUT/summary.md`` and ``OUT/learning_curve.png``."""
+    out = Path(out)
+    out.mkdir(parents=True, exist_ok=True)
     (out / "summary.json").write_text(json.dumps(summary, indent=1))
     (out / "summary.md").write_text(markdown(summary))
     plot_curves(runs, out / "learning_curve.png")
-    return summary
 
 
 def statistics_sentence(summary: dict) -> str:
@@ -291,12 +309,10 @@ def plot_curves(runs: list[dict], path: Path) -> None:
 
 
 def main(argv: list[str] | None = None) -> int:
-    p = argparse.ArgumentParser(
-        prog="python -m train.aggregate", description=__doc__.split("\n\n")[0]
-    )
+    p = ArgumentParser(prog="python -m train.aggregate", description=__doc__.split("\n\n")[0])
     p.add_argument("runs", nargs="+", help="run directories (one env)")
-    p.add_argument("--out", required=True, help="output directory")
-    p.add_argument("--model", choices=("final", "best"), default="final", help="which model")
+    p.add_argument("--out", type=writable_dir, required=True, help="output directory")
+    p.add_argument("--model", choices=tuple(AGENT_TAGS), default="final", help="which model")
     p.add_argument(
         "--paired",
         nargs=2,
@@ -306,10 +322,9 @@ def main(argv: list[str] | None = None) -> int:
         "damper, final or best)",
     )
     args = p.parse_args(argv)
-    try:
-        summary = aggregate(args.runs, args.out, args.model, args.paired)
-    except ValueError as exc:
-        p.error(str(exc))
+    with refusals(p):  # every run is read and checked before anything is written
+        summary, runs = summarize_runs(args.runs, args.model, args.paired)
+    write_summary(args.out, summary, runs)
     print(markdown(summary))
     return 0
 

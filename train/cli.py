@@ -18,8 +18,8 @@ import tether_env
 from tether_env.cli import ArgumentParser, nonnegative_int, positive_int, refusals, writable_dir
 
 from .config import ALGOS, DEFAULT_ALGO, HYPERPARAMS_DIR, load_hyperparams
-from .rundir import RUN_DIR_PATTERN
 from .runconfig import DEFAULTS, RunSpec, resolve_run
+from .rundir import RUN_DIR_PATTERN
 from .seeds import TRAIN_SEED_LIMIT, check_train_seed
 
 REPO = Path(__file__).resolve().parent.parent

@@ -88,7 +88,15 @@ ALGO_CLASS_NAMES = {
     "bc_sac": "SAC",
 }
 # constructor arguments the run itself passes (a config that sets one would collide with it)
-RUN_SET_ARGS = ("policy", "env", "seed", "device", "tensorboard_log", "verbose", "_init_setup_model")
+RUN_SET_ARGS = (
+    "policy",
+    "env",
+    "seed",
+    "device",
+    "tensorboard_log",
+    "verbose",
+    "_init_setup_model",
+)
 # config keys the run turns into constructor arguments itself
 TRANSLATED_KEYS = ("action_noise_std",)  # -> action_noise (NormalActionNoise)
 

@@ -13,7 +13,6 @@ was trained with, so every row is scored on the same task.
 
 from __future__ import annotations
 
-import argparse
 import json
 from pathlib import Path
 
@@ -27,6 +26,13 @@ from agents.pretrained import (
     available_pretrained,
     load_agent,
     pretrained_path,
+)
+from tether_env.cli import (
+    ArgumentParser,
+    nonnegative_int,
+    positive_int,
+    refusals,
+    writable_dir,
 )
 from tether_env.evaluation import (  # noqa: F401 - EPISODE_KEYS, Trace, wilson_interval re-exported
     EARLY_SLACK_STEPS,
@@ -229,6 +235,25 @@ def _save(fig, path: Path) -> Path:
     return path
 
 
+def policies_to_score(
+    env_id: str,
+    policies: list[str],
+    allow_other_task: bool = False,
+    named: dict | None = None,
+) -> dict:
+    """{label: predictor} of the sine law, ``policies`` (names, paths) and ``named``; refuses
+    an unknown env id or policy, a path that is not an agent and an agent of another task
+    (unless ``allow_other_task``), before any episode runs."""
+    if env_id not in tether_env.ENV_IDS:
+        raise ValueError(f"unknown env id {env_id!r}; valid ids: {list(tether_env.ENV_IDS)}")
+    probe = gym.make(env_id)
+    names = ["sine", *[p for p in policies if p != "sine"]]
+    resolved = dict(resolve_policy(n, env_id, probe, allow_other_task) for n in names)
+    resolved.update(named or {})
+    probe.close()
+    return resolved
+
+
 def evaluate(
     env_id: str,
     policies: list[str],
@@ -241,17 +266,11 @@ def evaluate(
 ) -> dict:
     """Evaluate ``policies`` (names, paths) and ``named`` ({label: predictor}); write the report.
     ``allow_other_task``: score agents trained on another task or version too."""
-    if env_id not in tether_env.ENV_IDS:
-        raise ValueError(f"unknown env id {env_id!r}; valid ids: {list(tether_env.ENV_IDS)}")
     if episodes < 1:
         raise ValueError(f"--episodes must be >= 1, got {episodes}")
+    resolved = policies_to_score(env_id, policies, allow_other_task, named)
     out = Path(out)
-    out.mkdir(parents=True, exist_ok=True)
-    probe = gym.make(env_id)
-    names = ["sine", *[p for p in policies if p != "sine"]]
-    resolved = dict(resolve_policy(n, env_id, probe, allow_other_task) for n in names)
-    resolved.update(named or {})
-    probe.close()
+    out.mkdir(parents=True, exist_ok=True)  # once every policy is known to load
     per_episode, summaries, traces = {}, {}, {}
     for label, predictor in resolved.items():
         eps, rec = run_episodes(env_id, predictor, episodes, seed)
@@ -299,12 +318,8 @@ def report_run(
     )
 
 
-def parser() -> argparse.ArgumentParser:
-    p = argparse.ArgumentParser(
-        prog="python -m train.evaluate",
-        description=__doc__.split("\n\n")[0],
-        formatter_class=argparse.ArgumentDefaultsHelpFormatter,
-    )
+def parser() -> ArgumentParser:
+    p = ArgumentParser(prog="python -m train.evaluate", description=__doc__.split("\n\n")[0])
     p.add_argument(
         "--env",
         default=tether_env.DEFAULT_ENV_ID,
@@ -317,40 +332,37 @@ def parser() -> argparse.ArgumentParser:
         action="append",
         default=None,
         metavar="NAME_OR_PATH",
-        help="sine | smooth | damper | a shipped algo name (ppo, sac, residual_ppo, ...) | "
-        "a run/agent directory or model.zip; repeat for several (sine is always in)",
+        help=f"{' | '.join(BASELINES)} | a shipped algo name (ppo, sac, residual_ppo, ...) | "
+        f"a run/agent directory or model.zip; repeat for several (None: {', '.join(BASELINES)}; "
+        "sine is always in)",
     )
-    p.add_argument("--episodes", type=int, default=200, help="held-out episodes per policy")
+    p.add_argument(
+        "--episodes", type=positive_int, default=200, help="held-out episodes per policy, >= 1"
+    )
     p.add_argument(
         "--seed",
-        type=int,
+        type=nonnegative_int,
         default=HELD_OUT_SEED,
-        help="first seed (episode i uses seed+i); keep it >= 2_000_000 (held-out range)",
+        help=f"first seed (episode i uses seed+i); keep it >= {HELD_OUT_SEED:_} (held-out range)",
     )
-    p.add_argument("--out", default="runs/eval", metavar="DIR", help="output directory")
+    p.add_argument(
+        "--out", type=writable_dir, default="runs/eval", metavar="DIR", help="output directory"
+    )
     p.add_argument(
         "--allow-other-task",
         action="store_true",
         help="score an agent on --env although it was trained on another task or version",
     )
-    p.add_argument("-v", "--verbose", type=int, default=1, help="verbosity (0 = quiet)")
+    p.add_argument("-v", "--verbose", type=nonnegative_int, default=1, help="verbosity (0: quiet)")
     return p
 
 
 def main(argv: list[str] | None = None) -> int:
-    args = parser().parse_args(argv)
-    try:
-        evaluate(
-            args.env,
-            args.policy or ["sine", "smooth", "damper"],
-            args.episodes,
-            args.seed,
-            args.out,
-            args.verbose,
-            allow_other_task=args.allow_other_task,
-        )
-    except PretrainedAgentError as exc:
-        parser().error(str(exc))
+    p = parser()
+    args = p.parse_args(argv)
+    with refusals(p):  # every policy loads and fits --env before any episode runs
+        named = policies_to_score(args.env, args.policy or list(BASELINES), args.allow_other_task)
+    evaluate(args.env, [], args.episodes, args.seed, args.out, args.verbose, named)
     return 0
 
 

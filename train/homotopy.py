@@ -13,13 +13,13 @@ seeds), the median episode length in steps and the mean slack fraction.
 
 from __future__ import annotations
 
-import argparse
 from dataclasses import dataclass
 
 import numpy as np
 
-import tether_env  # noqa: F401  (registers the ids)
+import tether_env
 from agents import ShapingDamperPolicy, SmoothShapingPolicy
+from tether_env.cli import ArgumentParser, finite_float, nonnegative_int, positive_int
 
 from .evaluate import run_episodes
 
@@ -125,14 +125,33 @@ def table(env_id: str, rows: dict[str, list[PathPoint]]) -> str:
     return "\n".join(lines)
 
 
-def parser() -> argparse.ArgumentParser:
-    p = argparse.ArgumentParser(prog="python -m train.homotopy", description=__doc__.split("\n")[0])
-    p.add_argument("--env", action="append", required=True, help="env id (repeatable)")
-    p.add_argument("--compare", action="append", default=[], help="more env ids, e.g. the v1 id")
-    p.add_argument("--path", action="append", choices=sorted(PATHS), help="default: both")
-    p.add_argument("--alphas", type=float, nargs="+", default=list(DEFAULT_ALPHAS))
-    p.add_argument("--episodes", type=int, default=24)
-    p.add_argument("--seed", type=int, default=HOMOTOPY_SEED)
+def parser() -> ArgumentParser:
+    p = ArgumentParser(prog="python -m train.homotopy", description=__doc__.split("\n\n")[0])
+    ids = {"choices": tether_env.ENV_IDS, "metavar": "ID"}
+    p.add_argument("--env", action="append", required=True, help="env id (repeatable)", **ids)
+    p.add_argument(
+        "--compare", action="append", default=[], help="more env ids, e.g. the v1 id", **ids
+    )
+    p.add_argument(
+        "--path",
+        action="append",
+        choices=sorted(PATHS),
+        help=f"baseline path, repeatable (None: {' and '.join(sorted(PATHS, reverse=True))})",
+    )
+    p.add_argument(
+        "--alphas",
+        type=finite_float,
+        nargs="+",
+        default=list(DEFAULT_ALPHAS),
+        help="scales of the baseline action along the path (0: the sine law)",
+    )
+    p.add_argument("--episodes", type=positive_int, default=24, help="scenarios per alpha, >= 1")
+    p.add_argument(
+        "--seed",
+        type=nonnegative_int,
+        default=HOMOTOPY_SEED,
+        help="first seed (episode i uses seed+i), outside the training and evaluation ranges",
+    )
     return p
 
 

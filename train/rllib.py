@@ -38,10 +38,26 @@ import numpy as np
 
 import tether_env
 from tether_env import DEFAULT_ENV_ID
+from tether_env.cli import (
+    ArgumentParser,
+    nonnegative_int,
+    positive_float,
+    positive_int,
+    refusals,
+    writable_dir,
+)
 from tether_env.evaluation import HELD_OUT_SEED
 
-from .rundir import append_command, default_run_dir, git_revision, library_versions, merge_run_json
-from .seeds import check_train_seed, sub_env_seeds
+from .cli import train_seed
+from .rundir import (
+    RUN_DIR_PATTERN,
+    append_command,
+    default_run_dir,
+    git_revision,
+    library_versions,
+    merge_run_json,
+)
+from .seeds import TRAIN_SEED_LIMIT, check_train_seed, sub_env_seeds
 
 RLLIB_ENV = "tether_env_rllib"
 CHECKPOINT, CHECKPOINTS = "checkpoint", "checkpoints"
@@ -271,11 +287,7 @@ def report(
 
 
 def parser() -> argparse.ArgumentParser:
-    p = argparse.ArgumentParser(
-        prog="python -m train.rllib",
-        description=__doc__.split("\n\n")[0],
-        formatter_class=argparse.ArgumentDefaultsHelpFormatter,
-    )
+    p = ArgumentParser(prog="python -m train.rllib", description=__doc__.split("\n\n")[0])
     p.add_argument(
         "--env",
         default=None,
@@ -285,41 +297,58 @@ def parser() -> argparse.ArgumentParser:
         "the checkpoint's env with --evaluate)",
     )
     p.add_argument(
-        "--timesteps", type=int, default=200_000, help="env steps to train (more, with --resume)"
+        "--timesteps",
+        type=positive_int,
+        default=200_000,
+        help="env steps to train, >= 1 (more, with --resume)",
     )
     p.add_argument(
-        "--seed", type=int, default=0, help="training seed (sub-env seeds spawned from it)"
+        "--seed",
+        type=train_seed,
+        default=0,
+        help=f"training seed in [0, {TRAIN_SEED_LIMIT - 1}] (sub-env seeds spawned from it)",
     )
     p.add_argument(
-        "--num-envs", type=int, default=16, help="formations per env runner (native vector env)"
+        "--num-envs",
+        type=positive_int,
+        default=16,
+        help="formations per env runner (native vector env)",
     )
     p.add_argument(
         "--num-env-runners",
-        type=int,
+        type=nonnegative_int,
         default=0,
         help="remote env runners (0: sample in the driver, best on 2 cores)",
     )
-    p.add_argument("--lr", type=float, default=3e-4, help="learning rate")
-    p.add_argument("--gamma", type=float, default=0.995, help="discount factor")
-    p.add_argument("--train-batch-size", type=int, default=8192, help="env steps per iteration")
-    p.add_argument("--minibatch-size", type=int, default=1024, help="SGD minibatch size")
-    p.add_argument("--num-epochs", type=int, default=10, help="SGD epochs per iteration")
-    p.add_argument("--vf-clip", type=float, default=1e4, help="value-function loss clip")
-    p.add_argument("--hidden", type=int, nargs="+", default=[64, 64], help="MLP hidden sizes")
+    p.add_argument("--lr", type=positive_float, default=3e-4, help="learning rate")
+    p.add_argument("--gamma", type=discount, default=0.995, help="discount factor, in (0, 1]")
+    p.add_argument(
+        "--train-batch-size", type=positive_int, default=8192, help="env steps per iteration"
+    )
+    p.add_argument("--minibatch-size", type=positive_int, default=1024, help="SGD minibatch size")
+    p.add_argument("--num-epochs", type=positive_int, default=10, help="SGD epochs per iteration")
+    p.add_argument("--vf-clip", type=positive_float, default=1e4, help="value-function loss clip")
+    p.add_argument(
+        "--hidden", type=positive_int, nargs="+", default=[64, 64], help="MLP hidden sizes"
+    )
     p.add_argument(
         "--checkpoint-every",
-        type=int,
+        type=nonnegative_int,
         default=0,
         help="iterations between checkpoints (0: only the final one)",
     )
     p.add_argument(
-        "--episodes", type=int, default=200, help="held-out evaluation episodes (0: no report)"
+        "--episodes",
+        type=nonnegative_int,
+        default=200,
+        help="held-out evaluation episodes (0: no report)",
     )
     p.add_argument(
         "--out",
+        type=writable_dir,
         default=None,
         metavar="RUN_DIR",
-        help="run directory (None: runs/rllib/ENV_sSEED_TIMESTAMP)",
+        help=f"run directory (None: {RUN_DIR_PATTERN.replace('ALGO', 'rllib')})",
     )
     p.add_argument(
         "--resume",
@@ -333,12 +362,58 @@ def parser() -> argparse.ArgumentParser:
         metavar="CHECKPOINT",
         help="only evaluate CHECKPOINT (a run's checkpoint/ dir) on the held-out seeds",
     )
-    p.add_argument("--num-cpus", type=int, default=None, help="CPUs of the local Ray (None: all)")
+    p.add_argument(
+        "--num-cpus", type=positive_int, default=None, help="CPUs of the local Ray (None: all)"
+    )
     p.add_argument(
         "--address", default=None, help="Ray cluster address (default RAY_ADDRESS, else local)"
     )
-    p.add_argument("-v", "--verbose", type=int, default=1, help="verbosity (0 = quiet)")
+    p.add_argument("-v", "--verbose", type=nonnegative_int, default=1, help="verbosity (0: quiet)")
     return p
+
+
+def discount(text: str) -> float:
+    """``type=`` of ``--gamma``: a number in (0, 1]."""
+    value = positive_float(text)
+    if value > 1.0:
+        raise argparse.ArgumentTypeError(f"must lie in (0, 1], got {text!r}")
+    return value
+
+
+def check_args(args: argparse.Namespace) -> None:
+    """Refuse what the run could not use, before Ray starts: a ``--resume`` of a directory that
+    is no train.rllib run or whose env is not ``--env``, a fresh ``--out`` that holds a
+    checkpoint, an ``--evaluate`` path that is no checkpoint (or whose env is unknown)."""
+    if args.evaluate:
+        if not Path(args.evaluate).is_dir():
+            raise FileNotFoundError(f"--evaluate {args.evaluate}: no checkpoint directory there")
+        if args.env is None:
+            checkpoint_env_id(args.evaluate)
+        return
+    if args.resume:
+        run_dir = Path(args.resume)
+        config = run_dir / "config.json"
+        if not config.is_file():
+            also = " (a python -m train run: resume it with python -m train)"
+            train_run = (run_dir / "config.yml").is_file()
+            raise FileNotFoundError(
+                f"--resume {run_dir}: not a train.rllib run directory (no config.json)"
+                + (also if train_run else "")
+            )
+        try:
+            saved = json.loads(config.read_text())["options"]
+        except (ValueError, KeyError, TypeError) as exc:
+            raise ValueError(f"{config}: not a train.rllib config ({exc!r})") from None
+        if args.env is not None and args.env != saved.get("env"):
+            raise ValueError(
+                f"--resume {run_dir} is a run on {saved.get('env')}; --env {args.env} is not "
+                "(leave it out)"
+            )
+        if not (run_dir / CHECKPOINT).is_dir():
+            raise FileNotFoundError(f"--resume {run_dir}: no {CHECKPOINT}/ to resume from")
+        return
+    if args.out is not None and (Path(args.out) / CHECKPOINT).exists():
+        raise FileExistsError(f"{args.out} already holds a checkpoint; use --resume {args.out}")
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -347,8 +422,11 @@ def main(argv: list[str] | None = None) -> int:
     from .sweep import init_ray, set_threads
 
     argv = sys.argv[1:] if argv is None else list(argv)
-    args = parser().parse_args(argv)
+    p = parser()
+    args = p.parse_args(argv)
     args.argv = argv
+    with refusals(p):  # before Ray starts
+        check_args(args)
     set_threads(1)
     if args.evaluate:
         env_id = args.env or checkpoint_env_id(args.evaluate)

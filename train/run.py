@@ -24,8 +24,8 @@ from . import bc
 from .callbacks import callbacks, save_stats
 from .config import SCHEDULE_KEYS, algo_class, schedule, split
 from .envs import freeze_obs_stats, make_train_env
-from .rundir import MODEL_FILE, append_command, update_metadata
 from .runconfig import DEFAULTS, RunConfig, RunSpec, resolve, resolve_run  # noqa: F401 - API
+from .rundir import MODEL_FILE, append_command, update_metadata
 from .seeds import sub_env_seeds
 
 

@@ -56,12 +56,14 @@ from stable_baselines3.common.callbacks import BaseCallback, CallbackList, EvalC
 
 import tether_env
 from tether_env import DEFAULT_ENV_ID
+from tether_env.cli import ArgumentParser, refusals
 
 from .callbacks import EvalHistory, save_stats
 from .config import ALGOS, load_hyperparams, to_yaml
 from .run import RunSpec, train
 from .rundir import MODEL_FILE, stats_for
 from .seeds import check_train_seed
+from .sweep_preflight import check_sweep_args
 from .tables import markdown_table
 
 SWEEPS_DIR = Path(__file__).parent / "sweeps"
@@ -656,11 +658,7 @@ def run_sweep(
 
 
 def parser() -> argparse.ArgumentParser:
-    p = argparse.ArgumentParser(
-        prog="python -m train.sweep",
-        description=__doc__.split("\n\n")[0],
-        formatter_class=argparse.ArgumentDefaultsHelpFormatter,
-    )
+    p = ArgumentParser(prog="python -m train.sweep", description=__doc__.split("\n\n")[0])
     p.add_argument(
         "sweep", nargs="?", help="sweep name (train/sweeps/NAME.yml) or path to a sweep file"
     )
@@ -686,6 +684,8 @@ def parser() -> argparse.ArgumentParser:
 def main(argv: list[str] | None = None) -> int:
     p = parser()
     args = p.parse_args(argv)
+    with refusals(p):  # one line, before Ray starts (train/sweep_preflight.py)
+        check_sweep_args(args)
     if args.resume:
         run_sweep(None, args.resume, args.address, args.num_cpus, True, args.verbose)
         return 0

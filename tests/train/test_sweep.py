@@ -115,10 +115,11 @@ def test_sweep_two_trials_then_resume_keeps_them(tmp_path):
     check_results_table(sweep_dir)
 
 
-def test_sweep_refuses_to_overwrite(tmp_path):
+def test_sweep_refuses_to_overwrite(tmp_path, capsys):
     (tmp_path / "sweep.yml").write_text("name: earlier\n")
-    with pytest.raises(FileExistsError, match="--resume"):
+    with pytest.raises(SystemExit):
         main(["ppo_deploy", "--out", str(tmp_path), "-v", "0"])
+    assert f"use --resume {tmp_path}" in capsys.readouterr().err
 
 
 def test_sweep_rank_orders_by_success_then_return():

@@ -2,12 +2,12 @@
 
 from __future__ import annotations
 
-import argparse
 import json
 import sys
 from collections.abc import Sequence
 from pathlib import Path
 
+from ..cli import ArgumentParser, writable_dir
 from .claims import claims, claims_markdown
 from .plots import (
     plot_eccentricity,
@@ -78,10 +78,11 @@ def run_all(out: Path, cfg: StudyConfig) -> list[dict]:
 
 def main(argv: Sequence[str] | None = None) -> int:
     """Command line: ``python -m tether_env.paper --out DIR [--quick]``."""
-    parser = argparse.ArgumentParser(
-        description="Reproduce the paper's studies and check its claims."
+    parser = ArgumentParser(
+        prog="python -m tether_env.paper",
+        description="Reproduce the paper's studies and check its claims.",
     )
-    parser.add_argument("--out", type=Path, required=True, help="output directory")
+    parser.add_argument("--out", type=writable_dir, required=True, help="output directory")
     parser.add_argument(
         "--quick",
         action="store_true",
