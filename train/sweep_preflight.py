@@ -34,7 +34,10 @@ def check_sweep_args(args: argparse.Namespace) -> None:
     if args.out is not None:
         if (Path(args.out) / SWEEP_FILE).exists():
             raise FileExistsError(f"{args.out} already holds a sweep; use --resume {args.out}")
-        check_writable(args.out)
+        try:
+            check_writable(args.out)
+        except OSError as exc:
+            raise type(exc)(f"--out: {exc}") from None
     if args.sweep:
         check_sweep_file(args.sweep, args.env, args.timesteps)
 
