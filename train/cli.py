@@ -148,6 +148,8 @@ def main(argv: list[str] | None = None) -> int:
         report=not args.no_report,
         verbose=args.verbose,
     )
+    if args.resume and args.config:
+        p.error("--config with --resume: a resumed run trains with its own config.yml")
     with refusals(p):  # every check of the input; the work below is outside
         run = resolve_run(spec, args.resume, argv)
     run_dir = execute(run)  # the report prints its own table

@@ -272,13 +272,16 @@ def _resolve_resume(spec: RunSpec, run_dir: Path, argv, options: dict) -> RunCon
     ):
         if given is not None and given != saved:
             raise ValueError(f"{where} is a run of {run}; {flag} {given} is not (leave it out)")
-    for flag, given, what in (
-        ("--timesteps", spec.timesteps, f"the budget of its config.yml ({hp['n_timesteps']})"),
-        ("--n-envs", spec.n_envs, f"the n_envs of its config.yml ({hp['n_envs']})"),
-        ("--config", spec.config_file, "its config.yml"),
-    ):
-        if given is not None:
-            raise ValueError(f"{flag} with --resume: a resumed run trains to {what}")
+    if spec.timesteps is not None:
+        raise ValueError(
+            f"--timesteps with --resume: a resumed run trains to the budget of its config.yml "
+            f"({hp['n_timesteps']} steps)"
+        )
+    if spec.n_envs is not None and spec.n_envs != hp["n_envs"]:
+        raise ValueError(
+            f"--n-envs {spec.n_envs} with {where}: a resumed run keeps the n_envs of its "
+            f"config.yml ({hp['n_envs']})"
+        )
     if spec.out is not None and Path(spec.out).resolve() != run_dir.resolve():
         raise ValueError(f"--out {spec.out} with {where}: a resumed run stays in its directory")
     source = str(run_dir / "config.yml")
