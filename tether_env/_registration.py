@@ -39,6 +39,15 @@ ENV_IDS = tuple(ENV_KWARGS)
 DEFAULT_ENV_ID = "tether_env/Deploy-v2"
 
 
+# Gymnasium's passive env checker is off for these ids. Its defect (Gymnasium 1.4.0,
+# docs/upstream_gymnasium_checker.md): when the first reset of a gym.make env raises, say for a
+# reset option refused by name, the checker keeps no data and the first step after a valid reset
+# dies with "TypeError: cannot unpack non-iterable NoneType object". Nothing is lost by turning it
+# off: the suite runs Gymnasium's full check_env on every id (tests/envs/test_conformance.py),
+# which checks all the passive checker does. gym.make(id, disable_env_checker=False) turns it on.
+DISABLE_ENV_CHECKER = True
+
+
 def register_envs() -> None:
     """Register every env id (idempotent)."""
     for env_id, kwargs in ENV_KWARGS.items():
@@ -49,5 +58,5 @@ def register_envs() -> None:
             entry_point="tether_env.envs.formation_env:TetherFormationEnv",
             vector_entry_point="tether_env.envs.vector_env:TetherFormationVectorEnv",
             kwargs=dict(kwargs),
-            disable_env_checker=False,
+            disable_env_checker=DISABLE_ENV_CHECKER,
         )
