@@ -308,7 +308,7 @@ def plot_curves(runs: list[dict], path: Path) -> None:
     fig.savefig(path, dpi=110)
 
 
-def main(argv: list[str] | None = None) -> int:
+def parser() -> ArgumentParser:
     p = ArgumentParser(prog="python -m train.aggregate", description=__doc__.split("\n\n")[0])
     p.add_argument("runs", nargs="+", help="run directories (one env)")
     p.add_argument("--out", type=writable_dir, required=True, help="output directory")
@@ -321,6 +321,11 @@ def main(argv: list[str] | None = None) -> int:
         help="exact McNemar test of policies A and B per run (a report row, sine, smooth, "
         "damper, final or best)",
     )
+    return p
+
+
+def main(argv: list[str] | None = None) -> int:
+    p = parser()
     args = p.parse_args(argv)
     with refusals(p):  # every run is read and checked before anything is written
         summary, runs = summarize_runs(args.runs, args.model, args.paired)

@@ -25,6 +25,7 @@ from .evaluate import run_episodes
 
 PATHS = {"smooth": SmoothShapingPolicy, "damper": ShapingDamperPolicy}
 DEFAULT_ALPHAS = (0.0, 0.2, 0.4, 0.6, 0.8, 0.9, 1.0)
+DEFAULT_PATHS = ("smooth", "damper")  # the paths of a run without --path, in table order
 HOMOTOPY_SEED = 4_000_000  # outside the training, EvalCallback, held-out and test seed ranges
 
 
@@ -136,7 +137,7 @@ def parser() -> ArgumentParser:
         "--path",
         action="append",
         choices=sorted(PATHS),
-        help=f"baseline path, repeatable (None: {' and '.join(sorted(PATHS, reverse=True))})",
+        help=f"baseline path, repeatable (None: {' and '.join(DEFAULT_PATHS)})",
     )
     p.add_argument(
         "--alphas",
@@ -161,7 +162,7 @@ def main(argv: list[str] | None = None) -> int:
     for env_id in [*args.env, *args.compare]:
         rows = {
             name: path_returns(env_id, name, args.alphas, args.episodes, args.seed)
-            for name in (args.path or sorted(PATHS, reverse=True))
+            for name in (args.path or DEFAULT_PATHS)
         }
         print(table(env_id, rows), "\n", flush=True)
     return 0

@@ -76,8 +76,8 @@ def run_all(out: Path, cfg: StudyConfig) -> list[dict]:
     return rows
 
 
-def main(argv: Sequence[str] | None = None) -> int:
-    """Command line: ``python -m tether_env.paper --out DIR [--quick]``."""
+def parser() -> ArgumentParser:
+    """The command line's options."""
     parser = ArgumentParser(
         prog="python -m tether_env.paper",
         description="Reproduce the paper's studies and check its claims.",
@@ -88,7 +88,12 @@ def main(argv: Sequence[str] | None = None) -> int:
         action="store_true",
         help="short runs, for CI (52 s of CPU time on one core, measured 2026-12-18)",
     )
-    args = parser.parse_args(argv)
+    return parser
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Command line: ``python -m tether_env.paper --out DIR [--quick]``."""
+    args = parser().parse_args(argv)
     cfg = QUICK_CONFIG if args.quick else DEFAULT_CONFIG
     rows = run_all(args.out, cfg)
     counts = {v: sum(r["verdict"] == v for r in rows) for v in VERDICTS}
