@@ -53,9 +53,7 @@ def test_every_cli_prints_its_defaults_from_the_code(prog, monkeypatch):
 
 
 @pytest.mark.parametrize("prog", PARSERS)
-def test_the_env_ids_a_help_names_are_registered_and_its_default_is_the_default(
-    prog, monkeypatch
-):
+def test_the_env_ids_a_help_names_are_registered_and_its_default_is_the_default(prog, monkeypatch):
     text = rendered(prog, monkeypatch)
     assert set(re.findall(r"tether_env/\w+-v\d+", text)) <= set(tether_env.ENV_IDS)
     for named in re.findall(r"\((?:None|default): (tether_env/\w+-v\d+)", text):
@@ -65,8 +63,8 @@ def test_the_env_ids_a_help_names_are_registered_and_its_default_is_the_default(
 def test_the_train_help_describes_the_main_job_the_code_runs(monkeypatch):
     from train.callbacks import ProgressLines
     from train.config import DEFAULT_ALGO
-    from train.rundir import RUN_DIR_PATTERN, default_run_dir
     from train.runconfig import RunSpec, resolve
+    from train.rundir import RUN_DIR_PATTERN, default_run_dir
     from train.seeds import TRAIN_SEED_LIMIT
 
     text = " ".join(rendered("python -m train", monkeypatch).split())

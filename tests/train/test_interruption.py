@@ -21,8 +21,8 @@ import pytest
 import yaml
 
 from train.cli import main
-from train.rundir import checkpoint_problem, latest_checkpoint
 from train.runconfig import RunSpec, resolve_run
+from train.rundir import checkpoint_problem, latest_checkpoint
 
 ROOT = Path(__file__).resolve().parents[2]
 SAVE_FREQ = 256  # env steps between checkpoints (and evaluations): one PPO rollout
@@ -124,8 +124,9 @@ def test_a_killed_run_resumes_to_the_uninterrupted_one(tmp_path, capsys):
     for key in ("results", "ep_lengths", "successes"):
         np.testing.assert_array_equal(got[key][before], ref[key][before])  # bit for bit
     # VecNormalize went on from the checkpoint's statistics: the same number of updates
-    final, ref_final = vecnormalize(run_dir / "vecnormalize.pkl"), vecnormalize(
-        reference / "vecnormalize.pkl"
+    final, ref_final = (
+        vecnormalize(run_dir / "vecnormalize.pkl"),
+        vecnormalize(reference / "vecnormalize.pkl"),
     )
     assert final.obs_rms.count == ref_final.obs_rms.count
     assert final.ret_rms.count == ref_final.ret_rms.count

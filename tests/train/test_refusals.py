@@ -115,9 +115,7 @@ def yaml_cases() -> st.SearchStrategy[Case]:
 def foreign_keys(algo: str) -> list[str]:
     """Constructor keys of the other SB3 classes that ``algo``'s class does not take."""
     mine = constructor_args(algo_class(algo))
-    others = set().union(
-        *(constructor_args(algo_class(a)) for a in ALGO_CLASS_NAMES if a != algo)
-    )
+    others = set().union(*(constructor_args(algo_class(a)) for a in ALGO_CLASS_NAMES if a != algo))
     return sorted(others - mine - set(RUN_KEYS) - {"self"})
 
 
