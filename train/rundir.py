@@ -150,8 +150,8 @@ def checkpoint_problem(model: Path, stats: Path | None) -> str | None:
     try:
         with zipfile.ZipFile(model) as archive:
             missing = [m for m in MODEL_MEMBERS if m not in archive.namelist()]
-            if missing:
-                return f"the archive has no {missing}"
+            if missing:  # a truncated archive may open as the torch archive nested in it
+                return f"not an SB3 model archive (no {missing}: truncated or overwritten?)"
             broken = archive.testzip()
             if broken is not None:
                 return f"{broken} in the archive fails its CRC check"

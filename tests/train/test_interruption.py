@@ -42,6 +42,9 @@ TINY = {
 }
 SEED = 3
 KILL_AFTER = 3 * SAVE_FREQ  # SIGKILL once this checkpoint is complete on disk
+# measured on this tiny run: 0.04-0.7 % after the resume (docs/troubleshooting.md); the bound
+# leaves room for another machine's float rounding, which changes the sample after a resume
+MAX_RELATIVE_RETURN_DIFFERENCE = 0.02
 TIMEOUT_S = 1200  # the cores may be loaded: a generous bound on the killed run's start
 
 
@@ -123,12 +126,13 @@ def test_a_killed_run_resumes_to_the_uninterrupted_one(tmp_path, capsys):
     before = got["timesteps"] <= resumed_at
     for key in ("results", "ep_lengths", "successes"):
         np.testing.assert_array_equal(got[key][before], ref[key][before])  # bit for bit
-    # VecNormalize went on from the checkpoint's statistics: the same number of updates
+    # VecNormalize went on from the checkpoint's statistics: the same updates, plus the
+    # observations of the resumed attempt's first reset (n_envs of them)
     final, ref_final = (
         vecnormalize(run_dir / "vecnormalize.pkl"),
         vecnormalize(reference / "vecnormalize.pkl"),
     )
-    assert final.obs_rms.count == ref_final.obs_rms.count
+    assert final.obs_rms.count == ref_final.obs_rms.count + n
     assert final.ret_rms.count == ref_final.ret_rms.count
 
     # after the resume the run is another sample (a fresh block of seed children): measured,
@@ -145,7 +149,8 @@ def test_a_killed_run_resumes_to_the_uninterrupted_one(tmp_path, capsys):
         ),
     }
     print("interruption:", json.dumps(difference))
-    assert np.all(np.abs(got_returns - ref_returns)[after] > 0)
+    relative = np.abs(got_returns - ref_returns)[after] / np.abs(ref_returns[after])
+    assert np.all(relative > 0) and np.all(relative < MAX_RELATIVE_RETURN_DIFFERENCE), relative
 
 
 def fake_run(root: Path, steps: list[int]) -> Path:
