@@ -4,12 +4,15 @@ Layout of a ``python -m train`` run (``RUN_DIR``; ``train.rllib`` documents its 
 
     config.yml            resolved hyperparameters (+ env id, algo, seed, timesteps)
     command.txt           every command line that wrote to this run (train, then resumes)
-    run.json              seed, git revision, library versions, seed ranges, wall time
+    run.json              seed, git revision, library versions, seed ranges, wall time, and
+                          ``attempts``: where each attempt started, the checkpoints it refused,
+                          its block of seed children
     model.zip             final model            vecnormalize.pkl / .json  its obs statistics
     best_model.zip        EvalCallback's best    evaluations.npz           EvalCallback results
     checkpoints/          periodic model + VecNormalize checkpoints of SB3's CheckpointCallback
                           (model_N_steps.zip, model_vecnormalize_N_steps.pkl; ``--resume``
-                          starts from the latest one, or from model.zip, and trains to the budget)
+                          starts from the latest usable one, refusing a damaged one by name
+                          (:func:`checkpoint_problem`), and trains to the budget)
     tb/                   TensorBoard logs
     report/               held-out evaluation vs the baselines (results.md, results.json, *.png)
 """
