@@ -16,6 +16,7 @@ before it is used). :mod:`train.run` then builds the env, model and callbacks fr
 from __future__ import annotations
 
 import copy
+import inspect
 import json
 from collections.abc import Mapping
 from dataclasses import dataclass
@@ -65,7 +66,6 @@ COUNT_KEYS = (
     "save_freq",
     "report_episodes",
 )
-TRUNCATED_STARTS_KEYS = ("share", "steps")  # train.envs.TruncatedStarts's arguments
 
 
 @dataclass
@@ -211,6 +211,7 @@ def _check_entries(env_id: str, hp: dict, source: str) -> None:
 
     from .bc import BCConfig
     from .callbacks import TaskCurriculum
+    from .envs import TruncatedStarts
 
     def build(key: str, factory) -> None:
         value = hp.get(key)
@@ -224,8 +225,8 @@ def _check_entries(env_id: str, hp: dict, source: str) -> None:
             raise ConfigError(f"{source}: {key}: {exc}") from None
 
     def truncated_starts(value: dict) -> None:
-        if sorted(value) != sorted(TRUNCATED_STARTS_KEYS):
-            raise ValueError(f"needs exactly the keys {list(TRUNCATED_STARTS_KEYS)}")
+        # TruncatedStarts needs its vector env to be built: its keyword arguments are checked
+        inspect.signature(TruncatedStarts).bind(None, **value)
 
     build("env_kwargs", lambda value: make_task({**ENV_KWARGS[env_id], **value}))
     build("bc_warmstart", lambda value: BCConfig(**value))
