@@ -19,13 +19,13 @@ agent (``final``, ``best``).
 
 from __future__ import annotations
 
-import argparse
 import json
 import os
 from pathlib import Path
 
 import numpy as np
 
+from tether_env.cli import ArgumentParser, refusals, writable_dir
 from tether_env.figures import agg_figure
 
 from .evaluate import LABELS
@@ -49,7 +49,11 @@ def load_run(run_dir: str | Path, model: str = "final") -> dict:
     report = run_dir / "report" / "results.json"
     if not report.is_file():
         raise FileNotFoundError(f"{report} is missing (train without --no-report)")
-    result = json.loads(report.read_text())
+    try:
+        result = json.loads(report.read_text())
+        result["env_id"], result["summaries"].items()
+    except (ValueError, KeyError, TypeError, AttributeError) as exc:
+        raise ValueError(f"{report}: not a held-out report of train.evaluate ({exc!r})") from None
     baselines = set(LABELS.values())
     tag = "(final model)" if model == "final" else "(EvalCallback best)"
     agent = [k for k in result["summaries"] if k not in baselines and k.endswith(tag)]
@@ -160,12 +164,20 @@ def aggregate(
 ) -> dict:
     """Write the seed summary and the learning-curve plot; returns the summary. ``paired``:
     two policies compared per run with :func:`paired_comparison`."""
+    summary, runs = summarize_runs(run_dirs, model, paired)
+    write_summary(out, summary, runs, run_dirs)
+    return summary
+
+
+def summarize_runs(
+    run_dirs: list[str | Path], model: str = "final", paired: tuple[str, str] | None = None
+) -> tuple[dict, list[dict]]:
+    """(the seed summary, the loaded runs); every input is checked here, before anything is
+    written (a run without its report, runs of two envs, a ``paired`` name that is no row)."""
     runs = [load_run(r, model) for r in run_dirs]
     envs = {r["env_id"] for r in runs}
     if len(envs) != 1:
         raise ValueError(f"runs of one env expected, got {sorted(envs)}")
-    out = Path(out)
-    out.mkdir(parents=True, exist_ok=True)
     for r, path in zip(runs, portable_paths(run_dirs), strict=True):
         r["run"] = path
     per_seed = {m: np.array([r["agent"][m] for r in runs]) for m in METRICS}
@@ -184,11 +196,20 @@ def aggregate(
         summary["paired"] = [
             {"run": r["run"], **paired_comparison(r["per_episode"], *paired)} for r in runs
         ]
+    return summary, runs
+
+
+def write_summary(
+    out: str | Path, summary: dict, runs: list[dict], run_dirs: list[str | Path]
+) -> None:
+    """``OUT/summary.json``, ``OUT/summary.md``, ``OUT/seed_table.md`` and
+    ``OUT/learning_curve.png``."""
+    out = Path(out)
+    out.mkdir(parents=True, exist_ok=True)
     (out / "summary.json").write_text(json.dumps(summary, indent=1))
     (out / "summary.md").write_text(markdown(summary))
     (out / "seed_table.md").write_text(seed_table(run_dirs))
     plot_curves(runs, out / "learning_curve.png")
-    return summary
 
 
 TAXONOMY_CLASSES = ("slack_early", "slack_late", "termination", "length")
@@ -361,13 +382,11 @@ def plot_curves(runs: list[dict], path: Path) -> None:
     fig.savefig(path, dpi=110)
 
 
-def main(argv: list[str] | None = None) -> int:
-    p = argparse.ArgumentParser(
-        prog="python -m train.aggregate", description=__doc__.split("\n\n")[0]
-    )
+def parser() -> ArgumentParser:
+    p = ArgumentParser(prog="python -m train.aggregate", description=__doc__.split("\n\n")[0])
     p.add_argument("runs", nargs="+", help="run directories (one env)")
-    p.add_argument("--out", required=True, help="output directory")
-    p.add_argument("--model", choices=("final", "best"), default="final", help="which model")
+    p.add_argument("--out", type=writable_dir, required=True, help="output directory")
+    p.add_argument("--model", choices=tuple(AGENT_TAGS), default="final", help="which model")
     p.add_argument(
         "--paired",
         nargs=2,
@@ -376,11 +395,15 @@ def main(argv: list[str] | None = None) -> int:
         help="exact McNemar test of policies A and B per run (a report row, sine, smooth, "
         "damper, final or best)",
     )
+    return p
+
+
+def main(argv: list[str] | None = None) -> int:
+    p = parser()
     args = p.parse_args(argv)
-    try:
-        summary = aggregate(args.runs, args.out, args.model, args.paired)
-    except ValueError as exc:
-        p.error(str(exc))
+    with refusals(p):  # every run is read and checked before anything is written
+        summary, runs = summarize_runs(args.runs, args.model, args.paired)
+    write_summary(args.out, summary, runs, args.runs)
     print(markdown(summary))
     return 0
 

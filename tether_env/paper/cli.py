@@ -2,12 +2,12 @@
 
 from __future__ import annotations
 
-import argparse
 import json
 import sys
 from collections.abc import Sequence
 from pathlib import Path
 
+from ..cli import ArgumentParser, writable_dir
 from .claims import claims, claims_markdown
 from .plots import (
     plot_eccentricity,
@@ -76,18 +76,24 @@ def run_all(out: Path, cfg: StudyConfig) -> list[dict]:
     return rows
 
 
-def main(argv: Sequence[str] | None = None) -> int:
-    """Command line: ``python -m tether_env.paper --out DIR [--quick]``."""
-    parser = argparse.ArgumentParser(
-        description="Reproduce the paper's studies and check its claims."
+def parser() -> ArgumentParser:
+    """The command line's options."""
+    parser = ArgumentParser(
+        prog="python -m tether_env.paper",
+        description="Reproduce the paper's studies and check its claims.",
     )
-    parser.add_argument("--out", type=Path, required=True, help="output directory")
+    parser.add_argument("--out", type=writable_dir, required=True, help="output directory")
     parser.add_argument(
         "--quick",
         action="store_true",
         help="short runs, for CI (52 s of CPU time on one core, measured 2026-12-18)",
     )
-    args = parser.parse_args(argv)
+    return parser
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Command line: ``python -m tether_env.paper --out DIR [--quick]``."""
+    args = parser().parse_args(argv)
     cfg = QUICK_CONFIG if args.quick else DEFAULT_CONFIG
     rows = run_all(args.out, cfg)
     counts = {v: sum(r["verdict"] == v for r in rows) for v in VERDICTS}

@@ -5,17 +5,16 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
+from tether_env.cli import ArgumentParser, refusals
+
+from ..sweep_preflight import check_sweep_args
 from . import __doc__ as PACKAGE_DOC
 from .grid import load_sweep
 from .search import run_sweep
 
 
 def parser() -> argparse.ArgumentParser:
-    p = argparse.ArgumentParser(
-        prog="python -m train.sweep",
-        description=PACKAGE_DOC.split("\n\n")[0],
-        formatter_class=argparse.ArgumentDefaultsHelpFormatter,
-    )
+    p = ArgumentParser(prog="python -m train.sweep", description=PACKAGE_DOC.split("\n\n")[0])
     p.add_argument(
         "sweep", nargs="?", help="sweep name (train/sweeps/NAME.yml) or path to a sweep file"
     )
@@ -41,6 +40,8 @@ def parser() -> argparse.ArgumentParser:
 def main(argv: list[str] | None = None) -> int:
     p = parser()
     args = p.parse_args(argv)
+    with refusals(p):  # one line, before Ray starts (train/sweep_preflight.py)
+        check_sweep_args(args)
     if args.resume:
         run_sweep(None, args.resume, args.address, args.num_cpus, True, args.verbose)
         return 0
