@@ -14,7 +14,16 @@ import numpy as np
 import pytest
 
 README = Path(__file__).resolve().parents[1] / "README.md"
-PAGES = [README, *sorted((README.parent / "docs").glob("*.md"))]
+# docs/upstream_*.md hold reproductions of other projects' defects, which fail by design (their
+# own tests run them: tests/envs/test_checker_defect.py)
+PAGES = [
+    README,
+    *(
+        p
+        for p in sorted((README.parent / "docs").glob("*.md"))
+        if not p.name.startswith("upstream_")
+    ),
+]
 BLOCKS = [
     (f"{page.name} block {k}", block)
     for page in PAGES
