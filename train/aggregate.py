@@ -5,8 +5,9 @@
 Reads each run's held-out report (``report/results.json``, written by ``python -m train``) and its
 EvalCallback history (``evaluations.npz``); writes ``OUT/summary.md`` / ``summary.json`` (every
 seed's result, mean +- std; from ``MIN_RUNS_FOR_IQM`` runs up the interquartile mean with
-stratified-bootstrap 95 % CIs from rliable, below that mean, min and max: with fewer runs the
-IQM trims nothing and the bootstrap CI is [min, max]) and ``OUT/learning_curve.png`` (EvalCallback
+stratified-bootstrap 95 % CIs from rliable, below that mean, min and max, by the project's rule:
+see ``MIN_RUNS_FOR_IQM``; the run directories relative to the repository, see
+:func:`portable_paths`) and ``OUT/learning_curve.png`` (EvalCallback
 success over runs against env steps, and against wall-clock where every run's
 ``evaluations.npz`` holds it, drawn with rliable's ``plot_sample_efficiency_curve``: IQM and
 95 % CI from ``MIN_RUNS_FOR_IQM`` runs up, else mean and [min, max]; the held-out success of the
@@ -18,12 +19,13 @@ agent (``final``, ``best``).
 
 from __future__ import annotations
 
-import argparse
 import json
+import os
 from pathlib import Path
 
 import numpy as np
 
+from tether_env.cli import ArgumentParser, refusals, writable_dir
 from tether_env.figures import agg_figure
 
 from .evaluate import LABELS
@@ -31,9 +33,13 @@ from .tables import markdown_table
 
 METRICS = ("success_rate", "return_mean", "slack_fraction_mean", "ripple_median")
 BOOTSTRAP_REPS = 5000
-# Below 5 runs the 25 % trim of the IQM removes no run (it equals the mean) and the stratified
-# bootstrap CI is [min, max], so fewer runs report mean, min and max instead
+# The project's rule: an IQM and its stratified-bootstrap CI only from 5 runs up; fewer runs
+# report mean, min and max. It is a rule, not an identity: rliable's IQM is scipy's trim_mean
+# with a 25 % cut, int(0.25 n) runs from each end, which removes none of 3 runs (the IQM is then
+# the mean and the bootstrap CI [min, max]) but one from each end of 4 (the IQM of
+# [0.1, 0.5, 0.6, 0.9] is 0.55, its mean 0.525).
 MIN_RUNS_FOR_IQM = 5
+REPO_ROOT = Path(__file__).resolve().parent.parent
 
 
 def load_run(run_dir: str | Path, model: str = "final") -> dict:
@@ -43,7 +49,11 @@ def load_run(run_dir: str | Path, model: str = "final") -> dict:
     report = run_dir / "report" / "results.json"
     if not report.is_file():
         raise FileNotFoundError(f"{report} is missing (train without --no-report)")
-    result = json.loads(report.read_text())
+    try:
+        result = json.loads(report.read_text())
+        result["env_id"], result["summaries"].items()
+    except (ValueError, KeyError, TypeError, AttributeError) as exc:
+        raise ValueError(f"{report}: not a held-out report of train.evaluate ({exc!r})") from None
     baselines = set(LABELS.values())
     tag = "(final model)" if model == "final" else "(EvalCallback best)"
     agent = [k for k in result["summaries"] if k not in baselines and k.endswith(tag)]
@@ -76,8 +86,8 @@ def success_statistics(scores: np.ndarray) -> dict:
         "mean": float(scores.mean()),
         "min": float(scores.min()),
         "max": float(scores.max()),
-        "why": f"{scores.size} runs < {MIN_RUNS_FOR_IQM}: the IQM would equal the mean and its "
-        "bootstrap CI would be [min, max]",
+        "why": f"{scores.size} runs < {MIN_RUNS_FOR_IQM}: an IQM and its bootstrap CI are "
+        f"reported from {MIN_RUNS_FOR_IQM} runs up",
     }
 
 
@@ -154,12 +164,22 @@ def aggregate(
 ) -> dict:
     """Write the seed summary and the learning-curve plot; returns the summary. ``paired``:
     two policies compared per run with :func:`paired_comparison`."""
+    summary, runs = summarize_runs(run_dirs, model, paired)
+    write_summary(out, summary, runs, run_dirs)
+    return summary
+
+
+def summarize_runs(
+    run_dirs: list[str | Path], model: str = "final", paired: tuple[str, str] | None = None
+) -> tuple[dict, list[dict]]:
+    """(the seed summary, the loaded runs); every input is checked here, before anything is
+    written (a run without its report, runs of two envs, a ``paired`` name that is no row)."""
     runs = [load_run(r, model) for r in run_dirs]
     envs = {r["env_id"] for r in runs}
     if len(envs) != 1:
         raise ValueError(f"runs of one env expected, got {sorted(envs)}")
-    out = Path(out)
-    out.mkdir(parents=True, exist_ok=True)
+    for r, path in zip(runs, portable_paths(run_dirs), strict=True):
+        r["run"] = path
     per_seed = {m: np.array([r["agent"][m] for r in runs]) for m in METRICS}
     summary = {
         "env_id": envs.pop(),
@@ -176,10 +196,82 @@ def aggregate(
         summary["paired"] = [
             {"run": r["run"], **paired_comparison(r["per_episode"], *paired)} for r in runs
         ]
+    return summary, runs
+
+
+def write_summary(
+    out: str | Path, summary: dict, runs: list[dict], run_dirs: list[str | Path]
+) -> None:
+    """``OUT/summary.json``, ``OUT/summary.md``, ``OUT/seed_table.md`` and
+    ``OUT/learning_curve.png``."""
+    out = Path(out)
+    out.mkdir(parents=True, exist_ok=True)
     (out / "summary.json").write_text(json.dumps(summary, indent=1))
     (out / "summary.md").write_text(markdown(summary))
+    (out / "seed_table.md").write_text(seed_table(run_dirs))
     plot_curves(runs, out / "learning_curve.png")
-    return summary
+
+
+TAXONOMY_CLASSES = ("slack_early", "slack_late", "termination", "length")
+SEED_TABLE_HEADER = (
+    "| training seed | success, final model [95 % CI] | EvalCallback best | failures: slack in "
+    "steps 0-19 / slack later / other end / final length | length failures (tether: signed "
+    "error m) | mean first action | train wall [min] |"
+)
+
+
+LISTED_ERRORS = 5  # more length failures on a tether than this are summarised
+
+
+def length_errors(errors: list[float]) -> str:
+    """A tether's signed final-length errors: listed, or as "N x, mean [min, max]" when many."""
+    if len(errors) <= LISTED_ERRORS:
+        return ", ".join(f"{e:+.1f}" for e in errors)
+    return f"{len(errors)} x, {np.mean(errors):+.1f} [{min(errors):+.1f}, {max(errors):+.1f}]"
+
+
+def seed_table(run_dirs: list[str | Path]) -> str:
+    """Per training seed, from its held-out report and ``run.json``: the final and best models'
+    success, the final model's failure taxonomy, its length failures' signed errors per tether,
+    its mean first action and the training wall time (``seed_table.md``)."""
+    rows = [SEED_TABLE_HEADER, "|" + "---|" * 7]
+    for run_dir in map(Path, run_dirs):
+        final, best = load_run(run_dir, "final"), load_run(run_dir, "best")
+        agent = final["agent"]
+        lo, hi = agent["success_ci95"]
+        counts = agent["failure_taxonomy"]["counts"]
+        name = next(k for k in final["per_episode"] if k.endswith("(final model)"))
+        errors: dict[int, list[float]] = {}
+        for episode in final["per_episode"][name]:
+            if episode.get("failure") == "length":
+                for j, off in enumerate(episode["length_out_of_tolerance"]):
+                    if off:
+                        errors.setdefault(j + 1, []).append(episode["length_error_m"][j])
+        lengths = "; ".join(
+            f"tether {j}: " + length_errors(errs) for j, errs in sorted(errors.items())
+        )
+        first = ", ".join(f"{a:+.3f}" for a in agent["mean_first_actions"][0])
+        run = json.loads((run_dir / "run.json").read_text())
+        rows.append(
+            f"| {run['seed']} | {100 * agent['success_rate']:.1f} % [{100 * lo:.1f}, "
+            f"{100 * hi:.1f}] | {100 * best['agent']['success_rate']:.1f} % | "
+            + " / ".join(str(counts[c]) for c in TAXONOMY_CLASSES)
+            + f" | {lengths or '-'} | ({first}) | {run['train_wall_s'] / 60:.1f} |"
+        )
+    return "\n".join(rows) + "\n"
+
+
+def portable_paths(run_dirs: list[str | Path]) -> list[str]:
+    """The run directories as a summary stores them: relative to the repository where they lie in
+    it, else relative to the common parent of those outside it (so a committed summary holds no
+    machine's absolute paths)."""
+    paths = [Path(r).resolve() for r in run_dirs]
+    outside = [p for p in paths if not p.is_relative_to(REPO_ROOT)]
+    parent = Path(os.path.commonpath([p.parent for p in outside])) if outside else REPO_ROOT
+    return [
+        p.relative_to(REPO_ROOT if p.is_relative_to(REPO_ROOT) else parent).as_posix()
+        for p in paths
+    ]
 
 
 def statistics_sentence(summary: dict) -> str:
@@ -290,13 +382,11 @@ def plot_curves(runs: list[dict], path: Path) -> None:
     fig.savefig(path, dpi=110)
 
 
-def main(argv: list[str] | None = None) -> int:
-    p = argparse.ArgumentParser(
-        prog="python -m train.aggregate", description=__doc__.split("\n\n")[0]
-    )
+def parser() -> ArgumentParser:
+    p = ArgumentParser(prog="python -m train.aggregate", description=__doc__.split("\n\n")[0])
     p.add_argument("runs", nargs="+", help="run directories (one env)")
-    p.add_argument("--out", required=True, help="output directory")
-    p.add_argument("--model", choices=("final", "best"), default="final", help="which model")
+    p.add_argument("--out", type=writable_dir, required=True, help="output directory")
+    p.add_argument("--model", choices=tuple(AGENT_TAGS), default="final", help="which model")
     p.add_argument(
         "--paired",
         nargs=2,
@@ -305,11 +395,15 @@ def main(argv: list[str] | None = None) -> int:
         help="exact McNemar test of policies A and B per run (a report row, sine, smooth, "
         "damper, final or best)",
     )
+    return p
+
+
+def main(argv: list[str] | None = None) -> int:
+    p = parser()
     args = p.parse_args(argv)
-    try:
-        summary = aggregate(args.runs, args.out, args.model, args.paired)
-    except ValueError as exc:
-        p.error(str(exc))
+    with refusals(p):  # every run is read and checked before anything is written
+        summary, runs = summarize_runs(args.runs, args.model, args.paired)
+    write_summary(args.out, summary, runs, args.runs)
     print(markdown(summary))
     return 0
 

@@ -1,5 +1,5 @@
 """Training and EvalCallback envs: native vector env -> SB3 adapter -> spawned sub-env seeds ->
-residual -> VecNormalize."""
+truncated starts (training, if configured) -> whole-episode monitor -> residual -> VecNormalize."""
 
 from __future__ import annotations
 
@@ -44,13 +44,19 @@ class TruncatedStarts(VecEnvWrapper):
     """Over-sample episode starts: the first ``round(share x num_envs)`` sub-envs end every
     episode after ``steps`` steps as a time-limit truncation, and start a fresh one.
 
-    A start state is about 1/900 of a full v2 episode's samples; with half the sub-envs cut at 64
-    steps, starts are ~7 % of each rollout. SB3 bootstraps a truncated episode from
+    A start state is about 1/900 of a full v2 episode's samples (~0.11 %); with a share s of the
+    sub-envs cut at K steps it is ``s / K + (1 - s) / 900`` of each rollout: 0.84 % at s = 0.5,
+    K = 64, 7.5x the uncut share (:func:`start_share`). SB3 bootstraps a truncated episode from
     ``info["terminal_observation"]`` (``TimeLimit.truncated``), so the value targets stay those of
-    the full task: the task itself is unchanged (training side only, never in evaluation). The
-    cut episodes count in the training episode statistics (``rollout/ep_*``) with
-    ``is_success`` False; the EvalCallback's numbers are on full episodes.
+    the full task: the task itself is unchanged (training side only, never in evaluation).
+
+    A cut's info carries ``CUT_KEY`` (and ``is_success`` False): :class:`WholeEpisodeMonitor` leaves
+    cut episodes out of the training episode statistics (``rollout/ep_*``,
+    ``rollout/success_rate``), and :func:`fit_reward_scale_on` fits ``VecNormalize``'s reward
+    scale on the rows that run whole episodes only, so both describe the task, not the cuts.
     """
+
+    CUT_KEY = "truncated_start"
 
     def __init__(self, venv: VecEnv, share: float, steps: int) -> None:
         super().__init__(venv)
@@ -86,11 +92,32 @@ class TruncatedStarts(VecEnvWrapper):
                     "terminal_observation": obs[i].copy(),
                     "TimeLimit.truncated": True,
                     "is_success": False,
+                    self.CUT_KEY: True,
                 }
             obs = obs.copy()
             obs[due] = fresh[due]
             dones = dones | due
             self.count[due] = 0
+        return obs, rewards, dones, infos
+
+
+def start_share(share: float, steps: int, episode_steps: int = 900) -> float:
+    """Fraction of a rollout's samples that are episode starts when ``share`` of the sub-envs
+    are cut at ``steps`` and the others run ``episode_steps``-step episodes."""
+    return share / steps + (1.0 - share) / episode_steps
+
+
+class WholeEpisodeMonitor(VecMonitor):
+    """``VecMonitor`` that logs whole episodes only: an episode ended by a
+    :class:`TruncatedStarts` cut gets no ``info["episode"]`` (SB3 builds ``rollout/ep_*`` from
+    those) and carries no ``is_success`` (``rollout/success_rate``)."""
+
+    def step_wait(self):
+        obs, rewards, dones, infos = super().step_wait()
+        for info in infos:
+            if info.get(TruncatedStarts.CUT_KEY):
+                info.pop("episode", None)
+                info.pop("is_success", None)
         return obs, rewards, dones, infos
 
 
@@ -145,10 +172,19 @@ def make_raw_env(
     venv.seed(seed)
     if truncated_starts:
         venv = TruncatedStarts(venv, **truncated_starts)
-    venv = VecMonitor(venv, info_keywords=("is_success",))
+    venv = WholeEpisodeMonitor(venv, info_keywords=("is_success",))
     if residual:
         venv = ResidualVecEnv(venv, ResidualSpec(**residual))
     return venv
+
+
+def find_wrapper(venv: VecEnv, cls: type) -> VecEnvWrapper | None:
+    """The outermost ``cls`` wrapper in ``venv``'s wrapper chain, or None."""
+    while isinstance(venv, VecEnvWrapper):
+        if isinstance(venv, cls):
+            return venv
+        venv = venv.venv
+    return None
 
 
 def normalize_kwargs(normalize: Any, gamma: float | None) -> dict | None:
@@ -184,10 +220,14 @@ def make_train_env(
     kwargs = normalize_kwargs(run.get("normalize"), gamma)
     if kwargs is None:
         return venv
-    if stats_path:
+    if stats_path:  # a fitted RowRunningMeanStd comes back with its rows
         venv = VecNormalize.load(stats_path, venv)
         venv.training = True
         return venv
+    # The reward scale is fitted on every row's return accumulator, the cut rows' partial returns
+    # included, on purpose: fitted on the whole-episode rows only, the scale grew from 166 to 230
+    # at 2M steps and PPO's eval success at 3M fell from 66 % to 0 %
+    # (Deploy-v2, StartStdPolicy, seed 537308; docs/results.md).
     return VecNormalize(venv, **kwargs)
 
 

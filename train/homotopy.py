@@ -13,18 +13,19 @@ seeds), the median episode length in steps and the mean slack fraction.
 
 from __future__ import annotations
 
-import argparse
 from dataclasses import dataclass
 
 import numpy as np
 
-import tether_env  # noqa: F401  (registers the ids)
+import tether_env
 from agents import ShapingDamperPolicy, SmoothShapingPolicy
+from tether_env.cli import ArgumentParser, finite_float, nonnegative_int, positive_int
 
 from .evaluate import run_episodes
 
 PATHS = {"smooth": SmoothShapingPolicy, "damper": ShapingDamperPolicy}
 DEFAULT_ALPHAS = (0.0, 0.2, 0.4, 0.6, 0.8, 0.9, 1.0)
+DEFAULT_PATHS = ("smooth", "damper")  # the paths of a run without --path, in table order
 HOMOTOPY_SEED = 4_000_000  # outside the training, EvalCallback, held-out and test seed ranges
 
 
@@ -125,14 +126,33 @@ def table(env_id: str, rows: dict[str, list[PathPoint]]) -> str:
     return "\n".join(lines)
 
 
-def parser() -> argparse.ArgumentParser:
-    p = argparse.ArgumentParser(prog="python -m train.homotopy", description=__doc__.split("\n")[0])
-    p.add_argument("--env", action="append", required=True, help="env id (repeatable)")
-    p.add_argument("--compare", action="append", default=[], help="more env ids, e.g. the v1 id")
-    p.add_argument("--path", action="append", choices=sorted(PATHS), help="default: both")
-    p.add_argument("--alphas", type=float, nargs="+", default=list(DEFAULT_ALPHAS))
-    p.add_argument("--episodes", type=int, default=24)
-    p.add_argument("--seed", type=int, default=HOMOTOPY_SEED)
+def parser() -> ArgumentParser:
+    p = ArgumentParser(prog="python -m train.homotopy", description=__doc__.split("\n\n")[0])
+    ids = {"choices": tether_env.ENV_IDS, "metavar": "ID"}
+    p.add_argument("--env", action="append", required=True, help="env id (repeatable)", **ids)
+    p.add_argument(
+        "--compare", action="append", default=[], help="more env ids, e.g. the v1 id", **ids
+    )
+    p.add_argument(
+        "--path",
+        action="append",
+        choices=sorted(PATHS),
+        help=f"baseline path, repeatable (None: {' and '.join(DEFAULT_PATHS)})",
+    )
+    p.add_argument(
+        "--alphas",
+        type=finite_float,
+        nargs="+",
+        default=list(DEFAULT_ALPHAS),
+        help="scales of the baseline action along the path (0: the sine law)",
+    )
+    p.add_argument("--episodes", type=positive_int, default=24, help="scenarios per alpha, >= 1")
+    p.add_argument(
+        "--seed",
+        type=nonnegative_int,
+        default=HOMOTOPY_SEED,
+        help="first seed (episode i uses seed+i), outside the training and evaluation ranges",
+    )
     return p
 
 
@@ -142,7 +162,7 @@ def main(argv: list[str] | None = None) -> int:
     for env_id in [*args.env, *args.compare]:
         rows = {
             name: path_returns(env_id, name, args.alphas, args.episodes, args.seed)
-            for name in (args.path or sorted(PATHS, reverse=True))
+            for name in (args.path or DEFAULT_PATHS)
         }
         print(table(env_id, rows), "\n", flush=True)
     return 0
