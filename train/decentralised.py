@@ -46,7 +46,8 @@ from tether_env.envs.interface import make_task
 from tether_env.evaluation import FAILURE_CLASSES, HELD_OUT_SEED, run_episodes, summarize
 from tether_env.multiagent import satellites
 
-from .config import check_provenance, load_hyperparams, split, to_yaml
+from .config import HYPERPARAMS_DIR, load_hyperparams, split, to_yaml
+from .runconfig import DEFAULTS, check_hyperparams
 from .rundir import MODEL_FILE, append_command, git_revision, library_versions, merge_run_json
 from .seeds import check_train_seed
 from .tables import markdown_table
@@ -66,19 +67,20 @@ def registered_task(env_id: str) -> TaskConfig:
 
 # --- training ----------------------------------------------------------------------------------
 def resolve(env_id: str, seed: int, timesteps=None, n_formations=None, config_file=None) -> dict:
-    """The run's one config: the main job's PPO entry for ``env_id`` with the CLI overrides."""
-    hp = load_hyperparams(ALGO, env_id, config_file)
+    """The run's one config: the main job's PPO entry for ``env_id`` with the CLI overrides,
+    checked as ``python -m train`` checks its own (:func:`train.runconfig.check_hyperparams`)."""
+    hp = {**DEFAULTS, **load_hyperparams(ALGO, env_id, config_file)}
     if n_formations is not None:
-        hp["n_envs"] = int(n_formations)
+        hp["n_envs"] = n_formations
     if timesteps is not None:
-        hp["n_timesteps"] = int(timesteps)
-    hp.setdefault("report_episodes", 200)
+        hp["n_timesteps"] = timesteps
+    source = str(config_file or HYPERPARAMS_DIR / f"{ALGO}.yml")
     return {
         "env_id": env_id,
         "algo": ALGO,
         "agents": AGENTS_LABEL,
         "seed": check_train_seed(seed),
-        "from_scratch": check_provenance(ALGO, hp),
+        "from_scratch": check_hyperparams(ALGO, env_id, hp, source),
         "hyperparams": hp,
         "units": "n_envs: formations; n_timesteps, curriculum.steps: formation steps "
         f"({satellites.N_AGENTS} agent-row steps each)",
