@@ -220,6 +220,12 @@ SEED_TABLE_HEADER = (
 )
 
 
+def _has_row(run_dir: Path, model: str) -> bool:
+    """Whether the run's report holds the ``model`` ("final"/"best") row."""
+    report = json.loads((run_dir / "report" / "results.json").read_text())
+    return any(k.endswith(AGENT_TAGS[model]) for k in report["summaries"])
+
+
 LISTED_ERRORS = 5  # more length failures on a tether than this are summarised
 
 
@@ -236,13 +242,16 @@ def seed_table(run_dirs: list[str | Path]) -> str:
     its mean first action and the training wall time (``seed_table.md``)."""
     rows = [SEED_TABLE_HEADER, "|" + "---|" * 7]
     for run_dir in map(Path, run_dirs):
-        final, best = load_run(run_dir, "final"), load_run(run_dir, "best")
-        agent = final["agent"]
-        lo, hi = agent["success_ci95"]
-        counts = agent["failure_taxonomy"]["counts"]
-        name = next(k for k in final["per_episode"] if k.endswith("(final model)"))
+        final = load_run(run_dir, "final")
+        best = load_run(run_dir, "best") if _has_row(run_dir, "best") else None
+        agent = final["agent"]  # a report without a field shows "-" there
+        ci = agent.get("success_ci95")
+        ci_text = f" [{100 * ci[0]:.1f}, {100 * ci[1]:.1f}]" if ci else ""
+        counts = agent.get("failure_taxonomy", {}).get("counts")
+        taxonomy = " / ".join(str(counts[c]) for c in TAXONOMY_CLASSES) if counts else "-"
+        name = next((k for k in final["per_episode"] if k.endswith(AGENT_TAGS["final"])), None)
         errors: dict[int, list[float]] = {}
-        for episode in final["per_episode"][name]:
+        for episode in final["per_episode"].get(name, []):
             if episode.get("failure") == "length":
                 for j, off in enumerate(episode["length_out_of_tolerance"]):
                     if off:
@@ -250,13 +259,15 @@ def seed_table(run_dirs: list[str | Path]) -> str:
         lengths = "; ".join(
             f"tether {j}: " + length_errors(errs) for j, errs in sorted(errors.items())
         )
-        first = ", ".join(f"{a:+.3f}" for a in agent["mean_first_actions"][0])
-        run = json.loads((run_dir / "run.json").read_text())
+        actions = agent.get("mean_first_actions")
+        first = "(" + ", ".join(f"{a:+.3f}" for a in actions[0]) + ")" if actions else "-"
+        meta = run_dir / "run.json"
+        run = json.loads(meta.read_text()) if meta.is_file() else {}
+        wall = f"{run['train_wall_s'] / 60:.1f}" if "train_wall_s" in run else "-"
+        best_cell = f"{100 * best['agent']['success_rate']:.1f} %" if best else "-"
         rows.append(
-            f"| {run['seed']} | {100 * agent['success_rate']:.1f} % [{100 * lo:.1f}, "
-            f"{100 * hi:.1f}] | {100 * best['agent']['success_rate']:.1f} % | "
-            + " / ".join(str(counts[c]) for c in TAXONOMY_CLASSES)
-            + f" | {lengths or '-'} | ({first}) | {run['train_wall_s'] / 60:.1f} |"
+            f"| {run.get('seed', run_dir.name)} | {100 * agent['success_rate']:.1f} %{ci_text} | "
+            f"{best_cell} | {taxonomy} | {lengths or '-'} | {first} | {wall} |"
         )
     return "\n".join(rows) + "\n"
 
