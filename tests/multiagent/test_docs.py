@@ -15,6 +15,8 @@ from tether_env.multiagent import satellites
 
 ROOT = Path(__file__).resolve().parents[2]
 DOC = (ROOT / "docs" / "multiagent.md").read_text()
+# the README's multi-agent section holds the example
+README_SECTION = (ROOT / "README.md").read_text().split("## Multi-agent (PettingZoo)")[1]
 RESULTS = json.loads((ROOT / "docs" / "multiagent_baselines.json").read_text())
 
 
@@ -64,9 +66,9 @@ def test_the_throughput_block_is_the_committed_benchmark_output():
 
 def test_the_example_steps_the_parallel_env_with_the_local_dampers(capsys):
     pytest.importorskip("pettingzoo")
-    code = re.search(r"```python\n(.*?)```", DOC, re.S).group(1)
+    code = re.search(r"```python\n(.*?)```", README_SECTION, re.S).group(1)
     env_part = code[: code.index("from stable_baselines3")]
-    exec(compile(env_part, "docs/multiagent.md", "exec"), {})
+    exec(compile(env_part, "README.md", "exec"), {})
     assert capsys.readouterr().out.strip() == "True"
 
 
@@ -74,6 +76,6 @@ def test_the_example_steps_the_parallel_env_with_the_local_dampers(capsys):
 def test_the_whole_example_runs_and_trains(capsys):
     pytest.importorskip("pettingzoo")
     pytest.importorskip("stable_baselines3")
-    code = re.search(r"```python\n(.*?)```", DOC, re.S).group(1)
-    exec(compile(code, "docs/multiagent.md", "exec"), {})
+    code = re.search(r"```python\n(.*?)```", README_SECTION, re.S).group(1)
+    exec(compile(code, "README.md", "exec"), {})
     assert capsys.readouterr().out.strip() == "True"
