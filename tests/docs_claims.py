@@ -23,6 +23,7 @@ import yaml
 
 from tether_env import DEFAULT_ENV_ID
 from tether_env.envs.tasks import RewardWeights
+from train.envs import start_share as train_start_share
 
 ROOT = Path(__file__).resolve().parent.parent
 FIGURES = ROOT / "docs" / "figures"
@@ -294,7 +295,7 @@ def start_share() -> dict[str, float]:
         "share": share,
         "steps": cut["steps"],
         "episode": episode,
-        "with_cut": share / cut["steps"] + (1.0 - share) / episode,
+        "with_cut": train_start_share(share, cut["steps"], episode),
         "without": 1.0 / episode,
     }
 

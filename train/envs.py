@@ -178,15 +178,6 @@ def make_raw_env(
     return venv
 
 
-def find_wrapper(venv: VecEnv, cls: type) -> VecEnvWrapper | None:
-    """The outermost ``cls`` wrapper in ``venv``'s wrapper chain, or None."""
-    while isinstance(venv, VecEnvWrapper):
-        if isinstance(venv, cls):
-            return venv
-        venv = venv.venv
-    return None
-
-
 def normalize_kwargs(normalize: Any, gamma: float | None) -> dict | None:
     """VecNormalize kwargs from the config's ``normalize`` (bool or dict); None: not normalised."""
     if not normalize:

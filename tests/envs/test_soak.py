@@ -9,6 +9,7 @@ import gymnasium as gym
 import numpy as np
 import pytest
 
+from benchmarks.soak import RSS_GROWTH_LIMIT, resident_bytes
 from tests.envs.conftest import ALL_IDS
 from tether_env.envs import tasks
 from tether_env.envs.config import episode_steps
@@ -20,23 +21,10 @@ from tether_env.envs.config import episode_steps
 SOAK_STEPS = {False: 30_000, True: 5_000}  # by ENDS_AT_SLACK
 # the mean episode length random actions give in a version that ends at slack: at most this many
 RANDOM_SLACK_EPISODE_STEPS = 10
-# Measured growth after the first tenth of the soak: 0-4 kB. 1 MB is ~40 bytes per step of a
-# step soak or ~200 bytes per reset of a reset soak: a leaked array, Scenario or info per step or
-# episode shows (once it has used up the free heap that earlier tests left in the process).
-RSS_GROWTH_LIMIT = 1_000_000
-
-
-def resident_bytes() -> int:
-    """This process's resident set size now [bytes] (Linux ``/proc``; elsewhere the peak)."""
-    try:
-        with open("/proc/self/statm") as f:
-            return int(f.read().split()[1]) * os.sysconf("SC_PAGE_SIZE")
-    except OSError:
-        import resource
-        import sys
-
-        peak = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
-        return peak if sys.platform == "darwin" else peak * 1024
+# The memory probe and limit are the soak script's (benchmarks/soak.py). Measured growth after
+# the first tenth of this soak: 0-4 kB. 1 MB is ~40 bytes per step of a step soak or ~200 bytes
+# per reset of a reset soak: a leaked array, Scenario or info per step or episode shows (once it
+# has used up the free heap that earlier tests left in the process).
 
 
 @pytest.mark.skipif(not os.path.exists("/proc/self/statm"), reason="the peak is no probe")

@@ -5,12 +5,11 @@ from __future__ import annotations
 
 import numpy as np
 from stable_baselines3.common.running_mean_std import RunningMeanStd
-from stable_baselines3.common.vec_env import VecNormalize
+from stable_baselines3.common.vec_env import VecNormalize, unwrap_vec_wrapper
 
 from train.envs import (
     TruncatedStarts,
     WholeEpisodeMonitor,
-    find_wrapper,
     make_train_env,
     start_share,
 )
@@ -31,8 +30,8 @@ def test_start_share_is_the_samples_fraction_of_starts():
 
 def test_cut_episodes_stay_out_of_the_episode_statistics_and_whole_ones_count():
     env = make_train_env(ENV_ID, N, seed=5, run=RUN, gamma=GAMMA)
-    starts = find_wrapper(env, TruncatedStarts)
-    assert isinstance(find_wrapper(env, WholeEpisodeMonitor), WholeEpisodeMonitor)
+    starts = unwrap_vec_wrapper(env, TruncatedStarts)
+    assert isinstance(unwrap_vec_wrapper(env, WholeEpisodeMonitor), WholeEpisodeMonitor)
     env.reset()
     logged, cuts = [], 0
     zero = np.zeros((N, 3), dtype=np.float32)
@@ -55,7 +54,7 @@ def test_reward_scale_is_fitted_on_every_rows_return_accumulator_cuts_included()
     far less on Deploy-v2 (docs/results.md)."""
     env = make_train_env(ENV_ID, N, seed=6, run=RUN, gamma=GAMMA)
     assert isinstance(env, VecNormalize)
-    cut = find_wrapper(env, TruncatedStarts).cut
+    cut = unwrap_vec_wrapper(env, TruncatedStarts).cut
     oracle, returns = RunningMeanStd(shape=()), np.zeros(N)
     env.reset()
     rng = np.random.default_rng(0)
