@@ -178,8 +178,12 @@ def test_sweep_dotted_keys_and_thread_env():
 
 @pytest.mark.slow
 def test_sweep_resume_reruns_failed_trials(tmp_path):
-    # the base config is read inside each trial: missing at first, so both trials fail
+    # the base config is read inside each trial: at first its policy_kwargs hold a keyword the
+    # policy does not take, which only building the model finds (the sweep's up-front checks
+    # pass), so both trials fail
     hyperparams = tmp_path / "tiny.yml"
+    broken = {"default": {**TINY_HYPERPARAMS["default"], "policy_kwargs": {"no_such_kwarg": 1}}}
+    hyperparams.write_text(yaml.safe_dump(broken))
     sweep = tmp_path / "late_config.yml"
     sweep.write_text(
         yaml.safe_dump({"config": str(hyperparams), "seeds": [1, 2], "max_failures": 0})
