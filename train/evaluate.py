@@ -14,6 +14,7 @@ was trained with, so every row is scored on the same task.
 from __future__ import annotations
 
 import json
+import sys
 from pathlib import Path
 
 import gymnasium as gym
@@ -353,16 +354,55 @@ def parser() -> ArgumentParser:
         action="store_true",
         help="score an agent on --env although it was trained on another task or version",
     )
+    p.add_argument(
+        "--paired",
+        nargs=2,
+        default=None,
+        metavar=("A", "B"),
+        help="two of the --policy values (or sine): write paired.json, the exact McNemar test "
+        "of their successes on the same episodes",
+    )
     p.add_argument("-v", "--verbose", type=nonnegative_int, default=1, help="verbosity (0: quiet)")
     return p
+
+
+def paired_labels(names: list[str], labels: list[str], paired: list[str]) -> tuple[str, str]:
+    """The report rows of the ``--paired`` names; ``labels`` are the rows of ``["sine",
+    *names]`` in that order."""
+    rows = dict(zip(["sine", *[n for n in names if n != "sine"]], labels, strict=True))
+    missing = [n for n in paired if n not in rows]
+    if missing or paired[0] == paired[1]:
+        raise ValueError(
+            f"--paired {' '.join(paired)}: give two different --policy values; valid: {list(rows)}"
+        )
+    return rows[paired[0]], rows[paired[1]]
 
 
 def main(argv: list[str] | None = None) -> int:
     p = parser()
     args = p.parse_args(argv)
+    names = args.policy or list(BASELINES)
     with refusals(p):  # every policy loads and fits --env before any episode runs
-        named = policies_to_score(args.env, args.policy or list(BASELINES), args.allow_other_task)
-    evaluate(args.env, [], args.episodes, args.seed, args.out, args.verbose, named)
+        named = policies_to_score(args.env, names, args.allow_other_task)
+        pair = paired_labels(names, list(named), args.paired) if args.paired else None
+    result = evaluate(args.env, [], args.episodes, args.seed, args.out, args.verbose, named)
+    if pair:
+        from .aggregate import paired_comparison
+
+        paired = {
+            "command": "python -m train.evaluate "
+            + " ".join(sys.argv[1:] if argv is None else argv),
+            "seed_range": result["seed_range"],
+            "episodes": args.episodes,
+            "paired": paired_comparison(result["per_episode"], *pair),
+        }
+        (Path(args.out) / "paired.json").write_text(json.dumps(paired, indent=1))
+        if args.verbose:
+            c = paired["paired"]
+            print(
+                f"paired: {c['a']} {c['success_a']:.1%} vs {c['b']} {c['success_b']:.1%}; "
+                f"only {c['only_a']} / {c['only_b']}, exact McNemar p = {c['p_value']:.2g}"
+            )
     return 0
 
 

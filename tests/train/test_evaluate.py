@@ -23,7 +23,7 @@ from tether_env.evaluation import (
     run_episodes,
     summarize,
 )
-from train.evaluate import main
+from train.evaluate import LABELS, main
 
 TARGET = (1000.0, 1000.0, 1000.0)
 TOL = 0.01  # TaskConfig.success_length_tolerance: 10 m at 1000 m
@@ -170,8 +170,30 @@ def test_chunk_size_is_checked():
 def report(tmp_path_factory):
     out = tmp_path_factory.mktemp("eval")
     args = ["--env", "tether_env/Deploy-v0", "--policy", "damper", "--episodes", "6"]
-    assert main([*args, "--out", str(out), "-v", "0"]) == 0
+    assert main([*args, "--paired", "damper", "sine", "--out", str(out), "-v", "0"]) == 0
     return out
+
+
+def test_paired_counts_the_episodes_only_one_policy_wins(report):
+    rows = json.loads((report / "results.json").read_text())["per_episode"]
+    damper, sine = (
+        np.array([e["is_success"] for e in rows[LABELS[name]]], bool) for name in ("damper", "sine")
+    )
+    paired = json.loads((report / "paired.json").read_text())
+    c = paired["paired"]
+    assert (c["a"], c["b"]) == (LABELS["damper"], LABELS["sine"]) and c["n"] == 6
+    assert (c["only_a"], c["only_b"]) == (int(np.sum(damper & ~sine)), int(np.sum(~damper & sine)))
+    assert c["success_a"] == damper.mean() and c["success_b"] == sine.mean()
+    assert paired["seed_range"] == [HELD_OUT_SEED, HELD_OUT_SEED + 5]
+    assert "--paired damper sine" in paired["command"]
+
+
+def test_paired_names_must_be_scored_policies(tmp_path, capsys):
+    args = ["--env", "tether_env/Deploy-v0", "--policy", "damper", "--episodes", "1"]
+    with pytest.raises(SystemExit):
+        main([*args, "--paired", "damper", "smooth", "--out", str(tmp_path / "x")])
+    assert "--paired damper smooth: give two different --policy values" in capsys.readouterr().err
+    assert not (tmp_path / "x").exists()
 
 
 def table_rows(text: str, header: str) -> list[list[str]]:
