@@ -4,12 +4,26 @@ the checker, so their users never meet it."""
 
 from __future__ import annotations
 
+import contextlib
+
 import gymnasium as gym
 import numpy as np
 import pytest
 from gymnasium.wrappers import PassiveEnvChecker
+from packaging.version import Version
 
 import tether_env
+
+# Measured 2026-12-20 with the 10-line env below: 1.1.0 to 1.3.0 step fine, 1.4.0 breaks.
+HAS_DEFECT = Version(gym.__version__) >= Version("1.4.0")
+
+
+def checker_defect():
+    """Where the defect exists (Gymnasium 1.4.0 on), the step after a refused first reset
+    raises Gymnasium's TypeError; before it, the same calls work."""
+    if HAS_DEFECT:
+        return pytest.raises(TypeError, match="cannot unpack non-iterable NoneType")
+    return contextlib.nullcontext()
 
 
 class Refuses(gym.Env):
@@ -42,7 +56,7 @@ def test_gymnasium_passive_checker_breaks_after_a_refused_first_reset():
     if "Refuses-v0" not in gym.registry:
         gym.register("Refuses-v0", entry_point=Refuses)
     env = gym.make("Refuses-v0")
-    with pytest.raises(TypeError, match="cannot unpack non-iterable NoneType"):
+    with checker_defect():
         refused_reset_then_step(env)
     # without the checker the same calls are fine: the env is not at fault
     refused_reset_then_step(gym.make("Refuses-v0", disable_env_checker=True))
@@ -64,7 +78,7 @@ def test_the_checker_is_one_argument_away():
     Gymnasium's fix, its defect with it)."""
     env = gym.make(tether_env.DEFAULT_ENV_ID, disable_env_checker=False)
     assert any(isinstance(w, PassiveEnvChecker) for w in _stack(env))
-    with pytest.raises(TypeError, match="cannot unpack non-iterable NoneType"):
+    with checker_defect():
         refused_reset_then_step(env)
 
 
