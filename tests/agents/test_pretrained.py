@@ -24,6 +24,8 @@ SHIPPED = available_pretrained()
 
 REQUIRED = {
     "tether_env/Deploy-v2": {"ppo"},  # the main job's agent
+    "tether_env/Retrieve-v2": {"residual_ppo"},  # at the damper (issue 22 item 4)
+    "tether_env/DeployStiff-v2": {"residual_ppo"},
     "tether_env/Deploy-v1": {"ppo"},
     "tether_env/Deploy-v0": {"bc_ppo", "bc_sac", "residual_ppo"},
     "tether_env/Retrieve-v0": {"bc_ppo", "bc_sac", "residual_ppo"},
