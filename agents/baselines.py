@@ -16,11 +16,13 @@ observation, so they work on the single env, the vector env and batches of obser
 from __future__ import annotations
 
 import math
+from typing import NamedTuple
 
 import numpy as np
 
 from tether_env.envs.config import TaskConfig
-from tether_env.envs.core import OBS_BASE, OBS_SPIN_SCALE, OBS_TAU_SCALE
+from tether_env.envs.core import OBS_BASE, OBS_SPIN_SCALE, OBS_TAU_SCALE, observation_layout
+from tether_env.envs.tasks.common import OBS_DEVIATION_SCALE
 from tether_env.physics.steady_strain import equal_mass_tensions_v, mean_equal_mass_tension
 
 # Observation entries, by name from the env's one observation layout (the base entries are the
@@ -51,19 +53,45 @@ def _task_of(env_or_task) -> TaskConfig:
     raise TypeError(f"expected a tether_env env or TaskConfig, got {type(env_or_task).__name__}")
 
 
+class Manoeuvre(NamedTuple):
+    """The lengths of the episodes behind a batch of observations [m]: targets l_f, changes
+    l_f - l_i, the scale the remaining lengths are observed in, the largest change and the offset
+    limit (arrays (n, 3), (n, 3), (n, 3), (n, 1), (n, 1); a transfer's: the task's, broadcast)."""
+
+    final: np.ndarray
+    delta: np.ndarray
+    scale: np.ndarray
+    max_delta: np.ndarray
+    offset_limit: np.ndarray
+
+
 class _Baseline:
     """Shared plumbing: batching, the SB3 ``predict`` signature and the task constants."""
 
     def __init__(self, env_or_task) -> None:
         self.task = _task_of(env_or_task)
-        li = np.asarray(self.task.initial_lengths_m)
+        self.initial = np.asarray(self.task.initial_lengths_m)
         lf = np.asarray(self.task.final_lengths_m)
-        self.delta = lf - li
+        self.delta = lf - self.initial
         self.final = lf
         self.max_delta = float(np.max(np.abs(self.delta)))
         self.offset_limit = self.task.offset_limit_fraction * self.max_delta
         self.dtheta = self.task.control_interval_rad
         self.action_dim = self.task.action_dim
+        layout = observation_layout(self.action_dim, self.task.version, self.task.family)
+        self._targets = layout["target_length"] if "target_length" in layout else None
+
+    def manoeuvre(self, obs: np.ndarray) -> Manoeuvre:
+        """The episodes' lengths: the task's for a transfer, the observed targets of a
+        reconfiguration (l_f = l_i (1 + observation))."""
+        if self._targets is None:
+            return Manoeuvre(self.final, self.delta, self.delta, self.max_delta, self.offset_limit)
+        final = self.initial * (1.0 + obs[:, self._targets])
+        delta = final - self.initial
+        max_delta = np.max(np.abs(delta), axis=1, keepdims=True)
+        scale = np.broadcast_to(max_delta, delta.shape)
+        limit = self.task.offset_limit_fraction * max_delta
+        return Manoeuvre(final, delta, scale, max_delta, limit)
 
     def predict(self, observation, state=None, episode_start=None, deterministic: bool = True):
         """SB3 ``PolicyPredictor.predict``: actions for one observation or a batch."""
@@ -71,7 +99,10 @@ class _Baseline:
         single = obs.ndim == 1
         batch = obs[None] if single else obs
         rate = self.rates(batch)  # (n, 3) m/rad
-        scale = self.task.action_scale_factor * self.max_delta / (4.0 * self.tau(batch))
+        max_delta = self.manoeuvre(batch).max_delta
+        if self._targets is not None:
+            max_delta = max_delta[:, 0]
+        scale = self.task.action_scale_factor * max_delta / (4.0 * self.tau(batch))
         action = np.zeros((batch.shape[0], self.action_dim), dtype=np.float32)
         action[:, :3] = np.clip(rate / scale[:, None], -1.0, 1.0)
         if self.action_dim == 6:  # value-slope mode: slope [m/rad^2] scaled by U / dtheta
@@ -105,8 +136,9 @@ class SmoothShapingPolicy(_Baseline):
         span = 2.0 * math.pi * self.tau(obs)
         phase = np.minimum(obs[:, OBS_PHASE] + self.dtheta / span, 1.0)
         shape_diff = 0.5 * (1.0 - np.cos(math.pi * phase)) - np.sin(0.5 * math.pi * phase)
-        target = shape_diff[:, None] * self.delta
-        offset = obs[:, OBS_OFFSET] * self.offset_limit
+        man = self.manoeuvre(obs)
+        target = shape_diff[:, None] * man.delta
+        offset = obs[:, OBS_OFFSET] * man.offset_limit
         return (target - offset) / self.dtheta, target
 
     def rates(self, obs):
@@ -118,7 +150,7 @@ class SmoothShapingPolicy(_Baseline):
         if self.action_dim != 6:
             return np.zeros_like(rate)
         target_end, _ = self._target(obs, self.dtheta)
-        offset = obs[:, OBS_OFFSET] * self.offset_limit
+        offset = obs[:, OBS_OFFSET] * self.manoeuvre(obs).offset_limit
         return 2.0 * (target_end - offset - rate * self.dtheta) / self.dtheta**2
 
     def _target(self, obs: np.ndarray, ahead: float) -> tuple[np.ndarray, np.ndarray]:
@@ -135,7 +167,8 @@ class SmoothShapingPolicy(_Baseline):
             )
             / span
         )
-        return diff[:, None] * self.delta, ddiff[:, None] * self.delta
+        delta = self.manoeuvre(obs).delta
+        return diff[:, None] * delta, ddiff[:, None] * delta
 
 
 class ShapingDamperPolicy(SmoothShapingPolicy):
@@ -156,6 +189,9 @@ class ShapingDamperPolicy(SmoothShapingPolicy):
             )
         self.damping_rate = damping_rate
         self.offset_return_rate = offset_return_rate
+        if self._targets is not None:
+            layout = observation_layout(self.action_dim, self.task.version, self.task.family)
+            self._deviation = layout["strain_deviation"]
         self._feedback_offset = None
 
     def strain_excess(self, obs: np.ndarray) -> np.ndarray:
@@ -178,15 +214,21 @@ class ShapingDamperPolicy(SmoothShapingPolicy):
         k = np.empty((spin.shape[0], 3))
         equal_mass_tensions_v(spin, beta1, circular, k)
         kbar = mean_equal_mass_tension(spin, circular)[:, None]
-        lengths = self.final - obs[:, OBS_REMAINING] * self.delta
+        man = self.manoeuvre(obs)
+        lengths = man.final - obs[:, OBS_REMAINING] * man.scale
         eps_bar = kbar * lengths / self.task.stiffness_m
+        if self._targets is not None:
+            # any triangle: the env's own deviation from the rigid spin's strain (v2 fields),
+            # over the mean steady strain of the formation
+            deviation = obs[:, self._deviation] / OBS_DEVIATION_SCALE
+            return deviation * eps_bar.mean(axis=1, keepdims=True), lengths
         return (obs[:, OBS_STRAIN] - k / kbar) * eps_bar, lengths
 
     def rates(self, obs):
         shaping, target = self.shaping_rate(obs)
         excess, lengths = self.strain_excess(obs)
         feedback = self.damping_rate * lengths * excess
-        offset = obs[:, OBS_OFFSET] * self.offset_limit
+        offset = obs[:, OBS_OFFSET] * self.manoeuvre(obs).offset_limit
         # feedback moves the offset off the shaping target; shaping_rate already lands on target,
         # so only the feedback and a slow return of the residual are added
         residual = offset + shaping * self.dtheta - target

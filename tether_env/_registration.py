@@ -23,6 +23,20 @@ TASKS = {
     "DeployStiff": {**STIFF, **DEPLOY},
     "RetrieveStiff": {**STIFF, **RETRIEVE},
 }
+# The task family (issue 24): new tasks on the same kernel, the reel the only actuator, released
+# in version 2 only. Reconfigure: from Deploy's start (the equilateral 500 m triangle, spin U[6,
+# 8]) to a target triangle drawn per reset (``tether_env.envs.targets``).
+FAMILY_TASKS = {
+    "Reconfigure": {
+        **SOFT,
+        "initial_lengths_m": (500.0,) * 3,
+        "final_lengths_m": (1000.0,) * 3,  # not read: the targets are drawn
+        "spin_rate_range": (6.0, 8.0),
+        "manoeuvre": "reconfigure",
+        "target_lengths_range_m": (500.0, 1000.0),
+    },
+}
+FAMILY_VERSION = 2
 # Every version has the same dynamics, scenarios, action and success; the reward, termination and
 # observations are the version's (``tether_env.envs.tasks``; the env docstring's Version History).
 # Released versions stay registered unchanged so their results reproduce: each id names its
@@ -35,6 +49,12 @@ ENV_KWARGS = {
     for version, extra in VERSION_KWARGS.items()
     for name, kwargs in TASKS.items()
 }
+ENV_KWARGS.update(
+    {
+        f"tether_env/{name}-v{FAMILY_VERSION}": {**kwargs, **VERSION_KWARGS[FAMILY_VERSION]}
+        for name, kwargs in FAMILY_TASKS.items()
+    }
+)
 ENV_IDS = tuple(ENV_KWARGS)
 DEFAULT_ENV_ID = "tether_env/Deploy-v2"
 

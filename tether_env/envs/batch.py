@@ -73,7 +73,7 @@ class EpisodeBatch:
             ctrl=np.zeros((n, core.N_CTRL)),
             tally=np.zeros((n, core.N_TALLY)),
             istats=np.zeros((n, N_STATS)),
-            obs=np.zeros((n, core.obs_size(task.action_dim, task.version))),
+            obs=np.zeros((n, core.obs_size(task.action_dim, task.version, task.family))),
             parts=np.zeros((n, core.N_REWARD)),
             ripple_hist=np.zeros((n, max_steps + 1)),
             codes=np.zeros(n, dtype=np.int64),

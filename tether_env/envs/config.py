@@ -11,9 +11,15 @@ import numpy as np
 from .. import _validation as check
 from ..analysis import critical_spin_rate
 from ..physics.simulate import check_phase_per_step
+from .targets import check_target_lengths, draw_target_lengths
 from .tasks import NEWEST_VERSION, TASK_VERSIONS, RewardWeights, task_module
 
 ACTION_MODES = ("hold", "value_slope")
+# What the reel does (the index is the compiled ``family`` code of a row): "transfer" runs the
+# sine law from ``initial_lengths_m`` to ``final_lengths_m`` (Deploy, Retrieve); "reconfigure"
+# runs it, per tether, to a target triangle drawn per reset from ``target_lengths_range_m``
+# (:mod:`tether_env.envs.targets`), and the observation gains the targets.
+MANOEUVRES = ("transfer", "reconfigure")
 # The largest eccentricity a scenario may have (the Kepler solver and the step-size rule are
 # validated up to it); ``eccentricity_range`` is refused at construction beyond it.
 MAX_ECCENTRICITY = 0.9
@@ -40,6 +46,10 @@ class TaskConfig:
     ``TaskConfig()`` the newest version. No value lives in this class, so no edit here can change
     a released version. ``dataclasses.replace(task, version=v)`` keeps ``task``'s values (it
     passes every field); :meth:`for_version` builds version ``v`` with named overrides.
+
+    ``manoeuvre`` (:data:`MANOEUVRES`) says what the reel does; with ``"reconfigure"`` each
+    episode's target triangle is drawn from ``target_lengths_range_m`` (:mod:`.targets`) and
+    ``final_lengths_m`` is not read.
     """
 
     stiffness_m: float = VERSION_VALUE
@@ -62,6 +72,8 @@ class TaskConfig:
     success_length_tolerance: float = VERSION_VALUE
     phase_per_step_rad: float = VERSION_VALUE
     damping: float = VERSION_VALUE
+    manoeuvre: str = VERSION_VALUE
+    target_lengths_range_m: tuple[float, float] | None = VERSION_VALUE
     version: int = NEWEST_VERSION
     reward: RewardWeights | dict | None = None
 
@@ -117,6 +129,7 @@ class TaskConfig:
         check.in_range("mass_ratio_spread", self.mass_ratio_spread, 0.0, 1.0 / 6.0)
         if self.action_mode not in ACTION_MODES:
             raise ValueError(f"action_mode must be one of {ACTION_MODES}, got {self.action_mode!r}")
+        self._check_manoeuvre()
         if self.reward is None:
             object.__setattr__(self, "reward", RewardWeights.for_version(self.version))
         elif not isinstance(self.reward, RewardWeights):
@@ -150,6 +163,32 @@ class TaskConfig:
                 f"every mass ratio mu_1 = 1/3 +- mass_ratio_spread={self.mass_ratio_spread!r}, "
                 f"got {self.spin_rate_range!r}"
             )
+
+    def _check_manoeuvre(self) -> None:
+        if self.manoeuvre not in MANOEUVRES:
+            raise ValueError(f"manoeuvre must be one of {MANOEUVRES}, got {self.manoeuvre!r}")
+        if self.manoeuvre != "reconfigure":
+            if self.target_lengths_range_m is not None:
+                raise ValueError(
+                    f"target_lengths_range_m must be None unless manoeuvre='reconfigure' (the "
+                    f"targets of {self.manoeuvre!r} are final_lengths_m), got "
+                    f"{self.target_lengths_range_m!r}"
+                )
+            return
+        _check_range("target_lengths_range_m", self.target_lengths_range_m)
+        low, high = (float(x) for x in self.target_lengths_range_m)
+        if low <= 0.0 or low == high:
+            raise ValueError(
+                f"target_lengths_range_m must be a (low, high) pair with 0 < low < high [m], "
+                f"got {self.target_lengths_range_m!r}"
+            )
+        object.__setattr__(self, "target_lengths_range_m", (low, high))
+        draw_target_lengths(np.random.default_rng(0), self)  # refuses a range with no taut target
+
+    @property
+    def family(self) -> int:
+        """The compiled code of the manoeuvre (its index in :data:`MANOEUVRES`)."""
+        return MANOEUVRES.index(self.manoeuvre)
 
     @property
     def control_interval_rad(self) -> float:
@@ -243,6 +282,9 @@ def sample_scenario(rng: np.random.Generator, task: TaskConfig, options: dict | 
     spin_err_unit = rng.normal(0.0, 1.0, 2)
     stiff = task.stiffness_m * (1.0 + rng.uniform(-task.stiffness_spread, task.stiffness_spread))
     mu1 = 1.0 / 3.0 + rng.uniform(-task.mass_ratio_spread, task.mass_ratio_spread)
+    targets = task.final_lengths_m
+    if task.manoeuvre == "reconfigure":
+        targets = draw_target_lengths(rng, task)
     if nominal:
         ecc, eta_rate, tilt, spin_err_unit = 0.0, np.zeros(2), 0.0, np.zeros(2)
         stiff, mu1 = task.stiffness_m, 1.0 / 3.0
@@ -257,7 +299,7 @@ def sample_scenario(rng: np.random.Generator, task: TaskConfig, options: dict | 
         stiffness_m=stiff,
         mass_ratios=(mu1, 0.5 * (1.0 - mu1), 0.5 * (1.0 - mu1)),
         initial_lengths_m=task.initial_lengths_m,
-        final_lengths_m=task.final_lengths_m,
+        final_lengths_m=targets,
     )
     values.update(options)
     return validate_scenario(values, task)
@@ -290,7 +332,9 @@ def validate_scenario(values: dict, task: TaskConfig) -> Scenario:
         )
     li = check.triple("initial_lengths_m", values["initial_lengths_m"])
     lf = check.triple("final_lengths_m", values["final_lengths_m"])
-    if np.any(np.abs(lf - li) < 1e-9 * li):
+    if task.manoeuvre == "reconfigure":
+        check_target_lengths(lf, li, spin, mu, task)
+    elif np.any(np.abs(lf - li) < 1e-9 * li):
         raise ValueError(f"final_lengths_m must differ from initial_lengths_m, got {tuple(lf)!r}")
     return Scenario(
         spin_rate=spin,

@@ -24,6 +24,7 @@ from ..physics.layout import Layout
 from ..physics.orbit import TWO_PI, time_from_anomaly
 from ..physics.reel import offset_increment
 from ..physics.reel import unstretched_lengths as reel_lengths
+from ..physics.rigid_spin import rigid_steady_strains
 from ..physics.steady_strain import steady_strains
 from ..physics.topology import inertia_sum, spin_rate_after_inertia_change, tether_strains
 from . import tasks
@@ -38,6 +39,9 @@ from .rows import (  # noqa: F401  (re-exported: the row layouts' one declaratio
     END_OUT_OF_PLANE,
     END_REASONS,
     END_SLACK,
+    FAMILY_FIELDS,
+    FAMILY_RECONFIGURE,
+    FAMILY_TRANSFER,
     LENGTH_MAX_FACTOR,
     LENGTH_MIN_FACTOR,
     N_CTRL,
@@ -62,16 +66,25 @@ from .rows import (  # noqa: F401  (re-exported: the row layouts' one declaratio
     TALLY_COL,
 )
 
-
-def observation_layout(action_dim: int, version: int) -> Layout:
-    """Named layout of the observation vector for an action of ``action_dim`` numbers."""
-    fields = [("prev_action", action_dim), *tasks.observation_fields(version)]
-    return OBS_BASE.extended(f"ObsV{version}A{action_dim}", fields)
+# Observation entries each manoeuvre appends at the end (read by the compiled observation).
+N_FAMILY_FIELDS = tuple(sum(width for _, width in fields) for fields in FAMILY_FIELDS)
 
 
-def obs_size(action_dim: int, version: int) -> int:
-    """Length of the observation vector for an action of ``action_dim`` numbers."""
-    return observation_layout(action_dim, version).size
+def observation_layout(action_dim: int, version: int, family: int = FAMILY_TRANSFER) -> Layout:
+    """Named layout of the observation vector for an action of ``action_dim`` numbers, task
+    ``version`` and manoeuvre code ``family`` (``config.MANOEUVRES``)."""
+    fields = [
+        ("prev_action", action_dim),
+        *tasks.observation_fields(version),
+        *FAMILY_FIELDS[family],
+    ]
+    suffix = f"F{family}" if family else ""
+    return OBS_BASE.extended(f"ObsV{version}A{action_dim}{suffix}", fields)
+
+
+def obs_size(action_dim: int, version: int, family: int = FAMILY_TRANSFER) -> int:
+    """Length of the observation vector (see :func:`observation_layout`)."""
+    return observation_layout(action_dim, version, family).size
 
 
 @njit(cache=True, error_model="numpy", inline="always")
@@ -386,22 +399,40 @@ def observe_state(pos, vel, theta, prm, wts, ctrl, istats, work, obs):
     kin = work[ROW_WORK_COL.kinematics : ROW_WORK_COL.kinematics + N_KINEMATICS]
     strain = work[ROW_WORK_COL.strain : ROW_WORK_COL.strain + 3]
     steady = work[ROW_WORK_COL.steady : ROW_WORK_COL.steady + 3]
-    formation_kinematics(pos, vel, theta, prm[PRM_COL.e], prm[PRM_COL.mu : PRM_COL.mu + 3], kin)
+    mu = prm[PRM_COL.mu : PRM_COL.mu + 3]
+    formation_kinematics(pos, vel, theta, prm[PRM_COL.e], mu, kin)
     tether_strains(pos, lengths, strain)
-    mean_ss = steady_strains(
-        prm[PRM_COL.c],
-        lengths,
-        kin[KINEMATICS_COL.spin],
-        kin[KINEMATICS_COL.beta1],
-        kin[KINEMATICS_COL.tidal],
-        steady,
-    )
+    if int(prm[PRM_COL.family]) == FAMILY_TRANSFER:  # the equilateral equal-mass form
+        mean_ss = steady_strains(
+            prm[PRM_COL.c],
+            lengths,
+            kin[KINEMATICS_COL.spin],
+            kin[KINEMATICS_COL.beta1],
+            kin[KINEMATICS_COL.tidal],
+            steady,
+        )
+    else:  # any triangle: the rigid spin through the current positions
+        mean_ss = rigid_steady_strains(
+            prm[PRM_COL.c],
+            lengths,
+            pos,
+            mu,
+            kin[KINEMATICS_COL.spin],
+            theta,
+            kin[KINEMATICS_COL.tidal],
+            steady,
+        )
     work[ROW_WORK_COL.mean_steady_strain] = mean_ss
     ripple = 0.0
     for j in range(3):
         ripple += abs(strain[j] - steady[j]) / (3.0 * mean_ss)
     observe(prm, ctrl, istats, theta, lengths, rates, kin, strain, mean_ss, obs)
-    tasks.observe_extra(wts, pos, vel, theta, prm, work, obs)
+    family = int(prm[PRM_COL.family])
+    tasks.observe_extra(wts, pos, vel, theta, prm, work, obs, N_FAMILY_FIELDS[family])
+    if family == FAMILY_RECONFIGURE:
+        base = obs.shape[0] - 3
+        for j in range(3):
+            obs[base + j] = prm[PRM_COL.lf + j] / prm[PRM_COL.li + j] - 1.0
     finite = math.isfinite(ripple)
     for k in range(obs.shape[0]):
         if not math.isfinite(obs[k]):
@@ -415,7 +446,7 @@ def observe(prm, ctrl, istats, theta, lengths, rates, kin, strain, mean_ss, obs)
     """Fill the base entries and the previous action (see the env docstring's table)."""
     span = prm[PRM_COL.law_span]
     for j in range(3):
-        dl = prm[PRM_COL.lf + j] - prm[PRM_COL.li + j]
+        dl = prm[PRM_COL.length_scale + j]
         obs[OBS_COL.strain + j] = strain[j] / mean_ss
         obs[OBS_COL.min_strain + j] = istats[STAT_COL.min_strain + j] / mean_ss
         obs[OBS_COL.max_strain + j] = istats[STAT_COL.max_strain + j] / mean_ss

@@ -26,7 +26,7 @@ RENDER_MODES = (None, "rgb_array")
 
 def observation_space(task: TaskConfig) -> spaces.Box:
     """The normalised float32 observation space of ``task`` (entries saturate at +-OBS_LIMIT)."""
-    n = core.obs_size(task.action_dim, task.version)
+    n = core.obs_size(task.action_dim, task.version, task.family)
     return spaces.Box(-core.OBS_LIMIT, core.OBS_LIMIT, (n,), np.float32)
 
 

@@ -37,7 +37,8 @@ from ..physics.steady_strain import unstretched_from_stretched
 from ..physics.topology import inertia_sum, spin_rate_after_inertia_change
 from . import core, tasks
 from .config import Scenario, TaskConfig, control_steps, validate_scenario
-from .rows import PRM_COL
+from .rows import FAMILY_TRANSFER, PRM_COL
+from .targets import draw_target_lengths
 
 # A scenario as a float row: the fields of ``config.Scenario``, in order.
 SCENARIO = Layout(
@@ -88,6 +89,7 @@ TASK_ROW = Layout(
         ("success_length_tolerance", 1),
         ("slope_mode", 1),
         ("damping", 1),
+        ("family", 1),
     ],
 )
 TASK_ROW_COL = TASK_ROW.index
@@ -120,8 +122,9 @@ def task_row(task: TaskConfig) -> np.ndarray:
     values = {
         name: getattr(task, name)
         for name in TASK_ROW
-        if name not in ("max_eta_rad", "slope_mode", "control_interval_rad")
+        if name not in ("max_eta_rad", "slope_mode", "control_interval_rad", "family")
     }
+    values["family"] = task.family
     values["control_interval_rad"] = task.control_interval_rad
     values["max_eta_rad"] = math.radians(task.max_out_of_plane_deg)
     values["slope_mode"] = 1.0 if task.action_mode == "value_slope" else 0.0
@@ -153,8 +156,10 @@ def scenario_of(row: list, task: TaskConfig) -> Scenario:
         spin_rate_error=(row[SCENARIO_COL.spin_rate_error], row[SCENARIO_COL.spin_rate_error + 1]),
         stiffness_m=row[SCENARIO_COL.stiffness_m],
         mass_ratios=tuple(row[SCENARIO_COL.mass_ratios : SCENARIO_COL.mass_ratios + 3]),
-        initial_lengths_m=task.initial_lengths_m,
-        final_lengths_m=task.final_lengths_m,
+        initial_lengths_m=tuple(
+            row[SCENARIO_COL.initial_lengths_m : SCENARIO_COL.initial_lengths_m + 3]
+        ),
+        final_lengths_m=tuple(row[SCENARIO_COL.final_lengths_m : SCENARIO_COL.final_lengths_m + 3]),
     )
 
 
@@ -264,6 +269,11 @@ def fill_row_constants(scenario, task, prm):
     prm[PRM_COL.length_tolerance] = task[TASK_ROW_COL.success_length_tolerance]
     prm[PRM_COL.inertia0] = inertia0
     prm[PRM_COL.slope_mode] = task[TASK_ROW_COL.slope_mode]
+    family = task[TASK_ROW_COL.family]
+    prm[PRM_COL.family] = family
+    for j in range(3):
+        scale = lf[j] - li[j] if int(family) == FAMILY_TRANSFER else delta
+        prm[PRM_COL.length_scale + j] = scale
 
 
 @njit(cache=True, error_model="numpy")
@@ -378,6 +388,10 @@ def reset_rows(batch, rows: np.ndarray, rngs, task: TaskConfig) -> None:
     use_task(batch, task)
     scenarios = np.empty((rows.shape[0], SCENARIO.size))
     scenarios_from_numbers(draw_numbers(rngs, rows), batch.task_row, scenarios)
+    if task.manoeuvre == "reconfigure":  # after the other numbers, as ``sample_scenario``
+        final = SCENARIO["final_lengths_m"]
+        for k, i in enumerate(rows.tolist()):
+            scenarios[k, final] = draw_target_lengths(rngs[i], task)
     pos, vel, ok = steady_starts(scenarios, task.max_out_of_plane_deg)
     values = scenarios.tolist()
     for k, i in enumerate(rows.tolist()):
@@ -412,7 +426,7 @@ def use_task(batch, task: TaskConfig) -> None:
 
 
 def _spaces_of(task: TaskConfig) -> tuple[int, int]:
-    return core.obs_size(task.action_dim, task.version), task.action_dim
+    return core.obs_size(task.action_dim, task.version, task.family), task.action_dim
 
 
 def task_weights(task: TaskConfig) -> np.ndarray:

@@ -44,6 +44,7 @@ FIELD_SCOPE = {
     "min_strain": "tethers",
     "max_strain": "tethers",
     "remaining_length": "reel",
+    "target_length": "shared",  # the target triangle, uploaded before the manoeuvre
     "reel_rate": "reel",
     "offset": "reel",
     "phase": "shared",
@@ -93,8 +94,8 @@ def _field_columns(layout: Layout, name: str, satellite: int) -> list[int]:
 
 
 @cache
-def _layouts(action_dim: int, version: int) -> tuple[Layout, Layout, np.ndarray]:
-    single = core.observation_layout(action_dim, version)
+def _layouts(action_dim: int, version: int, family: int) -> tuple[Layout, Layout, np.ndarray]:
+    single = core.observation_layout(action_dim, version, family)
     _check_classified(single)
     columns = [
         [c for name in single for c in _field_columns(single, name, i)] for i in range(N_AGENTS)
@@ -112,19 +113,19 @@ def _layouts(action_dim: int, version: int) -> tuple[Layout, Layout, np.ndarray]
 
 def single_layout(task: TaskConfig) -> Layout:
     """The single env's observation layout for ``task``."""
-    return _layouts(task.action_dim, task.version)[0]
+    return _layouts(task.action_dim, task.version, task.family)[0]
 
 
 def local_layout(task: TaskConfig) -> Layout:
     """The layout of one satellite's observation for ``task`` (the same for every satellite;
     per-tether fields list the reeled tether first, then the arriving one)."""
-    return _layouts(task.action_dim, task.version)[1]
+    return _layouts(task.action_dim, task.version, task.family)[1]
 
 
 def local_index(task: TaskConfig) -> np.ndarray:
     """(3, n_local) int64, read-only: row i holds the columns of the single observation that
     satellite i observes, in :func:`local_layout` order."""
-    return _layouts(task.action_dim, task.version)[2]
+    return _layouts(task.action_dim, task.version, task.family)[2]
 
 
 def local_observations(obs: np.ndarray, task: TaskConfig) -> np.ndarray:

@@ -102,10 +102,11 @@ def reward_parts(
 
 
 @njit(cache=True, error_model="numpy")
-def observe_extra(wts, pos, vel, theta, prm, work, obs):
-    """The version's fields at the end of ``obs``: the breathing-mode phase plane in v1 (its rate
-    in the frozen d/d theta form) and v2 (per time), none in v0. Not yet saturated."""
+def observe_extra(wts, pos, vel, theta, prm, work, obs, after):
+    """The version's fields in ``obs``, before the ``after`` entries of the manoeuvre at the end:
+    the breathing-mode phase plane in v1 (its rate in the frozen d/d theta form) and v2 (per
+    time), none in v0. Not yet saturated."""
     version = int(wts[WEIGHT_COL.version])
     if version >= 1:
-        base = obs.shape[0] - N_BREATHING
+        base = obs.shape[0] - after - N_BREATHING
         breathing_phase_plane(pos, vel, theta, prm, work, obs, base, version >= 2)

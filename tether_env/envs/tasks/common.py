@@ -61,14 +61,16 @@ def bounded_per_step(wts, prm, ctrl, action, ripple, parts):
 @njit(cache=True, error_model="numpy")
 def length_potential(wts, prm, ctrl):
     """The length penalty the episode would pay if it ended now: w_final_length mean_j |o_j| /
-    |l_f,j - l_i,j| + w_tolerance mean_j min(1, |o_j| / (tol l_f,j)). The offset o is the only
+    s_j + w_tolerance mean_j min(1, |o_j| / (tol l_f,j)). The offset o is the only
     departure from l_f once the law is done; the second term is the success tolerance, smoothed
-    into a ramp, so the step that brings a length inside it is paid at once."""
+    into a ramp, so the step that brings a length inside it is paid at once. s_j is the row's
+    length scale, |l_f,j - l_i,j| of a transfer, max_j |l_f,j - l_i,j| of a reconfiguration (so
+    |o_j| / s_j <= offset_limit_fraction, the bound ``v2.check_weights`` relies on)."""
     linear = 0.0
     outside = 0.0
     for j in range(3):
         off = abs(ctrl[CTRL_COL.offset + j])
-        linear += off / abs(prm[PRM_COL.lf + j] - prm[PRM_COL.li + j]) / 3.0
+        linear += off / abs(prm[PRM_COL.length_scale + j]) / 3.0
         outside += min(1.0, off / (prm[PRM_COL.length_tolerance] * prm[PRM_COL.lf + j])) / 3.0
     return wts[WEIGHT_COL.final_length] * linear + wts[WEIGHT_COL.tolerance] * outside
 
@@ -83,14 +85,15 @@ def outside_tolerance(length_m, target_m, tolerance):
 
 @njit(cache=True, error_model="numpy")
 def final_length_error(prm, lengths):
-    """(max |l_j - l_f,j| [m], max |l_j - l_f,j| / |l_f,j - l_i,j|, all within tolerance)."""
+    """(max |l_j - l_f,j| [m], max |l_j - l_f,j| / the length scale (|l_f,j - l_i,j| of a
+    transfer), all within tolerance)."""
     err_m = 0.0
     err_rel = 0.0
     within = True
     for j in range(3):
         e = abs(lengths[j] - prm[PRM_COL.lf + j])
         err_m = max(err_m, e)
-        err_rel = max(err_rel, e / abs(prm[PRM_COL.lf + j] - prm[PRM_COL.li + j]))
+        err_rel = max(err_rel, e / abs(prm[PRM_COL.length_scale + j]))
         if outside_tolerance(lengths[j], prm[PRM_COL.lf + j], prm[PRM_COL.length_tolerance]):
             within = False
     return err_m, err_rel, within

@@ -44,6 +44,8 @@ TASK_CONSTANTS = {
     "success_length_tolerance": 0.01,
     "phase_per_step_rad": 0.5,
     "damping": 0.0,
+    "manoeuvre": "transfer",
+    "target_lengths_range_m": None,
 }
 # The weights (``RewardWeights.for_version(0)``), every field.
 DEFAULT_WEIGHTS = {
