@@ -355,8 +355,18 @@ def row_data(short: str, row: dict) -> tuple[float, int, dict | None] | None:
 def task_claims(env_id: str) -> list[str]:
     """What a task asks, as the README's task table states it, from the env's own task."""
     task = gym.make(env_id).unwrapped.task
-    (li,), (lf,) = set(task.initial_lengths_m), set(task.final_lengths_m)
     low, high = task.spin_rate_range
+    (li,) = set(task.initial_lengths_m)
+    if task.manoeuvre == "reconfigure":
+        t_low, t_high = task.target_lengths_range_m
+        return [
+            f"{li:.0f} m -> a triangle drawn per reset, sides in [{t_low:.0f}, {t_high:.0f}] m",
+            f"spin U[{low:g}, {high:g}]",
+            f"C = {sci(task.stiffness_m)} m",
+            f"a control every {task.control_interval_deg:g} deg",
+            f"end within {100 * task.success_length_tolerance:g} %",
+        ]
+    (lf,) = set(task.final_lengths_m)
     return [
         f"{li:.0f} -> {lf:.0f} m",
         f"spin U[{low:g}, {high:g}]",

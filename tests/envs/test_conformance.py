@@ -32,7 +32,8 @@ def test_make_vec_uses_the_native_vector_env(env_id):
     assert isinstance(venv.unwrapped, TetherFormationVectorEnv)
     obs, _ = venv.reset(seed=0)
     version = int(env_id.rsplit("-v", 1)[1])
-    assert obs.shape == (3, core.obs_size(3, version)) and obs.dtype == np.float32
+    family = venv.unwrapped.task.family  # a manoeuvre's own fields (Reconfigure: the targets)
+    assert obs.shape == (3, core.obs_size(3, version, family)) and obs.dtype == np.float32
     assert venv.unwrapped.task.version == version
 
 

@@ -14,6 +14,8 @@ PATH_ROWS = [
     pytest.param("damper", "tether_env/Deploy-v2", marks=pytest.mark.slow),
     pytest.param("smooth", "tether_env/Retrieve-v2", marks=pytest.mark.slow),
     pytest.param("damper", "tether_env/Retrieve-v2", marks=pytest.mark.slow),
+    pytest.param("smooth", "tether_env/Reconfigure-v2", marks=pytest.mark.slow),
+    pytest.param("damper", "tether_env/Reconfigure-v2", marks=pytest.mark.slow),
 ]
 
 

@@ -25,6 +25,13 @@ from tether_env.analysis.steady_spin import (
     max_steady_spin_tensions,
     steady_spin_tensions,
 )
+from tether_env.analysis.triangle_spin import (
+    min_steady_spin_tension,
+    reconfiguration_is_taut,
+    reconfiguration_spin_margin,
+    steady_spin_tensions_any,
+    triangle_critical_spin_rate,
+)
 from tether_env.analysis.vibration import breathing_frequency, in_plane_modes
 
 __all__ = [
@@ -39,8 +46,13 @@ __all__ = [
     "equilibrium_strains",
     "in_plane_modes",
     "max_steady_spin_tensions",
+    "min_steady_spin_tension",
+    "reconfiguration_is_taut",
+    "reconfiguration_spin_margin",
     "spin_rate_after_length_change",
     "steady_spin_tensions",
+    "steady_spin_tensions_any",
     "stretched_lengths",
     "third_tether_length",
+    "triangle_critical_spin_rate",
 ]
