@@ -17,12 +17,13 @@ import pytest
 from tests.envs.golden import record as golden
 
 CASES = golden.cases()
+FAMILY_CASES = golden.family_cases()
 
 
 @functools.cache
-def load_records() -> dict[str, dict[str, dict[str, np.ndarray]]]:
-    """case name -> key -> {"steps", "values"} of the golden records."""
-    with np.load(golden.RECORDS) as data:
+def load_records(path=golden.RECORDS) -> dict[str, dict[str, dict[str, np.ndarray]]]:
+    """case name -> key -> {"steps", "values"} of the golden records in ``path``."""
+    with np.load(path) as data:
         out: dict[str, dict[str, dict[str, np.ndarray]]] = {}
         for name in data.files:
             case, key, part = name.split(golden.SEP)
@@ -105,6 +106,16 @@ def test_golden_record(case, records):
 def test_every_record_has_a_case(records):
     """A record without a case (a renamed or dropped case) would silently stop being checked."""
     assert sorted(records) == sorted(c.name for c in CASES)
+    family = load_records(golden.FAMILY_RECORDS)
+    assert sorted(family) == sorted(c.name for c in FAMILY_CASES)
+
+
+@pytest.mark.parametrize("case", [pytest.param(c, id=c.name) for c in FAMILY_CASES])
+def test_family_golden_record(case):
+    """The task family's ids stay as released (records made with ``--family``)."""
+    records = load_records(golden.FAMILY_RECORDS)
+    assert case.name in records, f"{case.name}: no golden record (re-record deliberately)"
+    check_case(case, records[case.name])
 
 
 def test_records_cover_the_ends():

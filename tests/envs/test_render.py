@@ -61,3 +61,27 @@ def test_record_video_writes_an_mp4(tmp_path):
     env.close()
     videos = list((tmp_path / "v").glob("*.mp4"))
     assert videos and videos[0].stat().st_size > 10_000
+
+
+def test_the_reconfiguration_target_is_drawn_turned_with_the_formation():
+    """At the end of a damped reconfiguration the formation is its target: the drawn target
+    triangle lies on the satellites (within the tethers' stretch), at the start it does not."""
+    from agents import ShapingDamperPolicy
+    from tether_env.envs.render import TARGET_COLOR, orbital_plane_positions, target_positions
+
+    env = gym.make("tether_env/Reconfigure-v2", render_mode="rgb_array")
+    obs, _ = env.reset(seed=2_000_001)
+    batch = env.unwrapped._batch
+    xy = orbital_plane_positions(batch, 0)
+    size = float(np.max(np.abs(xy)))
+    assert np.max(np.abs(target_positions(batch, 0, xy) - xy[:, :2])) > 0.2 * size
+    grey = np.array([int(255 * float(TARGET_COLOR))] * 3)
+    frame = env.render()
+    assert int(np.sum(np.all(np.abs(frame.astype(int) - grey) < 8, axis=-1))) > 50
+    policy, done = ShapingDamperPolicy(env), False
+    while not done:
+        obs, _, done, _, info = env.step(policy.predict(obs)[0])
+    assert info["is_success"]
+    xy = orbital_plane_positions(batch, 0)
+    gap = np.max(np.abs(target_positions(batch, 0, xy) - xy[:, :2]))
+    assert gap < 0.01 * float(np.max(np.abs(xy)))

@@ -2,8 +2,10 @@
 no ``pyplot``, the user's backend is left alone).
 
 Left: the triangle in the orbital plane (along-track horizontal, local vertical up, with an arrow
-for the local vertical), tethers coloured by strain, slack tethers drawn dashed in red. Right:
-strain bars per tether (red when slack) with the true anomaly and the schedule phase.
+for the local vertical), tethers coloured by strain, slack tethers drawn dashed in red; for a
+reconfiguration the target triangle is drawn dotted in grey, turned with the formation (same mass
+centre, satellite 1 in the same direction). Right: strain bars per tether (red when slack) with
+the true anomaly and the schedule phase.
 """
 
 from __future__ import annotations
@@ -14,6 +16,7 @@ import matplotlib
 import numpy as np
 
 from ..figures import agg_figure
+from ..physics.rigid_spin import triangle_positions
 from ..physics.state import to_orbital_frame
 from ..physics.topology import TETHER_ENDS, tether_strains
 from . import core
@@ -21,6 +24,7 @@ from . import core
 FRAME_SIZE_IN = (6.4, 3.6)
 FRAME_DPI = 100
 SLACK_COLOR = "#d62728"
+TARGET_COLOR = "0.55"
 STRAIN_CMAP = "viridis"
 
 
@@ -50,11 +54,41 @@ def render_frame(batch, i: int) -> np.ndarray:
     fig = agg_figure(FRAME_SIZE_IN, FRAME_DPI)
     ax, bars = fig.add_axes((0.02, 0.05, 0.55, 0.88)), fig.add_axes((0.68, 0.15, 0.28, 0.7))
     _draw_formation(ax, xy, strain)
+    if int(batch.prm[i, core.PRM_COL.family]) == core.FAMILY_RECONFIGURE:
+        _draw_target(ax, target_positions(batch, i, xy))
     _draw_bars(bars, strain)
     phase = float(batch.obs[i, core.OBS_COL.phase])
     fig.suptitle(f"theta = {math.degrees(theta):7.1f} deg   phase = {phase:4.2f}", fontsize=10)
     fig.canvas.draw()
     return np.asarray(fig.canvas.buffer_rgba())[..., :3].copy()
+
+
+def _signed_area(p: np.ndarray) -> float:
+    return 0.5 * float(
+        (p[1, 0] - p[0, 0]) * (p[2, 1] - p[0, 1]) - (p[2, 0] - p[0, 0]) * (p[1, 1] - p[0, 1])
+    )
+
+
+def target_positions(batch, i: int, xy: np.ndarray) -> np.ndarray:
+    """(3, 2) drawing positions [m] of row ``i``'s target triangle about the mass centre, turned
+    so that satellite 1 lies in the direction it has now and with the formation's handedness."""
+    prm = batch.prm[i]
+    mu = prm[core.PRM["mu"]]
+    target = np.empty((3, 3))
+    triangle_positions(mu, prm[core.PRM["lf"]].copy(), 0.0, target)
+    target = target[:, :2]
+    now = xy[:, :2] - mu @ xy[:, :2]
+    if _signed_area(now) * _signed_area(target) < 0.0:
+        target[:, 1] = -target[:, 1]
+    turn = math.atan2(now[0, 1], now[0, 0]) - math.atan2(target[0, 1], target[0, 0])
+    c, s = math.cos(turn), math.sin(turn)
+    return target @ np.array([[c, s], [-s, c]]) + mu @ xy[:, :2]
+
+
+def _draw_target(ax, target: np.ndarray) -> None:
+    closed = np.vstack([target, target[:1]])
+    ax.plot(closed[:, 0], closed[:, 1], ":", color=TARGET_COLOR, lw=1.5, label="target")
+    ax.legend(loc="lower right", fontsize=7, frameon=False)
 
 
 def _draw_formation(ax, xy: np.ndarray, strain: np.ndarray) -> None:

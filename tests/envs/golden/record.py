@@ -9,6 +9,10 @@ dicts and dataclasses flattened to ``info/key/field`` paths, strings kept as str
 Re-record (only for a deliberate change of a released version, which should never happen)::
 
     python -m tests.envs.golden.record
+
+The task family's ids (issue 24) have their own records, made when each id was released
+(:func:`family_cases`, ``records_family.npz``; ``python -m tests.envs.golden.record --family``
+records them and only them).
 """
 
 from __future__ import annotations
@@ -24,6 +28,7 @@ import numpy as np
 import tether_env  # noqa: F401  (registers the ids)
 
 RECORDS = Path(__file__).with_name("records.npz")
+FAMILY_RECORDS = Path(__file__).with_name("records_family.npz")
 SEP = "|"  # between the case name, the key and the field of a record
 BLOCK = 50  # steps per digest in the records of slow cases
 # In the other cases a key whose per-step value holds more numbers than this (an observation) is
@@ -84,6 +89,19 @@ def cases() -> list[Case]:
             Case(soft, "same_step", 310 + v, 1500, SLOPE, slow=True),
         ]
     return out
+
+
+def family_cases() -> list[Case]:
+    """The task family's ids, recorded when each was released: a whole episode, short episodes
+    in the single env and both autoreset modes of the vector env, a target given as an option."""
+    reconfigure = "tether_env/Reconfigure-v2"
+    target = (("final_lengths_m", (900.0, 800.0, 700.0)),)
+    return [
+        Case(reconfigure, "single", 400, 1100),
+        Case(reconfigure, "single", 410, 500, SHORT + SLOPE),
+        Case(reconfigure, "next_step", 420, 300, SHORT),
+        Case(reconfigure, "same_step", 430, 300, SHORT + SLOPE, options=target),
+    ]
 
 
 def actions(rng: np.random.Generator, shape: tuple, episode: np.ndarray, k: np.ndarray):
@@ -211,9 +229,9 @@ def collect(case: Case) -> dict[str, tuple[np.ndarray, np.ndarray]]:
     }
 
 
-def record(path: Path = RECORDS) -> None:
+def record(path: Path = RECORDS, recorded: list[Case] | None = None) -> None:
     arrays: dict[str, np.ndarray] = {}
-    for case in cases():
+    for case in cases() if recorded is None else recorded:
         per_key = collect(case)
         for key, (steps, values) in per_key.items():
             # as differences, which compress to almost nothing (steps = their cumulative sum)
@@ -225,4 +243,7 @@ def record(path: Path = RECORDS) -> None:
 
 
 if __name__ == "__main__":
-    record()
+    if "--family" in sys.argv[1:]:
+        record(FAMILY_RECORDS, family_cases())
+    else:
+        record()
