@@ -92,11 +92,15 @@ def _action_dims() -> dict[str, int]:
 
 def test_observation_table_has_a_row_per_field_of_the_newest_layout():
     """The docstring's observation table, row by row, against ``core.observation_layout`` of the
-    newest version (hold and value_slope indices), whose first fields are ``rows.OBS_BASE``."""
+    newest version (hold and value_slope indices), whose first fields are ``rows.OBS_BASE``;
+    the last row is Reconfigure's targets, after every field of the transfer tasks."""
     rows = _table_rows("Observation Space")
     dims = _action_dims()
-    hold = core.observation_layout(dims["hold"], tasks.NEWEST_VERSION)
-    slope = core.observation_layout(dims["value_slope"], tasks.NEWEST_VERSION)
+    family = core.FAMILY_RECONFIGURE
+    hold = core.observation_layout(dims["hold"], tasks.NEWEST_VERSION, family)
+    slope = core.observation_layout(dims["value_slope"], tasks.NEWEST_VERSION, family)
+    transfer = core.observation_layout(dims["hold"], tasks.NEWEST_VERSION)
+    assert _field_ranges(hold)[: len(list(transfer))] == _field_ranges(transfer)
     for layout, k in ((hold, 0), (slope, 1)):
         documented = [r[k] for r in rows]
         fields = {f: r for f, r in zip(layout, _field_ranges(layout), strict=True)}

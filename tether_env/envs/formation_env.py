@@ -83,6 +83,11 @@ class TetherFormationEnv(gym.Env):
     | 30-32 (35) | previous action | - |
     | 33-35 (36-38) | v1, v2: strain deviation (eps_j - eps_ss,j) / eps_bar | x 10 |
     | 36-38 (39-41) | v1, v2: its rate d eps_j/dt / (eps_bar omega_j) (v1: d eps_j/d theta) | x 10 |
+    | 39-41 (42-44) | Reconfigure: target lengths l_f,j / l_i,j - 1 | - |
+
+    On Reconfigure (``manoeuvre="reconfigure"``) the remaining length is over the largest change
+    max_j |l_f,j - l_i,j| (every tether), and eps_ss is the rigid spin's strain through the current
+    positions (``tether_env.physics.rigid_spin``; for Deploy and Retrieve the equal-mass form).
 
     The v1/v2 pair is the phase plane of each tether's breathing mode, with the steady-spin and
     tidal strain removed; omega_j = 3 sqrt(C/l_j) is the equal-mass breathing frequency in 1/rad.
@@ -141,6 +146,10 @@ class TetherFormationEnv(gym.Env):
     ``duration_orbits``, ``eccentricity``, ``out_of_plane_rate``, ``tilt_deg``, ``spin_rate_error``,
     ``stiffness_m``, ``mass_ratios``, ``initial_lengths_m``, ``final_lengths_m``) and
     ``nominal=True`` removes the perturbations (spin and tau are still drawn unless given).
+    Reconfigure draws each episode's target triangle after these numbers (``tether_env.envs.
+    targets``: sides U(``target_lengths_range_m``), not flat, a change, taut at the Eq 63 final
+    spin with 5 % to spare); ``final_lengths_m`` as an option sets it, and an infeasible one is
+    refused by name.
 
     ## Episode End
     ``terminated=True`` when the formation collapses (a tether shorter than half its unstretched
@@ -169,6 +178,8 @@ class TetherFormationEnv(gym.Env):
     ``render_mode`` in {None, "rgb_array"}.
 
     ## Version History
+    * Reconfigure-v2 (a new id of task version 2, issue 24): Deploy-v2's start, a target triangle
+      per reset, the targets observed; reward, termination and success as v2.
     * v2: the v1 bounded terms plus a graded slack duration and depth signal over whole slack
       events (slack no longer ends the episode), the length term as potential-based shaping
       given back at a failure, a one-off first-slack charge (first_slack 100), success 50 as in
