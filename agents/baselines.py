@@ -80,12 +80,18 @@ class _Baseline:
         self.action_dim = self.task.action_dim
         layout = observation_layout(self.action_dim, self.task.version, self.task.family)
         self._targets = layout["target_length"] if "target_length" in layout else None
+        if self.task.manoeuvre == "station_keep":  # no change: the scale is the held length
+            self.max_delta = float(np.max(self.initial))
+            self.offset_limit = self.task.offset_limit_fraction * self.max_delta
+            self._scale = np.full(3, self.max_delta)
+        else:
+            self._scale = self.delta
 
     def manoeuvre(self, obs: np.ndarray) -> Manoeuvre:
         """The episodes' lengths: the task's for a transfer, the observed targets of a
         reconfiguration (l_f = l_i (1 + observation))."""
         if self._targets is None:
-            return Manoeuvre(self.final, self.delta, self.delta, self.max_delta, self.offset_limit)
+            return Manoeuvre(self.final, self.delta, self._scale, self.max_delta, self.offset_limit)
         final = self.initial * (1.0 + obs[:, self._targets])
         delta = final - self.initial
         max_delta = np.max(np.abs(delta), axis=1, keepdims=True)
@@ -189,9 +195,15 @@ class ShapingDamperPolicy(SmoothShapingPolicy):
             )
         self.damping_rate = damping_rate
         self.offset_return_rate = offset_return_rate
-        if self._targets is not None:
-            layout = observation_layout(self.action_dim, self.task.version, self.task.family)
+        layout = observation_layout(self.action_dim, self.task.version, self.task.family)
+        if self.task.family != 0:
             self._deviation = layout["strain_deviation"]
+        # e, cos theta, sin theta (station keeping's orbit fields, in this order)
+        self._orbit = (
+            slice(layout["eccentricity"].start, layout["anomaly"].stop)
+            if "eccentricity" in layout
+            else None
+        )
         self._feedback_offset = None
 
     def strain_excess(self, obs: np.ndarray) -> np.ndarray:
@@ -217,17 +229,32 @@ class ShapingDamperPolicy(SmoothShapingPolicy):
         man = self.manoeuvre(obs)
         lengths = man.final - obs[:, OBS_REMAINING] * man.scale
         eps_bar = kbar * lengths / self.task.stiffness_m
-        if self._targets is not None:
-            # any triangle: the env's own deviation from the rigid spin's strain (v2 fields),
-            # over the mean steady strain of the formation
+        if self.task.family != 0:
+            # the family's tasks: the env's own deviation from the rigid spin's strain (v2
+            # fields), over the mean steady strain of the formation
             deviation = obs[:, self._deviation] / OBS_DEVIATION_SCALE
             return deviation * eps_bar.mean(axis=1, keepdims=True), lengths
         return (obs[:, OBS_STRAIN] - k / kbar) * eps_bar, lengths
 
+    def gain(self, obs: np.ndarray):
+        """The feedback gain per radian of true anomaly: ``damping_rate``, and on an eccentric
+        orbit (station keeping, which observes e and theta) ``damping_rate`` theta'^2.
+
+        A control interval is a fixed angle, so near apogee it spans more time and more of a
+        breathing period (2.4 samples per period at e = 0.24) and the constant gain, sampled and
+        held, pumps the mode: on 12 StationKeep-v2 scenarios (seeds 2-13) the constant gain
+        succeeded in 4, theta' in 6, theta'^2 in 11 (the constant-length law: 8)."""
+        if self._orbit is None:
+            return self.damping_rate
+        e = obs[:, self._orbit][:, :1]
+        cos_theta = obs[:, self._orbit][:, 1:2]
+        anomaly_rate = (1.0 + e * cos_theta) ** 2 / (1.0 - e * e) ** 1.5
+        return self.damping_rate * anomaly_rate**2
+
     def rates(self, obs):
         shaping, target = self.shaping_rate(obs)
         excess, lengths = self.strain_excess(obs)
-        feedback = self.damping_rate * lengths * excess
+        feedback = self.gain(obs) * lengths * excess
         offset = obs[:, OBS_OFFSET] * self.manoeuvre(obs).offset_limit
         # feedback moves the offset off the shaping target; shaping_rate already lands on target,
         # so only the feedback and a slow return of the residual are added

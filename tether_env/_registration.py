@@ -35,6 +35,18 @@ FAMILY_TASKS = {
         "manoeuvre": "reconfigure",
         "target_lengths_range_m": (500.0, 1000.0),
     },
+    # StationKeep: hold Retrieve's 1000 m triangle for 3 orbits (and a quarter orbit to bring the
+    # lengths back) near the critical spin on an eccentric orbit (benchmarks/station_keeping.py)
+    "StationKeep": {
+        **SOFT,
+        "initial_lengths_m": (1000.0,) * 3,
+        "final_lengths_m": (1000.0,) * 3,
+        "spin_rate_range": (0.65, 1.2),
+        "eccentricity_range": (0.0, 0.3),
+        "duration_orbits_range": (3.0, 3.0),
+        "settle_orbits": 0.25,
+        "manoeuvre": "station_keep",
+    },
 }
 FAMILY_VERSION = 2
 # Every version has the same dynamics, scenarios, action and success; the reward, termination and

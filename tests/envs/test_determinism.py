@@ -12,7 +12,7 @@ from tether_env.envs.infos import row_info
 
 # every version's soft Deploy task, and Retrieve-v1 (v1 episodes end within a few steps, so a
 # short rollout crosses many resets; v0 and v2 run on, and SHORT makes their episodes short)
-IDS = (*SOFT_IDS, "tether_env/Deploy-v2", "tether_env/Reconfigure-v2")
+IDS = (*SOFT_IDS, "tether_env/Deploy-v2", "tether_env/Reconfigure-v2", "tether_env/StationKeep-v2")
 SHORT = {"duration_orbits_range": (0.1, 0.2), "settle_orbits": 0.1}  # <= 108 steps
 OPTIONS = {"duration_orbits": 0.05, "spin_rate": 7.5}
 

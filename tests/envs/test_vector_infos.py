@@ -64,9 +64,11 @@ def _pair(env_id, mode, n=3, **kwargs):
 
 # The current task in both autoreset modes in the default suite; the frozen ids in the slow one
 # (their bit-identity is also held by the golden records).
-EQUIVALENCE_IDS = ["tether_env/Deploy-v2", "tether_env/Reconfigure-v2"] + [
-    pytest.param(i, marks=pytest.mark.slow) for i in SOFT_IDS
-]
+EQUIVALENCE_IDS = [
+    "tether_env/Deploy-v2",
+    "tether_env/Reconfigure-v2",
+    "tether_env/StationKeep-v2",
+] + [pytest.param(i, marks=pytest.mark.slow) for i in SOFT_IDS]
 
 
 @pytest.mark.parametrize("mode", AUTORESETTING)

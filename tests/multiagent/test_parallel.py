@@ -98,8 +98,8 @@ def test_the_parallel_env_exists_for_every_id():
         assert par.task == single.task
         assert par.state_space == single.observation_space
         n = satellites.local_layout(par.task).size
-        targets = 3 if par.task.manoeuvre == "reconfigure" else 0  # shared by every satellite
-        assert n == (14 if par.task.version == 0 else 18) + targets
+        family = 0 if par.task.manoeuvre == "transfer" else 3  # targets or orbit: shared
+        assert n == (14 if par.task.version == 0 else 18) + family
         for agent in AGENTS:
             assert par.observation_space(agent).shape == (n,)
             assert par.action_space(agent).shape == (1,)

@@ -18,8 +18,9 @@ ACTION_MODES = ("hold", "value_slope")
 # What the reel does (the index is the compiled ``family`` code of a row): "transfer" runs the
 # sine law from ``initial_lengths_m`` to ``final_lengths_m`` (Deploy, Retrieve); "reconfigure"
 # runs it, per tether, to a target triangle drawn per reset from ``target_lengths_range_m``
-# (:mod:`tether_env.envs.targets`), and the observation gains the targets.
-MANOEUVRES = ("transfer", "reconfigure")
+# (:mod:`tether_env.envs.targets`), and the observation gains the targets; "station_keep" holds
+# ``initial_lengths_m`` (= ``final_lengths_m``) constant, and the observation gains the orbit.
+MANOEUVRES = ("transfer", "reconfigure", "station_keep")
 # The largest eccentricity a scenario may have (the Kepler solver and the step-size rule are
 # validated up to it); ``eccentricity_range`` is refused at construction beyond it.
 MAX_ECCENTRICITY = 0.9
@@ -88,7 +89,13 @@ class TaskConfig:
         check.positive_float("stiffness_m", self.stiffness_m)
         li = check.triple("initial_lengths_m", self.initial_lengths_m)
         lf = check.triple("final_lengths_m", self.final_lengths_m)
-        if np.any(np.abs(lf - li) < 1e-9 * li):
+        holds = self.manoeuvre == "station_keep"
+        if holds and not np.array_equal(lf, li):
+            raise ValueError(
+                f"final_lengths_m must equal initial_lengths_m when manoeuvre='station_keep' (the "
+                f"lengths are held), got {self.initial_lengths_m!r} -> {self.final_lengths_m!r}"
+            )
+        if not holds and np.any(np.abs(lf - li) < 1e-9 * li):
             raise ValueError(
                 f"final_lengths_m must differ from initial_lengths_m for every tether, got "
                 f"{self.initial_lengths_m!r} -> {self.final_lengths_m!r}"
@@ -334,6 +341,12 @@ def validate_scenario(values: dict, task: TaskConfig) -> Scenario:
     lf = check.triple("final_lengths_m", values["final_lengths_m"])
     if task.manoeuvre == "reconfigure":
         check_target_lengths(lf, li, spin, mu, task)
+    elif task.manoeuvre == "station_keep":
+        if not np.array_equal(lf, li):
+            raise ValueError(
+                f"final_lengths_m must equal initial_lengths_m={tuple(li.tolist())!r} in a "
+                f"station-keeping episode (the lengths are held), got {tuple(lf.tolist())!r}"
+            )
     elif np.any(np.abs(lf - li) < 1e-9 * li):
         raise ValueError(f"final_lengths_m must differ from initial_lengths_m, got {tuple(lf)!r}")
     return Scenario(

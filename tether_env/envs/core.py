@@ -41,6 +41,7 @@ from .rows import (  # noqa: F401  (re-exported: the row layouts' one declaratio
     END_SLACK,
     FAMILY_FIELDS,
     FAMILY_RECONFIGURE,
+    FAMILY_STATION_KEEP,
     FAMILY_TRANSFER,
     LENGTH_MAX_FACTOR,
     LENGTH_MIN_FACTOR,
@@ -433,6 +434,11 @@ def observe_state(pos, vel, theta, prm, wts, ctrl, istats, work, obs):
         base = obs.shape[0] - 3
         for j in range(3):
             obs[base + j] = prm[PRM_COL.lf + j] / prm[PRM_COL.li + j] - 1.0
+    elif family == FAMILY_STATION_KEEP:
+        base = obs.shape[0] - 3
+        obs[base] = prm[PRM_COL.e]
+        obs[base + 1] = math.cos(theta)
+        obs[base + 2] = math.sin(theta)
     finite = math.isfinite(ripple)
     for k in range(obs.shape[0]):
         if not math.isfinite(obs[k]):

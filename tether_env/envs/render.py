@@ -3,9 +3,9 @@ no ``pyplot``, the user's backend is left alone).
 
 Left: the triangle in the orbital plane (along-track horizontal, local vertical up, with an arrow
 for the local vertical), tethers coloured by strain, slack tethers drawn dashed in red; for a
-reconfiguration the target triangle is drawn dotted in grey, turned with the formation (same mass
-centre, satellite 1 in the same direction). Right: strain bars per tether (red when slack) with
-the true anomaly and the schedule phase.
+reconfiguration the target triangle (station keeping: the held one) is drawn dotted in grey,
+turned with the formation (same mass centre, satellite 1 in the same direction). Right: strain
+bars per tether (red when slack) with the true anomaly and the schedule phase.
 """
 
 from __future__ import annotations
@@ -54,7 +54,7 @@ def render_frame(batch, i: int) -> np.ndarray:
     fig = agg_figure(FRAME_SIZE_IN, FRAME_DPI)
     ax, bars = fig.add_axes((0.02, 0.05, 0.55, 0.88)), fig.add_axes((0.68, 0.15, 0.28, 0.7))
     _draw_formation(ax, xy, strain)
-    if int(batch.prm[i, core.PRM_COL.family]) == core.FAMILY_RECONFIGURE:
+    if int(batch.prm[i, core.PRM_COL.family]) != core.FAMILY_TRANSFER:
         _draw_target(ax, target_positions(batch, i, xy))
     _draw_bars(bars, strain)
     phase = float(batch.obs[i, core.OBS_COL.phase])

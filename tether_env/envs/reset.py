@@ -31,13 +31,13 @@ from ..physics import FormationParams, perturbed_equilibrium_state
 from ..physics.equilibrium import EQ43_RELATIVE_TOL, EQ_OK, perturbed_equilibrium_states
 from ..physics.layout import Layout
 from ..physics.orbit import time_from_anomaly
-from ..physics.reel import LAW_SINE
+from ..physics.reel import LAW_CONSTANT, LAW_SINE
 from ..physics.simulate import steps_per_orbit_of
 from ..physics.steady_strain import unstretched_from_stretched
 from ..physics.topology import inertia_sum, spin_rate_after_inertia_change
 from . import core, tasks
 from .config import Scenario, TaskConfig, control_steps, validate_scenario
-from .rows import FAMILY_TRANSFER, PRM_COL
+from .rows import FAMILY_STATION_KEEP, FAMILY_TRANSFER, PRM_COL
 from .targets import draw_target_lengths
 
 # A scenario as a float row: the fields of ``config.Scenario``, in order.
@@ -237,9 +237,11 @@ def fill_row_constants(scenario, task, prm):
     mu = scenario[SCENARIO_COL.mass_ratios : SCENARIO_COL.mass_ratios + 3]
     spin, tau = scenario[SCENARIO_COL.spin_rate], scenario[SCENARIO_COL.duration_orbits]
     e, c = scenario[SCENARIO_COL.eccentricity], scenario[SCENARIO_COL.stiffness_m]
+    family = int(task[TASK_ROW_COL.family])
+    holds = family == FAMILY_STATION_KEEP
     delta = 0.0
-    for j in range(3):
-        delta = max(delta, abs(lf[j] - li[j]))
+    for j in range(3):  # the manoeuvre's size: its largest change, or the held lengths
+        delta = max(delta, li[j] if holds else abs(lf[j] - li[j]))
     offset_limit = task[TASK_ROW_COL.offset_limit_fraction] * delta
     inertia0 = inertia_sum(mu, li)
     final_spin = spin_rate_after_inertia_change(spin, inertia0, inertia_sum(mu, lf))
@@ -255,7 +257,7 @@ def fill_row_constants(scenario, task, prm):
     for j in range(3):
         prm[PRM_COL.mu + j], prm[PRM_COL.li + j], prm[PRM_COL.lf + j] = mu[j], li[j], lf[j]
     prm[PRM_COL.law_kind], prm[PRM_COL.law_start], prm[PRM_COL.law_span] = (
-        LAW_SINE,
+        LAW_CONSTANT if holds else LAW_SINE,
         0.0,
         2.0 * math.pi * tau,
     )
@@ -269,10 +271,9 @@ def fill_row_constants(scenario, task, prm):
     prm[PRM_COL.length_tolerance] = task[TASK_ROW_COL.success_length_tolerance]
     prm[PRM_COL.inertia0] = inertia0
     prm[PRM_COL.slope_mode] = task[TASK_ROW_COL.slope_mode]
-    family = task[TASK_ROW_COL.family]
     prm[PRM_COL.family] = family
     for j in range(3):
-        scale = lf[j] - li[j] if int(family) == FAMILY_TRANSFER else delta
+        scale = lf[j] - li[j] if family == FAMILY_TRANSFER else delta
         prm[PRM_COL.length_scale + j] = scale
 
 

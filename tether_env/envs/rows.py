@@ -46,7 +46,8 @@ PRM = Layout(
         ("inertia0", 1),  # Eq 60 at the initial lengths [m^2]
         ("slope_mode", 1),
         # the length each tether's remaining length and offset are measured in [m]: l_f - l_i
-        # (transfer), max_j |l_f - l_i| (reconfigure: a tether may barely change)
+        # (transfer), max_j |l_f - l_i| (reconfigure: a tether may barely change), max_j l_j
+        # (station keeping: no change)
         ("length_scale", 3),
         ("family", 1),  # the manoeuvre's code (``config.MANOEUVRES``)
     ],
@@ -161,6 +162,11 @@ OBS_BASE = Layout(
 OBS_COL = OBS_BASE.index
 N_OBS_BASE = OBS_BASE.size
 # What a manoeuvre appends after the task version's fields (index: ``config.MANOEUVRES``): the
-# reconfiguration's targets, l_f,j / l_i,j - 1 (in [0, 1] on Reconfigure-v2).
-FAMILY_TRANSFER, FAMILY_RECONFIGURE = 0, 1
-FAMILY_FIELDS: tuple[tuple[tuple[str, int], ...], ...] = ((), (("target_length", 3),))
+# reconfiguration's targets, l_f,j / l_i,j - 1 (in [0, 1] on Reconfigure-v2); station keeping's
+# orbit, e and (cos, sin) of the true anomaly (the tidal forcing varies along an eccentric orbit).
+FAMILY_TRANSFER, FAMILY_RECONFIGURE, FAMILY_STATION_KEEP = 0, 1, 2
+FAMILY_FIELDS: tuple[tuple[tuple[str, int], ...], ...] = (
+    (),
+    (("target_length", 3),),
+    (("eccentricity", 1), ("anomaly", 2)),
+)

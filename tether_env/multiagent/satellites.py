@@ -45,6 +45,8 @@ FIELD_SCOPE = {
     "max_strain": "tethers",
     "remaining_length": "reel",
     "target_length": "shared",  # the target triangle, uploaded before the manoeuvre
+    "eccentricity": "shared",  # the orbit, known to every satellite
+    "anomaly": "shared",
     "reel_rate": "reel",
     "offset": "reel",
     "phase": "shared",
