@@ -94,13 +94,17 @@ def cases() -> list[Case]:
 def family_cases() -> list[Case]:
     """The task family's ids, recorded when each was released: a whole episode, short episodes
     in the single env and both autoreset modes of the vector env, a target given as an option."""
-    reconfigure = "tether_env/Reconfigure-v2"
+    reconfigure, station = "tether_env/Reconfigure-v2", "tether_env/StationKeep-v2"
     target = (("final_lengths_m", (900.0, 800.0, 700.0)),)
     return [
         Case(reconfigure, "single", 400, 1100),
         Case(reconfigure, "single", 410, 500, SHORT + SLOPE),
         Case(reconfigure, "next_step", 420, 300, SHORT),
         Case(reconfigure, "same_step", 430, 300, SHORT + SLOPE, options=target),
+        Case(station, "single", 440, 1300),
+        Case(station, "single", 450, 500, SHORT + SLOPE, options=(("eccentricity", 0.3),)),
+        Case(station, "next_step", 460, 300, SHORT),
+        Case(station, "same_step", 470, 300, SHORT + SLOPE),
     ]
 
 
