@@ -366,6 +366,16 @@ def task_claims(env_id: str) -> list[str]:
             f"a control every {task.control_interval_deg:g} deg",
             f"end within {100 * task.success_length_tolerance:g} %",
         ]
+    if task.manoeuvre == "station_keep":
+        e_low, e_high = task.eccentricity_range
+        return [
+            f"hold {li:.0f} m for {task.duration_orbits_range[0]:g} orbits",
+            f"spin U[{low:g}, {high:g}]",
+            f"e U({e_low:g}, {e_high:g})",
+            f"C = {sci(task.stiffness_m)} m",
+            f"a control every {task.control_interval_deg:g} deg",
+            f"end within {task.success_length_tolerance * li:.0f} m",
+        ]
     (lf,) = set(task.final_lengths_m)
     return [
         f"{li:.0f} -> {lf:.0f} m",

@@ -83,11 +83,12 @@ class TetherFormationEnv(gym.Env):
     | 30-32 (35) | previous action | - |
     | 33-35 (36-38) | v1, v2: strain deviation (eps_j - eps_ss,j) / eps_bar | x 10 |
     | 36-38 (39-41) | v1, v2: its rate d eps_j/dt / (eps_bar omega_j) (v1: d eps_j/d theta) | x 10 |
-    | 39-41 (42-44) | Reconfigure: target lengths l_f,j / l_i,j - 1 | - |
+    | 39-41 (42-44) | Reconfigure: l_f,j / l_i,j - 1; StationKeep: e, cos, sin theta | - |
 
     On Reconfigure (``manoeuvre="reconfigure"``) the remaining length is over the largest change
-    max_j |l_f,j - l_i,j| (every tether), and eps_ss is the rigid spin's strain through the current
-    positions (``tether_env.physics.rigid_spin``; for Deploy and Retrieve the equal-mass form).
+    max_j |l_f,j - l_i,j| (every tether), on StationKeep (``"station_keep"``) over the held length
+    max_j l_j, and in both eps_ss is the rigid spin's strain through the current positions
+    (``tether_env.physics.rigid_spin``; for Deploy and Retrieve the equal-mass form).
 
     The v1/v2 pair is the phase plane of each tether's breathing mode, with the steady-spin and
     tidal strain removed; omega_j = 3 sqrt(C/l_j) is the equal-mass breathing frequency in 1/rad.
@@ -180,6 +181,9 @@ class TetherFormationEnv(gym.Env):
     ## Version History
     * Reconfigure-v2 (a new id of task version 2, issue 24): Deploy-v2's start, a target triangle
       per reset, the targets observed; reward, termination and success as v2.
+    * StationKeep-v2 (a new id of task version 2, issue 24): hold the 1000 m triangle for 3
+      orbits plus a quarter orbit, spin U[0.65, 1.2], e U(0, 0.3), the reel law constant, the
+      orbit observed; reward, termination and success as v2.
     * v2: the v1 bounded terms plus a graded slack duration and depth signal over whole slack
       events (slack no longer ends the episode), the length term as potential-based shaping
       given back at a failure, a one-off first-slack charge (first_slack 100), success 50 as in
