@@ -1,8 +1,10 @@
 """The baseline table of docs/results.md: every shipped agent and the baselines, held-out seeds.
 
     python -m train.baseline_table --episodes 200 --out runs/baseline_table
+    python -m train.evaluate --suite --episodes 200 --out runs/suite   # every current task
 
-For each env with shipped agents, runs :func:`train.evaluate.evaluate` (table, plots, JSON in
+For each env with shipped agents (``--suite``: every registered task of the newest version, with
+or without agents), runs :func:`train.evaluate.evaluate` (table, plots, JSON in
 ``OUT/<EnvName>/``) and prints one rl-zoo-style Markdown table with the baselines as rows; each
 env's failure taxonomy and mean first actions are in its ``results.md``.
 """
@@ -12,16 +14,30 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
+import tether_env
 from agents.pretrained import available_pretrained
+from tether_env.envs.tasks import NEWEST_VERSION
 from tether_env.evaluation import HELD_OUT_SEED
 
 from .evaluate import SUMMARY_HEADERS, evaluate, summary_cells
 from .tables import markdown_table
 
 
-def baseline_table(episodes: int, seed: int, out: str | Path, verbose: int = 0) -> str:
+def suite_ids() -> list[str]:
+    """Every registered task of the newest version, in registration order (the suite)."""
+    return [i for i in tether_env.ENV_IDS if i.endswith(f"-v{NEWEST_VERSION}")]
+
+
+def baseline_table(
+    episodes: int, seed: int, out: str | Path, verbose: int = 0, env_ids=None
+) -> str:
+    """The table over ``env_ids`` (None: the envs with shipped agents), written to
+    ``OUT/baseline_table.md`` and returned."""
     out = Path(out)
-    envs = sorted({env for env, _ in available_pretrained()})
+    if env_ids is None:
+        envs = sorted({env for env, _ in available_pretrained()})
+    else:
+        envs = list(env_ids)
     rows = []
     for env_id in envs:
         algos = [algo for env, algo in available_pretrained() if env == env_id]

@@ -353,13 +353,36 @@ def parser() -> ArgumentParser:
         action="store_true",
         help="score an agent on --env although it was trained on another task or version",
     )
+    p.add_argument(
+        "--suite",
+        action="store_true",
+        help="one table for every registered task of the newest version: every baseline and "
+        "shipped agent (--env and --policy not allowed)",
+    )
     p.add_argument("-v", "--verbose", type=nonnegative_int, default=1, help="verbosity (0: quiet)")
     return p
+
+
+def argv_has(argv: list[str] | None, flag: str) -> bool:
+    """Whether ``flag`` was given on the command line (``--flag value`` or ``--flag=value``)."""
+    import sys
+
+    words = sys.argv[1:] if argv is None else argv
+    return any(w == flag or w.startswith(flag + "=") for w in words)
 
 
 def main(argv: list[str] | None = None) -> int:
     p = parser()
     args = p.parse_args(argv)
+    if args.suite:
+        given = [f for f, v in (("--env", argv_has(argv, "--env")), ("--policy", args.policy)) if v]
+        if given:
+            p.error(f"--suite scores every task and every policy: drop {' and '.join(given)}")
+        from .baseline_table import baseline_table, suite_ids  # it imports this module
+
+        quiet = max(0, args.verbose - 1)  # one table, not one report per task
+        print(baseline_table(args.episodes, args.seed, args.out, quiet, suite_ids()))
+        return 0
     with refusals(p):  # every policy loads and fits --env before any episode runs
         named = policies_to_score(args.env, args.policy or list(BASELINES), args.allow_other_task)
     evaluate(args.env, [], args.episodes, args.seed, args.out, args.verbose, named)

@@ -265,3 +265,24 @@ def test_an_agent_of_another_task_needs_allow_other_task(tmp_path, capsys):
     assert main([*args, "--out", str(tmp_path / "scored"), "--allow-other-task"]) == 0
     rows = json.loads((tmp_path / "scored" / "results.json").read_text())["per_episode"]
     assert len(rows) == 2 and all(len(r) == 1 for r in rows.values())
+
+
+def test_the_suite_prints_one_table_for_every_current_task(tmp_path, monkeypatch, capsys):
+    """``--suite``: every registered task of the newest version (here cut to two ids), every
+    baseline, one table; --env or --policy beside it are refused by name."""
+    import train.baseline_table as suite
+    from train.evaluate import main
+
+    ids = suite.suite_ids()
+    assert ids[0] == "tether_env/Deploy-v2" and "tether_env/StationKeep-v2" in ids
+    assert all(i.endswith("-v2") for i in ids) and len(ids) == 6
+    monkeypatch.setattr(suite, "suite_ids", lambda: ["tether_env/StationKeep-v2"])
+    assert main(["--suite", "--episodes", "1", "--out", str(tmp_path)]) == 0
+    table = capsys.readouterr().out
+    for policy in ("open-loop sine law", "smooth open loop (1 - cos)", "shaping + damper"):
+        assert f"| StationKeep-v2 | {policy} |" in table
+    assert (tmp_path / "baseline_table.md").is_file()
+    for extra in (["--env", "tether_env/Deploy-v2"], ["--policy", "sine"]):
+        with pytest.raises(SystemExit):
+            main(["--suite", *extra])
+        assert f"drop {extra[0]}" in capsys.readouterr().err

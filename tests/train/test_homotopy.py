@@ -12,7 +12,8 @@ ALPHAS = (0.0, 0.2, 0.4, 0.6, 0.8, 1.0)
 # entry is the end of the graded stretch: on Reconfigure-v2 the damper's path has reached 37.3 of
 # its 43.5 by alpha = 0.4 (the sine law: -1306.1, 24 episodes, measured 2026-12-20); its later
 # steps rise 4.4 and 1.4, below 0.5 % of the total rise: the path saturates, it has no plateau
-# at the start, so it is graded on [0, 0.4] (and non-decreasing throughout).
+# at the start, so it is graded on [0, 0.4] (and non-decreasing throughout). StationKeep-v2's
+# damper path likewise: -538.3, 26.2, 30.2, 31.3, 31.9, 32.1 (24 episodes, 2026-12-20).
 PATH_ROWS = [
     ("smooth", "tether_env/Deploy-v2", 0.6),
     pytest.param("damper", "tether_env/Deploy-v2", 0.6, marks=pytest.mark.slow),
@@ -21,7 +22,7 @@ PATH_ROWS = [
     pytest.param("smooth", "tether_env/Reconfigure-v2", 0.6, marks=pytest.mark.slow),
     pytest.param("damper", "tether_env/Reconfigure-v2", 0.4, marks=pytest.mark.slow),
     # station keeping has no shaping (nothing changes): its smooth law is the zero action
-    pytest.param("damper", "tether_env/StationKeep-v2", 0.6, marks=pytest.mark.slow),
+    pytest.param("damper", "tether_env/StationKeep-v2", 0.4, marks=pytest.mark.slow),
 ]
 
 
