@@ -164,7 +164,7 @@ class PretrainedAgent:
 
 
 # the TaskConfig fields that tell the tasks apart when an env carries no id
-TASK_IDENTITY = ("initial_lengths_m", "final_lengths_m", "stiffness_m", "version")
+TASK_IDENTITY = ("initial_lengths_m", "final_lengths_m", "stiffness_m", "version", "manoeuvre")
 
 
 def task_and_version(env_id: str) -> tuple[str, int | None]:

@@ -91,3 +91,11 @@ def test_the_damper_saves_eccentric_scenarios_the_constant_law_loses():
         damper, _, _ = _rollout(ENV_ID, ShapingDamperPolicy, seed)
         assert not sine[-1]["is_success"] and sine[-1]["slack_fraction"] > 0
         assert damper[-1]["is_success"], seed
+
+
+def test_a_task_of_another_manoeuvre_is_refused_by_a_running_env():
+    """Reconfigure's and StationKeep's observations have the same size, not the same meaning."""
+    env = gym.make("tether_env/Reconfigure-v2").unwrapped
+    message = r"changes the spaces .*'reconfigure'\) to .*'station_keep'"
+    with pytest.raises(ValueError, match=message):
+        env.task = gym.make(ENV_ID).unwrapped.task

@@ -426,8 +426,11 @@ def use_task(batch, task: TaskConfig) -> None:
     batch.task = task
 
 
-def _spaces_of(task: TaskConfig) -> tuple[int, int]:
-    return core.obs_size(task.action_dim, task.version, task.family), task.action_dim
+def _spaces_of(task: TaskConfig) -> tuple:
+    """What fixes the spaces: (observation size, action size), and the manoeuvre when it is not a
+    transfer (its own fields have a meaning, not only a size)."""
+    spaces = (core.obs_size(task.action_dim, task.version, task.family), task.action_dim)
+    return spaces if task.family == 0 else (*spaces, task.manoeuvre)
 
 
 def task_weights(task: TaskConfig) -> np.ndarray:
