@@ -31,13 +31,14 @@ from ..physics import FormationParams, perturbed_equilibrium_state
 from ..physics.equilibrium import EQ43_RELATIVE_TOL, EQ_OK, perturbed_equilibrium_states
 from ..physics.layout import Layout
 from ..physics.orbit import time_from_anomaly
-from ..physics.reel import LAW_SINE
+from ..physics.reel import LAW_CONSTANT, LAW_SINE
 from ..physics.simulate import steps_per_orbit_of
 from ..physics.steady_strain import unstretched_from_stretched
 from ..physics.topology import inertia_sum, spin_rate_after_inertia_change
 from . import core, tasks
 from .config import Scenario, TaskConfig, control_steps, validate_scenario
-from .rows import PRM_COL
+from .rows import FAMILY_STATION_KEEP, FAMILY_TRANSFER, PRM_COL
+from .targets import draw_target_lengths
 
 # A scenario as a float row: the fields of ``config.Scenario``, in order.
 SCENARIO = Layout(
@@ -88,6 +89,7 @@ TASK_ROW = Layout(
         ("success_length_tolerance", 1),
         ("slope_mode", 1),
         ("damping", 1),
+        ("family", 1),
     ],
 )
 TASK_ROW_COL = TASK_ROW.index
@@ -120,8 +122,9 @@ def task_row(task: TaskConfig) -> np.ndarray:
     values = {
         name: getattr(task, name)
         for name in TASK_ROW
-        if name not in ("max_eta_rad", "slope_mode", "control_interval_rad")
+        if name not in ("max_eta_rad", "slope_mode", "control_interval_rad", "family")
     }
+    values["family"] = task.family
     values["control_interval_rad"] = task.control_interval_rad
     values["max_eta_rad"] = math.radians(task.max_out_of_plane_deg)
     values["slope_mode"] = 1.0 if task.action_mode == "value_slope" else 0.0
@@ -153,8 +156,10 @@ def scenario_of(row: list, task: TaskConfig) -> Scenario:
         spin_rate_error=(row[SCENARIO_COL.spin_rate_error], row[SCENARIO_COL.spin_rate_error + 1]),
         stiffness_m=row[SCENARIO_COL.stiffness_m],
         mass_ratios=tuple(row[SCENARIO_COL.mass_ratios : SCENARIO_COL.mass_ratios + 3]),
-        initial_lengths_m=task.initial_lengths_m,
-        final_lengths_m=task.final_lengths_m,
+        initial_lengths_m=tuple(
+            row[SCENARIO_COL.initial_lengths_m : SCENARIO_COL.initial_lengths_m + 3]
+        ),
+        final_lengths_m=tuple(row[SCENARIO_COL.final_lengths_m : SCENARIO_COL.final_lengths_m + 3]),
     )
 
 
@@ -232,9 +237,11 @@ def fill_row_constants(scenario, task, prm):
     mu = scenario[SCENARIO_COL.mass_ratios : SCENARIO_COL.mass_ratios + 3]
     spin, tau = scenario[SCENARIO_COL.spin_rate], scenario[SCENARIO_COL.duration_orbits]
     e, c = scenario[SCENARIO_COL.eccentricity], scenario[SCENARIO_COL.stiffness_m]
+    family = int(task[TASK_ROW_COL.family])
+    holds = family == FAMILY_STATION_KEEP
     delta = 0.0
-    for j in range(3):
-        delta = max(delta, abs(lf[j] - li[j]))
+    for j in range(3):  # the manoeuvre's size: its largest change, or the held lengths
+        delta = max(delta, li[j] if holds else abs(lf[j] - li[j]))
     offset_limit = task[TASK_ROW_COL.offset_limit_fraction] * delta
     inertia0 = inertia_sum(mu, li)
     final_spin = spin_rate_after_inertia_change(spin, inertia0, inertia_sum(mu, lf))
@@ -250,7 +257,7 @@ def fill_row_constants(scenario, task, prm):
     for j in range(3):
         prm[PRM_COL.mu + j], prm[PRM_COL.li + j], prm[PRM_COL.lf + j] = mu[j], li[j], lf[j]
     prm[PRM_COL.law_kind], prm[PRM_COL.law_start], prm[PRM_COL.law_span] = (
-        LAW_SINE,
+        LAW_CONSTANT if holds else LAW_SINE,
         0.0,
         2.0 * math.pi * tau,
     )
@@ -264,6 +271,10 @@ def fill_row_constants(scenario, task, prm):
     prm[PRM_COL.length_tolerance] = task[TASK_ROW_COL.success_length_tolerance]
     prm[PRM_COL.inertia0] = inertia0
     prm[PRM_COL.slope_mode] = task[TASK_ROW_COL.slope_mode]
+    prm[PRM_COL.family] = family
+    for j in range(3):
+        scale = lf[j] - li[j] if family == FAMILY_TRANSFER else delta
+        prm[PRM_COL.length_scale + j] = scale
 
 
 @njit(cache=True, error_model="numpy")
@@ -378,6 +389,10 @@ def reset_rows(batch, rows: np.ndarray, rngs, task: TaskConfig) -> None:
     use_task(batch, task)
     scenarios = np.empty((rows.shape[0], SCENARIO.size))
     scenarios_from_numbers(draw_numbers(rngs, rows), batch.task_row, scenarios)
+    if task.manoeuvre == "reconfigure":  # after the other numbers, as ``sample_scenario``
+        final = SCENARIO["final_lengths_m"]
+        for k, i in enumerate(rows.tolist()):
+            scenarios[k, final] = draw_target_lengths(rngs[i], task)
     pos, vel, ok = steady_starts(scenarios, task.max_out_of_plane_deg)
     values = scenarios.tolist()
     for k, i in enumerate(rows.tolist()):
@@ -411,8 +426,11 @@ def use_task(batch, task: TaskConfig) -> None:
     batch.task = task
 
 
-def _spaces_of(task: TaskConfig) -> tuple[int, int]:
-    return core.obs_size(task.action_dim, task.version), task.action_dim
+def _spaces_of(task: TaskConfig) -> tuple:
+    """What fixes the spaces: (observation size, action size), and the manoeuvre when it is not a
+    transfer (its own fields have a meaning, not only a size)."""
+    spaces = (core.obs_size(task.action_dim, task.version, task.family), task.action_dim)
+    return spaces if task.family == 0 else (*spaces, task.manoeuvre)
 
 
 def task_weights(task: TaskConfig) -> np.ndarray:
