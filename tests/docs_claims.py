@@ -336,7 +336,15 @@ def row_data(short: str, row: dict) -> tuple[float, int, dict | None] | None:
     same = {"sine": "sine_law", "damper": "damper"}
     if policy in BASELINES and (FIGURES / short / "summary.json").is_file():
         base, episodes = baseline_success(short)
-        record = next((r[same[policy]] for r in records if same.get(policy) in r), None)
+        # a shipped agent's record holds the baselines' returns only on its own episodes
+        record = next(
+            (
+                r[same[policy]]
+                for r in records
+                if same.get(policy) in r and r[same[policy]]["episodes"] == episodes
+            ),
+            None,
+        )
         return base[policy], episodes, record
     if policy == "sine" and records:
         record = records[0]["sine_law"]
