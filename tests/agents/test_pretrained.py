@@ -23,7 +23,7 @@ SHIPPED = available_pretrained()
 
 
 REQUIRED = {
-    "tether_env/Deploy-v2": {"ppo"},  # the main job's agent
+    "tether_env/Deploy-v2": {"ppo", "residual_ppo"},  # the main job's agent; at the damper
     "tether_env/Retrieve-v2": {"residual_ppo"},  # at the damper (issue 22 item 4)
     "tether_env/DeployStiff-v2": {"residual_ppo"},
     "tether_env/Deploy-v1": {"ppo"},

@@ -31,9 +31,9 @@ tether_env/Deploy-v0:
   clip_range: 0.1
 
 # Issue 22 item 4 (an agent at the damper): the gentle correction of Deploy-v0, 1M steps,
-# EvalCallback every 100k. Retrieve-v2 ships the final model (= the damper on 200 held-out
-# episodes); on DeployStiff-v2 training past 100k steps degraded the damper (final model 86 %), so
-# the shipped model is the EvalCallback best (docs/results.md).
+# EvalCallback every 100k. Deploy-v2 and Retrieve-v2 ship the final model (= the damper on 200
+# held-out episodes); on DeployStiff-v2 training past 100k steps degraded the damper (final model
+# 86 %), so the shipped model is the EvalCallback best (docs/results.md). RetrieveStiff-v2: none.
 tether_env/Retrieve-v2: &gentle
   n_timesteps: 1000000
   policy_kwargs: {net_arch: [64, 64], log_std_init: -2.5}
