@@ -147,7 +147,8 @@ def advance_row(pos, vel, time, theta, prm, ctrl, istats, work, steps):
     out_p = work[ROW_WORK_COL.out_pos : ROW_WORK_COL.out_pos + 9].reshape((1, 3, 3))
     out_v = work[ROW_WORK_COL.out_vel : ROW_WORK_COL.out_vel + 9].reshape((1, 3, 3))
     reset_stats(istats)
-    formation = (e, prm[PRM_COL.mu : PRM_COL.mu + 3], prm[PRM_COL.c], prm[PRM_COL.damping], True)
+    gravity = prm[PRM_COL.gravity_gradient] > 0.5
+    formation = (e, prm[PRM_COL.mu : PRM_COL.mu + 3], prm[PRM_COL.c], prm[PRM_COL.damping], gravity)
     done = advance(
         pos,
         vel,

@@ -264,6 +264,7 @@ def fill_row_constants(scenario, task, prm):
     prm[PRM_COL.length_tolerance] = task[TASK_ROW_COL.success_length_tolerance]
     prm[PRM_COL.inertia0] = inertia0
     prm[PRM_COL.slope_mode] = task[TASK_ROW_COL.slope_mode]
+    prm[PRM_COL.gravity_gradient] = 1.0
 
 
 @njit(cache=True, error_model="numpy")
@@ -364,8 +365,9 @@ def reset_row(batch, i: int, scenario: Scenario, task: TaskConfig) -> None:
         np.array([i]),
         scenario_row(scenario)[None],
         task,
-        state.position_m[None],
-        state.velocity[None],
+        # writable copies: the state's read-only arrays would compile load_rows a second time
+        np.array(state.position_m)[None],
+        np.array(state.velocity)[None],
     )
 
 

@@ -45,6 +45,9 @@ PRM = Layout(
         ("length_tolerance", 1),
         ("inertia0", 1),  # Eq 60 at the initial lengths [m^2]
         ("slope_mode", 1),
+        # 1: the tidal acceleration is on (always, in the tasks). A row value, not a literal True,
+        # so that the env and physics.simulate share one compiled kernel.advance
+        ("gravity_gradient", 1),
     ],
 )
 PRM_COL = PRM.index
