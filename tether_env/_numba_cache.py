@@ -39,3 +39,82 @@ def use_source_keyed_cache() -> None:
     import numba
 
     numba.config.CACHE_DIR = str(cache_dir())
+
+
+def _compile_step_kernels() -> None:
+    """The env's batched steps (serial and parallel), compiled from their argument types, without
+    running them: they need no reset, so they compile beside :func:`_compile_resets`."""
+    import numba
+    import numpy as np
+
+    from .envs import core
+    from .envs.batch import EpisodeBatch
+    from .envs.config import TaskConfig
+
+    task = TaskConfig()
+    batch = EpisodeBatch.allocate(2, task)
+    action = np.zeros((2, task.action_dim))
+    args = (*batch.rows, action, batch.codes, np.ones(2, dtype=np.bool_))
+    signature = tuple(numba.typeof(a) for a in args)
+    core.step_batch_serial.compile(signature)
+    core.step_batch_parallel.compile(signature)
+
+
+def _compile_resets() -> None:
+    """The env's reset (steady-spin solve, row constants, first observation) and a short
+    ``physics.simulate`` (the kernel, the paper coordinates)."""
+    from .envs.formation_env import TetherFormationEnv
+    from .physics import FormationParams, equilibrium_state, simulate
+
+    TetherFormationEnv().reset(seed=0)
+    params = FormationParams()
+    simulate(params, equilibrium_state(params, 1.0, (1000.0,) * 3), 0.1)
+
+
+def _run_episodes() -> None:
+    """An episode to its end in the single and the vector env (episode metrics, autoreset)."""
+    import gymnasium as gym
+
+    from ._registration import DEFAULT_ENV_ID
+
+    env = gym.make(DEFAULT_ENV_ID)
+    env.reset(seed=0)
+    while not any(env.step(env.action_space.sample())[2:4]):
+        pass
+    venv = gym.make_vec(DEFAULT_ENV_ID, num_envs=2, vectorization_mode="vector_entry_point")
+    venv.reset(seed=0)
+    venv.step(venv.action_space.sample())
+
+
+# Parts compiled at once, one process each; then the next group. The step kernels need no reset,
+# so they compile beside the resets; the episodes then find both in the cache.
+GROUPS = (
+    {"steps": _compile_step_kernels, "resets": _compile_resets},
+    {"episodes": _run_episodes},
+)
+
+
+def compile_part(name: str) -> None:
+    """Compile one part of :data:`GROUPS` into the cache."""
+    for group in GROUPS:
+        if name in group:
+            group[name]()
+
+
+def compile_in_parallel(env: dict | None = None) -> None:
+    """Fill the cache with the package's kernels, one process per part of each of :data:`GROUPS`
+    at once: on a cold cache (about a minute of compilation on one core), the parts share the
+    work instead of each process that needs the kernels compiling all of them."""
+    import subprocess
+    import sys
+
+    for group in GROUPS:
+        procs = [
+            subprocess.Popen(
+                [sys.executable, "-c", f"import {__name__} as c; c.compile_part({name!r})"],
+                env=env,
+            )
+            for name in group
+        ]
+        for proc in procs:
+            proc.wait()

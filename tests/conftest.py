@@ -1,0 +1,41 @@
+"""Suite-wide set-up: with several xdist workers, the numba cache is filled once before they
+start, its parts compiled side by side (``tether_env._numba_cache.compile_in_parallel``), instead
+of every worker compiling every kernel it meets on a cold cache (and so do the subprocesses some
+tests start). On a warm cache this only loads it, in a few seconds."""
+
+from __future__ import annotations
+
+import time
+
+import pytest
+
+
+def _workers(config) -> int:
+    try:
+        n = config.getoption("numprocesses")
+    except ValueError:  # xdist not installed or disabled (-p no:xdist)
+        return 0
+    return int(n or 0) if not isinstance(n, str) else 2  # "auto"/"logical": several
+
+
+@pytest.hookimpl(tryfirst=True)
+def pytest_sessionstart(session):
+    config = session.config
+    if hasattr(config, "workerinput") or _workers(config) < 2:
+        return
+    from tether_env._numba_cache import compile_in_parallel
+
+    start = time.perf_counter()
+    compile_in_parallel()
+    config.stash[_COMPILE_SECONDS] = time.perf_counter() - start
+
+
+_COMPILE_SECONDS = pytest.StashKey[float]()
+
+
+def pytest_terminal_summary(terminalreporter, config):
+    seconds = config.stash.get(_COMPILE_SECONDS, None)
+    if seconds is not None:
+        terminalreporter.write_line(
+            f"numba kernels compiled (or loaded) before the workers started: {seconds:.1f} s"
+        )
