@@ -18,13 +18,14 @@ the SB3 adapter returns); :func:`row_info` is one sub-env's.
 
 from __future__ import annotations
 
+from itertools import repeat
 from typing import Any
 
 import numpy as np
 
 from ..physics.kernel import STAT_COL
 from .batch import EpisodeBatch
-from .metrics import batched_metrics
+from .metrics import batched_metrics, metrics_dict, metrics_table
 from .rows import REWARD, REWARD_NAMES
 
 STEP_KEYS = ("cost", "slack_fraction_step", *(f"reward_{name}" for name in REWARD_NAMES))
@@ -96,6 +97,23 @@ def batched_last_info(batch: EpisodeBatch, rows) -> dict[str, np.ndarray]:
     has_info = np.zeros(batch.codes.shape[0], dtype=np.bool_)
     has_info[rows] = True
     return {**batched_step_info(batch, has_info), **batched_episode_info(batch, rows)}
+
+
+def step_infos(batch: EpisodeBatch) -> list[dict[str, float]]:
+    """:func:`step_info` of every row, as a list (what the SB3 adapter returns), from one table."""
+    columns = step_table(batch).T.tolist()
+    return list(map(dict, map(zip, repeat(STEP_KEYS, len(columns)), columns)))  # at C speed
+
+
+def last_infos(batch: EpisodeBatch, rows: list[int]) -> list[dict[str, Any]]:
+    """:func:`last_info` of each of ``rows``, as a list, from one table of each kind."""
+    index = np.asarray(rows, dtype=np.int64)
+    steps = step_table(batch, index).T.tolist()
+    metrics = metrics_table(batch, index)
+    return [
+        {**dict(zip(STEP_KEYS, step, strict=True)), **metrics_dict(row)}
+        for step, row in zip(steps, metrics, strict=True)
+    ]
 
 
 def batched_step_info(batch: EpisodeBatch, has_info: np.ndarray) -> dict[str, np.ndarray]:

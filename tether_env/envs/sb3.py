@@ -45,7 +45,7 @@ except ImportError as exc:  # pragma: no cover - depends on the installed extras
     ) from exc
 
 from .._registration import ENV_KWARGS
-from .infos import unbatched
+from .infos import last_infos, reset_info, step_infos, unbatched
 from .vector_env import TetherFormationVectorEnv
 
 # Methods of the vector env that act on one sub-env, by name: (vector env, row) -> result.
@@ -157,20 +157,23 @@ class TetherSB3VecEnv(VecEnv):
         self._actions = np.asarray(actions).reshape(self.num_envs, -1)
 
     def step_wait(self):
-        obs, rewards, terminated, truncated, infos = self.venv.step(self._actions)
-        dones = terminated | truncated
-        out = self._unbatch(infos)
-        if "final_info" in infos:
+        """One step of every sub-env. The infos are built as lists straight from the batch (the
+        vector env's batched infos, unbatched, are the same dicts at several times the cost)."""
+        obs, rewards, dones = self.venv.step_rows(self._actions)
+        batch = self.venv._batch
+        out = step_infos(batch)
+        ended = np.flatnonzero(dones).tolist()
+        if ended:
             # as SB3's DummyVecEnv: a done env's info is its episode's last info, and the new
             # episode's reset info waits in reset_infos
-            final_infos = unbatched(infos["final_info"], self.num_envs)
-            final_obs = infos["final_obs"]
-            for i in np.flatnonzero(dones).tolist():
-                self.reset_infos[i] = out[i]
-                out[i] = final_infos[i]
-                out[i]["terminal_observation"] = final_obs[i]
-        for info, truncated_by_time in zip(out, (truncated & ~terminated).tolist(), strict=True):
-            info["TimeLimit.truncated"] = truncated_by_time
+            for i, last in zip(ended, last_infos(batch, ended), strict=True):
+                last["terminal_observation"] = obs[i]
+                out[i] = last
+            obs = self.venv.restart_rows(ended)
+            for i in ended:
+                self.reset_infos[i] = reset_info(batch, i)
+        for info in out:  # the episodes end at their horizon by termination, never truncation
+            info["TimeLimit.truncated"] = False
         if self.monitor:
             self._monitor(rewards, dones, out)
         return obs, rewards.astype(np.float32), dones, out

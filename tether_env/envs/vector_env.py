@@ -170,9 +170,7 @@ class TetherFormationVectorEnv(VectorEnv):
             np.logical_not(self._ended, out=self._active)
         else:
             self._active.fill(True)
-        self._batch.step(acts, self._active, self.parallel)
-        terminated = (self._batch.codes != core.END_NONE) & self._active
-        rewards = np.where(self._active, self._batch.parts.sum(axis=1), 0.0)
+        terminated, rewards = self._advance(acts)
         obs = self._obs()
         ended = np.flatnonzero(terminated).tolist()
         if self.autoreset_mode is AutoresetMode.SAME_STEP:
@@ -192,6 +190,31 @@ class TetherFormationVectorEnv(VectorEnv):
             infos.update(batched_episode_info(self._batch, ended))
             self._ended = terminated.copy()  # the caller may write to the array it gets
         return obs, rewards, terminated, np.zeros(self.num_envs, dtype=np.bool_), infos
+
+    def _advance(self, acts: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Step the active rows with validated actions; (terminated, rewards), 0 where inactive."""
+        self._batch.step(acts, self._active, self.parallel)
+        terminated = (self._batch.codes != core.END_NONE) & self._active
+        rewards = np.where(self._active, self._batch.parts.sum(axis=1), 0.0)
+        return terminated, rewards
+
+    def step_rows(self, actions) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """:meth:`step` of every row without building the batched infos (the SB3 adapter reads
+        them from the batch as lists, :func:`.infos.step_infos`): (obs, rewards, terminated).
+        Ended rows stay as they ended, for :meth:`restart_rows`; no row may have ended before."""
+        if self._ended.any():
+            raise RuntimeError("step_rows: some sub-envs have ended; restart them first")
+        acts = interface.validate_action(actions, self.task.action_dim, self.num_envs)
+        self._active.fill(True)
+        self._batch.step(acts, self._active, self.parallel)
+        # every row is active: _advance's masks would change nothing
+        return self._obs(), self._batch.parts.sum(axis=1), self._batch.codes != core.END_NONE
+
+    def restart_rows(self, rows: list[int]) -> np.ndarray:
+        """Start a new episode (no options) in each of ``rows``, as an autoreset does; every
+        row's observation (their reset infos are ``infos.reset_info`` of the batch)."""
+        self._batch.reset_rows(np.asarray(rows, dtype=np.int64), self._rngs, self.task)
+        return self._obs()
 
     def _obs(self) -> np.ndarray:
         return self._batch.obs.astype(np.float32)
