@@ -1,5 +1,7 @@
 """The reward ranks policies like the success metric, and the 'deploy short' shortcut is closed."""
 
+import functools
+
 import gymnasium as gym
 import numpy as np
 import pytest
@@ -11,7 +13,15 @@ N = 24
 
 
 def _evaluate(env_id, make_policy, n=N, **env_kwargs):
-    """(mean return, success rate) of ``make_policy(env)`` on N held-out seeds."""
+    """(mean return, success rate) of ``make_policy(env)`` on N held-out seeds. A baseline's
+    result is computed once per process: the reward tests of every version compare against the
+    same few (the evaluation is a function of its arguments: fixed seeds, deterministic laws)."""
+    return _evaluated(env_id, make_policy, n, tuple(sorted(env_kwargs.items())))
+
+
+@functools.cache
+def _evaluated(env_id, make_policy, n, env_kwargs):
+    env_kwargs = dict(env_kwargs)
     venv = gym.make_vec(env_id, num_envs=n, vectorization_mode="vector_entry_point", **env_kwargs)
     policy = make_policy(venv.unwrapped)
     obs, _ = venv.reset(seed=SEEDS)
