@@ -1,7 +1,7 @@
 """Suite-wide set-up: with several xdist workers, the numba cache is filled once before they
 start, its parts compiled side by side (``tether_env._numba_cache.compile_in_parallel``), instead
 of every worker compiling every kernel it meets on a cold cache (and so do the subprocesses some
-tests start). On a warm cache this only loads it, in a few seconds."""
+tests start). A cache that holds the kernels already is left alone."""
 
 from __future__ import annotations
 
@@ -23,8 +23,10 @@ def pytest_sessionstart(session):
     config = session.config
     if hasattr(config, "workerinput") or _workers(config) < 2:
         return
-    from tether_env._numba_cache import compile_in_parallel
+    from tether_env._numba_cache import compile_in_parallel, kernels_cached
 
+    if kernels_cached():
+        return
     start = time.perf_counter()
     compile_in_parallel()
     config.stash[_COMPILE_SECONDS] = time.perf_counter() - start
@@ -37,5 +39,5 @@ def pytest_terminal_summary(terminalreporter, config):
     seconds = config.stash.get(_COMPILE_SECONDS, None)
     if seconds is not None:
         terminalreporter.write_line(
-            f"numba kernels compiled (or loaded) before the workers started: {seconds:.1f} s"
+            f"numba kernels compiled before the workers started: {seconds:.1f} s"
         )

@@ -26,3 +26,20 @@ def test_the_package_compiles_into_its_source_keyed_cache():
     env["NUMBA_CACHE_DIR"] = "/tmp/user-choice"
     out = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, text=True)
     assert out.stdout.strip() == "/tmp/user-choice"  # the user's choice wins
+
+
+def test_the_suite_compiles_ahead_only_into_a_cache_without_the_kernels(tmp_path, monkeypatch):
+    import numba
+
+    from tether_env._numba_cache import GROUPS, kernels_cached
+
+    monkeypatch.setattr(numba.config, "CACHE_DIR", str(tmp_path))
+    assert not kernels_cached()  # a fresh clone's cache: tests/conftest.py compiles ahead
+    folder = tmp_path / "envs_0123"
+    folder.mkdir()
+    for name in ("core.step_batch_parallel-1", "core.step_batch_serial-2"):
+        (folder / f"{name}.py311.nbi").touch()
+    assert not kernels_cached()  # the resets are missing
+    (folder / "reset.load_rows-3.py311.nbi").touch()
+    assert kernels_cached()
+    assert [sorted(group) for group in GROUPS] == [["resets", "steps"], ["episodes"]]

@@ -101,6 +101,20 @@ def compile_part(name: str) -> None:
             group[name]()
 
 
+def kernels_cached() -> bool:
+    """Whether numba's cache holds an index of the env's step kernels and resets (a cold cache,
+    such as a fresh clone's, does not; a stale entry is still recompiled by numba itself)."""
+    import numba
+
+    root = Path(numba.config.CACHE_DIR)
+    names = (
+        "core.step_batch_parallel-*.nbi",
+        "core.step_batch_serial-*.nbi",
+        "reset.load_rows-*.nbi",
+    )
+    return all(any(root.rglob(name)) for name in names)
+
+
 def compile_in_parallel(env: dict | None = None) -> None:
     """Fill the cache with the package's kernels, one process per part of each of :data:`GROUPS`
     at once: on a cold cache (about a minute of compilation on one core), the parts share the
