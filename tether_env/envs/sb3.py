@@ -162,8 +162,8 @@ class TetherSB3VecEnv(VecEnv):
         obs, rewards, dones = self.venv.step_rows(self._actions)
         batch = self.venv._batch
         out = step_infos(batch)
-        ended = np.flatnonzero(dones).tolist()
-        if ended:
+        if dones.any():
+            ended = np.flatnonzero(dones).tolist()
             # as SB3's DummyVecEnv: a done env's info is its episode's last info, and the new
             # episode's reset info waits in reset_infos
             for i, last in zip(ended, last_infos(batch, ended), strict=True):
