@@ -275,6 +275,7 @@ def fill_row_constants(scenario, task, prm):
     for j in range(3):
         scale = lf[j] - li[j] if family == FAMILY_TRANSFER else delta
         prm[PRM_COL.length_scale + j] = scale
+    prm[PRM_COL.gravity_gradient] = 1.0
 
 
 @njit(cache=True, error_model="numpy")
@@ -375,8 +376,9 @@ def reset_row(batch, i: int, scenario: Scenario, task: TaskConfig) -> None:
         np.array([i]),
         scenario_row(scenario)[None],
         task,
-        state.position_m[None],
-        state.velocity[None],
+        # writable copies: the state's read-only arrays would compile load_rows a second time
+        np.array(state.position_m)[None],
+        np.array(state.velocity)[None],
     )
 
 

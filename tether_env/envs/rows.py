@@ -50,6 +50,9 @@ PRM = Layout(
         # (station keeping: no change)
         ("length_scale", 3),
         ("family", 1),  # the manoeuvre's code (``config.MANOEUVRES``)
+        # 1: the tidal acceleration is on (always, in the tasks). A row value, not a literal True,
+        # so that the env and physics.simulate share one compiled kernel.advance
+        ("gravity_gradient", 1),
     ],
 )
 PRM_COL = PRM.index
