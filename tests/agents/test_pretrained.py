@@ -26,7 +26,8 @@ REQUIRED = {
     "tether_env/Deploy-v2": {"ppo", "residual_ppo"},  # the main job's agent; at the damper
     "tether_env/Retrieve-v2": {"residual_ppo"},  # at the damper (issue 22 item 4)
     "tether_env/DeployStiff-v2": {"residual_ppo"},
-    "tether_env/Reconfigure-v2": {"ppo"},  # from scratch, one seed (issue 24)
+    "tether_env/Reconfigure-v2": {"ppo"},  # from scratch, one seed each (issue 24)
+    "tether_env/StationKeep-v2": {"ppo"},
     "tether_env/Deploy-v1": {"ppo"},
     "tether_env/Deploy-v0": {"bc_ppo", "bc_sac", "residual_ppo"},
     "tether_env/Retrieve-v0": {"bc_ppo", "bc_sac", "residual_ppo"},
