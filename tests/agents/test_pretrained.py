@@ -138,7 +138,12 @@ def check_agent(env_id: str, algo: str, n: int) -> None:
     ours = summarize(episodes)
     base = baseline_episodes(env_id, n)
     sine = summarize(base["sine"])
-    assert ours["success_rate"] > sine["success_rate"] + 0.5, (ours, sine)
+    # it closes more than half the gap the sine law leaves to 100 % (the sine law is at 0 % on
+    # Deploy and Retrieve, but succeeds in about half of StationKeep-v2's episodes)
+    assert ours["success_rate"] > sine["success_rate"] + 0.5 * (1.0 - sine["success_rate"]), (
+        ours,
+        sine,
+    )
     assert ours["return_mean"] > sine["return_mean"], (ours, sine)
     if not env_id.endswith("-v1"):  # v0 and v2 run on through slack
         assert ours["slack_fraction_mean"] < sine["slack_fraction_mean"]
