@@ -7,14 +7,13 @@ import pytest
 
 from agents import ShapingDamperPolicy, SineLawPolicy, SmoothShapingPolicy
 from tests.envs.test_reward import ParkOffsetPolicy, _evaluate
-from tests.envs.test_reward_v1 import ConstantPolicy, NoisyDamper, _rollout
+from tests.envs.test_reward_v1 import _rollout
 from tether_env.analysis.triangle_spin import reconfiguration_is_taut
 from tether_env.envs import TaskConfig, core, targets
 from tether_env.envs.tasks import v2
 from tether_env.errors import InfeasibleConfigurationError
 
 ENV_ID = "tether_env/Reconfigure-v2"
-PER_STEP = ("ripple", "effort", "saturation", "slack", "slack_depth")
 
 
 def _task():
@@ -110,16 +109,6 @@ def test_a_parked_offset_costs_at_most_the_worst_length_penalty():
     accrued = -np.cumsum([i["reward_final_length"] for i in infos])
     bound = v2.worst_length_penalty(task.reward, task.offset_limit_fraction)
     assert accrued.max() > 0.5 * bound and accrued.max() <= bound + 1e-9
-
-
-@pytest.mark.parametrize("policy", [NoisyDamper, SineLawPolicy, ConstantPolicy(-1.0)])
-def test_every_step_costs_at_most_the_alive_forfeit_before_the_shaping(policy):
-    infos, _, task = _rollout(ENV_ID, policy, 2_000_001)
-    w, per_degree = task.reward, task.control_interval_deg
-    for info in infos:
-        base = sum(info[f"reward_{name}"] for name in PER_STEP)
-        assert -w.alive * per_degree - 1e-12 <= base <= 0.0
-        assert info["reward_alive"] == 0.0
 
 
 def test_the_length_shaping_nets_to_the_final_length_penalty_and_surviving_pays():

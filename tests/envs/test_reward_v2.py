@@ -15,6 +15,8 @@ from tether_env.envs.tasks import NEWEST_VERSION, v2
 from tether_env.physics.orbit import anomaly_rate
 
 V2_SOFT = ("tether_env/Deploy-v2", "tether_env/Retrieve-v2")
+# the tasks of the family (issue 24) keep the same per-step contract
+V2_FAMILY = ("tether_env/Reconfigure-v2", "tether_env/StationKeep-v2")
 PER_STEP = ("ripple", "effort", "saturation", "slack", "slack_depth")
 
 
@@ -65,18 +67,20 @@ def test_the_slack_signal_is_graded_in_the_action():
     assert np.all(np.diff(total) > 0), total
 
 
-@pytest.mark.parametrize("env_id", V2_SOFT)
+@pytest.mark.parametrize("env_id", V2_SOFT + V2_FAMILY)
 @pytest.mark.parametrize(
-    "policy", [NoisyDamper, SmoothShapingPolicy, SineLawPolicy, ConstantPolicy(-1.0)]
+    "policy",
+    [NoisyDamper, SmoothShapingPolicy, SineLawPolicy, ConstantPolicy(-1.0), ConstantPolicy(1.0)],
 )
 def test_every_step_costs_at_most_the_alive_forfeit_before_the_shaping(env_id, policy):
     infos, _, task = _rollout(env_id, policy, 2_000_001)
     per_degree = task.control_interval_deg
     w = task.reward
+    survived = infos if infos[-1]["termination_reason"] == "horizon" else infos[:-1]
+    assert all(i["reward_alive"] == 0.0 for i in survived)  # surviving steps forfeit nothing
     for info in infos:
         base = sum(info[f"reward_{name}"] for name in PER_STEP)
         assert -w.alive * per_degree - 1e-12 <= base <= 0.0
-        assert info["reward_alive"] == 0.0  # surviving steps forfeit nothing
         assert info["reward_slack_depth"] >= -w.slack_depth * per_degree - 1e-12
         assert info["reward_slack"] >= -w.slack * per_degree - 1e-12
 

@@ -13,7 +13,6 @@ from tether_env.envs.tasks import v2
 from tether_env.physics.reel import LAW_CONSTANT
 
 ENV_ID = "tether_env/StationKeep-v2"
-PER_STEP = ("ripple", "effort", "saturation", "slack", "slack_depth")
 
 
 def test_the_zero_action_holds_the_lengths_for_the_documented_orbits():
@@ -69,12 +68,10 @@ def test_a_parked_offset_costs_at_most_the_worst_length_penalty():
 
 
 @pytest.mark.parametrize("policy", [NoisyDamper, SineLawPolicy, ConstantPolicy(1.0)])
-def test_every_step_costs_at_most_the_alive_forfeit_and_surviving_pays(policy):
+def test_surviving_to_the_horizon_pays_more_than_failing_at_any_step(policy):
+    """(The per-step bound of this task is tests/envs/test_reward_v2.py's, over every v2 id.)"""
     infos, rewards, task = _rollout(ENV_ID, policy, 2_000_001)
     w, per_degree = task.reward, task.control_interval_deg
-    for info in infos:
-        base = sum(info[f"reward_{name}"] for name in PER_STEP)
-        assert -w.alive * per_degree - 1e-12 <= base <= 0.0
     if infos[-1]["termination_reason"] == "horizon":
         suffix = np.cumsum(rewards[::-1])[::-1]
         steps_after = np.arange(len(infos) - 1, -1, -1)
