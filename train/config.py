@@ -23,6 +23,9 @@ whole, not merged). Keys (zoo names where zoo has one):
 * ``truncated_starts`` (``{share: 0.5, steps: 64}``: over-sample episode starts by cutting that
   share of the sub-envs' episodes short as time-limit truncations,
   :class:`train.envs.TruncatedStarts`; training env only);
+* ``failure_replay`` (``{share: 0.25, capacity: 256}``: start that share of new training episodes
+  from the scenarios of recently failed ones, :class:`train.replay.FailureReplay`; training env
+  only);
 * ``eval_freq``, ``n_eval_episodes``, ``save_freq``, ``report_episodes`` (run bookkeeping, in
   env steps summed over sub-envs / episodes);
 * everything else is passed to the SB3 algorithm's constructor (``learning_rate: lin_3e-4`` is a
@@ -75,6 +78,7 @@ RUN_KEYS = (
     "freeze_obs_stats",
     "curriculum",
     "truncated_starts",
+    "failure_replay",
 )
 
 

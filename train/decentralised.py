@@ -105,6 +105,7 @@ def make_env(config: dict):
         None,
         0,
         run.get("truncated_starts"),
+        run.get("failure_replay"),
     )
     env = SharedParameterSB3VecEnv(formations, formations.unwrapped.task)
     kwargs = normalize_kwargs(run.get("normalize"), hp.get("gamma"))

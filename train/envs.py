@@ -1,5 +1,6 @@
 """Training and EvalCallback envs: native vector env -> SB3 adapter -> spawned sub-env seeds ->
-truncated starts (training, if configured) -> whole-episode monitor -> residual -> VecNormalize."""
+truncated starts and failure replay (training, if configured) -> whole-episode monitor ->
+residual -> VecNormalize."""
 
 from __future__ import annotations
 
@@ -12,6 +13,7 @@ from stable_baselines3.common.vec_env import VecEnv, VecEnvWrapper, VecMonitor, 
 from agents.residual import ResidualSpec, ResidualVecEnv
 from tether_env.envs.sb3 import TetherSB3VecEnv
 
+from .replay import FailureReplay
 from .seeds import sub_env_seeds
 
 
@@ -163,15 +165,20 @@ def make_raw_env(
     residual: dict | None = None,
     first: int = 0,
     truncated_starts: dict | None = None,
+    failure_replay: dict | None = None,
 ) -> VecEnv:
     """Vector env (with episode statistics for the logger), residual wrapper if configured;
     sub-env i seeded from child ``first + i`` of ``SeedSequence(seed)``; ``truncated_starts``
-    (``{share, steps}``, training only): :class:`TruncatedStarts`."""
+    (``{share, steps}``, training only): :class:`TruncatedStarts`; ``failure_replay``
+    (``{share, capacity}``, training only): :class:`train.replay.FailureReplay`, its draws seeded
+    from ``seed`` (stream ``first``, so a resume draws afresh)."""
     venv: VecEnv = TetherSB3VecEnv(env_id, num_envs=n_envs, **(env_kwargs or {}))
     venv = SpawnedSeeds(venv, first)
     venv.seed(seed)
     if truncated_starts:
         venv = TruncatedStarts(venv, **truncated_starts)
+    if failure_replay:
+        venv = FailureReplay(venv, **failure_replay, seed=seed, stream=first)
     venv = WholeEpisodeMonitor(venv, info_keywords=("is_success",))
     if residual:
         venv = ResidualVecEnv(venv, ResidualSpec(**residual))
@@ -207,6 +214,7 @@ def make_train_env(
         run.get("residual"),
         first,
         run.get("truncated_starts"),
+        run.get("failure_replay"),
     )
     kwargs = normalize_kwargs(run.get("normalize"), gamma)
     if kwargs is None:

@@ -212,6 +212,7 @@ def _check_entries(env_id: str, hp: dict, source: str) -> None:
     from .bc import BCConfig
     from .callbacks import TaskCurriculum
     from .envs import TruncatedStarts
+    from .replay import FailureReplay
 
     def build(key: str, factory) -> None:
         value = hp.get(key)
@@ -228,11 +229,20 @@ def _check_entries(env_id: str, hp: dict, source: str) -> None:
         # TruncatedStarts needs its vector env to be built: its keyword arguments are checked
         inspect.signature(TruncatedStarts).bind(None, **value)
 
+    def failure_replay(value: dict) -> None:
+        inspect.signature(FailureReplay).bind(None, **value)
+        if not 0.0 < float(value.get("share", 0.0)) < 1.0:
+            raise ValueError(f"failure_replay.share must lie in (0, 1), got {value.get('share')!r}")
+        capacity = value.get("capacity", 1)
+        if not isinstance(capacity, int) or capacity < 1:
+            raise ValueError(f"failure_replay.capacity must be an int >= 1, got {capacity!r}")
+
     build("env_kwargs", lambda value: make_task({**ENV_KWARGS[env_id], **value}))
     build("bc_warmstart", lambda value: BCConfig(**value))
     build("residual", lambda value: ResidualSpec(**value))
     build("curriculum", TaskCurriculum)
     build("truncated_starts", truncated_starts)
+    build("failure_replay", failure_replay)
     build("policy_kwargs", lambda value: None)
 
 

@@ -136,11 +136,11 @@ class TetherSB3VecEnv(VecEnv):
                 groups.append((options, mask))
         return groups
 
-    def reset_subset(self, mask: np.ndarray) -> np.ndarray:
+    def reset_subset(self, mask: np.ndarray, options: dict | None = None) -> np.ndarray:
         """Start new episodes in the rows where ``mask`` is True only (the native vector env's
-        ``reset_mask``; each row's generator goes on) and return every row's observation; the
-        reset rows' reset infos go to ``reset_infos``."""
-        return self._reset_masked(np.asarray(mask, dtype=np.bool_))
+        ``reset_mask``; each row's generator goes on), with the reset ``options`` if given, and
+        return every row's observation; the reset rows' reset infos go to ``reset_infos``."""
+        return self._reset_masked(np.asarray(mask, dtype=np.bool_), options=options)
 
     def _reset_masked(self, mask: np.ndarray, seeds=None, options: dict | None = None):
         """Reset the rows of ``mask`` (with ``seeds`` and ``options``), keep their reset infos and
