@@ -142,6 +142,25 @@ class ReseedOnReset(VecEnvWrapper):
         return self.venv.step_wait()
 
 
+class Passthrough(VecEnvWrapper):
+    """A layer that changes nothing. SB3's ``sync_envs_normalization`` (EvalCallback's copy of the
+    VecNormalize statistics) walks the training and eval chains in lockstep and needs as many
+    layers in the eval chain as above the training chain's base: the eval env carries one of
+    these for each training-only layer (:class:`TruncatedStarts`, :class:`FailureReplay`) beyond
+    the one its own :class:`ReseedOnReset` stands for."""
+
+    def reset(self) -> np.ndarray:
+        return self.venv.reset()
+
+    def step_wait(self):
+        return self.venv.step_wait()
+
+
+def training_only_layers(run: dict) -> int:
+    """How many layers the training env has that the eval env has not."""
+    return sum(bool(run.get(key)) for key in ("truncated_starts", "failure_replay"))
+
+
 class FrozenRunningMeanStd(RunningMeanStd):
     """Running statistics that no longer update (observation statistics fixed after a warm start:
     a behaviour-cloned actor only works on inputs normalised as during cloning)."""
@@ -238,7 +257,10 @@ def make_eval_env(env_id: str, n_envs: int, seed: int, run: dict, gamma: float |
     runs with shaped rewards stay comparable.
     """
     env_kwargs = {k: v for k, v in (run.get("env_kwargs") or {}).items() if k != "reward"}
-    venv = ReseedOnReset(make_raw_env(env_id, n_envs, seed, env_kwargs, run.get("residual")), seed)
+    venv = make_raw_env(env_id, n_envs, seed, env_kwargs, run.get("residual"))
+    for _ in range(training_only_layers(run) - 1):
+        venv = Passthrough(venv)
+    venv = ReseedOnReset(venv, seed)
     kwargs = normalize_kwargs(run.get("normalize"), gamma)
     if kwargs is None:
         return venv

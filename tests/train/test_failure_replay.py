@@ -128,3 +128,28 @@ def test_bad_settings_are_refused_by_name_when_the_config_is_resolved(tmp_path, 
         resolve(RunSpec(algo="ppo", env_id=ENV_ID, config_file=str(config)))
     with pytest.raises((ValueError, TypeError), match=match.split(".*")[-1]):
         FailureReplay(SpawnedSeeds(TetherSB3VecEnv(ENV_ID, num_envs=N)), **entry)
+
+
+@pytest.mark.parametrize(
+    "run",
+    [
+        {},
+        {"truncated_starts": {"share": 0.5, "steps": 8}},
+        {"failure_replay": {"share": 0.25}},
+        {"truncated_starts": {"share": 0.5, "steps": 8}, "failure_replay": {"share": 0.25}},
+    ],
+)
+def test_eval_callback_can_copy_the_statistics_whatever_the_training_only_layers(run):
+    """SB3's ``sync_envs_normalization`` walks both chains in lockstep (it raised on the
+    training env with truncated starts and failure replay before the eval env was padded)."""
+    from stable_baselines3.common.vec_env import sync_envs_normalization
+
+    from train.envs import make_eval_env
+
+    run = {**run, "normalize": {"norm_obs": True, "norm_reward": True}}
+    train = make_train_env(ENV_ID, N, seed=3, run=run, gamma=0.99)
+    train.reset()
+    train.step(np.zeros((N, 3), dtype=np.float32))
+    evaluation = make_eval_env(ENV_ID, N, seed=4, run=run, gamma=0.99)
+    sync_envs_normalization(train, evaluation)
+    assert np.array_equal(evaluation.obs_rms.mean, train.obs_rms.mean)
