@@ -163,6 +163,64 @@ class PretrainedAgent:
         )
 
 
+SHARED_PARAMETER_AGENTS = "shared-parameter PPO (decentralised)"  # config["agents"] of such runs
+
+
+class SharedParameterAgent(PretrainedAgent):
+    """A decentralised agent (``python -m train.decentralised train``): one policy shared by the
+    three satellites, each acting on its own satellite's observation and a one-hot agent id
+    (``tether_env.multiagent.satellites``). ``predict`` takes the single env's raw observation
+    and returns the joint action, so it runs wherever a central agent runs."""
+
+    def __init__(self, model: Any, obs_stats: dict | None, config: dict, path: Path | None = None):
+        super().__init__(model, obs_stats, config, path)
+        self.task = self.training_task()
+
+    @property
+    def observation_shape(self) -> tuple[int, ...]:
+        """Shape of one observation of the single env (the model's are the satellites' rows)."""
+        from tether_env.envs import interface
+
+        return tuple(interface.observation_space(self.task).shape)
+
+    def check_env(self, env, allow_other_task: bool = False) -> None:
+        unwrapped = getattr(env, "unwrapped", env)
+        obs_space = getattr(unwrapped, "single_observation_space", None) or env.observation_space
+        if tuple(obs_space.shape) != self.observation_shape:
+            raise PretrainedAgentError(
+                f"{self!r} was trained on {self.env_id} with observation space shape "
+                f"{self.observation_shape}; the env has {tuple(obs_space.shape)}"
+            )
+        if allow_other_task:
+            return
+        env_id = _env_id(env)
+        if env_id is not None and task_and_version(env_id) != task_and_version(self.env_id):
+            raise PretrainedAgentError(
+                f"{self!r} was trained on {self.env_id}, not on {env_id}; pass "
+                "allow_other_task=True (--allow-other-task) to run it there anyway"
+            )
+
+    def predict(self, observation, state=None, episode_start=None, deterministic: bool = True):
+        """The joint action of the three satellites for a raw single-env observation, shape
+        (n_obs,) or (n, n_obs)."""
+        from tether_env.multiagent import satellites
+
+        obs = np.asarray(observation, dtype=np.float32)
+        if obs.shape[-1:] != self.observation_shape:
+            raise PretrainedAgentError(
+                f"{self!r} was trained on {self.env_id} with observations of shape "
+                f"{self.observation_shape}; got shape {obs.shape[-1:]}"
+            )
+        single = obs.ndim == 1
+        rows = satellites.agent_rows(obs[None] if single else obs, self.task)
+        actions, _ = self.model.predict(self.normalize(rows), None, None, deterministic)
+        joint = satellites.joint_actions_of_rows(actions, self.task).astype(np.float32)
+        return (joint[0] if single else joint), state
+
+    def __repr__(self) -> str:
+        return f"SharedParameterAgent(env_id={self.env_id!r}, path={str(self.path)!r})"
+
+
 # the TaskConfig fields that tell the tasks apart when an env carries no id
 TASK_IDENTITY = ("initial_lengths_m", "final_lengths_m", "stiffness_m", "version", "manoeuvre")
 
@@ -221,7 +279,10 @@ def load_agent(path: str | Path) -> PretrainedAgent:
             f"could not load the model file {str(model_path)!r} ({type(exc).__name__}: {exc}); "
             f"it may be corrupt. Shipped agents: {_listing()}"
         ) from exc
-    agent = PretrainedAgent(model, stats, config, directory)
+    kind = (
+        SharedParameterAgent if config.get("agents") == SHARED_PARAMETER_AGENTS else PretrainedAgent
+    )
+    agent = kind(model, stats, config, directory)
     agent.run_info, agent.results = run_info, results
     return agent
 
