@@ -64,8 +64,12 @@ class StartStdPolicy(ActorCriticPolicy):
     def _build(self, lr_schedule) -> None:
         # created before the optimizer, which ActorCriticPolicy._build makes from parameters()
         dim = int(self.action_space.shape[0])
-        self.start_log_std = nn.Parameter(th.full((dim,), self.start_log_std_init))
+        self.start_log_std = nn.Parameter(th.full(self._start_shape(dim), self.start_log_std_init))
         super()._build(lr_schedule)
+
+    def _start_shape(self, dim: int) -> tuple[int, ...]:
+        """Shape of ``start_log_std``: one per action entry."""
+        return (dim,)
 
     def _get_constructor_parameters(self) -> dict[str, Any]:
         data = super()._get_constructor_parameters()
@@ -114,5 +118,70 @@ class StartStdPolicy(ActorCriticPolicy):
         return self._distribution(obs, self.mlp_extractor.forward_actor(features))
 
 
+class CommonModeGaussian(DiagGaussianDistribution):
+    """A Gaussian over the action whose covariance is ``diag(sigma_j^2) + c^2 1 1^T``: independent
+    noise of std sigma_j on each action entry plus one draw of std c shared by all entries
+    (torch's ``LowRankMultivariateNormal`` with a rank-1 factor)."""
+
+    def proba_distribution(  # type: ignore[override]
+        self, mean_actions: th.Tensor, log_std: th.Tensor, common_std: th.Tensor
+    ) -> CommonModeGaussian:
+        factor = common_std.reshape(-1, 1, 1).expand(mean_actions.shape[0], self.action_dim, 1)
+        self.distribution = th.distributions.LowRankMultivariateNormal(
+            mean_actions, cov_factor=factor, cov_diag=th.exp(2.0 * log_std)
+        )
+        return self
+
+    def log_prob(self, actions: th.Tensor) -> th.Tensor:
+        return self.distribution.log_prob(actions)
+
+    def entropy(self) -> th.Tensor:
+        return self.distribution.entropy()
+
+    def sample(self) -> th.Tensor:
+        return self.distribution.rsample()
+
+    def mode(self) -> th.Tensor:
+        return self.distribution.mean
+
+
+class CommonStartPolicy(StartStdPolicy):
+    """:class:`StartStdPolicy` whose wide start exploration is one draw shared by the three reels
+    (common mode), on top of a small independent noise everywhere:
+
+    ``a = mean(s) + sigma * eps + c(s) * eta * (1, 1, 1)``, ``c(s) = exp(start_log_std) *
+    exp(-phase(s) / phase_scale)``, ``eps ~ N(0, I)``, ``eta ~ N(0, 1)``,
+
+    with ``sigma = exp(log_std)`` (one per reel, from ``log_std_init``) and the scalar
+    ``start_log_std`` (from ``start_log_std_init``) both learned. Why: with independent wide noise
+    at the start (:class:`StartStdPolicy`), 2 of 10 Deploy-v2 seeds settled on an asymmetric
+    formation (one or two tethers ending 70-150 m short, 0-31 % success) that never recovered;
+    the start that the task asks for moves all three reels alike. The mean network is SB3's and
+    knows no baseline.
+    """
+
+    def _build(self, lr_schedule) -> None:
+        # before the nets: the action net and log_std come from DiagGaussianDistribution's
+        # proba_distribution_net, which this distribution inherits
+        self.action_dist = CommonModeGaussian(int(self.action_space.shape[0]))
+        super()._build(lr_schedule)
+
+    def _start_shape(self, dim: int) -> tuple[int, ...]:
+        """Shape of ``start_log_std``: one shared draw."""
+        return (1,)
+
+    def common_std(self, obs: th.Tensor) -> th.Tensor:
+        """(batch, 1) std of the shared draw at each observation."""
+        phase = obs[:, self.phase_index : self.phase_index + 1].clamp(min=0.0)
+        return th.exp(self.start_log_std - phase / self.phase_scale)
+
+    def _distribution(self, obs: th.Tensor, latent_pi: th.Tensor) -> Distribution:
+        mean_actions = self.action_net(latent_pi)
+        log_std = self.log_std.expand_as(mean_actions)
+        return self.action_dist.proba_distribution(
+            mean_actions, log_std, self.common_std(obs.float())
+        )
+
+
 # Custom policies a config may name in its ``policy`` key (``policy: StartStdPolicy``).
-POLICIES = {"StartStdPolicy": StartStdPolicy}
+POLICIES = {"StartStdPolicy": StartStdPolicy, "CommonStartPolicy": CommonStartPolicy}
