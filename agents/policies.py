@@ -15,6 +15,7 @@ std depends only on the schedule phase, an entry of the observation.
 
 from __future__ import annotations
 
+import math
 from typing import Any
 
 import torch as th
@@ -119,30 +120,46 @@ class StartStdPolicy(ActorCriticPolicy):
 
 
 class CommonModeGaussian(DiagGaussianDistribution):
-    """A Gaussian over the action whose covariance is ``diag(sigma_j^2) + c^2 1 1^T``: independent
-    noise of std sigma_j on each action entry plus one draw of std c shared by all entries
-    (torch's ``LowRankMultivariateNormal`` with a rank-1 factor)."""
+    """A Gaussian over the action whose covariance is ``S = diag(sigma_j^2) + c^2 1 1^T``:
+    independent noise of std sigma_j on each action entry plus one draw of std c shared by all
+    entries. Sampled as ``mean + sigma * eps + c * eta``; its density in closed form
+    (Sherman-Morrison and the matrix determinant lemma, elementwise: torch's
+    ``LowRankMultivariateNormal`` gives the same numbers at several times the cost per call):
+
+    ``d^T S^-1 d = sum_j d_j^2 / sigma_j^2 - c^2 (sum_j d_j / sigma_j^2)^2 / g``,
+    ``log det S = sum_j log sigma_j^2 + log g``, with ``g = 1 + c^2 sum_j 1 / sigma_j^2``.
+    """
 
     def proba_distribution(  # type: ignore[override]
         self, mean_actions: th.Tensor, log_std: th.Tensor, common_std: th.Tensor
     ) -> CommonModeGaussian:
-        factor = common_std.reshape(-1, 1, 1).expand(mean_actions.shape[0], self.action_dim, 1)
-        self.distribution = th.distributions.LowRankMultivariateNormal(
-            mean_actions, cov_factor=factor, cov_diag=th.exp(2.0 * log_std)
-        )
+        self.mean_actions, self.log_std = mean_actions, log_std
+        self.common_std = common_std.reshape(-1, 1)
+        precision = th.exp(-2.0 * log_std)
+        self._c2 = self.common_std.square()
+        self._gain = 1.0 + self._c2 * precision.sum(dim=1, keepdim=True)
+        self._precision = precision
+        self._log_det = 2.0 * log_std.sum(dim=1) + th.log(self._gain[:, 0])
         return self
 
     def log_prob(self, actions: th.Tensor) -> th.Tensor:
-        return self.distribution.log_prob(actions)
+        d = actions - self.mean_actions
+        weighted = d * self._precision
+        quad = (d * weighted).sum(dim=1) - self._c2[:, 0] * weighted.sum(dim=1).square() / (
+            self._gain[:, 0]
+        )
+        return -0.5 * (quad + self._log_det + self.action_dim * math.log(2.0 * math.pi))
 
     def entropy(self) -> th.Tensor:
-        return self.distribution.entropy()
+        return 0.5 * (self._log_det + self.action_dim * (1.0 + math.log(2.0 * math.pi)))
 
     def sample(self) -> th.Tensor:
-        return self.distribution.rsample()
+        eps = th.randn_like(self.mean_actions)
+        eta = th.randn_like(self.common_std)
+        return self.mean_actions + th.exp(self.log_std) * eps + self.common_std * eta
 
     def mode(self) -> th.Tensor:
-        return self.distribution.mean
+        return self.mean_actions
 
 
 class CommonStartPolicy(StartStdPolicy):
