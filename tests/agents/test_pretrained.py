@@ -16,14 +16,15 @@ from agents import (
     load_agent,
     load_pretrained,
 )
-from agents.pretrained import pretrained_path
+from agents.pretrained import SHARED_PARAMETER_AGENTS, SharedParameterAgent, pretrained_path
 from tether_env.evaluation import TEST_SEED, run_episodes, summarize
 
 SHIPPED = available_pretrained()
 
 
 REQUIRED = {
-    "tether_env/Deploy-v2": {"ppo", "residual_ppo"},  # the main job's agent; at the damper
+    # the main job's agent; at the damper; the decentralised one (issue 25)
+    "tether_env/Deploy-v2": {"ppo", "residual_ppo", "decentralised_ppo"},
     "tether_env/Retrieve-v2": {"residual_ppo"},  # at the damper (issue 22 item 4)
     "tether_env/DeployStiff-v2": {"residual_ppo"},
     "tether_env/Reconfigure-v2": {"ppo"},  # from scratch, one seed each (issue 24)
@@ -44,9 +45,12 @@ def test_required_agents_are_shipped():
 def test_every_agent_says_how_it_was_made(env_id, algo):
     """Plain algorithm names learned from scratch; bc_/residual_ agents say so in their files."""
     agent = load_pretrained(env_id, algo)
-    scratch = not algo.startswith(("bc_", "residual_"))
+    base = algo.removeprefix("decentralised_")  # a policy shared by the satellites, same algo
+    scratch = not base.startswith(("bc_", "residual_"))
     assert agent.run_info["from_scratch"] is scratch
-    assert agent.run_info["algo"] == agent.config["algo"] == algo
+    assert agent.run_info["algo"] == agent.config["algo"] == base
+    shared = agent.config.get("agents") == SHARED_PARAMETER_AGENTS
+    assert shared is algo.startswith("decentralised_") is isinstance(agent, SharedParameterAgent)
     hp = agent.config["hyperparams"]
     assert bool(hp.get("bc_warmstart")) is algo.startswith("bc_")
     assert bool(hp.get("residual")) is algo.startswith("residual_")
