@@ -35,7 +35,7 @@ from stable_baselines3.common.env_util import make_vec_env
 from stable_baselines3.common.vec_env import DummyVecEnv, VecNormalize
 
 import tether_env
-from train.envs import make_raw_env
+from train.running.envs import make_raw_env
 
 REFERENCE_ID = "Pendulum-v1"
 DEFAULT_ENVS = [

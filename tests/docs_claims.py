@@ -23,7 +23,7 @@ import yaml
 
 from tether_env import DEFAULT_ENV_ID
 from tether_env.envs.tasks import RewardWeights
-from train.envs import start_share as train_start_share
+from train.running.envs import start_share as train_start_share
 
 ROOT = Path(__file__).resolve().parent.parent
 FIGURES = ROOT / "docs" / "figures"
@@ -284,7 +284,7 @@ def main_job() -> dict[str, str]:
 def start_share() -> dict[str, float]:
     """The share of start states in a rollout under ppo.yml's Deploy-v2 entry: a start is one
     sample per episode, 1/steps of a cut sub-env's samples and 1/(mean episode length) of a
-    whole episode's (``train.envs.TruncatedStarts``)."""
+    whole episode's (``train.running.envs.TruncatedStarts``)."""
     entry = ppo_entry(DEFAULT_ENV_ID)
     cut = entry["truncated_starts"]
     share = round(cut["share"] * entry["n_envs"]) / entry["n_envs"]

@@ -143,7 +143,7 @@ def test_every_code_block_of_the_docs_is_closed():
 def test_the_default_env_everywhere_is_default_env_id():
     pytest.importorskip("ray.tune")  # the sweep files' search spaces
     import train.evaluate
-    from train.run import RunSpec
+    from train.running.run import RunSpec
     from train.sweep import SWEEPS_DIR, SweepSpec, load_sweep
 
     version = int(DEFAULT_ENV_ID.rsplit("-v", 1)[1])
@@ -430,10 +430,11 @@ def test_the_aggregation_rule_the_training_page_states_is_the_codes():
 
 
 def test_the_seed_tables_in_the_docs_are_the_one_in_train_seeds():
-    import train.seeds
-    from train.seeds import sub_env_seeds
+    import train.running.seeds
+    from train.running.seeds import sub_env_seeds
 
-    table = [line.strip() for line in train.seeds.__doc__.splitlines() if line.startswith("|")]
+    doc = train.running.seeds.__doc__
+    table = [line.strip() for line in doc.splitlines() if line.startswith("|")]
     for name, text in TEXTS.items():
         for match in re.finditer(r"^\| use\b.*(?:\n\|.*)*", text, re.M):
             assert match.group(0).splitlines() == table, name
@@ -445,7 +446,7 @@ def test_the_seed_tables_in_the_docs_are_the_one_in_train_seeds():
     assert seeds != list(range(7, 11))
     seeds_section = flat(section(DOCS["training.md"], "## Seeds"))
     for constant in ("TRAIN_SEED_LIMIT", "EVAL_CALLBACK_SEED", "HELD_OUT_SEED", "TEST_SEED"):
-        assert f"{getattr(train.seeds, constant):,}" in seeds_section, constant
+        assert f"{getattr(train.running.seeds, constant):,}" in seeds_section, constant
 
 
 def test_the_returns_the_v2_module_quotes_are_the_shipped_record():

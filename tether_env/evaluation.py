@@ -4,7 +4,7 @@ failure taxonomy.
 Every table of the benchmark (``train.evaluate``, run reports, docs/results.md) scores a policy
 the same way: episodes on the sub-envs of the registered env's native vector env, episode i reset
 with seed ``HELD_OUT_SEED + i`` (training and EvalCallback seeds lie below that range, see
-``train/seeds.py``), the deterministic action of any SB3-style predictor
+``train/running/seeds.py``), the deterministic action of any SB3-style predictor
 (``predict(obs, deterministic=True)``) on batches of exactly ``EVAL_CHUNK`` observations, and
 :func:`summarize` of the per-episode metrics, the failure taxonomy (:func:`failure_class`) and
 the mean first actions among them. This module imports no deep-learning stack, so ``import
@@ -84,7 +84,8 @@ class Trace:
 class EpisodeTally:
     """The running return, step count and first slack step of each row's episode in progress:
     the one bookkeeping of :func:`run_episodes` and of the training EvalCallback
-    (``train.callbacks.RunEvaluator``). ``rows`` below is an index, an index array or a mask."""
+    (``train.running.callbacks.RunEvaluator``). ``rows`` below is an index, an index array or a
+    mask."""
 
     def __init__(self, n: int) -> None:
         self.returns = np.zeros(n)

@@ -6,8 +6,8 @@
 
 ``train``: PPO from scratch with one policy shared by the three satellites
 (:class:`tether_env.multiagent.sb3.SharedParameterSB3VecEnv`: each satellite's observation and a
-one-hot agent id per row, over the main job's training env ``train.envs.make_raw_env``: seeds,
-truncated starts and episode statistics as there). The hyperparameters are the main job's
+one-hot agent id per row, over the main job's training env ``train.running.envs.make_raw_env``:
+seeds, truncated starts and episode statistics as there). The hyperparameters are the main job's
 (``train/hyperparams/ppo.yml`` for the env id, or ``--config``), resolved once; ``n_envs`` counts
 formations and ``n_timesteps`` and ``curriculum.steps`` formation steps, as for the central
 agent, so both see the same number of formation steps (SB3 counts three agent-row steps per
@@ -46,10 +46,16 @@ from tether_env.envs.interface import make_task
 from tether_env.evaluation import FAILURE_CLASSES, HELD_OUT_SEED, run_episodes, summarize
 from tether_env.multiagent import satellites
 
-from .config import HYPERPARAMS_DIR, load_hyperparams, split, to_yaml
-from .runconfig import DEFAULTS, check_hyperparams
-from .rundir import MODEL_FILE, append_command, git_revision, library_versions, merge_run_json
-from .seeds import check_train_seed
+from .running.config import HYPERPARAMS_DIR, load_hyperparams, split, to_yaml
+from .running.runconfig import DEFAULTS, check_hyperparams
+from .running.rundir import (
+    MODEL_FILE,
+    append_command,
+    git_revision,
+    library_versions,
+    merge_run_json,
+)
+from .running.seeds import check_train_seed
 from .tables import markdown_table
 
 ALGO = "ppo"  # shared-parameter PPO from scratch: the main job's algorithm and config
@@ -68,7 +74,8 @@ def registered_task(env_id: str) -> TaskConfig:
 # --- training ----------------------------------------------------------------------------------
 def resolve(env_id: str, seed: int, timesteps=None, n_formations=None, config_file=None) -> dict:
     """The run's one config: the main job's PPO entry for ``env_id`` with the CLI overrides,
-    checked as ``python -m train`` checks its own (:func:`train.runconfig.check_hyperparams`)."""
+    checked as ``python -m train`` checks its own
+    (:func:`train.running.runconfig.check_hyperparams`)."""
     hp = {**DEFAULTS, **load_hyperparams(ALGO, env_id, config_file)}
     if n_formations is not None:
         hp["n_envs"] = n_formations
@@ -88,12 +95,12 @@ def resolve(env_id: str, seed: int, timesteps=None, n_formations=None, config_fi
 
 
 def make_env(config: dict):
-    """The training env: agent rows over ``train.envs.make_raw_env``, then VecNormalize."""
+    """The training env: agent rows over ``train.running.envs.make_raw_env``, then VecNormalize."""
     from stable_baselines3.common.vec_env import VecNormalize
 
     from tether_env.multiagent.sb3 import SharedParameterSB3VecEnv
 
-    from .envs import make_raw_env, normalize_kwargs
+    from .running.envs import make_raw_env, normalize_kwargs
 
     hp = config["hyperparams"]
     run, _ = split(hp)
@@ -116,8 +123,8 @@ def train(config: dict, run_dir: Path, argv: list[str] | None = None, held_out: 
     """Train a resolved config into ``run_dir``; returns (run_dir, the held-out summary)."""
     import torch as th
 
-    from .callbacks import ProgressLines, TaskCurriculum, save_stats
-    from .run import build_model
+    from .running.callbacks import ProgressLines, TaskCurriculum, save_stats
+    from .running.run import build_model
 
     th.set_num_threads(1)
     if (run_dir / MODEL_FILE).exists() or (run_dir / "config.yml").exists():

@@ -6,7 +6,7 @@
 ``--policy`` takes ``sine``, ``smooth``, ``damper``, a shipped agent's algo name (``ppo``,
 ``residual_ppo``, ... for ``--env``), or a path to a run directory / agent directory / model.zip.
 The open-loop sine law is always evaluated. Episode i uses seed S + i (S defaults to the held-out
-range, 2_000_000; training and EvalCallback seeds lie below it, see :mod:`train.seeds`). The
+range, 2_000_000; training and EvalCallback seeds lie below it, see :mod:`train.running.seeds`). The
 evaluation env is the registered env with its default reward, whatever reward shaping an agent
 was trained with, so every row is scored on the same task.
 """
@@ -49,7 +49,7 @@ from tether_env.evaluation import (  # noqa: F401 - EPISODE_KEYS, Trace, wilson_
 )
 from tether_env.figures import agg_figure
 
-from .config import how_made
+from .running.config import how_made
 from .tables import markdown_table
 
 BASELINES = {"sine": SineLawPolicy, "smooth": SmoothShapingPolicy, "damper": ShapingDamperPolicy}

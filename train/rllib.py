@@ -21,7 +21,7 @@ Evaluation uses ``train.evaluate`` unchanged: the deterministic policy (the Gaus
 the checkpoint's RLModule runs the held-out seeds (2_000_000 + i) next to the three baselines.
 RLlib resets env runner w with the seed ``seed + w``; :class:`EnvRunnerSeeds` turns that into
 children w n .. w n + n - 1 of ``SeedSequence(seed)`` (n = ``--num-envs``, see
-:mod:`train.seeds`), so no two runs or runners share a scenario stream.
+:mod:`train.running.seeds`), so no two runs or runners share a scenario stream.
 """
 
 from __future__ import annotations
@@ -48,8 +48,8 @@ from tether_env.cli import (
 )
 from tether_env.evaluation import HELD_OUT_SEED
 
-from .cli import train_seed
-from .rundir import (
+from .running.cli import train_seed
+from .running.rundir import (
     RUN_DIR_PATTERN,
     append_command,
     default_run_dir,
@@ -57,7 +57,7 @@ from .rundir import (
     library_versions,
     merge_run_json,
 )
-from .seeds import TRAIN_SEED_LIMIT, check_train_seed, sub_env_seeds
+from .running.seeds import TRAIN_SEED_LIMIT, check_train_seed, sub_env_seeds
 
 RLLIB_ENV = "tether_env_rllib"
 CHECKPOINT, CHECKPOINTS = "checkpoint", "checkpoints"
@@ -66,7 +66,7 @@ MODULE_PATH = ("learner_group", "learner", "rl_module", "default_policy")
 
 class EnvRunnerSeeds(gym.vector.VectorWrapper):
     """Seed the sub-envs of RLlib env runner w from children w n .. w n + n - 1 of
-    ``SeedSequence(run_seed)`` (:func:`train.seeds.sub_env_seeds`).
+    ``SeedSequence(run_seed)`` (:func:`train.running.seeds.sub_env_seeds`).
 
     RLlib resets runner w's vector env with the int seed ``run_seed + w``, which the native
     vector env would turn into the streams run_seed + w + i, shared with other runs' runners.

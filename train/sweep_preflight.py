@@ -9,8 +9,8 @@ from pathlib import Path
 
 from tether_env.cli import check_writable
 
-from .config import HYPERPARAMS_DIR, check_algo_keys, load_hyperparams, read_yaml
-from .runconfig import DEFAULTS, check_hyperparams
+from .running.config import HYPERPARAMS_DIR, check_algo_keys, load_hyperparams, read_yaml
+from .running.runconfig import DEFAULTS, check_hyperparams
 
 COUNT_FLAGS = ("timesteps", "num_samples", "num_cpus")
 

@@ -8,10 +8,10 @@ import pytest
 from stable_baselines3.common.logger import KVWriter, Logger
 
 from tether_env.evaluation import FAILURE_CLASSES
-from train.callbacks import EvalHistory, RunEvaluator, callbacks
-from train.config import split
-from train.envs import make_train_env
-from train.run import DEFAULTS, build_model
+from train.running.callbacks import EvalHistory, RunEvaluator, callbacks
+from train.running.config import split
+from train.running.envs import make_train_env
+from train.running.run import DEFAULTS, build_model
 
 
 class Capture(KVWriter):

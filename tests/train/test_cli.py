@@ -11,10 +11,10 @@ import yaml
 from stable_baselines3.common.callbacks import BaseCallback, CallbackList
 
 from tether_env import DEFAULT_ENV_ID
-from train.cli import main, parser
-from train.config import ALGOS, HYPERPARAMS_DIR, load_hyperparams, split
-from train.run import RunSpec, resolve
-from train.runconfig import resolve_run
+from train.running.cli import main, parser
+from train.running.config import ALGOS, HYPERPARAMS_DIR, load_hyperparams, split
+from train.running.run import RunSpec, resolve
+from train.running.runconfig import resolve_run
 
 TINY = {
     "default": {
@@ -114,7 +114,7 @@ class Interrupt(BaseCallback):
 def test_resume_continues_an_interrupted_run_to_its_budget(tmp_path, monkeypatch, capsys):
     import pickle
 
-    import train.run
+    import train.running.run
 
     config = tmp_path / "tiny.yml"
     plain = {
@@ -122,16 +122,16 @@ def test_resume_continues_an_interrupted_run_to_its_budget(tmp_path, monkeypatch
     }
     config.write_text(yaml.safe_dump({"default": {**plain, "save_freq": 256}}))
     run_dir = tmp_path / "run"
-    original = train.run.callbacks
+    original = train.running.run.callbacks
     monkeypatch.setattr(
-        train.run,
+        train.running.run,
         "callbacks",
         lambda *a, **k: CallbackList([original(*a, **k), Interrupt(640)]),
     )
     args = ["--config", str(config), "--out", str(run_dir), "--no-progress", "-v", "0"]
     with pytest.raises(KeyboardInterrupt):
         main([*args, "--no-report"])
-    monkeypatch.setattr(train.run, "callbacks", original)
+    monkeypatch.setattr(train.running.run, "callbacks", original)
     assert not (run_dir / "model.zip").exists()
     config_text = (run_dir / "config.yml").read_text()
     with open(run_dir / "checkpoints" / "model_vecnormalize_512_steps.pkl", "rb") as f:
@@ -235,7 +235,7 @@ def test_names_that_contradict_the_config_are_refused(tmp_path):
 def test_progress_lines_when_stdout_is_not_a_terminal():
     import io
 
-    from train.callbacks import ProgressLines
+    from train.running.callbacks import ProgressLines
 
     class Evaluator:
         evaluations_successes = [[1.0, 0.0, 1.0, 1.0]]
@@ -271,9 +271,9 @@ def yaml_entries() -> list[tuple[str, str, str]]:
 def build_entry(name: str, algo: str, env_id: str, run_dir):
     """The entry's model, training env and callbacks as ``train`` builds them (on 2 sub-envs;
     a bc_ entry without its warm start)."""
-    from train.callbacks import callbacks
-    from train.envs import make_train_env
-    from train.run import build_model
+    from train.running.callbacks import callbacks
+    from train.running.envs import make_train_env
+    from train.running.run import build_model
 
     config = resolve(RunSpec(env_id, algo, config_file=str(HYPERPARAMS_DIR / name), n_envs=2))
     hp = config["hyperparams"]
@@ -315,8 +315,8 @@ def first_taus(env) -> np.ndarray:
 
 
 def test_task_curriculum_ranges_show_in_the_drawn_scenarios():
-    from train.callbacks import TaskCurriculum
-    from train.envs import make_train_env
+    from train.running.callbacks import TaskCurriculum
+    from train.running.envs import make_train_env
 
     env = make_train_env("tether_env/Retrieve-v1", 64, 0, {"normalize": False}, None)
     nominal = env.get_attr("task")[0].duration_orbits_range
@@ -333,9 +333,9 @@ def test_task_curriculum_ranges_show_in_the_drawn_scenarios():
 def test_the_first_episodes_of_a_run_follow_the_curriculum(tmp_path):
     """learn() draws the first episodes before any callback runs: the curriculum must already be
     applied by then."""
-    from train.callbacks import callbacks
-    from train.envs import make_train_env
-    from train.run import build_model
+    from train.running.callbacks import callbacks
+    from train.running.envs import make_train_env
+    from train.running.run import build_model
 
     class Record(BaseCallback):
         def __init__(self) -> None:

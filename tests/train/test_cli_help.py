@@ -14,7 +14,7 @@ import tether_env
 from tether_env.cli import ArgumentParser, DefaultsHelpFormatter
 
 PARSERS = {
-    "python -m train": "train.cli",
+    "python -m train": "train.running.cli",
     "python -m train.evaluate": "train.evaluate",
     "python -m train.aggregate": "train.aggregate",
     "python -m train.sweep": "train.sweep",
@@ -61,11 +61,11 @@ def test_the_env_ids_a_help_names_are_registered_and_its_default_is_the_default(
 
 
 def test_the_train_help_describes_the_main_job_the_code_runs(monkeypatch):
-    from train.callbacks import ProgressLines
-    from train.config import DEFAULT_ALGO
-    from train.runconfig import RunSpec, resolve
-    from train.rundir import RUN_DIR_PATTERN, default_run_dir
-    from train.seeds import TRAIN_SEED_LIMIT
+    from train.running.callbacks import ProgressLines
+    from train.running.config import DEFAULT_ALGO
+    from train.running.runconfig import RunSpec, resolve
+    from train.running.rundir import RUN_DIR_PATTERN, default_run_dir
+    from train.running.seeds import TRAIN_SEED_LIMIT
 
     text = " ".join(rendered("python -m train", monkeypatch).split())
     config = resolve(RunSpec(env_id=None, algo=None, seed=None))
@@ -110,7 +110,7 @@ def test_the_homotopy_help_names_the_paths_it_runs(monkeypatch):
 
 
 def test_the_rllib_help_names_the_default_env_and_run_directory(monkeypatch):
-    from train.rundir import RUN_DIR_PATTERN
+    from train.running.rundir import RUN_DIR_PATTERN
 
     text = rendered("python -m train.rllib", monkeypatch)
     assert f"(None: {tether_env.DEFAULT_ENV_ID} for training" in text

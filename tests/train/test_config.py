@@ -1,4 +1,4 @@
-"""train.config parsing: zoo's dict strings and ``lin_`` schedules, without ``eval``."""
+"""train.running.config parsing: zoo's dict strings and ``lin_`` schedules, without ``eval``."""
 
 from __future__ import annotations
 
@@ -8,7 +8,7 @@ import pytest
 import torch.nn as nn
 import yaml
 
-from train.config import load_hyperparams, parse_dict_string, schedule
+from train.running.config import load_hyperparams, parse_dict_string, schedule
 
 
 @pytest.mark.parametrize(

@@ -1,5 +1,5 @@
-"""Failure replay (``train.replay.FailureReplay``): a failed episode's scenario joins the buffer,
-a new episode replays it through the reset options (the same start as a fresh env reset with
+"""Failure replay (``train.running.replay.FailureReplay``): a failed episode's scenario joins the
+buffer, a new episode replays it through the reset options (the same start as a fresh env reset with
 that scenario), a replay that passes leaves the buffer, the draws are the run seed's, and bad
 settings are refused by name when the config is resolved."""
 
@@ -14,8 +14,8 @@ import yaml
 from stable_baselines3.common.vec_env import VecEnvWrapper
 
 from tether_env.envs.sb3 import TetherSB3VecEnv
-from train.envs import SpawnedSeeds, TruncatedStarts, make_train_env
-from train.replay import FailureReplay
+from train.running.envs import SpawnedSeeds, TruncatedStarts, make_train_env
+from train.running.replay import FailureReplay
 
 ENV_ID = "tether_env/Deploy-v2"
 N, STEPS = 4, 5
@@ -120,7 +120,7 @@ def test_only_the_training_env_replays(tmp_path):
     ],
 )
 def test_bad_settings_are_refused_by_name_when_the_config_is_resolved(tmp_path, entry, match):
-    from train.runconfig import RunSpec, resolve
+    from train.running.runconfig import RunSpec, resolve
 
     config = tmp_path / "c.yml"
     config.write_text(yaml.safe_dump({"default": {"n_timesteps": 8, "failure_replay": entry}}))

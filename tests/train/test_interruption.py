@@ -20,9 +20,9 @@ import numpy as np
 import pytest
 import yaml
 
-from train.cli import main
-from train.runconfig import RunSpec, resolve_run
-from train.rundir import checkpoint_problem, latest_checkpoint
+from train.running.cli import main
+from train.running.runconfig import RunSpec, resolve_run
+from train.running.rundir import checkpoint_problem, latest_checkpoint
 
 ROOT = Path(__file__).resolve().parents[2]
 SAVE_FREQ = 256  # env steps between checkpoints (and evaluations): one PPO rollout

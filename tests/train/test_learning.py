@@ -7,7 +7,7 @@ import pytest
 
 from agents import SineLawPolicy, load_agent
 from tether_env.evaluation import TEST_SEED, run_episodes, summarize
-from train.run import RunSpec, train
+from train.running.run import RunSpec, train
 
 EPISODES = 32
 BUDGET = 300_000  # ~1 min at 5k env steps/s; the main job trains 3M

@@ -18,11 +18,11 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 import tether_env
-from train.config import ALGO_CLASS_NAMES, ALGOS, RUN_KEYS, algo_class, constructor_args
+from train.running.config import ALGO_CLASS_NAMES, ALGOS, RUN_KEYS, algo_class, constructor_args
 
 # command -> its main, imported on use (train.rllib imports Ray inside main only)
 COMMANDS: dict[str, Callable[[], Callable]] = {
-    "python -m train": lambda: __import__("train.cli", fromlist=["main"]).main,
+    "python -m train": lambda: __import__("train.running.cli", fromlist=["main"]).main,
     "python -m train.evaluate": lambda: __import__("train.evaluate", fromlist=["main"]).main,
     "python -m train.aggregate": lambda: __import__("train.aggregate", fromlist=["main"]).main,
     "python -m train.sweep": lambda: __import__("train.sweep", fromlist=["main"]).main,
@@ -261,7 +261,7 @@ def test_each_kind_of_bad_input_is_refused(strategy, capsys):
 
 
 def test_a_yaml_error_names_its_line(tmp_path):
-    from train.config import ConfigError, read_yaml
+    from train.running.config import ConfigError, read_yaml
 
     path = tmp_path / "c.yml"
     path.write_text("default:\n  n_timesteps: 8\n  policy_kwargs: {net_arch: [64\n  gamma: 0.9\n")
@@ -270,7 +270,7 @@ def test_a_yaml_error_names_its_line(tmp_path):
 
 
 def test_the_refused_keys_name_the_algorithm_they_belong_to(tmp_path):
-    from train.runconfig import RunSpec, resolve
+    from train.running.runconfig import RunSpec, resolve
 
     config = tmp_path / "c.yml"
     config.write_text(yaml.safe_dump({"default": {"n_timesteps": 8, "n_epochs": 3}}))
@@ -287,8 +287,8 @@ def test_the_refused_keys_name_the_algorithm_they_belong_to(tmp_path):
 def test_every_shipped_config_passes_its_own_checks():
     """The checks refuse nothing the project ships (every entry of every YAML)."""
     from tests.train.test_cli import yaml_entries
-    from train.config import HYPERPARAMS_DIR
-    from train.runconfig import RunSpec, resolve
+    from train.running.config import HYPERPARAMS_DIR
+    from train.running.runconfig import RunSpec, resolve
 
     for name, algo, env_id in yaml_entries():
         resolve(RunSpec(env_id, algo, config_file=str(HYPERPARAMS_DIR / name)))

@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from tether_env.evaluation import HELD_OUT_SEED
-from train.seeds import check_train_seed, eval_callback_seed, sub_env_seeds
+from train.running.seeds import check_train_seed, eval_callback_seed, sub_env_seeds
 
 ENV_ID = "tether_env/Deploy-v1"
 
@@ -46,7 +46,7 @@ def first_obs(seeds: list[int]) -> np.ndarray:
 
 
 def test_the_sb3_training_env_resets_on_the_spawned_seeds_after_the_model_reseeds_it():
-    from train.envs import make_train_env
+    from train.running.envs import make_train_env
 
     env = make_train_env(ENV_ID, 4, 3, {"normalize": False}, None)
     env.seed(3)  # what an SB3 model does with its own seed (set_random_seed)
@@ -56,8 +56,8 @@ def test_the_sb3_training_env_resets_on_the_spawned_seeds_after_the_model_reseed
 
 
 def test_the_sb3_model_trains_on_the_spawned_seeds(tmp_path):
-    from train.envs import make_train_env
-    from train.run import RunSpec, build_model, resolve
+    from train.running.envs import make_train_env
+    from train.running.run import RunSpec, build_model, resolve
 
     config = resolve(RunSpec(env_id=ENV_ID, seed=5, n_envs=2, timesteps=8))
     env = make_train_env(ENV_ID, 2, 5, {"normalize": False}, None)

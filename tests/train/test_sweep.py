@@ -19,7 +19,7 @@ from tether_env import DEFAULT_ENV_ID
 pytest.importorskip("ray.tune")
 
 from tests.train.test_cli import TINY  # noqa: E402 - after the importorskip
-from train.rundir import checkpoint_stats  # noqa: E402
+from train.running.rundir import checkpoint_stats  # noqa: E402
 from train.sweep import (  # noqa: E402 - after the importorskip
     CHECKPOINT_META,
     SWEEPS_DIR,

@@ -6,7 +6,7 @@ import pytest
 
 pytest.importorskip("stable_baselines3")
 
-from train.callbacks import TaskCurriculum  # noqa: E402
+from train.running.callbacks import TaskCurriculum  # noqa: E402
 
 
 def test_unknown_field_is_refused_at_construction_naming_it_and_the_valid_ones():

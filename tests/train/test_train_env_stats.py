@@ -1,4 +1,4 @@
-"""What the training statistics see under truncated starts (``train.envs``): the episode
+"""What the training statistics see under truncated starts (``train.running.envs``): the episode
 statistics describe whole episodes of the task, not the cuts; the reward scale sees every row."""
 
 from __future__ import annotations
@@ -7,7 +7,7 @@ import numpy as np
 from stable_baselines3.common.running_mean_std import RunningMeanStd
 from stable_baselines3.common.vec_env import VecNormalize, unwrap_vec_wrapper
 
-from train.envs import (
+from train.running.envs import (
     TruncatedStarts,
     WholeEpisodeMonitor,
     make_train_env,
@@ -50,8 +50,8 @@ def test_cut_episodes_stay_out_of_the_episode_statistics_and_whole_ones_count():
 
 
 def test_reward_scale_is_fitted_on_every_rows_return_accumulator_cuts_included():
-    """On purpose (train.envs.make_train_env): fitted on the whole-episode rows only, PPO learned
-    far less on Deploy-v2 (docs/results.md)."""
+    """On purpose (train.running.envs.make_train_env): fitted on the whole-episode rows only, PPO
+    learned far less on Deploy-v2 (docs/results.md)."""
     env = make_train_env(ENV_ID, N, seed=6, run=RUN, gamma=GAMMA)
     assert isinstance(env, VecNormalize)
     cut = unwrap_vec_wrapper(env, TruncatedStarts).cut

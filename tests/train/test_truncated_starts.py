@@ -1,6 +1,6 @@
-"""Over-sampled starts (``train.envs.TruncatedStarts``): the cut sub-envs end each episode after
-``steps`` steps as a time-limit truncation that SB3 bootstraps, start a fresh episode from their
-own generator, and leave the other sub-envs' episodes untouched; through the training env of
+"""Over-sampled starts (``train.running.envs.TruncatedStarts``): the cut sub-envs end each episode
+after ``steps`` steps as a time-limit truncation that SB3 bootstraps, start a fresh episode from
+their own generator, and leave the other sub-envs' episodes untouched; through the training env of
 ``make_train_env`` the learner sees the cut as SB3 expects (normalised terminal and fresh
 observations, the residual base acting on the fresh episode, PPO's value bootstrap)."""
 
@@ -18,7 +18,7 @@ from agents.residual import ResidualSpec
 from tether_env.envs.config import sample_scenario
 from tether_env.envs.rows import N_OBS_BASE
 from tether_env.envs.sb3 import TetherSB3VecEnv
-from train.envs import SpawnedSeeds, TruncatedStarts, make_train_env
+from train.running.envs import SpawnedSeeds, TruncatedStarts, make_train_env
 
 ENV_ID = "tether_env/Deploy-v2"
 N, CUT, STEPS = 4, 2, 5

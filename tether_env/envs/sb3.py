@@ -23,7 +23,7 @@ every env (None, or all of them), and ``env_method`` calls a shared method once.
 (``info["episode"] = {"r", "l", "t"}`` at each episode's end, as ``Monitor`` of every sub-env
 gives them), so ``env_is_wrapped(Monitor)`` is True and ``evaluate_policy`` counts the true
 episodes without a warning; the default (False) is for use under ``VecMonitor``, which SB3's
-``evaluate_policy`` accepts as well (``train.envs`` does so), and which would warn about a
+``evaluate_policy`` accepts as well (``train.running.envs`` does so), and which would warn about a
 ``Monitor`` underneath.
 """
 

@@ -23,7 +23,7 @@ default:
   report_episodes: 200
 
 # Pure agent: the actor is warm-started by behaviour cloning of the shaping+damper controller
-# (train/bc.py; observation statistics then stay fixed), the critic is trained alone for the first
+# (train/running/bc.py; observation statistics then stay fixed), the critic is trained alone for the first
 # 200k steps, then PPO fine-tunes both on the task reward with small steps and little noise (the
 # task punishes noisy reel rates hard). EvalCallback keeps the best model. No classical
 # controller runs inside the shipped policy.

@@ -1,7 +1,7 @@
 # Behaviour-cloned SAC (algo bc_sac), the settings of agents/pretrained/*-v0/bc_sac (formerly
 # named "sac"). SAC hyperparameters keyed by env id. One gradient step per 8 env steps (16 envs,
 # 2 gradient steps per vector step) keeps a run CPU-sized. The actor is warm-started by behaviour cloning of
-# the damper (train/bc.py) and frozen while the critics learn for the first 150k steps.
+# the damper (train/running/bc.py) and frozen while the critics learn for the first 150k steps.
 default:
   n_timesteps: 600000
   n_envs: 16

@@ -29,9 +29,9 @@ default:
 
 # Deploy-v2, the main job (issue 17): a learning rate decaying linearly to 0 keeps the policy from
 # swinging by tens of points between checkpoints, and half the sub-envs cut at 64 steps
-# (time-limit truncations that SB3 bootstraps, train.envs.TruncatedStarts) make starts, where most
+# (time-limit truncations that SB3 bootstraps, train.running.envs.TruncatedStarts) make starts, where most
 # failures are, 0.84 % of each rollout instead of 0.11 % (0.5/64 + 0.5/900: 7.5x,
-# train.envs.start_share). Pilot seed 542679, 3M steps, 200 held-out episodes: constant 3e-4
+# train.running.envs.start_share). Pilot seed 542679, 3M steps, 200 held-out episodes: constant 3e-4
 # 91.5 %; lin_3e-4 93.0 % with the truncated starts. A start-dependent std
 # (agents.policies.StartStdPolicy, docs/figures/Deploy-v2/startstd/config.yml) removes the early
 # slack but parks one tether's offset on 3 of 10 seeds (issue 22, docs/results.md): not the default.

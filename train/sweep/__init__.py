@@ -5,9 +5,9 @@
     python -m train.sweep --resume runs/sweeps/ppo_deploy   # finish an interrupted sweep
 
 ``NAME`` is ``train/sweeps/NAME.yml`` or a path to such a file. Each trial is one
-:func:`train.run.train` training with its usual run directory (``OUT/runs/TRIAL_ID``). A trial
-reports to Ray Tune at every EvalCallback evaluation (success rate, mean return, env step) with
-a checkpoint (the model and its VecNormalize statistics), so a scheduler (``scheduler: asha``)
+:func:`train.running.run.train` training with its usual run directory (``OUT/runs/TRIAL_ID``). A
+trial reports to Ray Tune at every EvalCallback evaluation (success rate, mean return, env step)
+with a checkpoint (the model and its VecNormalize statistics), so a scheduler (``scheduler: asha``)
 can stop weak trials early, and a failed or interrupted trial restarts from its last
 evaluation (``max_failures`` retries, ``--resume OUT``). The results come from Tune's
 ``ResultGrid``: configurations are compared at equal budgets (each at the last evaluation all
@@ -20,7 +20,7 @@ Sweep file keys (``train/sweeps/ppo_deploy.yml`` is an example):
 * ``env_id``, ``algo`` (as in ``python -m train``), ``config`` (base hyperparameter YAML;
   default ``train/hyperparams/ALGO.yml``), ``timesteps``, ``n_envs`` (None: the config's);
 * ``seeds``: training seeds, always a grid (every configuration runs with every seed; no two
-  seeds share a sub-env scenario stream, see :mod:`train.seeds`);
+  seeds share a sub-env scenario stream, see :mod:`train.running.seeds`);
 * ``space``: hyperparameter -> ``{grid: [...]}``, ``{choice: [...]}``, ``{uniform: [lo, hi]}``,
   ``{loguniform: [lo, hi]}``, ``{randint: [lo, hi]}`` or a fixed value; a dotted key
   (``policy_kwargs.net_arch``) sets an entry of a nested dict;

@@ -13,8 +13,8 @@ import yaml
 import tether_env
 from tether_env import DEFAULT_ENV_ID
 
-from ..config import ALGOS, load_hyperparams
-from ..seeds import check_train_seed
+from ..running.config import ALGOS, load_hyperparams
+from ..running.seeds import check_train_seed
 from .schedulers import check_scheduler
 
 SWEEPS_DIR = Path(__file__).parent.parent / "sweeps"

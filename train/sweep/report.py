@@ -71,7 +71,7 @@ def results_table(spec: SweepSpec, configs: list[dict], rows: list[dict]) -> str
         "those whose seeds all went further first, then by mean success over the seeds at that "
         "step, then mean return; [min, max] over those seeds. Trials: each one's last "
         "EvalCallback evaluation (deterministic policy, the run's fixed EvalCallback seeds, see "
-        "train/seeds.py), at the step shown (earlier for a trial the scheduler stopped).",
+        "train/running/seeds.py), at the step shown (earlier for a trial the scheduler stopped).",
         "",
         markdown_table(trial_header, trial_cells),
         "",

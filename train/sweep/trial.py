@@ -1,4 +1,4 @@
-"""One trial of a sweep, Tune's trainable: a :func:`train.run.train` run that reports every
+"""One trial of a sweep, Tune's trainable: a :func:`train.running.run.train` run that reports every
 evaluation to Tune with a checkpoint, and goes on from its last checkpoint after a failure."""
 
 from __future__ import annotations
@@ -11,10 +11,10 @@ from pathlib import Path
 
 import numpy as np
 
-from ..callbacks import RunEvaluator, save_stats
-from ..config import to_yaml
-from ..run import RunSpec, train
-from ..rundir import CHECKPOINT_NAME, MODEL_FILE, stats_for
+from ..running.callbacks import RunEvaluator, save_stats
+from ..running.config import to_yaml
+from ..running.run import RunSpec, train
+from ..running.rundir import CHECKPOINT_NAME, MODEL_FILE, stats_for
 from .grid import trial_hyperparams
 from .schedulers import TIME_ATTR
 
@@ -60,7 +60,7 @@ def evaluation_metrics(timesteps, results, successes) -> dict:
 class TuneReport:
     """Report each evaluation of a trial's run to Tune, with a checkpoint of the model and its
     VecNormalize statistics at that step (what a restarted trial goes on from): one of the run's
-    ``on_evaluation`` hooks, called with its :class:`train.callbacks.RunEvaluator`."""
+    ``on_evaluation`` hooks, called with its :class:`train.running.callbacks.RunEvaluator`."""
 
     def __init__(self, report, run_dir: Path) -> None:
         self.report, self.run_dir = report, run_dir
@@ -80,7 +80,7 @@ class TuneReport:
 def restore_checkpoint(checkpoint_dir: Path, run_dir: Path) -> int:
     """Put a trial's Tune checkpoint into its run directory as the run's newest checkpoint, so
     that ``train(resume=run_dir)`` goes on from it (the newest is the one with the most steps,
-    :func:`train.rundir.latest_checkpoint`); returns its env steps.
+    :func:`train.running.rundir.latest_checkpoint`); returns its env steps.
 
     The failed attempt's checkpoints past it (``CheckpointCallback`` files saved after Tune's
     last report) are moved to ``checkpoints/failedK/``: Tune's state and the evaluation history
@@ -120,7 +120,8 @@ def set_aside(run_dir: Path) -> Path:
 
 
 def run_trial(config: dict) -> None:
-    """Tune trainable: one ``train.run`` training, reported at every evaluation and at its end."""
+    """Tune trainable: one ``train.running.run`` training, reported at every evaluation and at its
+    end."""
     from ray import tune
 
     def report(metrics: dict, checkpoint_dir: Path | None = None) -> None:

@@ -1,8 +1,8 @@
 """One training run: resolve config -> build envs -> (warm start) -> learn -> save -> report.
 
-The configuration is resolved and checked once (:mod:`train.runconfig`); everything here builds
-from that frozen :class:`~train.runconfig.RunConfig`. The run directory and its metadata:
-:mod:`train.rundir`; the callbacks: :mod:`train.callbacks`.
+The configuration is resolved and checked once (:mod:`.runconfig`); everything here builds from
+that frozen :class:`~.runconfig.RunConfig`. The run directory and its metadata: :mod:`.rundir`;
+the callbacks: :mod:`.callbacks`.
 """
 
 from __future__ import annotations
@@ -62,7 +62,7 @@ def train(
 ) -> Path:
     """Train a run, or resume an interrupted one up to its budget; returns its directory.
     ``on_evaluation``: functions called with the run's evaluator after each of its evaluations
-    (:class:`train.callbacks.RunEvaluator`), e.g. the sweep's Tune report."""
+    (:class:`train.running.callbacks.RunEvaluator`), e.g. the sweep's Tune report."""
     return execute(resolve_run(spec, resume, argv), on_evaluation)
 
 
@@ -119,7 +119,7 @@ def execute(run: RunConfig, on_evaluation: tuple = ()) -> Path:
         total_timesteps=int(model.num_timesteps),
     )
     if run.report:
-        from .evaluate import report_run
+        from ..evaluate import report_run
 
         report_run(run.run_dir, episodes=hp["report_episodes"], verbose=run.verbose)
     return run.run_dir

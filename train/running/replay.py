@@ -10,7 +10,7 @@ episode's own :class:`~tether_env.envs.config.Scenario`): the same physics, the 
 the draw is changed. The EvalCallback and held-out envs never carry it.
 
 What counts as failed: any slack substep (``info["cost"] > 0``; a slack substep rules out
-success), or an end without success. An episode cut by :class:`train.envs.TruncatedStarts`
+success), or an end without success. An episode cut by :class:`train.running.envs.TruncatedStarts`
 counts by its slack only, since it never reaches the horizon. A replayed scenario that then runs
 without failing leaves the buffer, so the buffer follows what the policy fails now.
 """

@@ -14,18 +14,18 @@ whole, not merged). Keys (zoo names where zoo has one):
   kwargs of the env, e.g. ``reward: {slack: 2.0}``);
 * ``residual`` (``{base: damper, scale: 0.2}``: learn a correction on a classical controller,
   see :mod:`agents.residual`);
-* ``bc_warmstart`` (behaviour cloning of a baseline into the actor, :mod:`train.bc`),
+* ``bc_warmstart`` (behaviour cloning of a baseline into the actor, :mod:`train.running.bc`),
   ``freeze_actor_steps`` (critic-only steps after it), ``freeze_obs_stats`` (default true with a
   warm start: the observation statistics stay those the actor was cloned with);
 * ``curriculum`` (``{duration_orbits_range: [6, 8], steps: 1500000}``: start the training env's
   scenario ranges there and anneal them linearly to the task's own,
-  :class:`train.callbacks.TaskCurriculum`);
+  :class:`train.running.callbacks.TaskCurriculum`);
 * ``truncated_starts`` (``{share: 0.5, steps: 64}``: over-sample episode starts by cutting that
   share of the sub-envs' episodes short as time-limit truncations,
-  :class:`train.envs.TruncatedStarts`; training env only);
+  :class:`train.running.envs.TruncatedStarts`; training env only);
 * ``failure_replay`` (``{share: 0.25, capacity: 256}``: start that share of new training episodes
-  from the scenarios of recently failed ones, :class:`train.replay.FailureReplay`; training env
-  only);
+  from the scenarios of recently failed ones, :class:`train.running.replay.FailureReplay`; training
+  env only);
 * ``eval_freq``, ``n_eval_episodes``, ``save_freq``, ``report_episodes`` (run bookkeeping, in
   env steps summed over sub-envs / episodes);
 * everything else is passed to the SB3 algorithm's constructor (``learning_rate: lin_3e-4`` is a
@@ -55,7 +55,8 @@ PROVENANCE = {
     "bc_ppo": "behaviour clone of the shaping + damper controller, fine-tuned with PPO",
     "bc_sac": "behaviour clone of the shaping + damper controller, fine-tuned with SAC",
 }
-HYPERPARAMS_DIR = Path(__file__).parent / "hyperparams"
+# next to the groups, not in running: the sweeps, the decentralised runs and rl-zoo3 read it too
+HYPERPARAMS_DIR = Path(__file__).parent.parent / "hyperparams"
 DEFAULT_KEY = "default"
 LINEAR_PREFIX = "lin_"  # zoo's linear schedule, "lin_3e-4"
 # algorithm kwargs that take a number or a schedule string (:func:`schedule`)
@@ -173,7 +174,7 @@ def check_algo_keys(algo: str, hyperparams: dict, source: str) -> None:
     hint = f"; they are {' and '.join(owners)} keys: a config for another algorithm?"
     raise ConfigError(
         f"{source}: {algo} trains with {cls.__name__}, which takes no {unknown}"
-        + (hint if owners else " (nor are they run keys, train.config.RUN_KEYS)")
+        + (hint if owners else " (nor are they run keys, train.running.config.RUN_KEYS)")
     )
 
 

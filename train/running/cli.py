@@ -1,5 +1,5 @@
-"""Command line of ``python -m train`` (thin argparse over :mod:`train.runconfig` and
-:func:`train.run.execute`).
+"""Command line of ``python -m train`` (thin argparse over :mod:`train.running.runconfig` and
+:func:`train.running.run.execute`).
 
 With no arguments it runs the main job: PPO from scratch on the default env
 (``tether_env.DEFAULT_ENV_ID``) with the budget of ``train/hyperparams/ppo.yml``, then evaluates
@@ -22,11 +22,11 @@ from .runconfig import DEFAULTS, RunSpec, resolve_run
 from .rundir import RUN_DIR_PATTERN
 from .seeds import TRAIN_SEED_LIMIT, check_train_seed
 
-REPO = Path(__file__).resolve().parent.parent
+REPO = Path(__file__).resolve().parents[2]
 
 
 def train_seed(text: str) -> int:
-    """``type=`` of ``--seed``: an integer in the training range (:mod:`train.seeds`)."""
+    """``type=`` of ``--seed``: an integer in the training range (:mod:`train.running.seeds`)."""
     import argparse
 
     value = nonnegative_int(text)
@@ -87,7 +87,7 @@ def parser() -> ArgumentParser:
         type=train_seed,
         default=None,
         help=f"training seed in [0, {TRAIN_SEED_LIMIT - 1}]; the sub-env seeds are spawned from "
-        "SeedSequence(seed), see train/seeds.py (None: 0, or the run's with --resume)",
+        "SeedSequence(seed), see train/running/seeds.py (None: 0, or the run's with --resume)",
     )
     p.add_argument(
         "--n-envs",

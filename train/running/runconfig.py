@@ -9,7 +9,7 @@ here, before anything is built or written, and names the flag, file or key: a bu
 keys the algorithm does not take (a config written for another algorithm), a malformed YAML
 file (its line), a run directory that holds a run or cannot be written, a ``--resume`` whose
 run is of another algorithm, env or seed, a corrupt newest checkpoint (refused by name; the one
-before it is used). :mod:`train.run` then builds the env, model and callbacks from the
+before it is used). :mod:`train.running.run` then builds the env, model and callbacks from the
 ``RunConfig`` alone.
 """
 
@@ -131,7 +131,7 @@ class RunConfig:
 
     @property
     def run_keys(self) -> dict:
-        """A copy of the run keys (:data:`train.config.RUN_KEYS`) of the hyperparameters."""
+        """A copy of the run keys (:data:`train.running.config.RUN_KEYS`) of the hyperparameters."""
         return copy.deepcopy(split(dict(self.hyperparams))[0])
 
     def saved(self) -> dict:
@@ -174,7 +174,7 @@ def resolve(spec: RunSpec) -> dict:
 def check_hyperparams(algo: str, env_id: str, hp: dict, source: str) -> bool:
     """Refuse hyperparameters a run could not use, naming ``source`` and the key (the counts
     of ``COUNT_KEYS`` become ints in ``hp``); returns whether they learn from scratch
-    (:func:`train.config.check_provenance`)."""
+    (:func:`train.running.config.check_provenance`)."""
     for key in COUNT_KEYS:
         hp[key] = count(hp.get(key), f"{source}: {key}")
     from_scratch = check_provenance(algo, hp)

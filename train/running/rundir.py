@@ -46,7 +46,7 @@ CHECKPOINT_NAME = re.compile(rf"{CHECKPOINT_PREFIX}_(\d+)_steps\.zip")
 
 def git_revision() -> dict:
     """Commit hash and whether the work tree is dirty (None outside a git checkout)."""
-    root = Path(__file__).resolve().parent.parent
+    root = Path(__file__).resolve().parents[2]  # the repository
 
     def git(*args: str) -> str | None:
         try:
@@ -109,7 +109,7 @@ def update_metadata(run_dir: Path, config: dict, **extra) -> dict:
         made_by=PROVENANCE.get(config["algo"], config["algo"]),
         git=git_revision(),
         versions=library_versions("torch", "stable_baselines3", "gymnasium", "tether_env"),
-        seed_ranges={  # see train/seeds.py
+        seed_ranges={  # see train/running/seeds.py
             "train": f"SeedSequence({config['seed']}) children, n_envs per block",
             "eval_callback": f"SeedSequence({eval_callback_seed(config['seed'])}) children",
             "held_out_report": HELD_OUT_SEED,

@@ -5,8 +5,8 @@ actions (DART-style, so the data covers the states the imperfect clone will visi
 raw observation is labelled with the expert's noise-free action. The VecNormalize observation
 statistics are fitted on the data, then the actor's mean is regressed on the labels. The result
 is a pure neural policy: no classical controller runs inside it at deployment. RL then fine-tunes
-it on the task's reward (see ``freeze_actor_steps`` in :mod:`train.callbacks`, which first lets the
-critic catch up so the first policy updates use meaningful advantages).
+it on the task's reward (see ``freeze_actor_steps`` in :mod:`train.running.callbacks`, which first
+lets the critic catch up so the first policy updates use meaningful advantages).
 
 Config (``bc_warmstart`` in the hyperparameter YAML)::
 

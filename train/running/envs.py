@@ -19,7 +19,7 @@ from .seeds import sub_env_seeds
 
 class SpawnedSeeds(VecEnvWrapper):
     """Seed sub-env i from the ``first + i``-th child of ``SeedSequence(seed)``
-    (:func:`train.seeds.sub_env_seeds`) whenever the env is seeded with an int ``seed``.
+    (:func:`train.running.seeds.sub_env_seeds`) whenever the env is seeded with an int ``seed``.
 
     SB3 models reseed their env with their own int seed (``set_random_seed`` calls
     ``env.seed(seed)``), which the plain adapter would turn into the overlapping streams
@@ -170,7 +170,7 @@ def make_raw_env(
     """Vector env (with episode statistics for the logger), residual wrapper if configured;
     sub-env i seeded from child ``first + i`` of ``SeedSequence(seed)``; ``truncated_starts``
     (``{share, steps}``, training only): :class:`TruncatedStarts`; ``failure_replay``
-    (``{share, capacity}``, training only): :class:`train.replay.FailureReplay`, its draws seeded
+    (``{share, capacity}``, training only): :class:`.replay.FailureReplay`, its draws seeded
     from ``seed`` (stream ``first``, so a resume draws afresh)."""
     venv: VecEnv = TetherSB3VecEnv(env_id, num_envs=n_envs, **(env_kwargs or {}))
     venv = SpawnedSeeds(venv, first)
@@ -205,7 +205,7 @@ def make_train_env(
     first: int = 0,
 ) -> VecEnv:
     """The training env; loads VecNormalize statistics from ``stats_path`` when resuming (then
-    ``first`` > 0 starts a fresh block of seed children, see :mod:`train.seeds`)."""
+    ``first`` > 0 starts a fresh block of seed children, see :mod:`train.running.seeds`)."""
     venv = make_raw_env(
         env_id,
         n_envs,
