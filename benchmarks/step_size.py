@@ -19,7 +19,7 @@ import numpy as np
 
 import tether_env  # noqa: F401 - registers the ids
 from agents import ShapingDamperPolicy, SineLawPolicy, SmoothShapingPolicy
-from train.evaluate import run_episodes
+from train.reporting.evaluate import run_episodes
 
 HELD_OUT = 2_000_000
 POLICIES = {"sine": SineLawPolicy, "smooth": SmoothShapingPolicy, "damper": ShapingDamperPolicy}

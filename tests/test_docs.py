@@ -142,7 +142,7 @@ def test_every_code_block_of_the_docs_is_closed():
 
 def test_the_default_env_everywhere_is_default_env_id():
     pytest.importorskip("ray.tune")  # the sweep files' search spaces
-    import train.evaluate
+    import train.reporting.evaluate
     from train.running.run import RunSpec
     from train.sweep import SWEEPS_DIR, SweepSpec, load_sweep
 
@@ -152,7 +152,7 @@ def test_the_default_env_everywhere_is_default_env_id():
     claims = [m for t in TEXTS.values() for m in re.findall(r"v(\d) is the default everywhere", t)]
     assert claims and {int(c) for c in claims} == {version}
     assert RunSpec().env_id == DEFAULT_ENV_ID
-    assert train.evaluate.parser().get_default("env") == DEFAULT_ENV_ID
+    assert train.reporting.evaluate.parser().get_default("env") == DEFAULT_ENV_ID
     # train.rllib's training default: tests/train/test_rllib_cli.py (it needs Ray to run main)
     assert SweepSpec(name="s").env_id == DEFAULT_ENV_ID
     for path in sorted(SWEEPS_DIR.glob("*.yml")):
@@ -423,7 +423,7 @@ def test_the_other_libraries_section_gives_the_shipped_recipe():
 
 
 def test_the_aggregation_rule_the_training_page_states_is_the_codes():
-    from train.aggregate import MIN_RUNS_FOR_IQM
+    from train.reporting.aggregate import MIN_RUNS_FOR_IQM
 
     text = flat(section(DOCS["training.md"], "## Training, evaluating, aggregating"))
     assert f"CIs from {MIN_RUNS_FOR_IQM} runs up (below {MIN_RUNS_FOR_IQM} runs" in text

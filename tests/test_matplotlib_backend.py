@@ -76,8 +76,8 @@ def refuse_backend_switch(monkeypatch):
 
 def test_train_plots_never_switch_the_backend(tmp_path, refuse_backend_switch):
     pytest.importorskip("stable_baselines3")
-    from train.aggregate import plot_curves
-    from train.evaluate import main
+    from train.reporting.aggregate import plot_curves
+    from train.reporting.evaluate import main
 
     args = ["--env", "tether_env/Deploy-v0", "--policy", "damper", "--episodes", "2"]
     assert main([*args, "--out", str(tmp_path / "eval"), "-v", "0"]) == 0

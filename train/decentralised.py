@@ -46,6 +46,7 @@ from tether_env.envs.interface import make_task
 from tether_env.evaluation import FAILURE_CLASSES, HELD_OUT_SEED, run_episodes, summarize
 from tether_env.multiagent import satellites
 
+from .reporting.tables import markdown_table
 from .running.config import HYPERPARAMS_DIR, load_hyperparams, split, to_yaml
 from .running.runconfig import DEFAULTS, check_hyperparams
 from .running.rundir import (
@@ -56,7 +57,6 @@ from .running.rundir import (
     merge_run_json,
 )
 from .running.seeds import check_train_seed
-from .tables import markdown_table
 
 ALGO = "ppo"  # shared-parameter PPO from scratch: the main job's algorithm and config
 AGENTS_LABEL = "shared-parameter PPO (decentralised)"

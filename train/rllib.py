@@ -277,7 +277,7 @@ def report(
     checkpoint: str | Path, env_id: str, episodes: int, out: str | Path, verbose: int = 1
 ) -> dict:
     """The held-out table of ``train.evaluate`` for the checkpoint's policy and the baselines."""
-    from .evaluate import evaluate
+    from .reporting.evaluate import evaluate
 
     policy = RLlibPolicy.from_checkpoint(checkpoint, env_id)
     named = {"rllib ppo": policy}

@@ -7,8 +7,8 @@ import json
 import numpy as np
 import pytest
 
-from train.aggregate import exact_mcnemar, main, paired_comparison
-from train.evaluate import LABELS
+from train.reporting.aggregate import exact_mcnemar, main, paired_comparison
+from train.reporting.evaluate import LABELS
 
 SEEDS = list(range(2_000_000, 2_000_020))
 
@@ -93,7 +93,7 @@ def test_paired_rows_must_share_their_seeds():
 
 
 def test_iqm_and_bootstrap_cis_only_from_five_runs():
-    from train.aggregate import MIN_RUNS_FOR_IQM, success_statistics
+    from train.reporting.aggregate import MIN_RUNS_FOR_IQM, success_statistics
 
     five = success_statistics(np.array([0.0, 0.1, 0.2, 0.3, 1.0]))
     assert MIN_RUNS_FOR_IQM == 5 and five["method"] == "rliable"
@@ -109,7 +109,7 @@ def test_iqm_and_bootstrap_cis_only_from_five_runs():
 def test_four_runs_report_the_range_by_rule_although_their_iqm_is_not_the_mean():
     from rliable import metrics
 
-    from train.aggregate import success_statistics
+    from train.reporting.aggregate import success_statistics
 
     four = np.array([0.1, 0.5, 0.6, 0.9])
     # rliable's IQM (scipy's 25 % trim_mean) drops one run from each end of four runs
@@ -120,7 +120,7 @@ def test_four_runs_report_the_range_by_rule_although_their_iqm_is_not_the_mean()
 
 
 def test_the_summary_stores_run_directories_relative_to_the_repository(tmp_path):
-    from train.aggregate import REPO_ROOT, portable_paths
+    from train.reporting.aggregate import REPO_ROOT, portable_paths
 
     inside = REPO_ROOT / "runs" / "seeds" / "s7"
     assert portable_paths([inside]) == ["runs/seeds/s7"]
@@ -146,7 +146,7 @@ def test_three_runs_print_mean_min_and_max(tmp_path, capsys):
 def test_learning_curves_against_steps_and_wall_clock(tmp_path):
     from PIL import Image
 
-    from train.aggregate import curve_estimates, plot_curves
+    from train.reporting.aggregate import curve_estimates, plot_curves
 
     success = np.array([[0.0, 0.5, 1.0], [0.0, 0.25, 0.5], [0.5, 0.5, 0.5]])
     point, interval, name = curve_estimates(success)

@@ -15,8 +15,8 @@ from tether_env.cli import ArgumentParser, DefaultsHelpFormatter
 
 PARSERS = {
     "python -m train": "train.running.cli",
-    "python -m train.evaluate": "train.evaluate",
-    "python -m train.aggregate": "train.aggregate",
+    "python -m train.evaluate": "train.reporting.evaluate",
+    "python -m train.aggregate": "train.reporting.aggregate",
     "python -m train.sweep": "train.sweep",
     "python -m train.rllib": "train.rllib",
     "python -m train.homotopy": "train.homotopy",
@@ -88,16 +88,16 @@ def test_the_train_help_describes_the_main_job_the_code_runs(monkeypatch):
 
 
 def test_the_evaluate_help_and_docstring_name_the_held_out_seed(monkeypatch):
-    import train.evaluate
+    import train.reporting.evaluate
     from tether_env.evaluation import HELD_OUT_SEED
 
     text = rendered("python -m train.evaluate", monkeypatch)
     assert f"keep it >= {HELD_OUT_SEED:_}" in text
     assert f"(default: {HELD_OUT_SEED})" in text
-    doc = " ".join(train.evaluate.__doc__.split())
+    doc = " ".join(train.reporting.evaluate.__doc__.split())
     (named,) = re.findall(r"S defaults to the held-out range, ([\d_]+)", doc)
     assert int(named) == HELD_OUT_SEED
-    baselines = ", ".join(train.evaluate.BASELINES)
+    baselines = ", ".join(train.reporting.evaluate.BASELINES)
     assert f"(None: {baselines}; sine is always in)" in " ".join(text.split())
 
 

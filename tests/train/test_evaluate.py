@@ -23,7 +23,7 @@ from tether_env.evaluation import (
     run_episodes,
     summarize,
 )
-from train.evaluate import LABELS, main
+from train.reporting.evaluate import LABELS, main
 
 TARGET = (1000.0, 1000.0, 1000.0)
 TOL = 0.01  # TaskConfig.success_length_tolerance: 10 m at 1000 m
@@ -292,8 +292,8 @@ def test_an_agent_of_another_task_needs_allow_other_task(tmp_path, capsys):
 def test_the_suite_prints_one_table_for_every_current_task(tmp_path, monkeypatch, capsys):
     """``--suite``: every registered task of the newest version (here cut to two ids), every
     baseline, one table; --env or --policy beside it are refused by name."""
-    import train.baseline_table as suite
-    from train.evaluate import main
+    import train.reporting.baseline_table as suite
+    from train.reporting.evaluate import main
 
     ids = suite.suite_ids()
     assert ids[0] == "tether_env/Deploy-v2" and "tether_env/StationKeep-v2" in ids

@@ -6,7 +6,7 @@ import math
 
 import pytest
 
-from train.tables import markdown_table
+from train.reporting.tables import markdown_table
 
 
 def test_markdown_table_layout_and_escaping():

@@ -119,7 +119,7 @@ def execute(run: RunConfig, on_evaluation: tuple = ()) -> Path:
         total_timesteps=int(model.num_timesteps),
     )
     if run.report:
-        from ..evaluate import report_run
+        from ..reporting.evaluate import report_run
 
         report_run(run.run_dir, episodes=hp["report_episodes"], verbose=run.verbose)
     return run.run_dir

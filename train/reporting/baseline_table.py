@@ -4,7 +4,7 @@
     python -m train.evaluate --suite --episodes 200 --out runs/suite   # every current task
 
 For each env with shipped agents (``--suite``: every registered task of the newest version, with
-or without agents), runs :func:`train.evaluate.evaluate` (table, plots, JSON in
+or without agents), runs :func:`train.reporting.evaluate.evaluate` (table, plots, JSON in
 ``OUT/<EnvName>/``) and prints one rl-zoo-style Markdown table with the baselines as rows; each
 env's failure taxonomy and mean first actions are in its ``results.md``.
 """

@@ -39,7 +39,7 @@ BOOTSTRAP_REPS = 5000
 # the mean and the bootstrap CI [min, max]) but one from each end of 4 (the IQM of
 # [0.1, 0.5, 0.6, 0.9] is 0.55, its mean 0.525).
 MIN_RUNS_FOR_IQM = 5
-REPO_ROOT = Path(__file__).resolve().parent.parent
+REPO_ROOT = Path(__file__).resolve().parents[2]
 
 
 def load_run(run_dir: str | Path, model: str = "final") -> dict:

@@ -49,7 +49,7 @@ from tether_env.evaluation import (  # noqa: F401 - EPISODE_KEYS, Trace, wilson_
 )
 from tether_env.figures import agg_figure
 
-from .running.config import how_made
+from ..running.config import how_made
 from .tables import markdown_table
 
 BASELINES = {"sine": SineLawPolicy, "smooth": SmoothShapingPolicy, "damper": ShapingDamperPolicy}
