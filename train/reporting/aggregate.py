@@ -417,7 +417,3 @@ def main(argv: list[str] | None = None) -> int:
     write_summary(args.out, summary, runs, args.runs)
     print(markdown(summary))
     return 0
-
-
-if __name__ == "__main__":
-    raise SystemExit(main())

@@ -69,7 +69,3 @@ def main(argv: list[str] | None = None) -> int:
     args = p.parse_args(argv)
     print(baseline_table(args.episodes, args.seed, args.out))
     return 0
-
-
-if __name__ == "__main__":
-    raise SystemExit(main())

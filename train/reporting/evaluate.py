@@ -433,7 +433,3 @@ def main(argv: list[str] | None = None) -> int:
                 f"only {c['only_a']} / {c['only_b']}, exact McNemar p = {c['p_value']:.2g}"
             )
     return 0
-
-
-if __name__ == "__main__":
-    raise SystemExit(main())

@@ -113,7 +113,3 @@ def main(argv: list[str] | None = None) -> int:
     args = p.parse_args(argv)
     ship(args.run_dir, args.model, args.name, args.episodes)
     return 0
-
-
-if __name__ == "__main__":
-    raise SystemExit(main())
