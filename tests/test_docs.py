@@ -143,8 +143,8 @@ def test_every_code_block_of_the_docs_is_closed():
 def test_the_default_env_everywhere_is_default_env_id():
     pytest.importorskip("ray.tune")  # the sweep files' search spaces
     import train.reporting.evaluate
+    from train.distributed.sweep import SWEEPS_DIR, SweepSpec, load_sweep
     from train.running.run import RunSpec
-    from train.sweep import SWEEPS_DIR, SweepSpec, load_sweep
 
     version = int(DEFAULT_ENV_ID.rsplit("-v", 1)[1])
     assert version == NEWEST_VERSION == TaskConfig().version

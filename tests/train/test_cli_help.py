@@ -17,8 +17,8 @@ PARSERS = {
     "python -m train": "train.running.cli",
     "python -m train.evaluate": "train.reporting.evaluate",
     "python -m train.aggregate": "train.reporting.aggregate",
-    "python -m train.sweep": "train.sweep",
-    "python -m train.rllib": "train.rllib",
+    "python -m train.sweep": "train.distributed.sweep",
+    "python -m train.rllib": "train.distributed.rllib",
     "python -m train.homotopy": "train.homotopy",
     "python -m tether_env.paper": "tether_env.paper.cli",
 }

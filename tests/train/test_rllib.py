@@ -15,7 +15,7 @@ pytest.importorskip("ray.rllib")
 
 from tether_env.envs.vector_env import TetherFormationVectorEnv  # noqa: E402
 from tether_env.evaluation import run_episodes  # noqa: E402
-from train.rllib import CHECKPOINT, RLlibPolicy, main, make_env  # noqa: E402
+from train.distributed.rllib import CHECKPOINT, RLlibPolicy, main, make_env  # noqa: E402
 
 ENV_ID = "tether_env/Deploy-v1"
 # one iteration: 512 env steps from 4 formations, one SGD epoch, a small network
@@ -49,7 +49,7 @@ def test_rllib_checkpoint_restores_the_trained_module(rllib_run):
     import ray
     from ray.rllib.algorithms.algorithm import Algorithm
 
-    from train.rllib import register
+    from train.distributed.rllib import register
 
     register()
     algo = Algorithm.from_checkpoint(str(rllib_run / CHECKPOINT))

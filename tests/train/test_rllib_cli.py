@@ -9,8 +9,8 @@ import pytest
 
 pytest.importorskip("ray")
 
-import train.rllib  # noqa: E402
-from train.rllib import checkpoint_env_id  # noqa: E402
+from train.distributed import rllib  # noqa: E402
+from train.distributed.rllib import checkpoint_env_id  # noqa: E402
 
 
 @pytest.fixture
@@ -35,10 +35,10 @@ def test_checkpoint_env_id_reads_the_run_metadata(rllib_run_dir, tmp_path):
 
 def test_evaluate_scores_on_the_checkpoint_env_unless_env_is_given(rllib_run_dir, monkeypatch):
     calls = []
-    monkeypatch.setattr(train.rllib, "report", lambda ckpt, env_id, *a: calls.append(env_id))
+    monkeypatch.setattr(rllib, "report", lambda ckpt, env_id, *a: calls.append(env_id))
     checkpoint = str(rllib_run_dir / "checkpoint")
-    assert train.rllib.main(["--evaluate", checkpoint, "-v", "0"]) == 0
-    assert train.rllib.main(["--evaluate", checkpoint, "--env", "tether_env/Deploy-v1"]) == 0
+    assert rllib.main(["--evaluate", checkpoint, "-v", "0"]) == 0
+    assert rllib.main(["--evaluate", checkpoint, "--env", "tether_env/Deploy-v1"]) == 0
     assert calls == ["tether_env/Retrieve-v1", "tether_env/Deploy-v1"]
 
 
@@ -51,10 +51,10 @@ def test_training_defaults_to_the_package_default_env(monkeypatch, tmp_path):
         def stop(self):
             pass
 
-    monkeypatch.setattr(train.rllib, "report", lambda *a: None)
-    monkeypatch.setattr("train.sweep.init_ray", lambda *a: "none")
+    monkeypatch.setattr(rllib, "report", lambda *a: None)
+    monkeypatch.setattr("train.distributed.sweep.init_ray", lambda *a: "none")
     monkeypatch.setattr(
-        train.rllib, "train_rllib", lambda args: (seen.append(args.env), (Stopped(), tmp_path))[1]
+        rllib, "train_rllib", lambda args: (seen.append(args.env), (Stopped(), tmp_path))[1]
     )
-    assert train.rllib.main(["--episodes", "0", "-v", "0"]) == 0
+    assert rllib.main(["--episodes", "0", "-v", "0"]) == 0
     assert seen == [DEFAULT_ENV_ID]

@@ -68,7 +68,7 @@ def test_the_sb3_model_trains_on_the_spawned_seeds(tmp_path):
 
 
 def test_rllib_runners_get_their_own_block_of_children():
-    from train.rllib import make_env
+    from train.distributed.rllib import make_env
 
     env = make_env({"env_id": ENV_ID, "num_envs": 3, "seed": 11})
     for runner in (0, 2):  # RLlib resets runner w with seed + w

@@ -19,8 +19,7 @@ from tether_env import DEFAULT_ENV_ID
 pytest.importorskip("ray.tune")
 
 from tests.train.test_cli import TINY  # noqa: E402 - after the importorskip
-from train.running.rundir import checkpoint_stats  # noqa: E402
-from train.sweep import (  # noqa: E402 - after the importorskip
+from train.distributed.sweep import (  # noqa: E402 - after the importorskip
     CHECKPOINT_META,
     SWEEPS_DIR,
     SweepSpec,
@@ -36,6 +35,7 @@ from train.sweep import (  # noqa: E402 - after the importorskip
     trial,
     trial_hyperparams,
 )
+from train.running.rundir import checkpoint_stats  # noqa: E402
 
 # Two trials of 2048 steps each (the CLI smoke test's tiny config without the warm start): one
 # grid value x two seeds.

@@ -20,7 +20,7 @@ def test_markdown_table_refuses_ragged_rows():
 
 
 def test_sweep_table_shows_failed_trials_as_dashes():
-    from train.sweep import SweepSpec, config_rows, results_table
+    from train.distributed.sweep import SweepSpec, config_rows, results_table
 
     row = {
         "trial_id": "t0",

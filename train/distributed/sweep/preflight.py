@@ -1,6 +1,6 @@
 """Up-front checks of ``python -m train.sweep``: what a sweep could not use is refused before Ray
-starts, naming the flag, file, line or key (the sweep's module validates the sweep file's own
-keys; these are the checks that need the rest of ``train``)."""
+starts, naming the flag, file, line or key (:mod:`.grid` validates the sweep file's own keys;
+these are the checks that need the running group: its hyperparameter files and their checks)."""
 
 from __future__ import annotations
 
@@ -9,8 +9,10 @@ from pathlib import Path
 
 from tether_env.cli import check_writable
 
-from .running.config import HYPERPARAMS_DIR, check_algo_keys, load_hyperparams, read_yaml
-from .running.runconfig import DEFAULTS, check_hyperparams
+from ...running.config import HYPERPARAMS_DIR, check_algo_keys, load_hyperparams, read_yaml
+from ...running.runconfig import DEFAULTS, check_hyperparams
+from .grid import load_sweep, sweep_path
+from .search import SWEEP_FILE  # the sweep file a sweep's directory keeps
 
 COUNT_FLAGS = ("timesteps", "num_samples", "num_cpus")
 
@@ -20,8 +22,6 @@ def check_sweep_args(args: argparse.Namespace) -> None:
     holds a sweep or cannot be written, a ``--resume`` of a directory that holds none, a sweep
     file that is not valid YAML (its line), and a base config (with the search space's keys)
     that the sweep's algorithm does not take."""
-    from .sweep import SWEEP_FILE  # the sweep file a sweep's directory keeps
-
     for name in COUNT_FLAGS:
         value = getattr(args, name, None)
         if value is not None and value < 1:
@@ -45,8 +45,6 @@ def check_sweep_args(args: argparse.Namespace) -> None:
 def check_sweep_file(name: str, env_id: str | None = None, timesteps: int | None = None) -> None:
     """The sweep file parses (else its line is named), and its base config, with the space's
     keys and the ``timesteps`` override, suits its algorithm (:func:`check_hyperparams`)."""
-    from .sweep import load_sweep, sweep_path
-
     path = sweep_path(name)
     if path.is_file():
         read_yaml(path)  # a syntax error names the line before load_sweep reads it

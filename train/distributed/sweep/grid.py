@@ -13,11 +13,12 @@ import yaml
 import tether_env
 from tether_env import DEFAULT_ENV_ID
 
-from ..running.config import ALGOS, load_hyperparams
-from ..running.seeds import check_train_seed
+from ...running.config import ALGOS, load_hyperparams
+from ...running.seeds import check_train_seed
 from .schedulers import check_scheduler
 
 SWEEPS_DIR = Path(__file__).parent.parent / "sweeps"
+REPO = Path(__file__).parents[3]  # train/distributed/sweep/grid.py
 SAMPLERS = ("grid", "choice", "uniform", "loguniform", "randint")
 
 
@@ -75,7 +76,7 @@ def trial_budget(spec: SweepSpec) -> int:
 
 
 def sweep_path(name: str) -> Path:
-    """``train/sweeps/NAME.yml`` for a bare name, else the path itself."""
+    """``train/distributed/sweeps/NAME.yml`` for a bare name, else the path itself."""
     path = Path(name)
     if path.suffix in (".yml", ".yaml") or path.exists():
         return path
@@ -99,7 +100,7 @@ def load_sweep(name: str, **overrides: Any) -> SweepSpec:
         )
     if data.get("config") and not Path(data["config"]).is_absolute():
         # a relative base config is relative to the repository root or the working directory
-        repo_relative = SWEEPS_DIR.parent.parent / data["config"]
+        repo_relative = REPO / data["config"]
         if repo_relative.is_file() and not Path(data["config"]).is_file():
             data["config"] = str(repo_relative)
     data.update({k: v for k, v in overrides.items() if v is not None})

@@ -4,7 +4,7 @@
     python -m train.sweep ppo_deploy --address HOST:6379    # an existing cluster (or RAY_ADDRESS)
     python -m train.sweep --resume runs/sweeps/ppo_deploy   # finish an interrupted sweep
 
-``NAME`` is ``train/sweeps/NAME.yml`` or a path to such a file. Each trial is one
+``NAME`` is ``train/distributed/sweeps/NAME.yml`` or a path to such a file. Each trial is one
 :func:`train.running.run.train` training with its usual run directory (``OUT/runs/TRIAL_ID``). A
 trial reports to Ray Tune at every EvalCallback evaluation (success rate, mean return, env step)
 with a checkpoint (the model and its VecNormalize statistics), so a scheduler (``scheduler: asha``)
@@ -15,7 +15,7 @@ its seeds reached, :mod:`.ranking`), by mean success over seeds, then mean retur
 spread (min, max, seeds); every trial is listed below them. ``OUT/results.md`` and
 ``OUT/results.json`` (default OUT: ``runs/sweeps/NAME``); Tune's own state lives in OUT too.
 
-Sweep file keys (``train/sweeps/ppo_deploy.yml`` is an example):
+Sweep file keys (``train/distributed/sweeps/ppo_deploy.yml`` is an example):
 
 * ``env_id``, ``algo`` (as in ``python -m train``), ``config`` (base hyperparameter YAML;
   default ``train/hyperparams/ALGO.yml``), ``timesteps``, ``n_envs`` (None: the config's);
@@ -40,7 +40,7 @@ Sweep file keys (``train/sweeps/ppo_deploy.yml`` is an example):
 The package, one module per idea: :mod:`.grid` (the sweep file and its search space),
 :mod:`.schedulers` (ASHA), :mod:`.trial` (Tune's trainable), :mod:`.search` (Ray and the Tuner),
 :mod:`.ranking` (trials and configurations at equal budgets), :mod:`.report` (results.md and
-results.json) and :mod:`.cli`.
+results.json), :mod:`.preflight` (the refusals before Ray starts) and :mod:`.cli`.
 """
 
 from __future__ import annotations

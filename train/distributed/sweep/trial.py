@@ -11,10 +11,10 @@ from pathlib import Path
 
 import numpy as np
 
-from ..running.callbacks import RunEvaluator, save_stats
-from ..running.config import to_yaml
-from ..running.run import RunSpec, train
-from ..running.rundir import CHECKPOINT_NAME, MODEL_FILE, stats_for
+from ...running.callbacks import RunEvaluator, save_stats
+from ...running.config import to_yaml
+from ...running.run import RunSpec, train
+from ...running.rundir import CHECKPOINT_NAME, MODEL_FILE, stats_for
 from .grid import trial_hyperparams
 from .schedulers import TIME_ATTR
 

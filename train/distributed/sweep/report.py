@@ -8,7 +8,7 @@ from dataclasses import asdict
 from pathlib import Path
 from typing import Any
 
-from ..reporting.tables import markdown_table
+from ...reporting.tables import markdown_table
 from .grid import SweepSpec
 from .ranking import config_rows
 

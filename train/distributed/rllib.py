@@ -17,8 +17,9 @@ env runner steps ``--num-envs`` formations through the native vector env (Gymnas
     checkpoints/    periodic checkpoints (--checkpoint-every iterations)
     report/         held-out evaluation vs the baselines: the table of ``train.evaluate``
 
-Evaluation uses ``train.evaluate`` unchanged: the deterministic policy (the Gaussian's mean) of
-the checkpoint's RLModule runs the held-out seeds (2_000_000 + i) next to the three baselines.
+Evaluation uses ``train.reporting.evaluate`` unchanged: the deterministic policy (the Gaussian's
+mean) of the checkpoint's RLModule runs the held-out seeds (2_000_000 + i) next to the three
+baselines.
 RLlib resets env runner w with the seed ``seed + w``; :class:`EnvRunnerSeeds` turns that into
 children w n .. w n + n - 1 of ``SeedSequence(seed)`` (n = ``--num-envs``, see
 :mod:`train.running.seeds`), so no two runs or runners share a scenario stream.
@@ -48,8 +49,8 @@ from tether_env.cli import (
 )
 from tether_env.evaluation import HELD_OUT_SEED
 
-from .running.cli import train_seed
-from .running.rundir import (
+from ..running.cli import train_seed
+from ..running.rundir import (
     RUN_DIR_PATTERN,
     append_command,
     default_run_dir,
@@ -57,7 +58,7 @@ from .running.rundir import (
     library_versions,
     merge_run_json,
 )
-from .running.seeds import TRAIN_SEED_LIMIT, check_train_seed, sub_env_seeds
+from ..running.seeds import TRAIN_SEED_LIMIT, check_train_seed, sub_env_seeds
 
 RLLIB_ENV = "tether_env_rllib"
 CHECKPOINT, CHECKPOINTS = "checkpoint", "checkpoints"
@@ -139,7 +140,8 @@ def ppo_config(args: argparse.Namespace):
 
 
 class RLlibPolicy:
-    """An RLlib RLModule behind SB3's ``predict`` (so ``train.evaluate`` scores it unchanged).
+    """An RLlib RLModule behind SB3's ``predict`` (so ``train.reporting.evaluate`` scores it
+    unchanged).
 
     Deterministic actions are the action distribution's mode (the Gaussian's mean), clipped to
     the action space as RLlib's module-to-env connector does.
@@ -277,7 +279,7 @@ def report(
     checkpoint: str | Path, env_id: str, episodes: int, out: str | Path, verbose: int = 1
 ) -> dict:
     """The held-out table of ``train.evaluate`` for the checkpoint's policy and the baselines."""
-    from .reporting.evaluate import evaluate
+    from ..reporting.evaluate import evaluate
 
     policy = RLlibPolicy.from_checkpoint(checkpoint, env_id)
     named = {"rllib ppo": policy}

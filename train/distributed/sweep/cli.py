@@ -7,16 +7,18 @@ from pathlib import Path
 
 from tether_env.cli import ArgumentParser, refusals
 
-from ..sweep_preflight import check_sweep_args
 from . import __doc__ as PACKAGE_DOC
 from .grid import load_sweep
+from .preflight import check_sweep_args
 from .search import run_sweep
 
 
 def parser() -> argparse.ArgumentParser:
     p = ArgumentParser(prog="python -m train.sweep", description=PACKAGE_DOC.split("\n\n")[0])
     p.add_argument(
-        "sweep", nargs="?", help="sweep name (train/sweeps/NAME.yml) or path to a sweep file"
+        "sweep",
+        nargs="?",
+        help="sweep name (train/distributed/sweeps/NAME.yml) or path to a sweep file",
     )
     p.add_argument("--env", default=None, metavar="ID", help="override the sweep's env_id")
     p.add_argument("--timesteps", type=int, default=None, help="override the sweep's timesteps")
@@ -40,7 +42,7 @@ def parser() -> argparse.ArgumentParser:
 def main(argv: list[str] | None = None) -> int:
     p = parser()
     args = p.parse_args(argv)
-    with refusals(p):  # one line, before Ray starts (train/sweep_preflight.py)
+    with refusals(p):  # one line, before Ray starts (:mod:`.preflight`)
         check_sweep_args(args)
     if args.resume:
         run_sweep(None, args.resume, args.address, args.num_cpus, True, args.verbose)

@@ -9,7 +9,7 @@ from pathlib import Path
 
 import yaml
 
-from ..running.config import to_yaml
+from ...running.config import to_yaml
 from .grid import SweepSpec, param_space, trial_budget
 from .ranking import result_rows
 from .report import RESULTS_JSON, RESULTS_MD, write_results
