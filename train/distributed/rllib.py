@@ -446,7 +446,3 @@ def main(argv: list[str] | None = None) -> int:
         report(run_dir / CHECKPOINT, args.env, args.episodes, run_dir / "report", args.verbose)
     print(f"run directory: {run_dir}")
     return 0
-
-
-if __name__ == "__main__":
-    raise SystemExit(main())
