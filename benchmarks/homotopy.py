@@ -11,7 +11,7 @@ from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
-from train.homotopy import main  # noqa: E402
+from train.studies.homotopy import main  # noqa: E402
 
 DEFAULT = [
     "--env", "tether_env/Deploy-v2", "--compare", "tether_env/Deploy-v1",

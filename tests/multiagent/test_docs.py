@@ -39,7 +39,7 @@ def test_the_observation_table_is_the_code_s():
 
 
 def test_the_held_out_tables_are_the_committed_results():
-    decentralised = pytest.importorskip("train.decentralised")
+    decentralised = pytest.importorskip("train.studies.decentralised")
     rendered = "\n\n".join(decentralised.report(r) for r in RESULTS)
     assert between("<!-- results: docs/multiagent_baselines.json -->", "<!-- end results -->") == (
         rendered

@@ -51,7 +51,7 @@ def test_agent_rows_are_the_formations_step_for_step():
 
 @pytest.mark.slow
 def test_shared_parameter_ppo_trains_and_reports(tmp_path):
-    from train import decentralised
+    from train.studies import decentralised
 
     config = decentralised.resolve("tether_env/Deploy-v2", seed=3, timesteps=1536, n_formations=2)
     config["hyperparams"].update(n_steps=256, batch_size=256, n_epochs=2, report_episodes=2)

@@ -19,7 +19,7 @@ PARSERS = {
     "python -m train.aggregate": "train.reporting.aggregate",
     "python -m train.sweep": "train.distributed.sweep",
     "python -m train.rllib": "train.distributed.rllib",
-    "python -m train.homotopy": "train.homotopy",
+    "python -m train.homotopy": "train.studies.homotopy",
     "python -m tether_env.paper": "tether_env.paper.cli",
 }
 
@@ -102,7 +102,7 @@ def test_the_evaluate_help_and_docstring_name_the_held_out_seed(monkeypatch):
 
 
 def test_the_homotopy_help_names_the_paths_it_runs(monkeypatch):
-    from train.homotopy import DEFAULT_PATHS, PATHS
+    from train.studies.homotopy import DEFAULT_PATHS, PATHS
 
     assert set(DEFAULT_PATHS) <= set(PATHS)
     text = rendered("python -m train.homotopy", monkeypatch)

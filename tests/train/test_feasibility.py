@@ -6,7 +6,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from train.feasibility import (
+from train.studies.feasibility import (
     damper_failures,
     rollout,
     scenario_options,

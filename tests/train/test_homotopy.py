@@ -3,7 +3,7 @@ a = alpha x baseline(obs), the v2 return rises, with no plateau on [0, 0.6]."""
 
 import pytest
 
-from train.homotopy import PathPoint, path_returns, rise_report, table
+from train.studies.homotopy import PathPoint, path_returns, rise_report, table
 
 ALPHAS = (0.0, 0.2, 0.4, 0.6, 0.8, 1.0)
 

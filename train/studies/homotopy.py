@@ -21,7 +21,7 @@ import tether_env
 from agents import ShapingDamperPolicy, SmoothShapingPolicy
 from tether_env.cli import ArgumentParser, finite_float, nonnegative_int, positive_int
 
-from .reporting.evaluate import run_episodes
+from ..reporting.evaluate import run_episodes
 
 PATHS = {"smooth": SmoothShapingPolicy, "damper": ShapingDamperPolicy}
 DEFAULT_ALPHAS = (0.0, 0.2, 0.4, 0.6, 0.8, 0.9, 1.0)

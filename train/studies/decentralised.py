@@ -46,17 +46,17 @@ from tether_env.envs.interface import make_task
 from tether_env.evaluation import FAILURE_CLASSES, HELD_OUT_SEED, run_episodes, summarize
 from tether_env.multiagent import satellites
 
-from .reporting.tables import markdown_table
-from .running.config import HYPERPARAMS_DIR, load_hyperparams, split, to_yaml
-from .running.runconfig import DEFAULTS, check_hyperparams
-from .running.rundir import (
+from ..reporting.tables import markdown_table
+from ..running.config import HYPERPARAMS_DIR, load_hyperparams, split, to_yaml
+from ..running.runconfig import DEFAULTS, check_hyperparams
+from ..running.rundir import (
     MODEL_FILE,
     append_command,
     git_revision,
     library_versions,
     merge_run_json,
 )
-from .running.seeds import check_train_seed
+from ..running.seeds import check_train_seed
 
 ALGO = "ppo"  # shared-parameter PPO from scratch: the main job's algorithm and config
 AGENTS_LABEL = "shared-parameter PPO (decentralised)"
@@ -100,7 +100,7 @@ def make_env(config: dict):
 
     from tether_env.multiagent.sb3 import SharedParameterSB3VecEnv
 
-    from .running.envs import make_raw_env, normalize_kwargs
+    from ..running.envs import make_raw_env, normalize_kwargs
 
     hp = config["hyperparams"]
     run, _ = split(hp)
@@ -123,8 +123,8 @@ def train(config: dict, run_dir: Path, argv: list[str] | None = None, held_out: 
     """Train a resolved config into ``run_dir``; returns (run_dir, the held-out summary)."""
     import torch as th
 
-    from .running.callbacks import ProgressLines, TaskCurriculum, save_stats
-    from .running.run import build_model
+    from ..running.callbacks import ProgressLines, TaskCurriculum, save_stats
+    from ..running.run import build_model
 
     th.set_num_threads(1)
     if (run_dir / MODEL_FILE).exists() or (run_dir / "config.yml").exists():
