@@ -214,7 +214,3 @@ def main(argv: list[str] | None = None) -> int:
     summary = {k: v for k, v in result.items() if k != "per_seed"}
     print(json.dumps(summary, indent=1))
     return 0
-
-
-if __name__ == "__main__":
-    raise SystemExit(main())

@@ -166,7 +166,3 @@ def main(argv: list[str] | None = None) -> int:
         }
         print(table(env_id, rows), "\n", flush=True)
     return 0
-
-
-if __name__ == "__main__":
-    raise SystemExit(main())
