@@ -49,7 +49,6 @@ from tether_env.evaluation import (  # noqa: F401 - EPISODE_KEYS, Trace, wilson_
 )
 from tether_env.figures import agg_figure
 
-from ..running.config import how_made
 from .tables import markdown_table
 
 BASELINES = {"sine": SineLawPolicy, "smooth": SmoothShapingPolicy, "damper": ShapingDamperPolicy}
@@ -58,6 +57,16 @@ LABELS = {
     "smooth": "smooth open loop (1 - cos)",
     "damper": "shaping + damper",
 }
+
+
+def how_made(algo: str) -> str:
+    """Short provenance label of an agent from its algo name, for a table row (the long form,
+    in a run's metadata, is ``train.running.config.PROVENANCE``)."""
+    if algo.startswith("bc_"):
+        return "behaviour-cloned damper + RL fine-tuning"
+    if algo.startswith("residual_"):
+        return "residual on the damper"
+    return "from scratch"
 
 
 def policy_names(env_id: str) -> list[str]:

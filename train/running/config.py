@@ -219,15 +219,6 @@ def load_hyperparams(algo: str, env_id: str, config_file: str | Path | None = No
     return resolved
 
 
-def how_made(algo: str) -> str:
-    """Short provenance label of an agent from its algo name (the long form is ``PROVENANCE``)."""
-    if algo.startswith("bc_"):
-        return "behaviour-cloned damper + RL fine-tuning"
-    if algo.startswith("residual_"):
-        return "residual on the damper"
-    return "from scratch"
-
-
 def check_provenance(algo: str, hyperparams: dict) -> bool:
     """True if the config learns from scratch; raises if it contradicts the algo's name."""
     warm = bool(hyperparams.get("bc_warmstart"))
