@@ -20,9 +20,10 @@ from hypothesis import strategies as st
 import tether_env
 from train.running.config import ALGO_CLASS_NAMES, ALGOS, RUN_KEYS, algo_class, constructor_args
 
-# command -> its main, imported on use (train.rllib imports Ray inside main only)
+# command -> the main of the module it runs (train/__main__.py, train/NAME.py), imported on use
+# (train.rllib imports Ray inside main only)
 COMMANDS: dict[str, Callable[[], Callable]] = {
-    "python -m train": lambda: __import__("train.running.cli", fromlist=["main"]).main,
+    "python -m train": lambda: __import__("train.__main__", fromlist=["main"]).main,
     "python -m train.evaluate": lambda: __import__("train.evaluate", fromlist=["main"]).main,
     "python -m train.aggregate": lambda: __import__("train.aggregate", fromlist=["main"]).main,
     "python -m train.sweep": lambda: __import__("train.sweep", fromlist=["main"]).main,
