@@ -57,6 +57,8 @@ from tether_env.envs.tasks import NEWEST_VERSION, RewardWeights, v2
 from tether_env.evaluation import wilson_interval
 
 ENV_DOC = TetherFormationEnv.__doc__
+# a path (or glob) of the repository's code in the docs' prose
+REPO_PATH = r"(?<![\w/.-])((?:train|agents|tether_env|tests|benchmarks)/[\w/.*-]*[\w*])"
 # modules from outside this repository that the docs may run
 EXTERNAL_MODULES = {"pip", "pytest", "venv", "rl_zoo3"}
 
@@ -132,6 +134,44 @@ def test_every_relative_link_and_figure_path_of_the_docs_exists():
             assert (base / quoted).exists(), f"{name}: `{quoted}` does not exist"
             checked += 1
     assert checked >= 20
+
+
+def test_every_repository_path_and_train_name_the_docs_quote_exists():
+    """A file of the repository the docs name (``train/running/seeds.py``) is there, and a dotted
+    name in ``train`` (``train.running.envs.TruncatedStarts``) imports: moving a module moves
+    its mentions too."""
+    paths = names = 0
+    for name, text in TEXTS.items():
+        for path in re.findall(REPO_PATH, text):
+            path = path.removesuffix("**")  # bold, not a glob
+            if re.fullmatch(r"tether_env/\w+-v\d+", path) or re.search(r"\b[A-Z_]{3,}\b", path):
+                continue  # an env id, or a placeholder (NAME, RUN_DIR)
+            assert any(ROOT.glob(path)), f"{name}: {path} does not exist"
+            paths += 1
+        for dotted in re.findall(r"(?<![\w.])train(?:\.\w+)+", text):
+            assert imports(dotted), f"{name}: {dotted} does not import"
+            names += 1
+    assert paths >= 20 and names >= 20
+
+
+def imports(dotted: str) -> bool:
+    """``a.b.C``: the longest importable module prefix, then attributes (a module that is there
+    but needs an extra not installed, such as Ray, counts as there)."""
+    parts = dotted.split(".")
+    for i in range(len(parts), 0, -1):
+        module = ".".join(parts[:i])
+        try:
+            obj = importlib.import_module(module)
+        except ModuleNotFoundError as exc:
+            if not f"{module}.".startswith(f"{exc.name}."):
+                return True
+            continue
+        for attr in parts[i:]:
+            if not hasattr(obj, attr):
+                return False
+            obj = getattr(obj, attr)
+        return True
+    return False
 
 
 def test_every_code_block_of_the_docs_is_closed():
