@@ -193,7 +193,8 @@ def test_the_default_env_everywhere_is_default_env_id():
     assert claims and {int(c) for c in claims} == {version}
     assert RunSpec().env_id == DEFAULT_ENV_ID
     assert train.reporting.evaluate.parser().get_default("env") == DEFAULT_ENV_ID
-    # train.rllib's training default: tests/train/test_rllib_cli.py (it needs Ray to run main)
+    # train.rllib's training default: tests/train/distributed/test_rllib_cli.py (it needs Ray to
+    # run main)
     assert SweepSpec(name="s").env_id == DEFAULT_ENV_ID
     for path in sorted(SWEEPS_DIR.glob("*.yml")):
         assert load_sweep(str(path)).env_id == DEFAULT_ENV_ID, path.name

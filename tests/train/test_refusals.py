@@ -287,7 +287,7 @@ def test_the_refused_keys_name_the_algorithm_they_belong_to(tmp_path):
 
 def test_every_shipped_config_passes_its_own_checks():
     """The checks refuse nothing the project ships (every entry of every YAML)."""
-    from tests.train.test_cli import yaml_entries
+    from tests.train.running.test_cli import yaml_entries
     from train.running.config import HYPERPARAMS_DIR
     from train.running.runconfig import RunSpec, resolve
 

@@ -24,7 +24,7 @@ from train.running.cli import main
 from train.running.runconfig import RunSpec, resolve_run
 from train.running.rundir import checkpoint_problem, latest_checkpoint
 
-ROOT = Path(__file__).resolve().parents[2]
+ROOT = Path(__file__).resolve().parents[3]
 SAVE_FREQ = 256  # env steps between checkpoints (and evaluations): one PPO rollout
 TINY = {
     "n_timesteps": 6 * SAVE_FREQ,

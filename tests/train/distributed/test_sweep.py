@@ -18,7 +18,7 @@ from tether_env import DEFAULT_ENV_ID
 
 pytest.importorskip("ray.tune")
 
-from tests.train.test_cli import TINY  # noqa: E402 - after the importorskip
+from tests.train.running.test_cli import TINY  # noqa: E402 - after the importorskip
 from train.distributed.sweep import (  # noqa: E402 - after the importorskip
     CHECKPOINT_META,
     SWEEPS_DIR,
