@@ -57,6 +57,8 @@ from tether_env.envs.tasks import NEWEST_VERSION, RewardWeights, v2
 from tether_env.evaluation import wilson_interval
 
 ENV_DOC = TetherFormationEnv.__doc__
+# a path (or glob) of the repository's code in the docs' prose
+REPO_PATH = r"(?<![\w/.-])((?:train|agents|tether_env|tests|benchmarks)/[\w/.*-]*[\w*])"
 # modules from outside this repository that the docs may run
 EXTERNAL_MODULES = {"pip", "pytest", "venv", "rl_zoo3"}
 
@@ -134,6 +136,44 @@ def test_every_relative_link_and_figure_path_of_the_docs_exists():
     assert checked >= 20
 
 
+def test_every_repository_path_and_train_name_the_docs_quote_exists():
+    """A file of the repository the docs name (``train/running/seeds.py``) is there, and a dotted
+    name in ``train`` (``train.running.envs.TruncatedStarts``) imports: moving a module moves
+    its mentions too."""
+    paths = names = 0
+    for name, text in TEXTS.items():
+        for path in re.findall(REPO_PATH, text):
+            path = path.removesuffix("**")  # bold, not a glob
+            if re.fullmatch(r"tether_env/\w+-v\d+", path) or re.search(r"\b[A-Z_]{3,}\b", path):
+                continue  # an env id, or a placeholder (NAME, RUN_DIR)
+            assert any(ROOT.glob(path)), f"{name}: {path} does not exist"
+            paths += 1
+        for dotted in re.findall(r"(?<![\w.])train(?:\.\w+)+", text):
+            assert imports(dotted), f"{name}: {dotted} does not import"
+            names += 1
+    assert paths >= 20 and names >= 20
+
+
+def imports(dotted: str) -> bool:
+    """``a.b.C``: the longest importable module prefix, then attributes (a module that is there
+    but needs an extra not installed, such as Ray, counts as there)."""
+    parts = dotted.split(".")
+    for i in range(len(parts), 0, -1):
+        module = ".".join(parts[:i])
+        try:
+            obj = importlib.import_module(module)
+        except ModuleNotFoundError as exc:
+            if not f"{module}.".startswith(f"{exc.name}."):
+                return True
+            continue
+        for attr in parts[i:]:
+            if not hasattr(obj, attr):
+                return False
+            obj = getattr(obj, attr)
+        return True
+    return False
+
+
 def test_every_code_block_of_the_docs_is_closed():
     for name, text in TEXTS.items():
         fences = re.findall(r"^```", text, re.M)
@@ -142,9 +182,9 @@ def test_every_code_block_of_the_docs_is_closed():
 
 def test_the_default_env_everywhere_is_default_env_id():
     pytest.importorskip("ray.tune")  # the sweep files' search spaces
-    import train.evaluate
-    from train.run import RunSpec
-    from train.sweep import SWEEPS_DIR, SweepSpec, load_sweep
+    import train.reporting.evaluate
+    from train.distributed.sweep import SWEEPS_DIR, SweepSpec, load_sweep
+    from train.running.run import RunSpec
 
     version = int(DEFAULT_ENV_ID.rsplit("-v", 1)[1])
     assert version == NEWEST_VERSION == TaskConfig().version
@@ -152,8 +192,9 @@ def test_the_default_env_everywhere_is_default_env_id():
     claims = [m for t in TEXTS.values() for m in re.findall(r"v(\d) is the default everywhere", t)]
     assert claims and {int(c) for c in claims} == {version}
     assert RunSpec().env_id == DEFAULT_ENV_ID
-    assert train.evaluate.parser().get_default("env") == DEFAULT_ENV_ID
-    # train.rllib's training default: tests/train/test_rllib_cli.py (it needs Ray to run main)
+    assert train.reporting.evaluate.parser().get_default("env") == DEFAULT_ENV_ID
+    # train.rllib's training default: tests/train/distributed/test_rllib_cli.py (it needs Ray to
+    # run main)
     assert SweepSpec(name="s").env_id == DEFAULT_ENV_ID
     for path in sorted(SWEEPS_DIR.glob("*.yml")):
         assert load_sweep(str(path)).env_id == DEFAULT_ENV_ID, path.name
@@ -423,17 +464,18 @@ def test_the_other_libraries_section_gives_the_shipped_recipe():
 
 
 def test_the_aggregation_rule_the_training_page_states_is_the_codes():
-    from train.aggregate import MIN_RUNS_FOR_IQM
+    from train.reporting.aggregate import MIN_RUNS_FOR_IQM
 
     text = flat(section(DOCS["training.md"], "## Training, evaluating, aggregating"))
     assert f"CIs from {MIN_RUNS_FOR_IQM} runs up (below {MIN_RUNS_FOR_IQM} runs" in text
 
 
 def test_the_seed_tables_in_the_docs_are_the_one_in_train_seeds():
-    import train.seeds
-    from train.seeds import sub_env_seeds
+    import train.running.seeds
+    from train.running.seeds import sub_env_seeds
 
-    table = [line.strip() for line in train.seeds.__doc__.splitlines() if line.startswith("|")]
+    doc = train.running.seeds.__doc__
+    table = [line.strip() for line in doc.splitlines() if line.startswith("|")]
     for name, text in TEXTS.items():
         for match in re.finditer(r"^\| use\b.*(?:\n\|.*)*", text, re.M):
             assert match.group(0).splitlines() == table, name
@@ -445,7 +487,7 @@ def test_the_seed_tables_in_the_docs_are_the_one_in_train_seeds():
     assert seeds != list(range(7, 11))
     seeds_section = flat(section(DOCS["training.md"], "## Seeds"))
     for constant in ("TRAIN_SEED_LIMIT", "EVAL_CALLBACK_SEED", "HELD_OUT_SEED", "TEST_SEED"):
-        assert f"{getattr(train.seeds, constant):,}" in seeds_section, constant
+        assert f"{getattr(train.running.seeds, constant):,}" in seeds_section, constant
 
 
 def test_the_returns_the_v2_module_quotes_are_the_shipped_record():

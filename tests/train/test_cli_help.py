@@ -14,12 +14,12 @@ import tether_env
 from tether_env.cli import ArgumentParser, DefaultsHelpFormatter
 
 PARSERS = {
-    "python -m train": "train.cli",
-    "python -m train.evaluate": "train.evaluate",
-    "python -m train.aggregate": "train.aggregate",
-    "python -m train.sweep": "train.sweep",
-    "python -m train.rllib": "train.rllib",
-    "python -m train.homotopy": "train.homotopy",
+    "python -m train": "train.running.cli",
+    "python -m train.evaluate": "train.reporting.evaluate",
+    "python -m train.aggregate": "train.reporting.aggregate",
+    "python -m train.sweep": "train.distributed.sweep",
+    "python -m train.rllib": "train.distributed.rllib",
+    "python -m train.homotopy": "train.studies.homotopy",
     "python -m tether_env.paper": "tether_env.paper.cli",
 }
 
@@ -61,11 +61,11 @@ def test_the_env_ids_a_help_names_are_registered_and_its_default_is_the_default(
 
 
 def test_the_train_help_describes_the_main_job_the_code_runs(monkeypatch):
-    from train.callbacks import ProgressLines
-    from train.config import DEFAULT_ALGO
-    from train.runconfig import RunSpec, resolve
-    from train.rundir import RUN_DIR_PATTERN, default_run_dir
-    from train.seeds import TRAIN_SEED_LIMIT
+    from train.running.callbacks import ProgressLines
+    from train.running.config import DEFAULT_ALGO
+    from train.running.runconfig import RunSpec, resolve
+    from train.running.rundir import RUN_DIR_PATTERN, default_run_dir
+    from train.running.seeds import TRAIN_SEED_LIMIT
 
     text = " ".join(rendered("python -m train", monkeypatch).split())
     config = resolve(RunSpec(env_id=None, algo=None, seed=None))
@@ -88,21 +88,21 @@ def test_the_train_help_describes_the_main_job_the_code_runs(monkeypatch):
 
 
 def test_the_evaluate_help_and_docstring_name_the_held_out_seed(monkeypatch):
-    import train.evaluate
+    import train.reporting.evaluate
     from tether_env.evaluation import HELD_OUT_SEED
 
     text = rendered("python -m train.evaluate", monkeypatch)
     assert f"keep it >= {HELD_OUT_SEED:_}" in text
     assert f"(default: {HELD_OUT_SEED})" in text
-    doc = " ".join(train.evaluate.__doc__.split())
+    doc = " ".join(train.reporting.evaluate.__doc__.split())
     (named,) = re.findall(r"S defaults to the held-out range, ([\d_]+)", doc)
     assert int(named) == HELD_OUT_SEED
-    baselines = ", ".join(train.evaluate.BASELINES)
+    baselines = ", ".join(train.reporting.evaluate.BASELINES)
     assert f"(None: {baselines}; sine is always in)" in " ".join(text.split())
 
 
 def test_the_homotopy_help_names_the_paths_it_runs(monkeypatch):
-    from train.homotopy import DEFAULT_PATHS, PATHS
+    from train.studies.homotopy import DEFAULT_PATHS, PATHS
 
     assert set(DEFAULT_PATHS) <= set(PATHS)
     text = rendered("python -m train.homotopy", monkeypatch)
@@ -110,7 +110,7 @@ def test_the_homotopy_help_names_the_paths_it_runs(monkeypatch):
 
 
 def test_the_rllib_help_names_the_default_env_and_run_directory(monkeypatch):
-    from train.rundir import RUN_DIR_PATTERN
+    from train.running.rundir import RUN_DIR_PATTERN
 
     text = rendered("python -m train.rllib", monkeypatch)
     assert f"(None: {tether_env.DEFAULT_ENV_ID} for training" in text
