@@ -285,3 +285,22 @@ def test_metadata_files_are_loaded():
     agent = load_agent(pretrained_path(env_id, algo))
     assert isinstance(agent.run_info, dict) and "seed" in agent.run_info
     assert isinstance(agent.results, dict)
+
+
+def test_the_decentralised_agent_acts_as_its_training_side_policy():
+    """``load_pretrained`` gives the shared-parameter agent the joint action that
+    ``train.studies.decentralised.load_shared_policy`` (the runs' own held-out report) gives."""
+    import gymnasium as gym
+
+    from train.studies.decentralised import load_shared_policy
+
+    agent = load_pretrained("tether_env/Deploy-v2", "decentralised_ppo")
+    assert isinstance(agent, SharedParameterAgent)
+    reference = load_shared_policy(pretrained_path("tether_env/Deploy-v2", "decentralised_ppo"))
+    env = gym.make("tether_env/Deploy-v2")
+    agent.check_env(env)
+    obs, _ = env.reset(seed=TEST_SEED)
+    for _ in range(20):
+        action, _ = agent.predict(obs)
+        assert np.array_equal(action, reference.predict(obs)[0])
+        obs, *_ = env.step(action)

@@ -41,6 +41,7 @@ from agents.decentralised import (
     local_sine_laws,
     strain_only_dampers,
 )
+from agents.pretrained import SHARED_PARAMETER_AGENTS
 from tether_env.envs.config import TaskConfig
 from tether_env.envs.interface import make_task
 from tether_env.evaluation import FAILURE_CLASSES, HELD_OUT_SEED, run_episodes, summarize
@@ -59,7 +60,11 @@ from ..running.rundir import (
 from ..running.seeds import check_train_seed
 
 ALGO = "ppo"  # shared-parameter PPO from scratch: the main job's algorithm and config
-AGENTS_LABEL = "shared-parameter PPO (decentralised)"
+AGENTS_LABEL = SHARED_PARAMETER_AGENTS  # config["agents"]: load_agent loads such runs as such
+MADE_BY = (
+    "PPO from scratch with one policy shared by the three satellites (decentralised: each reels "
+    "its own tether from its own satellite's observation)"
+)
 DEFAULT_ENVS = ("tether_env/Deploy-v2", "tether_env/Retrieve-v2")
 RESULTS_FILE = "results.json"
 
@@ -153,6 +158,8 @@ def train(config: dict, run_dir: Path, argv: list[str] | None = None, held_out: 
         algo=config["algo"],
         agents=AGENTS_LABEL,
         seed=config["seed"],
+        from_scratch=bool(config["from_scratch"]),
+        made_by=MADE_BY,
         git=git_revision(),
         versions=library_versions("torch", "stable_baselines3", "gymnasium", "tether_env"),
         train_wall_s=time.time() - start,

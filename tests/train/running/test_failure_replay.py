@@ -144,7 +144,7 @@ def test_eval_callback_can_copy_the_statistics_whatever_the_training_only_layers
     training env with truncated starts and failure replay before the eval env was padded)."""
     from stable_baselines3.common.vec_env import sync_envs_normalization
 
-    from train.envs import make_eval_env
+    from train.running.envs import make_eval_env
 
     run = {**run, "normalize": {"norm_obs": True, "norm_reward": True}}
     train = make_train_env(ENV_ID, N, seed=3, run=run, gamma=0.99)
