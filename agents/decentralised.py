@@ -29,6 +29,7 @@ from tether_env.envs import core
 from tether_env.envs.config import TaskConfig
 from tether_env.envs.tasks.common import OBS_DEVIATION_SCALE
 from tether_env.multiagent import satellites
+from tether_env.physics.reel import LAW_SINE, law_shape
 from tether_env.physics.steady_strain import mean_equal_mass_tension
 from tether_env.physics.topology import inertia_sum, spin_rate_after_inertia_change
 
@@ -66,36 +67,58 @@ class SatelliteLaw:
         return (mine[0] if single else mine), state
 
 
+def schedule_inertia_quadratic(final: np.ndarray, delta: np.ndarray) -> tuple[np.ndarray, ...]:
+    """Coefficients (a, b, c), each (n, 1) [m^2], of Eq 60's inertia (nominal masses) of the
+    triangles ``final - r delta`` as a r^2 + b r + c, r the share of each change still to make;
+    from Eq 60 itself at r = 0, +-1. ``final``, ``delta``: (n, 3) targets and changes [m]."""
+    rows = list(zip(final, delta, strict=True))
+    at = {
+        r: np.array([inertia_sum(EQUAL_MASSES, f - r * d) for f, d in rows])[:, None]
+        for r in (-1.0, 0.0, 1.0)
+    }
+    return 0.5 * (at[1.0] + at[-1.0]) - at[0.0], 0.5 * (at[1.0] - at[-1.0]), at[0.0]
+
+
 class ScheduledDamper(ShapingDamperPolicy):
     """The central damper's shaping, gains and feedback with eps_bar from the schedule: kbar l_j
     / C at the spin that conservation of angular momentum (Eq 63) gives for the scenario's
-    beta'_0 and the lengths the schedule has reached (every tether as far along as tether j,
-    nominal masses 1/3 and C, circular orbit), instead of the measured spin. Subclasses say how
-    the strain excess is read (:meth:`strain_excess`)."""
+    beta'_0 and the lengths the schedule has reached (nominal masses 1/3 and C, circular orbit),
+    instead of the measured spin. Subclasses say how the strain excess is read
+    (:meth:`strain_excess`).
+
+    The episode's targets are the observation's (``manoeuvre``: the task's on a transfer, the
+    observed ones on a reconfiguration). On a transfer the schedule is read from tether j's own
+    remaining length (every tether as far along as tether j); on a reconfiguration, where a
+    tether may barely change and its remaining length then says little of the schedule's
+    progress, from the shared clock: the sine law's remaining share 1 - g(phase) (Eq 57). The
+    length l_j is the tether's own, its target less its remaining length in the observation's
+    scale (on station keeping, whose scale is the held length, the offset included).
+    """
 
     def __init__(self, env_or_task, **kwargs) -> None:
         super().__init__(env_or_task, **kwargs)
         self._inertia0 = inertia_sum(EQUAL_MASSES, np.asarray(self.task.initial_lengths_m))
-        # Eq 60 at the lengths lf - r (lf - li) of a schedule r of the way from the end is a
-        # quadratic a r^2 + b r + c in r; its coefficients from Eq 60 itself at r = 0, +-1
-        at = {r: inertia_sum(EQUAL_MASSES, self.final - r * self.delta) for r in (-1.0, 0.0, 1.0)}
-        self._inertia_quadratic = (
-            0.5 * (at[1.0] + at[-1.0]) - at[0.0],
-            0.5 * (at[1.0] - at[-1.0]),
-            at[0.0],
-        )
+        # a transfer's schedule is the task's: its quadratic once
+        self._task_quadratic = schedule_inertia_quadratic(self.final[None], self.delta[None])
 
     def scheduled_spin(self, obs: np.ndarray) -> np.ndarray:
         """(n, 3) inertial spin 1 + beta' per tether (Eq 63 on the schedule)."""
-        remaining = np.ascontiguousarray(obs[:, core.OBS_BASE["remaining_length"]])
-        a, b, c = self._inertia_quadratic
+        if self._targets is None:
+            remaining = np.ascontiguousarray(obs[:, core.OBS_BASE["remaining_length"]])
+            a, b, c = self._task_quadratic
+        else:
+            shape = [law_shape(LAW_SINE, float(phase))[0] for phase in obs[:, core.OBS_COL.phase]]
+            remaining = np.repeat(1.0 - np.asarray(shape)[:, None], 3, axis=1)
+            man = self.manoeuvre(obs)
+            a, b, c = schedule_inertia_quadratic(man.final, man.delta)
         inertia = (a * remaining + b) * remaining + c
         spin0 = np.repeat(obs[:, core.OBS_COL.spin0 : core.OBS_COL.spin0 + 1], 3, axis=1)
         return 1.0 + spin_rate_after_inertia_change(spin0 * SPIN_SCALE, self._inertia0, inertia)
 
     def scheduled_eps_bar(self, obs: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """(eps_bar, lengths [m]), each (n, 3), at the scheduled spin."""
-        lengths = self.final - obs[:, core.OBS_BASE["remaining_length"]] * self.delta
+        man = self.manoeuvre(obs)
+        lengths = man.final - obs[:, core.OBS_BASE["remaining_length"]] * man.scale
         kbar = mean_equal_mass_tension(self.scheduled_spin(obs), 1.0)
         return kbar * lengths / self.task.stiffness_m, lengths
 

@@ -1,6 +1,7 @@
 """The per-satellite laws read only their satellite's entries (checked on every call, and by
 perturbing every other entry), run the same in the Parallel env and on single-env
-observations, and the sine law per satellite is the sine law."""
+observations, the sine law per satellite is the sine law, and the scheduled damper's lengths and
+spin are the episode's own (a reconfiguration's drawn targets, not the task's placeholder)."""
 
 from __future__ import annotations
 
@@ -13,9 +14,11 @@ from agents.decentralised import (
     DecentralisedPolicy,
     LocalDamperPolicy,
     SatelliteLaw,
+    StrainOnlyDamperPolicy,
     local_dampers,
     local_sine_laws,
 )
+from tether_env.analysis import spin_rate_after_length_change
 from tether_env.envs import TaskConfig
 from tether_env.evaluation import TEST_SEED, run_episodes
 from tether_env.multiagent import AGENTS, satellites
@@ -90,3 +93,37 @@ def test_the_local_damper_beats_the_local_sine_law_on_test_seeds():
         outcome[name] = [e["is_success"] for e in episodes], [e["ripple"] for e in episodes]
     assert sum(outcome["damper"][0]) > sum(outcome["sine"][0])
     assert max(outcome["damper"][1]) < min(outcome["sine"][1])
+
+
+@pytest.mark.parametrize(
+    ("env_id", "options"),
+    [
+        ("tether_env/Deploy-v2", None),
+        ("tether_env/Reconfigure-v2", {"final_lengths_m": (900.0, 800.0, 700.0)}),
+        ("tether_env/Reconfigure-v2", None),  # a drawn target
+    ],
+)
+def test_the_scheduled_eps_bar_is_at_the_episode_s_own_lengths_and_spin(env_id, options):
+    """On the sine law (zero action: the lengths are the schedule's), every tether's eps_bar is
+    taken at the env's own unstretched length and at Eq 63's spin for the lengths reached
+    (nominal masses), on a transfer and on a reconfiguration to its episode's targets."""
+    env = gym.make(env_id).unwrapped
+    obs, info = env.reset(seed=TEST_SEED, options=options)
+    scenario = info["scenario"]
+    if options:
+        assert scenario.final_lengths_m == options["final_lengths_m"]
+    laws = (LocalDamperPolicy(env.task), StrainOnlyDamperPolicy(env.task))
+    steps, terminated = 0, False
+    while not terminated:
+        lengths_now = env.formation_state()[1].unstretched_lengths_m
+        spin = 1.0 + spin_rate_after_length_change(
+            (1 / 3,) * 3, scenario.spin_rate, scenario.initial_lengths_m, lengths_now
+        )
+        for law in laws:
+            batch = np.asarray(obs, dtype=np.float64)[None]
+            _, lengths = law.scheduled_eps_bar(batch)
+            np.testing.assert_allclose(lengths[0], lengths_now, rtol=2e-6, err_msg=str(steps))
+            np.testing.assert_allclose(law.scheduled_spin(batch)[0], spin, rtol=2e-6)
+        obs, _, terminated, _, _ = env.step(np.zeros(3, dtype=np.float32))
+        steps += 1
+    assert steps > 700  # the whole episode, the law and the settling
