@@ -225,8 +225,9 @@ class RunEvaluator(EvalCallback):
     each episode it counts, with that step's info; this override keeps each row's first slack
     step (:class:`tether_env.evaluation.EpisodeTally`) and, at every counted end, the episode's
     return and length (as ``evaluate_policy`` counts them), success and failure class
-    (:func:`tether_env.evaluation.episode_outcome`; targets and tolerance from the task, as the
-    EvalCallback env takes no reset options). After each evaluation it appends them to its
+    (:func:`tether_env.evaluation.episode_outcome`; the tolerance from the task, the targets the
+    episode's own, from its scenario in the env's ``reset_infos``: a reconfiguration draws them
+    per reset). After each evaluation it appends them to its
     :class:`EvalHistory` (``history_path``), logs ``eval/fail_<class>`` (counts) and
     ``eval/fail_<class>_share`` at the evaluation's step (EvalCallback logs
     ``eval/success_rate``; its ``evaluations_*`` lists are the history's columns) and calls
@@ -245,17 +246,29 @@ class RunEvaluator(EvalCallback):
         self.evaluations_successes = columns["successes"]
         self.on_evaluation = tuple(on_evaluation)
         task = self.eval_env.get_attr("task")[0]
-        self.targets = np.asarray(task.final_lengths_m, dtype=float)
         self.tolerance = float(task.success_length_tolerance)
         self.episodes: list[dict] = []  # those of the evaluation in progress
         self._tally = EpisodeTally(self.eval_env.num_envs)
+        self._targets: np.ndarray | None = None  # (n_envs, 3): each row's episode in progress
+
+    def _episode_targets(self) -> np.ndarray:
+        """(n_envs, 3) the target lengths [m] of the episodes the env's rows have started last:
+        their scenarios in its ``reset_infos``."""
+        infos = self.eval_env.unwrapped.reset_infos
+        return np.array([info["scenario"].final_lengths_m for info in infos], dtype=float)
 
     def _log_success_callback(self, locals_: dict, globals_: dict) -> None:
         super()._log_success_callback(locals_, globals_)
         i, info = locals_["i"], locals_["info"]
+        if self._targets is None:  # the evaluation's first step: the reset's episodes, unless
+            if np.any(locals_["dones"]):  # one ended at once (its reset info is its successor's)
+                raise RuntimeError("an evaluation episode ended at its first step")
+            self._targets = self._episode_targets()
         self._tally.add(i, locals_["reward"], info.get("cost", 0.0))
         if not locals_["done"]:
             return
+        targets = self._targets[i].copy()
+        self._targets[i] = self._episode_targets()[i]  # the row's next episode, reset already
         monitor = info.get("episode")
         if monitor is not None or not locals_["is_monitor_wrapped"]:  # evaluate_policy counts it
             end = {
@@ -263,7 +276,7 @@ class RunEvaluator(EvalCallback):
                 "termination_reason": info["termination_reason"],
             }
             first_slack, lengths = self._tally.first_slack[i], info["final_lengths_m"]
-            outcome = episode_outcome(end, first_slack, lengths, self.targets, self.tolerance)
+            outcome = episode_outcome(end, first_slack, lengths, targets, self.tolerance)
             counted = (monitor["r"], monitor["l"]) if monitor is not None else None
             ret, length = counted or (self._tally.returns[i], self._tally.steps[i])
             self.episodes.append({"return": float(ret), "length": int(length), **end, **outcome})
@@ -279,6 +292,7 @@ class RunEvaluator(EvalCallback):
             self.logger.dump(self.num_timesteps)  # EvalCallback dumped its own keys at this step
             self.episodes = []
             self._tally = EpisodeTally(self.eval_env.num_envs)  # evaluate_policy resets the env
+            self._targets = None
             for hook in self.on_evaluation:
                 hook(self)
         return continue_training

@@ -1,16 +1,19 @@
-"""Training callbacks: the EvalCallback history (evaluations.npz, resumed from the file) and the
-failure taxonomy of every evaluation in the logger, against EvalCallback's own success rate."""
+"""Training callbacks: the EvalCallback history (evaluations.npz, resumed from the file), the
+failure taxonomy of every evaluation in the logger, against EvalCallback's own success rate, and
+its length errors against each episode's own targets."""
 
 from __future__ import annotations
 
 import numpy as np
 import pytest
+from stable_baselines3.common.evaluation import evaluate_policy
 from stable_baselines3.common.logger import KVWriter, Logger
 
+from agents import SineLawPolicy
 from tether_env.evaluation import FAILURE_CLASSES
 from train.callbacks import EvalHistory, RunEvaluator, callbacks
 from train.config import split
-from train.envs import make_train_env
+from train.envs import make_eval_env, make_train_env
 from train.run import DEFAULTS, build_model
 
 
@@ -88,3 +91,38 @@ def test_every_evaluation_logs_its_failure_taxonomy(tmp_path):
         # SB3's success rate (from info["is_success"]) and the taxonomy count the same episodes
         assert logged[step]["eval/success_rate"] == pytest.approx(1 - sum(counts) / 3)
         assert sum(counts) == 3 - int(np.sum(evals["successes"][k]))
+
+
+@pytest.mark.parametrize("env_id", ["tether_env/Reconfigure-v2", "tether_env/Deploy-v2"])
+def test_the_length_errors_are_against_each_episode_s_own_targets(tmp_path, env_id):
+    """Each scored episode's length errors are its final lengths less its own targets: their
+    largest is the env's ``final_length_error_m`` (from the episode's row), and a length counts
+    as out of tolerance exactly when the env's success says so (Reconfigure draws the targets
+    per reset; the task's ``final_lengths_m`` is a placeholder there)."""
+    short = {"duration_orbits_range": [0.2, 0.25], "settle_orbits": 0.1}
+    env = make_eval_env(env_id, 2, 5, {"env_kwargs": short}, None)
+    evaluator = RunEvaluator(env, tmp_path / "evaluations.npz")
+    ends = []
+
+    def callback(locals_, globals_):
+        evaluator._log_success_callback(locals_, globals_)
+        if locals_["done"]:
+            ends.append(locals_["info"])
+
+    task = env.get_attr("task")[0]
+    for _ in range(2):  # a second evaluation starts from a new reset
+        evaluator.episodes, ends = [], []
+        evaluate_policy(SineLawPolicy(task), env, n_eval_episodes=5, callback=callback)
+        evaluator._targets = None  # as _on_step does after each evaluation
+        assert len(evaluator.episodes) == len(ends) == 5
+        for episode, info in zip(evaluator.episodes, ends, strict=True):
+            errors = np.abs(episode["length_error_m"])
+            assert errors.max() == pytest.approx(info["final_length_error_m"], rel=1e-9, abs=1e-9)
+            if info["termination_reason"] == "horizon" and episode["first_slack_step"] is None:
+                assert info["is_success"] == (not any(episode["length_out_of_tolerance"]))
+        targets = [
+            np.asarray(info["final_lengths_m"]) - e["length_error_m"]
+            for e, info in zip(evaluator.episodes, ends, strict=True)
+        ]
+        distinct = len({tuple(np.round(t, 6)) for t in targets})
+        assert distinct == (5 if env_id.startswith("tether_env/Reconfigure") else 1)
