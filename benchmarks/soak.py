@@ -28,6 +28,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
 import tether_env  # noqa: E402
 from tether_env.envs.config import OPTION_KEYS  # noqa: E402
+from tether_env.envs.targets import draw_target_lengths  # noqa: E402
 from tether_env.envs.vector_env import TetherFormationVectorEnv  # noqa: E402
 
 V2_IDS = tuple(env_id for env_id in tether_env.ENV_IDS if env_id.endswith("-v2"))
@@ -70,7 +71,12 @@ def random_options(rng: np.random.Generator, task) -> dict:
         "stiffness_m": task.stiffness_m * (1.0 + rng.uniform(-spread, spread)),
         "mass_ratios": (mu1, 0.5 * (1.0 - mu1), 0.5 * (1.0 - mu1)),
         "initial_lengths_m": task.initial_lengths_m,
-        "final_lengths_m": task.final_lengths_m,
+        # a reconfiguration's targets are drawn per reset (its final_lengths_m is a placeholder)
+        "final_lengths_m": (
+            draw_target_lengths(rng, task)
+            if task.manoeuvre == "reconfigure"
+            else task.final_lengths_m
+        ),
         "nominal": bool(rng.integers(2)),
     }
     assert set(drawn) == set(OPTION_KEYS), sorted(set(OPTION_KEYS) ^ set(drawn))
