@@ -25,16 +25,18 @@ TASKS = {
 }
 # The task family (issue 24): new tasks on the same kernel, the reel the only actuator, released
 # in version 2 only. Reconfigure: from Deploy's start (the equilateral 500 m triangle, spin U[6,
-# 8]) to a target triangle drawn per reset (``tether_env.envs.targets``).
+# 8]) to a target triangle drawn per reset (``tether_env.envs.targets``); ReconfigureStiff: the
+# same with the paper's stiffness, as DeployStiff is Deploy's (STIFF).
+RECONFIGURE = {
+    "initial_lengths_m": (500.0,) * 3,
+    "final_lengths_m": (1000.0,) * 3,  # not read: the targets are drawn
+    "spin_rate_range": (6.0, 8.0),
+    "manoeuvre": "reconfigure",
+    "target_lengths_range_m": (500.0, 1000.0),
+}
 FAMILY_TASKS = {
-    "Reconfigure": {
-        **SOFT,
-        "initial_lengths_m": (500.0,) * 3,
-        "final_lengths_m": (1000.0,) * 3,  # not read: the targets are drawn
-        "spin_rate_range": (6.0, 8.0),
-        "manoeuvre": "reconfigure",
-        "target_lengths_range_m": (500.0, 1000.0),
-    },
+    "Reconfigure": {**SOFT, **RECONFIGURE},
+    "ReconfigureStiff": {**STIFF, **RECONFIGURE},
     # StationKeep: hold Retrieve's 1000 m triangle for 3 orbits (and a quarter orbit to bring the
     # lengths back) near the critical spin on an eccentric orbit (benchmarks/station_keeping.py)
     "StationKeep": {
