@@ -384,7 +384,7 @@ def test_the_readme_task_table_is_the_tasks_and_the_shipped_data():
         )
     notes = flat(section(README, "## Tasks"))
     for short, n in episodes.items():
-        assert re.search(rf"{short} {n}\b|the stiff tasks {n}\b", notes), (short, n)
+        assert re.search(rf"{short} {n}\b|the stiff transfers {n}\b", notes), (short, n)
 
 
 def test_the_stiff_baselines_equal_the_v1_table_as_the_tasks_page_says():
@@ -397,6 +397,28 @@ def test_the_stiff_baselines_equal_the_v1_table_as_the_tasks_page_says():
         rows = {policy_of(r["policy"]): r for r in v1 if r["env"] == short.replace("-v2", "-v1")}
         for name, success in base.items():
             assert success_cell(rows[name]["success [95 % CI]"])[0] == pct(success), (short, name)
+
+
+@pytest.mark.parametrize("short", ["Reconfigure-v2", "ReconfigureStiff-v2"])
+def test_the_reconfiguration_baselines_the_tasks_page_quotes_are_the_data(short):
+    text = flat(section(DOCS["tasks.md"], f"## The task family: {short}"))
+    claim = re.search(
+        rf"\*\*Baselines\*\* \((\d+) held-out episodes, "
+        rf"`figures/{re.escape(short)}/baselines.md`\): "
+        r"the sine law succeeds in (\S+) %(?: \(([^)]*)\))?, the smooth law in (\S+) %, the damper "
+        r"in (\S+) %",
+        text,
+    )
+    assert claim, text[:300]
+    base, episodes = baseline_success(short)
+    assert int(claim[1]) == episodes
+    quoted = [claim[2], claim[4], claim[5]]
+    assert quoted == [f"{100 * base[k]:g}" for k in ("sine", "smooth", "damper")], short
+    early = re.search(r"slack in the first 20 control steps of (\d+) of them", claim[3] or "")
+    if early:  # the sine law's failures by class, from the same report
+        report = load_json(FIGURES / short / "baselines.json")
+        counts = report["summaries"]["open-loop sine law"]["failure_taxonomy"]["counts"]
+        assert int(early[1]) == counts["slack_early"]
 
 
 def test_the_other_libraries_section_gives_the_shipped_recipe():

@@ -110,7 +110,10 @@ def test_every_record_has_a_case(records):
     assert sorted(family) == sorted(c.name for c in FAMILY_CASES)
 
 
-@pytest.mark.parametrize("case", [pytest.param(c, id=c.name) for c in FAMILY_CASES])
+@pytest.mark.parametrize(
+    "case",
+    [pytest.param(c, id=c.name, marks=[pytest.mark.slow] if c.slow else []) for c in FAMILY_CASES],
+)
 def test_family_golden_record(case):
     """The task family's ids stay as released (records made with ``--family``)."""
     records = load_records(golden.FAMILY_RECORDS)

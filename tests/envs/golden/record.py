@@ -12,7 +12,8 @@ Re-record (only for a deliberate change of a released version, which should neve
 
 The task family's ids (issue 24) have their own records, made when each id was released
 (:func:`family_cases`, ``records_family.npz``; ``python -m tests.envs.golden.record --family``
-records them and only them).
+records them and only them). A new id's cases are added with ``--family --add``, which records
+only the cases the file lacks and keeps every stored array as it is.
 """
 
 from __future__ import annotations
@@ -93,8 +94,11 @@ def cases() -> list[Case]:
 
 def family_cases() -> list[Case]:
     """The task family's ids, recorded when each was released: a whole episode, short episodes
-    in the single env and both autoreset modes of the vector env, a target given as an option."""
+    in the single env and both autoreset modes of the vector env, a target given as an option
+    (the stiff id as the stiff transfers are: 400 and 200 steps, and its whole episode and a
+    short one, ended, in the slow suite)."""
     reconfigure, station = "tether_env/Reconfigure-v2", "tether_env/StationKeep-v2"
+    reconfigure_stiff = "tether_env/ReconfigureStiff-v2"
     target = (("final_lengths_m", (900.0, 800.0, 700.0)),)
     return [
         Case(reconfigure, "single", 400, 1100),
@@ -105,6 +109,12 @@ def family_cases() -> list[Case]:
         Case(station, "single", 450, 500, SHORT + SLOPE, options=(("eccentricity", 0.3),)),
         Case(station, "next_step", 460, 300, SHORT),
         Case(station, "same_step", 470, 300, SHORT + SLOPE),
+        Case(reconfigure_stiff, "single", 480, 400),
+        Case(reconfigure_stiff, "single", 485, 400, SLOPE, options=target),
+        Case(reconfigure_stiff, "same_step", 490, 200, SLOPE),
+        Case(reconfigure_stiff, "next_step", 495, 200, options=target),
+        Case(reconfigure_stiff, "single", 500, 10700, slow=True),
+        Case(reconfigure_stiff, "same_step", 505, 1400, SHORT, slow=True),
     ]
 
 
@@ -234,8 +244,23 @@ def collect(case: Case) -> dict[str, tuple[np.ndarray, np.ndarray]]:
 
 
 def record(path: Path = RECORDS, recorded: list[Case] | None = None) -> None:
+    np.savez_compressed(path, **recorded_arrays(cases() if recorded is None else recorded))
+
+
+def add_records(path: Path, recorded: list[Case]) -> None:
+    """Record the cases of ``recorded`` that ``path`` lacks into it; every array stored there
+    stays as it is (a new id's records, the released ones untouched)."""
+    with np.load(path) as data:
+        arrays = {name: data[name] for name in data.files}
+    stored = {name.split(SEP)[0] for name in arrays}
+    arrays.update(recorded_arrays([c for c in recorded if c.name not in stored]))
+    np.savez_compressed(path, **arrays)
+
+
+def recorded_arrays(recorded: list[Case]) -> dict[str, np.ndarray]:
+    """The record arrays of ``recorded``, by ``case|key|steps`` and ``case|key|values``."""
     arrays: dict[str, np.ndarray] = {}
-    for case in cases() if recorded is None else recorded:
+    for case in recorded:
         per_key = collect(case)
         for key, (steps, values) in per_key.items():
             # as differences, which compress to almost nothing (steps = their cumulative sum)
@@ -243,11 +268,13 @@ def record(path: Path = RECORDS, recorded: list[Case] | None = None) -> None:
             stored = digests(values, block_steps(case, values)) if hashed(case, values) else values
             arrays[f"{case.name}{SEP}{key}{SEP}values"] = stored
         print(case.name, len(per_key), "keys", file=sys.stderr)
-    np.savez_compressed(path, **arrays)
+    return arrays
 
 
 if __name__ == "__main__":
-    if "--family" in sys.argv[1:]:
+    if "--family" in sys.argv[1:] and "--add" in sys.argv[1:]:
+        add_records(FAMILY_RECORDS, family_cases())
+    elif "--family" in sys.argv[1:]:
         record(FAMILY_RECORDS, family_cases())
     else:
         record()
