@@ -181,6 +181,9 @@ class TetherFormationEnv(gym.Env):
     ## Version History
     * Reconfigure-v2 (a new id of task version 2, issue 24): Deploy-v2's start, a target triangle
       per reset, the targets observed; reward, termination and success as v2.
+    * ReconfigureStiff-v2 (a new id of task version 2, issue 24): Reconfigure-v2 with what
+      DeployStiff-v2 changes from Deploy-v2: C = 1e8 m, a control every 0.1 deg, spin errors
+      scaled by 1e-3.
     * StationKeep-v2 (a new id of task version 2, issue 24): hold the 1000 m triangle for 3
       orbits plus a quarter orbit, spin U[0.65, 1.2], e U(0, 0.3), the reel law constant, the
       orbit observed; reward, termination and success as v2.

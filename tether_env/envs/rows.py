@@ -165,8 +165,9 @@ OBS_BASE = Layout(
 OBS_COL = OBS_BASE.index
 N_OBS_BASE = OBS_BASE.size
 # What a manoeuvre appends after the task version's fields (index: ``config.MANOEUVRES``): the
-# reconfiguration's targets, l_f,j / l_i,j - 1 (in [0, 1] on Reconfigure-v2); station keeping's
-# orbit, e and (cos, sin) of the true anomaly (the tidal forcing varies along an eccentric orbit).
+# reconfiguration's targets, l_f,j / l_i,j - 1 (in [0, 1] on Reconfigure-v2 and its stiff twin);
+# station keeping's orbit, e and (cos, sin) of the true anomaly (the tidal forcing varies along an
+# eccentric orbit).
 FAMILY_TRANSFER, FAMILY_RECONFIGURE, FAMILY_STATION_KEEP = 0, 1, 2
 FAMILY_FIELDS: tuple[tuple[tuple[str, int], ...], ...] = (
     (),
