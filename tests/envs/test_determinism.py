@@ -6,13 +6,15 @@ import gymnasium as gym
 import numpy as np
 import pytest
 
-from tests.envs.conftest import SOFT_IDS
+from tests.envs.conftest import SOFT_IDS, steps_of
 from tests.envs.info_checks import assert_info_equal
 from tether_env.envs.infos import row_info
 
 # every version's soft Deploy task, and Retrieve-v1 (v1 episodes end within a few steps, so a
 # short rollout crosses many resets; v0 and v2 run on, and SHORT makes their episodes short)
 IDS = (*SOFT_IDS, "tether_env/Deploy-v2", "tether_env/Reconfigure-v2", "tether_env/StationKeep-v2")
+# and the stiff reconfiguration, over the same orbits in ten times the steps (the slow suite)
+IDS += (pytest.param("tether_env/ReconfigureStiff-v2", marks=pytest.mark.slow),)
 SHORT = {"duration_orbits_range": (0.1, 0.2), "settle_orbits": 0.1}  # <= 108 steps
 OPTIONS = {"duration_orbits": 0.05, "spin_rate": 7.5}
 
@@ -42,8 +44,8 @@ def _assert_same_rollout(a, b):
 
 @pytest.mark.parametrize("env_id", IDS)
 def test_same_seed_same_rollout_and_infos(env_id):
-    a = _rollout(gym.make(env_id, **SHORT), 11, 300, options=OPTIONS)
-    b = _rollout(gym.make(env_id, **SHORT), 11, 300, options=OPTIONS)
+    a = _rollout(gym.make(env_id, **SHORT), 11, steps_of(env_id, 300), options=OPTIONS)
+    b = _rollout(gym.make(env_id, **SHORT), 11, steps_of(env_id, 300), options=OPTIONS)
     _assert_same_rollout(a, b)
     resets = [info["scenario"] for _, r, _, info in a if r is None]
     assert len(resets) >= 3 and resets[0].duration_orbits == 0.05
@@ -81,7 +83,7 @@ def test_vector_sub_env_equals_single_env_with_same_seed(env_id):
     rng = np.random.default_rng(0)
     episodes = np.zeros(n, dtype=int)
     pending = np.zeros(n, dtype=bool)
-    for k in range(400):
+    for k in range(steps_of(env_id, 400)):
         actions = rng.uniform(-1, 1, (n, 3)).astype(np.float32)
         vobs, vrew, vterm, vtrunc, vinfo = venv.step(actions)
         for i, env in enumerate(singles):

@@ -1,5 +1,8 @@
 """Reconfigure-v2: the target distribution, the refusals, the observation of the targets and the
-v2 reward contract with a target drawn per reset."""
+v2 reward contract with a target drawn per reset; ReconfigureStiff-v2 is the same task with
+DeployStiff-v2's changes, and keeps the contract (its whole-episode checks in the slow suite)."""
+
+import dataclasses
 
 import gymnasium as gym
 import numpy as np
@@ -14,10 +17,39 @@ from tether_env.envs.tasks import v2
 from tether_env.errors import InfeasibleConfigurationError
 
 ENV_ID = "tether_env/Reconfigure-v2"
+STIFF_ID = "tether_env/ReconfigureStiff-v2"
+# a stiff episode is ten times the control steps of a soft one
+BOTH = [ENV_ID, pytest.param(STIFF_ID, marks=pytest.mark.slow)]
 
 
-def _task():
-    return gym.make(ENV_ID).unwrapped.task
+def _task(env_id=ENV_ID):
+    return gym.make(env_id).unwrapped.task
+
+
+def _changed(a, b) -> dict:
+    """The fields of two tasks that differ, with both values."""
+    return {
+        f.name: (getattr(a, f.name), getattr(b, f.name))
+        for f in dataclasses.fields(a)
+        if getattr(a, f.name) != getattr(b, f.name)
+    }
+
+
+def test_the_stiff_reconfiguration_changes_what_deploy_stiff_changes_and_draws_alike():
+    """ReconfigureStiff-v2 differs from Reconfigure-v2 exactly as DeployStiff-v2 does from
+    Deploy-v2, and a seed draws the same scenario on both: spin, duration, masses and target
+    triangle equal, C x 100 and the spin errors / 10."""
+    stiff = _changed(_task(), _task(STIFF_ID))
+    assert stiff == _changed(_task("tether_env/Deploy-v2"), _task("tether_env/DeployStiff-v2"))
+    assert set(stiff) == {"stiffness_m", "control_interval_deg", "spin_rate_error_scale"}
+    soft_env, stiff_env = gym.make(ENV_ID).unwrapped, gym.make(STIFF_ID).unwrapped
+    for seed in range(5):
+        a = soft_env.reset(seed=seed)[1]["scenario"]
+        b = stiff_env.reset(seed=seed)[1]["scenario"]
+        same = ("spin_rate", "duration_orbits", "mass_ratios", "final_lengths_m", "tilt_deg")
+        assert [getattr(a, k) for k in same] == [getattr(b, k) for k in same]
+        assert b.stiffness_m == pytest.approx(100 * a.stiffness_m, rel=1e-12)
+        np.testing.assert_allclose(b.spin_rate_error, np.asarray(a.spin_rate_error) / 10, 1e-12)
 
 
 def final_length_penalty(last_info, scenario, task):
@@ -92,13 +124,14 @@ def test_bad_task_arguments_are_refused_by_name():
         gym.make(ENV_ID, target_lengths_range_m=(1500.0, 1600.0), spin_rate_range=(0.8, 1.0))
 
 
-def test_the_v2_guarantees_hold_for_the_reconfiguration_weights():
-    task = _task()
+@pytest.mark.parametrize("env_id", [ENV_ID, STIFF_ID])
+def test_the_v2_guarantees_hold_for_the_reconfiguration_weights(env_id):
+    task = _task(env_id)
     w = task.reward
     assert w.alive >= v2.worst_step_cost(w)
     assert w.collapse >= v2.worst_length_penalty(w, task.offset_limit_fraction) + w.alive
     with pytest.raises(ValueError, match="reward.collapse must be >="):
-        gym.make(ENV_ID, reward={"collapse": 150.0})
+        gym.make(env_id, reward={"collapse": 150.0})
 
 
 def test_a_parked_offset_costs_at_most_the_worst_length_penalty():
@@ -111,10 +144,11 @@ def test_a_parked_offset_costs_at_most_the_worst_length_penalty():
     assert accrued.max() > 0.5 * bound and accrued.max() <= bound + 1e-9
 
 
-def test_the_length_shaping_nets_to_the_final_length_penalty_and_surviving_pays():
-    env = gym.make(ENV_ID)
+@pytest.mark.parametrize("env_id", BOTH)
+def test_the_length_shaping_nets_to_the_final_length_penalty_and_surviving_pays(env_id):
+    env = gym.make(env_id)
     _, reset_info = env.reset(seed=2_000_003)
-    infos, rewards, task = _rollout(ENV_ID, SmoothShapingPolicy, 2_000_003)
+    infos, rewards, task = _rollout(env_id, SmoothShapingPolicy, 2_000_003)
     last = infos[-1]
     assert last["termination_reason"] == "horizon"
     total = sum(i["reward_final_length"] for i in infos)
@@ -128,9 +162,10 @@ def test_the_length_shaping_nets_to_the_final_length_penalty_and_surviving_pays(
     assert np.all(suffix > failing)
 
 
-def test_returns_rank_sine_smooth_damper():
+@pytest.mark.parametrize("env_id", BOTH)
+def test_returns_rank_sine_smooth_damper(env_id):
     sine, smooth, damper = (
-        _evaluate(ENV_ID, cls, n=6)
+        _evaluate(env_id, cls, n=6)
         for cls in (SineLawPolicy, SmoothShapingPolicy, ShapingDamperPolicy)
     )
     assert sine[0] < smooth[0] < damper[0]

@@ -15,8 +15,13 @@ from tether_env.envs.tasks import NEWEST_VERSION, v2
 from tether_env.physics.orbit import anomaly_rate
 
 V2_SOFT = ("tether_env/Deploy-v2", "tether_env/Retrieve-v2")
-# the tasks of the family (issue 24) keep the same per-step contract
-V2_FAMILY = ("tether_env/Reconfigure-v2", "tether_env/StationKeep-v2")
+# the tasks of the family (issue 24) keep the same per-step contract (the stiff one's episodes
+# are ten times the control steps: in the slow suite)
+V2_FAMILY = (
+    "tether_env/Reconfigure-v2",
+    "tether_env/StationKeep-v2",
+    pytest.param("tether_env/ReconfigureStiff-v2", marks=pytest.mark.slow),
+)
 PER_STEP = ("ripple", "effort", "saturation", "slack", "slack_depth")
 
 

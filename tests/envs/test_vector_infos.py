@@ -13,7 +13,7 @@ import numpy as np
 import pytest
 from gymnasium.vector import AutoresetMode
 
-from tests.envs.conftest import SOFT_IDS
+from tests.envs.conftest import SOFT_IDS, steps_of
 from tests.envs.info_checks import assert_info_equal, assert_infos_equal, assert_same_value
 from tether_env.envs import TetherFormationEnv, core
 from tether_env.envs.config import Scenario
@@ -64,11 +64,12 @@ def _pair(env_id, mode, n=3, **kwargs):
 
 # The current task in both autoreset modes in the default suite; the frozen ids in the slow one
 # (their bit-identity is also held by the golden records).
+# The stiff reconfiguration runs the same orbits in ten times the steps (slow suite too).
 EQUIVALENCE_IDS = [
     "tether_env/Deploy-v2",
     "tether_env/Reconfigure-v2",
     "tether_env/StationKeep-v2",
-] + [pytest.param(i, marks=pytest.mark.slow) for i in SOFT_IDS]
+] + [pytest.param(i, marks=pytest.mark.slow) for i in (*SOFT_IDS, "tether_env/ReconfigureStiff-v2")]
 
 
 @pytest.mark.parametrize("mode", AUTORESETTING)
@@ -81,7 +82,7 @@ def test_vector_env_equals_sync_vector_env_of_single_envs(env_id, mode):
     assert all(sc.duration_orbits == 0.05 for sc in ia["scenario"])
     rng = np.random.default_rng(1)
     episodes, later = 0, []
-    for k in range(400):
+    for k in range(steps_of(env_id, 400)):
         actions = rng.uniform(-1, 1, (3, 3)).astype(np.float32)
         a, b = native.step(actions), sync.step(actions)
         for x, y in zip(a[:4], b[:4], strict=True):

@@ -21,6 +21,8 @@ PATH_ROWS = [
     pytest.param("damper", "tether_env/Retrieve-v2", 0.6, marks=pytest.mark.slow),
     pytest.param("smooth", "tether_env/Reconfigure-v2", 0.6, marks=pytest.mark.slow),
     pytest.param("damper", "tether_env/Reconfigure-v2", 0.4, marks=pytest.mark.slow),
+    pytest.param("smooth", "tether_env/ReconfigureStiff-v2", 0.6, marks=pytest.mark.slow),
+    pytest.param("damper", "tether_env/ReconfigureStiff-v2", 0.4, marks=pytest.mark.slow),
     # station keeping has no shaping (nothing changes): its smooth law is the zero action
     pytest.param("damper", "tether_env/StationKeep-v2", 0.4, marks=pytest.mark.slow),
 ]
