@@ -297,7 +297,8 @@ def test_the_suite_prints_one_table_for_every_current_task(tmp_path, monkeypatch
 
     ids = suite.suite_ids()
     assert ids[0] == "tether_env/Deploy-v2" and "tether_env/StationKeep-v2" in ids
-    assert all(i.endswith("-v2") for i in ids) and len(ids) == 6
+    assert "tether_env/ReconfigureStiff-v2" in ids
+    assert all(i.endswith("-v2") for i in ids) and len(ids) == 7
     monkeypatch.setattr(suite, "suite_ids", lambda: ["tether_env/StationKeep-v2"])
     assert main(["--suite", "--episodes", "1", "--out", str(tmp_path)]) == 0
     table = capsys.readouterr().out
