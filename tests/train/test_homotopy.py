@@ -14,6 +14,9 @@ ALPHAS = (0.0, 0.2, 0.4, 0.6, 0.8, 1.0)
 # steps rise 4.4 and 1.4, below 0.5 % of the total rise: the path saturates, it has no plateau
 # at the start, so it is graded on [0, 0.4] (and non-decreasing throughout). StationKeep-v2's
 # damper path likewise: -538.3, 26.2, 30.2, 31.3, 31.9, 32.1 (24 episodes, 2026-12-20).
+# ReconfigureStiff-v2 (24 episodes of ~8900 steps, 2026-12-20; ~45 s of CPU per path): the smooth
+# path -5668.8, -5462.3, -5129.8, -4604.0, -3669.9, -199.6 and the damper's -5668.8, -1161.6,
+# -332.5, -147.0, -59.6, 43.9, both graded on [0, 0.6].
 PATH_ROWS = [
     ("smooth", "tether_env/Deploy-v2", 0.6),
     pytest.param("damper", "tether_env/Deploy-v2", 0.6, marks=pytest.mark.slow),
@@ -22,7 +25,7 @@ PATH_ROWS = [
     pytest.param("smooth", "tether_env/Reconfigure-v2", 0.6, marks=pytest.mark.slow),
     pytest.param("damper", "tether_env/Reconfigure-v2", 0.4, marks=pytest.mark.slow),
     pytest.param("smooth", "tether_env/ReconfigureStiff-v2", 0.6, marks=pytest.mark.slow),
-    pytest.param("damper", "tether_env/ReconfigureStiff-v2", 0.4, marks=pytest.mark.slow),
+    pytest.param("damper", "tether_env/ReconfigureStiff-v2", 0.6, marks=pytest.mark.slow),
     # station keeping has no shaping (nothing changes): its smooth law is the zero action
     pytest.param("damper", "tether_env/StationKeep-v2", 0.4, marks=pytest.mark.slow),
 ]
