@@ -17,14 +17,14 @@ from stable_baselines3.common.callbacks import (
     CheckpointCallback,
     EvalCallback,
 )
-from stable_baselines3.common.vec_env import unwrap_vec_normalize
+from stable_baselines3.common.vec_env import VecEnvWrapper, unwrap_vec_normalize
 
 from agents.pretrained import stats_dict
 from tether_env.envs.config import RANGE_FIELDS
 from tether_env.evaluation import FAILURE_CLASSES, EpisodeTally, episode_outcome
 
 from .config import split
-from .envs import make_eval_env
+from .envs import ReseedOnReset, make_eval_env
 from .rundir import CHECKPOINT_PREFIX, EVALUATIONS_FILE
 from .seeds import eval_callback_seed
 
@@ -257,13 +257,27 @@ class RunEvaluator(EvalCallback):
         infos = self.eval_env.unwrapped.reset_infos
         return np.array([info["scenario"].final_lengths_m for info in infos], dtype=float)
 
+    def _reset_targets(self, ended_at_once: bool) -> np.ndarray:
+        """(n_envs, 3) the target lengths [m] of the episodes the evaluation's reset started:
+        recorded by the eval env's :class:`ReseedOnReset`, since a row that ends at its first step
+        (task v1 ends at slack) already holds its successor's scenario in ``reset_infos``."""
+        env = self.eval_env
+        while isinstance(env, VecEnvWrapper):
+            if isinstance(env, ReseedOnReset):
+                return np.array([s.final_lengths_m for s in env.reset_scenarios], dtype=float)
+            env = env.venv
+        if ended_at_once:
+            raise RuntimeError(
+                "an evaluation episode ended at its first step, and the eval env has no "
+                "ReseedOnReset to tell its targets"
+            )
+        return self._episode_targets()
+
     def _log_success_callback(self, locals_: dict, globals_: dict) -> None:
         super()._log_success_callback(locals_, globals_)
         i, info = locals_["i"], locals_["info"]
-        if self._targets is None:  # the evaluation's first step: the reset's episodes, unless
-            if np.any(locals_["dones"]):  # one ended at once (its reset info is its successor's)
-                raise RuntimeError("an evaluation episode ended at its first step")
-            self._targets = self._episode_targets()
+        if self._targets is None:  # the evaluation's first step: the reset's episodes
+            self._targets = self._reset_targets(np.any(locals_["dones"]))
         self._tally.add(i, locals_["reward"], info.get("cost", 0.0))
         if not locals_["done"]:
             return

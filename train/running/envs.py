@@ -136,7 +136,11 @@ class ReseedOnReset(VecEnvWrapper):
 
     def reset(self) -> np.ndarray:
         self.venv.seed(self.fixed_seed)
-        return self.venv.reset()
+        obs = self.venv.reset()
+        # the scenarios of the episodes this reset starts (a row that ends at its first step has
+        # its successor's in reset_infos by the time a callback sees the end)
+        self.reset_scenarios = [info.get("scenario") for info in self.venv.unwrapped.reset_infos]
+        return obs
 
     def step_wait(self):
         return self.venv.step_wait()
