@@ -173,8 +173,15 @@ class SharedParameterAgent(PretrainedAgent):
     and returns the joint action, so it runs wherever a central agent runs."""
 
     def __init__(self, model: Any, obs_stats: dict | None, config: dict, path: Path | None = None):
+        from types import SimpleNamespace
+
+        from .decentralised import SharedParameterPolicy
+
         super().__init__(model, obs_stats, config, path)
         self.task = self.training_task()
+        # the rows' observation statistics, applied as the training VecNormalize applied them
+        rows = None if self._stats is None else SimpleNamespace(normalize_obs=self.normalize)
+        self._shared = SharedParameterPolicy(model, self.task, rows)
 
     @property
     def observation_shape(self) -> tuple[int, ...]:
@@ -203,19 +210,13 @@ class SharedParameterAgent(PretrainedAgent):
     def predict(self, observation, state=None, episode_start=None, deterministic: bool = True):
         """The joint action of the three satellites for a raw single-env observation, shape
         (n_obs,) or (n, n_obs)."""
-        from tether_env.multiagent import satellites
-
         obs = np.asarray(observation, dtype=np.float32)
         if obs.shape[-1:] != self.observation_shape:
             raise PretrainedAgentError(
                 f"{self!r} was trained on {self.env_id} with observations of shape "
                 f"{self.observation_shape}; got shape {obs.shape[-1:]}"
             )
-        single = obs.ndim == 1
-        rows = satellites.agent_rows(obs[None] if single else obs, self.task)
-        actions, _ = self.model.predict(self.normalize(rows), None, None, deterministic)
-        joint = satellites.joint_actions_of_rows(actions, self.task).astype(np.float32)
-        return (joint[0] if single else joint), state
+        return self._shared.predict(obs, state, episode_start, deterministic)
 
     def __repr__(self) -> str:
         return f"SharedParameterAgent(env_id={self.env_id!r}, path={str(self.path)!r})"

@@ -69,6 +69,9 @@ class FailureReplay(VecEnvWrapper):
             raise TypeError(
                 f"FailureReplay needs a TetherSB3VecEnv underneath, got {type(base).__name__}"
             )
+        from .envs import TruncatedStarts  # (envs imports this module)
+
+        self._cut_key = TruncatedStarts.CUT_KEY
         self.share = float(share)
         self.capacity = int(capacity)
         self.stream = int(stream)
@@ -104,7 +107,7 @@ class FailureReplay(VecEnvWrapper):
         for i in ended.tolist():
             info = infos[i]
             failed = self.failed[i] or not (
-                info.get("truncated_start") or info.get("is_success", False)
+                info.get(self._cut_key) or info.get("is_success", False)
             )
             self._account(i, bool(failed))
         replay = [i for i in ended.tolist() if self.buffer and self.rng.random() < self.share]
