@@ -534,3 +534,24 @@ def test_the_mean_success_the_limitations_quote_is_the_seeds_mean(short):
 
 def test_the_package_default_env_id_is_registered():
     assert DEFAULT_ENV_ID in tether_env.ENV_IDS
+
+
+def test_the_decentralised_ppo_numbers_are_its_runs_reports():
+    """The README's and multiagent page's decentralised seeds (92.0, 9.5, 94.5 %), the central
+    median beside them, and the shipped agent's record, from the committed reports."""
+    import json
+
+    runs = sorted((ROOT / "docs/figures/Deploy-v2/decentralised").glob("dec_dep_*.results.json"))
+    rates = [json.loads(p.read_text())["success_rate"] for p in runs]
+    seeds = ", ".join(f"{100 * r:.1f}" for r in rates[:-1]) + f" and {100 * rates[-1]:.1f} %"
+    central = json.loads((ROOT / "docs/figures/Deploy-v2/summary.json").read_text())
+    median = 100 * float(np.median(central["per_seed"]["success_rate"]))
+    shipped = ROOT / "agents/pretrained/Deploy-v2/decentralised_ppo/results.json"
+    record = json.loads(shipped.read_text())["summary"]["success_rate"]
+    readme = " ".join(README.split())
+    assert f"scored {seeds}" in readme
+    assert f"median: {median:.1f} %" in readme or f"median {median:.1f} %" in readme
+    assert max(rates) == record
+    page = " ".join((ROOT / "docs/multiagent.md").read_text().split())
+    assert ", ".join(f"{100 * r:.1f} %" for r in rates) in page
+    assert f"median {median:.1f} %" in page and f"{100 * record:.1f} % against" in page
