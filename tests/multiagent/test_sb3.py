@@ -63,3 +63,51 @@ def test_shared_parameter_ppo_trains_and_reports(tmp_path):
     policy = decentralised.load_shared_policy(run_dir)
     obs = np.zeros((4, satellites.single_layout(policy.task).size), dtype=np.float32)
     assert policy.predict(obs)[0].shape == (4, 3)
+
+
+def startstd_config(tmp_path):
+    import yaml
+
+    from train.studies import decentralised
+
+    config_file = tmp_path / "startstd.yml"
+    policy_kwargs = {"net_arch": [8], "log_std_init": -4.0, "start_log_std_init": -1.0}
+    entry = {"policy": "StartStdPolicy", "policy_kwargs": policy_kwargs}
+    config_file.write_text(yaml.safe_dump({"tether_env/Deploy-v2": entry}))
+    return decentralised.resolve(
+        "tether_env/Deploy-v2", seed=3, timesteps=256, n_formations=2, config_file=config_file
+    )
+
+
+def test_a_start_std_config_reads_the_phase_at_the_agent_rows_column(tmp_path):
+    """A StartStdPolicy config (its phase_index a column of the single observation) is resolved
+    for agent rows: the phase index is the row's own phase column."""
+    from train.studies import decentralised
+
+    config = startstd_config(tmp_path)
+    task = decentralised.registered_task("tether_env/Deploy-v2")
+    column = config["hyperparams"]["policy_kwargs"]["phase_index"]
+    obs = np.zeros((1, satellites.single_layout(task).size))
+    obs[0, satellites.single_layout(task)["phase"].start] = 0.5
+    assert np.all(satellites.agent_rows(obs, task)[:, column] == 0.5)
+    assert column != satellites.single_layout(task)["phase"].start  # a remap, not a copy
+
+
+@pytest.mark.slow
+def test_a_start_std_policy_trained_on_agent_rows_is_wide_at_the_rows_start(tmp_path):
+    """Trained through train.decentralised, the std is wide where the row's phase is 0 and narrow
+    where it is 1, whatever the other columns hold."""
+    from stable_baselines3 import PPO
+
+    from train.studies import decentralised
+
+    config = startstd_config(tmp_path)
+    task = decentralised.registered_task("tether_env/Deploy-v2")
+    column = config["hyperparams"]["policy_kwargs"]["phase_index"]
+    config["hyperparams"].update(n_steps=128, batch_size=128, n_epochs=1, report_episodes=1)
+    run_dir, _ = decentralised.train(config, tmp_path / "run", argv=["train"], held_out=False)
+    policy = PPO.load(run_dir / "model.zip", device="cpu").policy
+    rows = np.full((2, satellites.agent_row_size(task)), 0.5, dtype=np.float32)
+    rows[:, column] = (0.0, 1.0)
+    std = policy.get_distribution(policy.obs_to_tensor(rows)[0]).distribution.stddev
+    assert std[0, 0] > 10 * std[1, 0]

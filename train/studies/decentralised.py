@@ -82,6 +82,7 @@ def resolve(env_id: str, seed: int, timesteps=None, n_formations=None, config_fi
     checked as ``python -m train`` checks its own
     (:func:`train.running.runconfig.check_hyperparams`)."""
     hp = {**DEFAULTS, **load_hyperparams(ALGO, env_id, config_file)}
+    hp = with_row_phase_index(hp, env_id)
     if n_formations is not None:
         hp["n_envs"] = n_formations
     if timesteps is not None:
@@ -97,6 +98,19 @@ def resolve(env_id: str, seed: int, timesteps=None, n_formations=None, config_fi
         "units": "n_envs: formations; n_timesteps, curriculum.steps: formation steps "
         f"({satellites.N_AGENTS} agent-row steps each)",
     }
+
+
+def with_row_phase_index(hp: dict, env_id: str) -> dict:
+    """A phase-dependent policy (``agents.policies.StartStdPolicy`` and its kin read the schedule
+    phase at ``phase_index``, a column of the single env's observation) reads the phase at its
+    column of the agent row instead, unless the config names the column itself."""
+    from agents.policies import POLICIES
+
+    kwargs = dict(hp.get("policy_kwargs") or {})
+    if hp.get("policy") not in POLICIES or "phase_index" in kwargs:
+        return hp
+    kwargs["phase_index"] = satellites.local_layout(registered_task(env_id))["phase"].start
+    return {**hp, "policy_kwargs": kwargs}
 
 
 def make_env(config: dict):
