@@ -2,6 +2,7 @@
 
 import numpy as np
 import pytest
+from scipy.integrate import trapezoid
 
 from tether_env.physics import ConstantLengths, CosineLaw, QuinticLaw, ReelRateOffset, SineLaw
 
@@ -26,7 +27,7 @@ def test_smooth_laws_start_and_end_at_rest(cls):
     np.testing.assert_allclose(law.lengths(span), 500.0)
     # the rate integrates to the length change
     theta = np.linspace(0, span, 20001)
-    integral = np.trapezoid(law.rates(theta)[:, 0], theta)
+    integral = trapezoid(law.rates(theta)[:, 0], theta)
     assert integral == pytest.approx(-500.0, rel=1e-6)
 
 
