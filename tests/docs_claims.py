@@ -133,6 +133,11 @@ def sci(x: float) -> str:
     return f"{mantissa}e{int(exponent)}"
 
 
+def p_value(p: float) -> str:
+    """A p-value as the docs state it: "2e-3" below 0.01 (:func:`sci`), "0.062" or "1" above."""
+    return sci(p) if p < 0.01 else f"{p:.2g}"
+
+
 def listing(items: list) -> str:
     """[1, 2, 3] -> "1, 2 and 3"."""
     items = [str(i) for i in items]
@@ -209,8 +214,10 @@ def seed_table() -> list[dict]:
                 "wall_min": float(column(row, "train wall")),
             }
         )
-    totals = ast.literal_eval(re.search(r"taxonomy totals[^{]*(\{.*?\})", text).group(1))
-    assert totals == {c: sum(r["failures"][c] for r in rows) for c in FAILURE_CLASSES}
+    footer = re.search(r"taxonomy totals[^{]*(\{.*?\})", text)  # the issue-17 table's, by hand
+    if footer:
+        totals = ast.literal_eval(footer.group(1))
+        assert totals == {c: sum(r["failures"][c] for r in rows) for c in FAILURE_CLASSES}
     return rows
 
 
@@ -242,6 +249,7 @@ def main_job() -> dict[str, str]:
     first = [a for r in rows for a in r["first_action"]]
     walls = [r["wall_min"] for r in rows]
     reach = int(np.sum(success >= TARGET))
+    tether_word = "tethers" if len(tethers) > 1 else "tether"
     return {
         "n": str(n),
         "episodes": str(episodes),
@@ -265,14 +273,14 @@ def main_job() -> dict[str, str]:
         "failures": str(sum(count.values())),
         **{c: str(k) for c, k in count.items()},
         "length_range": f"{min(errors):.0f}-{max(errors):.0f} m",
-        "length_seeds": f"on {len(with_length)} seeds and tethers {listing(tethers)}",
-        "length_of_n": f"on {len(with_length)} of the {n} seeds (tethers {listing(tethers)}",
+        "length_seeds": f"on {len(with_length)} seeds and {tether_word} {listing(tethers)}",
+        "length_of_n": f"on {len(with_length)} of the {n} seeds ({tether_word} {listing(tethers)}",
         "length_top": f"{top['failures']['length']} of them on seed {top['seed']}, "
         f"where {' and '.join(where)}",
         "length_top_short": f"{top['failures']['length']} of the {count['length']} such episodes "
         f"on seed {top['seed']}",
         "wall": f"{min(walls):.1f}-{max(walls):.1f} min",
-        "p_range": f"{sci(min(p))} to {sci(max(p))}",
+        "p_range": f"{p_value(min(p))} to {p_value(max(p))}",
         "p_max": max(p),
         "first_actions": f"{min(first):+.2f} to {max(first):+.2f}",
         "early_share": pct(count["slack_early"] / (n * episodes)),

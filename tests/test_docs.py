@@ -293,20 +293,18 @@ def test_the_results_page_on_the_main_job_is_the_data():
         f"({job['wall']} of training)",
         f"exact McNemar p from {job['p_range']}",
         f"Of the {job['failures']} failures in {int(job['n']) * int(job['episodes'])} episodes, "
-        f"**{job['slack_early']} are slack in the first 20 control steps**, {job['length']} a "
-        f"final length {job['length_range']} off ({job['length_seeds']}; {job['length_top']}) "
-        f"and {job['slack_late']} slack later; the mean first actions are {job['first_actions']}",
-        f"that {job['early_share']} of scenarios need ({job['slack_early']} of the "
-        f"{int(job['n']) * int(job['episodes'])} episodes",
+        f"{job['slack_early']} are slack in the first 20 control steps, **{job['slack_late']} "
+        f"slack later** and {job['length']} a final length {job['length_range']} off "
+        f"({job['length_seeds']}); the mean first actions are {job['first_actions']}",
     ):
         assert claim in prose, claim
     assert job["all_lose"] and "every seed loses" in prose
 
 
-def test_the_shipped_main_agent_is_the_start_std_run_the_results_page_names():
-    """The shipped Deploy-v2 ``ppo`` is one of the judged start-dependent-std runs, its record is
-    that run's held-out success, and the results page says which."""
-    judged = load_json(FIGURES / MAIN_ENV / "startstd" / "summary.json")
+def test_the_shipped_main_agent_is_the_judged_run_the_results_page_names():
+    """The shipped Deploy-v2 ``ppo`` is one of the main job's judged runs, its record is that
+    run's held-out success, and the results page says which."""
+    judged = summary(MAIN_ENV)
     agent = shipped(MAIN_ENV, "ppo")
     seed = load_json(ROOT / "agents" / "pretrained" / MAIN_ENV / "ppo" / "run.json")["seed"]
     per_seed = dict(
@@ -317,7 +315,7 @@ def test_the_shipped_main_agent_is_the_start_std_run_the_results_page_names():
         )
     )
     assert agent["summary"]["success_rate"] == per_seed[str(seed)]
-    text = flat(section(DOCS["results.md"], "### Deploy-v2 with a start-dependent std"))
+    text = flat(section(DOCS["results.md"], "### Deploy-v2 from scratch: the main job's recipe"))
     success = pct(agent["summary"]["success_rate"])
     assert f"The shipped `ppo` is now seed {seed}'s final model ({success}" in text
 
@@ -347,8 +345,7 @@ def test_the_training_page_on_the_main_job_is_the_data():
         f"{job['length_top_short']})",
     ):
         assert claim in agents, claim
-    bound = re.search(r"p <= (\S+);", agents)
-    assert bound and job["p_max"] <= float(bound.group(1)) and job["all_lose"]
+    assert f"p from {job['p_range']}" in agents and job["all_lose"]
 
 
 def check_row(row: dict, success: float, episodes: int, where: str, summary_row=None) -> int:
@@ -388,11 +385,24 @@ def test_the_agent_tables_of_the_training_page_are_the_shipped_results():
     # the distributions over training seeds
     v2_rows = first_table(page, "**Task v2, from scratch**")
     job = main_job()
-    (ten,) = [r for r in v2_rows if f"{job['n']} random training seeds" in r["policy"]]
+    (ten,) = [r for r in v2_rows if "random training seeds, main-job defaults" in r["policy"]]
+    assert f"{job['n']} random training seeds" in ten["policy"]
     assert bare(ten["success [95 % CI]"]) == (
         f"median {job['median']}, worst {job['worst']}, IQM {job['iqm']}"
     )
     assert (ten["return"], ten["median ripple"]) == (job["returns"], job["ripple"])
+    # the recipe before it, over its own seeds
+    former = load_json(FIGURES / MAIN_ENV / "issue17" / "summary.json")
+    (row17,) = [r for r in v2_rows if "the issue-17 recipe" in r["policy"]]
+    success = np.array(former["per_seed"]["success_rate"])
+    rel = former["success_over_runs"]
+    assert f"{len(success)} random training seeds" in row17["policy"]
+    assert row17["success [95 % CI]"] == (
+        f"median {pct(np.median(success))}, worst {pct(success.min())}, IQM "
+        f"{pct(rel['iqm'])} {ci(*rel['iqm_ci95'])}"
+    )
+    returns = former["per_seed"]["return_mean"]
+    assert row17["return"] == f"{min(returns):.1f} to {max(returns):.1f}"
     earlier = load_json(FIGURES / MAIN_ENV / "pilots" / "constant_lr_3seeds_summary.json")
     (three,) = [r for r in v2_rows if "earlier defaults" in r["policy"]]
     success, returns = (np.array(earlier["per_seed"][k]) for k in ("success_rate", "return_mean"))
@@ -464,9 +474,16 @@ def test_the_reconfiguration_baselines_the_tasks_page_quotes_are_the_data(short)
 
 def test_the_other_libraries_section_gives_the_shipped_recipe():
     text = flat(section(DOCS["training.md"], "## Using other libraries' defaults"))
-    default = ppo_entry(DEFAULT_ENV_ID)
+    default = yaml.safe_load((HYPERPARAMS / "ppo.yml").read_text())["default"]
     log_std = default["policy_kwargs"]["log_std_init"]
     assert f"`log_std_init: {log_std:g}` (sigma = {math.exp(log_std):.3f})" in text
+    main = ppo_entry(DEFAULT_ENV_ID)  # the main job's additions, as the section quotes them
+    kwargs, weights = main["policy_kwargs"], main["env_kwargs"]["reward"]
+    assert f"`policy: {main['policy']}`" in text
+    assert f"`start_log_std_init: {kwargs['start_log_std_init']:g}`" in text
+    assert f"`log_std_init: {kwargs['log_std_init']:g}`" in text
+    assert f'reward={{"final_length": {weights["final_length"]!r}, "collapse": ' in text
+    assert f'"collapse": {weights["collapse"]!r}}})' in text
     assert ("`norm_obs: false`" in text) == (default["normalize"]["norm_obs"] is False)
     assert ("`norm_reward: true`" in text) == (default["normalize"]["norm_reward"] is True)
     assert f"gamma {default['gamma']:g}" in text
@@ -544,7 +561,8 @@ def test_the_decentralised_ppo_numbers_are_its_runs_reports():
     runs = sorted((ROOT / "docs/figures/Deploy-v2/decentralised").glob("dec_dep_*.results.json"))
     rates = [json.loads(p.read_text())["success_rate"] for p in runs]
     seeds = ", ".join(f"{100 * r:.1f}" for r in rates[:-1]) + f" and {100 * rates[-1]:.1f} %"
-    central = json.loads((ROOT / "docs/figures/Deploy-v2/summary.json").read_text())
+    # the decentralised runs used the issue-17 recipe: the central median beside them is its own
+    central = json.loads((ROOT / "docs/figures/Deploy-v2/issue17/summary.json").read_text())
     median = 100 * float(np.median(central["per_seed"]["success_rate"]))
     shipped = ROOT / "agents/pretrained/Deploy-v2/decentralised_ppo/results.json"
     record = json.loads(shipped.read_text())["summary"]["success_rate"]

@@ -27,17 +27,23 @@ default:
   save_freq: 1000000
   report_episodes: 200
 
-# Deploy-v2, the main job (issue 17): a learning rate decaying linearly to 0 keeps the policy from
-# swinging by tens of points between checkpoints, and half the sub-envs cut at 64 steps
-# (time-limit truncations that SB3 bootstraps, train.running.envs.TruncatedStarts) make starts, where most
-# failures are, 0.84 % of each rollout instead of 0.11 % (0.5/64 + 0.5/900: 7.5x,
-# train.running.envs.start_share). Pilot seed 542679, 3M steps, 200 held-out episodes: constant 3e-4
-# 91.5 %; lin_3e-4 93.0 % with the truncated starts. A start-dependent std
-# (agents.policies.StartStdPolicy, docs/figures/Deploy-v2/startstd/config.yml) removes the early
-# slack but parks one tether's offset on 3 of 10 seeds (issue 22, docs/results.md): not the default.
+# Deploy-v2, the main job (issue 22): a learning rate decaying linearly to 0 keeps the policy from
+# swinging between checkpoints; half the sub-envs cut at 64 steps (time-limit truncations that SB3
+# bootstraps, train.running.envs.TruncatedStarts) make starts, where the sine law fails, 0.84 % of
+# each rollout instead of 0.11 % (0.5/64 + 0.5/900: 7.5x, train.running.envs.start_share); a
+# start-dependent std (agents.policies.StartStdPolicy: log_std -2 at the start, fading to -3.5 by
+# phase ~0.05) lets PPO move the first actions away from the sine law's 0 (the damper's are
+# -0.83; short, slow scenarios slacken without that); and the training env's length weight is 1500 instead of v2's 300 (collapse 700 keeps
+# the v2 guarantees), so that a tether parked short of its target costs 1.0 per metre instead of
+# 0.2: with v2's weight PPO parked one reel's offset on 3 of 10 seeds (0-53.5 % success). The
+# EvalCallback and the held-out report score v2's own reward (train.running.envs.make_eval_env
+# drops env_kwargs' reward). Judged on 10 seeds drawn at random (docs/results.md, issue 22).
 tether_env/Deploy-v2:
   learning_rate: lin_3e-4
   truncated_starts: {share: 0.5, steps: 64}
+  policy: StartStdPolicy
+  policy_kwargs: {net_arch: [64, 64], log_std_init: -3.5, start_log_std_init: -2.0, phase_scale: 0.015}
+  env_kwargs: {reward: {final_length: 1500.0, collapse: 700.0}}
 
 # Retrieve starts with a tether only ~0.5 m stretched, and the sine law's initial rate jump slackens
 # it within 3 steps whatever a policy with small noise tries, so nothing is learned at the nominal

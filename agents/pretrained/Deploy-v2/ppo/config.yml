@@ -1,6 +1,6 @@
 env_id: tether_env/Deploy-v2
 algo: ppo
-seed: 89962
+seed: 173226
 from_scratch: true
 hyperparams:
   n_envs: 16
@@ -21,7 +21,10 @@ hyperparams:
     log_std_init: -3.5
     start_log_std_init: -2.0
     phase_scale: 0.015
-  env_kwargs: {}
+  env_kwargs:
+    reward:
+      final_length: 1500.0
+      collapse: 700.0
   n_steps: 256
   batch_size: 1024
   n_epochs: 10
