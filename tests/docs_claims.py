@@ -357,7 +357,7 @@ def row_data(short: str, row: dict) -> tuple[float, int, dict | None] | None:
     if policy == "sine" and records:
         record = records[0]["sine_law"]
         return record["success_rate"], record["episodes"], record
-    if policy in agents:
+    if policy in agents and "not shipped" not in row["policy"]:
         return agents[policy]["success_rate"], agents[policy]["episodes"], agents[policy]
     if "not shipped" in row["policy"]:
         s = summary(short)

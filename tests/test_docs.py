@@ -403,6 +403,18 @@ def test_the_agent_tables_of_the_training_page_are_the_shipped_results():
     )
     returns = former["per_seed"]["return_mean"]
     assert row17["return"] == f"{min(returns):.1f} to {max(returns):.1f}"
+    # Retrieve-v2's seeds of ppo.yml's recipe
+    judged = load_json(FIGURES / "Retrieve-v2" / "length_weight" / "summary.json")
+    (five,) = [r for r in v2_rows if "ppo.yml's recipe" in r["policy"]]
+    success = np.array(judged["per_seed"]["success_rate"])
+    rel = judged["success_over_runs"]
+    assert f"{len(success)} random training seeds" in five["policy"]
+    assert five["success [95 % CI]"] == (
+        f"IQM {pct(rel['iqm'])} {ci(*rel['iqm_ci95'])}, worst {pct(success.min())}"
+    )
+    returns, ripple = (judged["per_seed"][k] for k in ("return_mean", "ripple_median"))
+    assert five["return"] == f"{min(returns):.1f} to {max(returns):.1f}"
+    assert five["median ripple"] == f"{min(ripple):.3f}-{max(ripple):.3f}"
     earlier = load_json(FIGURES / MAIN_ENV / "pilots" / "constant_lr_3seeds_summary.json")
     (three,) = [r for r in v2_rows if "earlier defaults" in r["policy"]]
     success, returns = (np.array(earlier["per_seed"][k]) for k in ("success_rate", "return_mean"))

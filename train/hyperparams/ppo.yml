@@ -54,11 +54,17 @@ tether_env/Retrieve-v1:
   policy_kwargs: {net_arch: [64, 64], log_std_init: -3.5}
   curriculum: {duration_orbits_range: [6.0, 8.0], steps: 3000000}
 
-# Retrieve-v2: the v2 reward's graded slack signal leaves only the start to learn (the ripple and
-# final lengths reach the damper's within 2M steps at the nominal tau, but the first actions stay
-# ~0 where +0.8 is needed). The tau curriculum starts where the sine law's start stays taut and
-# moves the needed first action from ~0 to +0.8 gradually; v2 has no cliff on the way.
+# Retrieve-v2 (issue 22): at the nominal tau PPO learned everything but the start, whose first
+# actions must reach ~+0.8 within a few steps; with the start over-sampled (truncated starts) and
+# explored widely (StartStdPolicy, log_std -1 at the start) it learned the start but parked the
+# offsets long (0 %). A length weight of 3000 in the training env's reward (collapse 1200 keeps the
+# v2 guarantees; 1500 left tether 2 5-14 m short in a third of the episodes, 59 %) undoes the
+# parking: pilot seed 772603 90.0 %, and 5 seeds drawn at random (docs/results.md). The
+# EvalCallback and the held-out report score v2's own reward. The price: the ripple is not damped
+# (median 0.14-0.2, the damper's 0.034), as the length term dominates the normalised return.
 tether_env/Retrieve-v2:
-  n_timesteps: 3500000
-  policy_kwargs: {net_arch: [64, 64], log_std_init: -3.5}
-  curriculum: {duration_orbits_range: [6.0, 8.0], steps: 2500000}
+  learning_rate: lin_3e-4
+  truncated_starts: {share: 0.5, steps: 64}
+  policy: StartStdPolicy
+  policy_kwargs: {net_arch: [64, 64], log_std_init: -3.5, start_log_std_init: -1.0, phase_scale: 0.015}
+  env_kwargs: {reward: {final_length: 3000.0, collapse: 1200.0}}
