@@ -585,3 +585,28 @@ def test_the_decentralised_ppo_numbers_are_its_runs_reports():
     page = " ".join((ROOT / "docs/multiagent.md").read_text().split())
     assert ", ".join(f"{100 * r:.1f} %" for r in rates) in page
     assert f"median {median:.1f} %" in page and f"{100 * record:.1f} % against" in page
+
+
+def test_the_decentralised_retrieve_numbers_are_its_runs_reports():
+    """The README's and multiagent page's decentralised Retrieve-v2 seeds, the central PPO and
+    damper beside them, and the shipped agent's record, from the committed reports."""
+    import json
+
+    base = ROOT / "docs/figures/Retrieve-v2"
+    runs = sorted((base / "decentralised").glob("dec_ret_*.results.json"))
+    rates = [json.loads(p.read_text())["success_rate"] for p in runs]
+    assert len(rates) >= 3
+    seeds = ", ".join(f"{100 * r:.1f}" for r in rates[:-1]) + f" and {100 * rates[-1]:.1f} %"
+    central = json.loads((base / "length_weight" / "summary.json").read_text())
+    success = central["per_seed"]["success_rate"]
+    damper = central["baselines"]["shaping + damper"]
+    shipped = ROOT / "agents/pretrained/Retrieve-v2/decentralised_ppo/results.json"
+    record = json.loads(shipped.read_text())["summary"]["success_rate"]
+    readme = " ".join(README.split())
+    assert f"{seeds}, above the central damper's {100 * damper:.1f} %" in readme
+    assert f"central PPO's {100 * min(success):.1f}-{100 * max(success):.1f} %" in readme
+    assert max(rates) == record and min(rates) > damper
+    page = " ".join((ROOT / "docs/multiagent.md").read_text().split())
+    assert " | " + ", ".join(f"{100 * r:.1f} %" for r in rates) + " | " in page
+    assert f"{100 * min(success):.1f} % to {100 * max(success):.1f} %" in page
+    assert f"{100 * record:.1f} % against the per-satellite sine law's 0 %" in page
