@@ -610,3 +610,22 @@ def test_the_decentralised_retrieve_numbers_are_its_runs_reports():
     assert " | " + ", ".join(f"{100 * r:.1f} %" for r in rates) + " | " in page
     assert f"{100 * min(success):.1f} % to {100 * max(success):.1f} %" in page
     assert f"{100 * record:.1f} % against the per-satellite sine law's 0 %" in page
+
+
+def test_the_results_page_decentralised_table_is_the_runs_reports():
+    """docs/results.md's decentralised rows: each seed's success and failure classes from the
+    committed run reports, for both tasks."""
+    import json
+
+    text = section(DOCS["results.md"], "### Decentralised control against the central agent")
+    rows = table_with(text, "training seeds")
+    for short, prefix in (("Deploy-v2", "dec_dep"), ("Retrieve-v2", "dec_ret")):
+        runs = sorted((FIGURES / short / "decentralised").glob(f"{prefix}_*.results.json"))
+        reports = [json.loads(p.read_text()) for p in runs]
+        (row,) = [r for r in rows if r["task"] == short and "decentralised PPO" in r["policy"]]
+        assert row["success"] == ", ".join(pct(r["success_rate"]) for r in reports)
+        counts = [r["failure_taxonomy"]["counts"] for r in reports]
+        assert row["failures"] == "; ".join(
+            f"{c['slack_early']} / {c['slack_late']} / {c['length']}" for c in counts
+        )
+        assert all(c["termination"] == 0 for c in counts)
