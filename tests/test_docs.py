@@ -373,6 +373,30 @@ def check_row(row: dict, success: float, episodes: int, where: str, summary_row=
     return checked
 
 
+def seed_facts(path) -> dict[str, str]:
+    """A seed summary's distribution as the docs' tables state it."""
+    s = load_json(path)
+    success = np.array(s["per_seed"]["success_rate"])
+    rel = s["success_over_runs"]
+    returns, ripple = s["per_seed"]["return_mean"], s["per_seed"]["ripple_median"]
+    return {
+        "n": str(len(success)),
+        "median": pct(np.median(success)),
+        "worst": pct(success.min()),
+        "best": pct(success.max()),
+        "iqm": f"{pct(rel['iqm'])} {ci(*rel['iqm_ci95'])}",
+        "returns": f"{min(returns):.1f} to {max(returns):.1f}",
+        "ripple": f"{min(ripple):.3f}-{max(ripple):.3f}",
+    }
+
+
+def test_the_readme_retrieve_seeds_are_the_summary():
+    facts = seed_facts(FIGURES / "Retrieve-v2" / "length_weight" / "summary.json")
+    prose = flat(section(README, "## Tasks"))
+    worst, best, iqm = facts["worst"], facts["best"], facts["iqm"].split(" [")[0]
+    assert f"({facts['n']} random seeds: {worst.removesuffix(' %')}-{best}, IQM {iqm};" in prose
+
+
 def test_the_agent_tables_of_the_training_page_are_the_shipped_results():
     page = DOCS["training.md"]
     checked = 0
@@ -392,29 +416,19 @@ def test_the_agent_tables_of_the_training_page_are_the_shipped_results():
     )
     assert (ten["return"], ten["median ripple"]) == (job["returns"], job["ripple"])
     # the recipe before it, over its own seeds
-    former = load_json(FIGURES / MAIN_ENV / "issue17" / "summary.json")
+    former = seed_facts(FIGURES / MAIN_ENV / "issue17" / "summary.json")
     (row17,) = [r for r in v2_rows if "the issue-17 recipe" in r["policy"]]
-    success = np.array(former["per_seed"]["success_rate"])
-    rel = former["success_over_runs"]
-    assert f"{len(success)} random training seeds" in row17["policy"]
+    assert f"{former['n']} random training seeds" in row17["policy"]
     assert row17["success [95 % CI]"] == (
-        f"median {pct(np.median(success))}, worst {pct(success.min())}, IQM "
-        f"{pct(rel['iqm'])} {ci(*rel['iqm_ci95'])}"
+        f"median {former['median']}, worst {former['worst']}, IQM {former['iqm']}"
     )
-    returns = former["per_seed"]["return_mean"]
-    assert row17["return"] == f"{min(returns):.1f} to {max(returns):.1f}"
+    assert row17["return"] == former["returns"]
     # Retrieve-v2's seeds of ppo.yml's recipe
-    judged = load_json(FIGURES / "Retrieve-v2" / "length_weight" / "summary.json")
+    judged = seed_facts(FIGURES / "Retrieve-v2" / "length_weight" / "summary.json")
     (five,) = [r for r in v2_rows if "ppo.yml's recipe" in r["policy"]]
-    success = np.array(judged["per_seed"]["success_rate"])
-    rel = judged["success_over_runs"]
-    assert f"{len(success)} random training seeds" in five["policy"]
-    assert five["success [95 % CI]"] == (
-        f"IQM {pct(rel['iqm'])} {ci(*rel['iqm_ci95'])}, worst {pct(success.min())}"
-    )
-    returns, ripple = (judged["per_seed"][k] for k in ("return_mean", "ripple_median"))
-    assert five["return"] == f"{min(returns):.1f} to {max(returns):.1f}"
-    assert five["median ripple"] == f"{min(ripple):.3f}-{max(ripple):.3f}"
+    assert f"{judged['n']} random training seeds" in five["policy"]
+    assert five["success [95 % CI]"] == f"IQM {judged['iqm']}, worst {judged['worst']}"
+    assert (five["return"], five["median ripple"]) == (judged["returns"], judged["ripple"])
     earlier = load_json(FIGURES / MAIN_ENV / "pilots" / "constant_lr_3seeds_summary.json")
     (three,) = [r for r in v2_rows if "earlier defaults" in r["policy"]]
     success, returns = (np.array(earlier["per_seed"][k]) for k in ("success_rate", "return_mean"))
