@@ -19,6 +19,8 @@ from typing import Any
 
 import numpy as np
 
+from .learners import backend_of
+
 PRETRAINED_DIR = Path(__file__).parent / "pretrained"
 ENV_NAMESPACE = "tether_env/"
 MODEL_FILE, STATS_FILE, CONFIG_FILE = "model.zip", "vecnormalize.json", "config.yml"
@@ -32,16 +34,18 @@ class PretrainedAgentError(ValueError):
     """An unknown (env, algo) pair or an agent directory that cannot be loaded."""
 
 
-def _sb3_class(algo: str):
-    from stable_baselines3 import PPO, SAC, TD3
+def model_class(config: dict) -> type:
+    """The class that saved an agent's model: its config's algo on its ``backend`` (a config
+    from before backends: the algo's default, ``sb3``), :func:`agents.learners.learner_class`;
+    an unknown algo or backend, or a backend not installed, raises naming the valid ones or the
+    extra to install."""
+    from .learners import learner_class
 
-    classes = {"ppo": PPO, "sac": SAC, "td3": TD3}
-    base = algo.removeprefix("residual_").removeprefix("bc_")
-    if base not in classes:
-        raise PretrainedAgentError(
-            f"unknown algo {algo!r}; valid: {sorted(classes)} and their residual_ and bc_ variants"
-        )
-    return classes[base]
+    backend = (config.get("hyperparams") or {}).get("backend")
+    try:
+        return learner_class(config.get("algo", "ppo"), backend)
+    except ValueError as exc:  # MissingBackendError is one
+        raise PretrainedAgentError(str(exc)) from None
 
 
 class PretrainedAgent:
@@ -56,6 +60,7 @@ class PretrainedAgent:
         self.config = config
         self.env_id: str = config.get("env_id", "")
         self.algo: str = config.get("algo", "")
+        self.backend: str = backend_of(type(model))  # sb3, sbx
         self.path = path
         self.run_info: dict | None = None  # run.json (seed, git revision, ...), if shipped
         self.results: dict | None = None  # results.json (held-out evaluation), if shipped
@@ -270,7 +275,7 @@ def load_agent(path: str | Path) -> PretrainedAgent:
     results = _read_json(directory / RESULTS_FILE) if (directory / RESULTS_FILE).is_file() else None
     if (directory / COMMAND_FILE).is_file():
         _read_text(directory / COMMAND_FILE)
-    cls = _sb3_class(config.get("algo", "ppo"))
+    cls = model_class(config)
     # schedules are pickled closures; they are not needed to act, so replace them
     custom = {"learning_rate": 0.0, "lr_schedule": lambda _: 0.0, "clip_range": lambda _: 0.0}
     try:
