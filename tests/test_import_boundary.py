@@ -1,8 +1,8 @@
 """The library boundary: ``import tether_env``, ``gym.make`` of every id and the benchmark's
 evaluation protocol (``tether_env.evaluation``) load no deep-learning stack (torch,
-Stable-Baselines3) and no multi-agent library (PettingZoo), nor do the numpy-only multi-agent
-modules and the decentralised laws; only ``tether_env.envs.sb3`` loads SB3, on request, and only
-the Parallel env (``tether_env.multiagent.parallel``) loads PettingZoo."""
+Stable-Baselines3, JAX, SBX) and no multi-agent library (PettingZoo), nor do the numpy-only
+multi-agent modules and the decentralised laws; only ``tether_env.envs.sb3`` loads SB3, on
+request, and only the Parallel env (``tether_env.multiagent.parallel``) loads PettingZoo."""
 
 from __future__ import annotations
 
@@ -10,7 +10,17 @@ import json
 import subprocess
 import sys
 
-HEAVY = ("torch", "stable_baselines3", "rich", "tqdm", "pettingzoo", "supersuit")
+HEAVY = (
+    "torch",
+    "stable_baselines3",
+    "rich",
+    "tqdm",
+    "pettingzoo",
+    "supersuit",
+    "jax",
+    "sbx",
+    "flax",
+)
 
 _PROBE = """
 import json, sys

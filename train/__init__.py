@@ -4,7 +4,8 @@
     reporting     held-out scores of any policy, results    evaluate, aggregate, baseline_table,
                   over seeds, shipping an agent             ship, tables
     running       one training run, CLI to run directory    cli, runconfig, config, run, envs,
-                                                            replay, callbacks, bc, rundir, seeds
+                                                            replay, callbacks, bc, rundir, seeds,
+                                                            threads
     distributed   many runs on Ray                          sweep/ (Tune), sweeps/*.yml, rllib
     studies       experiments on the benchmark itself       homotopy, feasibility, decentralised
 

@@ -18,7 +18,8 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 import tether_env
-from train.running.config import ALGO_CLASS_NAMES, ALGOS, RUN_KEYS, algo_class, constructor_args
+from agents.learners import backend_installed, default_backend
+from train.running.config import ALGOS, RUN_KEYS, algo_class, constructor_args
 
 # command -> the main of the module it runs (train/__main__.py, train/NAME.py), imported on use
 # (train.rllib imports Ray inside main only)
@@ -113,10 +114,14 @@ def yaml_cases() -> st.SearchStrategy[Case]:
     return st.builds(case, commands, st.integers(0, 2), st.integers(0, 4))
 
 
+# the algos whose default backend is installed (SBX's need the jax extra)
+INSTALLED_ALGOS = tuple(a for a in ALGOS if backend_installed(default_backend(a)))
+
+
 def foreign_keys(algo: str) -> list[str]:
-    """Constructor keys of the other SB3 classes that ``algo``'s class does not take."""
+    """Constructor keys of the other algorithms' classes that ``algo``'s class does not take."""
     mine = constructor_args(algo_class(algo))
-    others = set().union(*(constructor_args(algo_class(a)) for a in ALGO_CLASS_NAMES if a != algo))
+    others = set().union(*(constructor_args(algo_class(a)) for a in INSTALLED_ALGOS if a != algo))
     return sorted(others - mine - set(RUN_KEYS) - {"self"})
 
 
@@ -125,7 +130,7 @@ def algo_cases() -> st.SearchStrategy[Case]:
 
     @st.composite
     def case(draw):
-        algo = draw(st.sampled_from(ALGOS))
+        algo = draw(st.sampled_from(INSTALLED_ALGOS))
         keys = draw(st.lists(st.sampled_from(foreign_keys(algo)), min_size=1, max_size=3))
 
         def make(root: Path) -> list[str]:
@@ -287,9 +292,11 @@ def test_the_refused_keys_name_the_algorithm_they_belong_to(tmp_path):
 
 def test_every_shipped_config_passes_its_own_checks():
     """The checks refuse nothing the project ships (every entry of every YAML)."""
-    from tests.train.running.test_cli import yaml_entries
+    from tests.train.running.test_cli import entry_installed, yaml_entries
     from train.running.config import HYPERPARAMS_DIR
     from train.running.runconfig import RunSpec, resolve
 
     for name, algo, env_id in yaml_entries():
+        if not entry_installed(name, algo):
+            continue  # an SBX entry without the jax extra
         resolve(RunSpec(env_id, algo, config_file=str(HYPERPARAMS_DIR / name)))

@@ -22,6 +22,7 @@ import numpy as np
 
 import tether_env
 from agents import ShapingDamperPolicy, SineLawPolicy, SmoothShapingPolicy
+from agents.learners import SB3
 from agents.pretrained import (
     PretrainedAgentError,
     available_pretrained,
@@ -69,6 +70,11 @@ def how_made(algo: str) -> str:
     return "from scratch"
 
 
+def agent_label(agent) -> str:
+    """An agent's algo name, with the backend where it is not SB3 (``tqc on SBX``)."""
+    return agent.algo if agent.backend == SB3 else f"{agent.algo} on {agent.backend.upper()}"
+
+
 def policy_names(env_id: str) -> list[str]:
     """Valid ``--policy`` names for ``env_id`` (paths are accepted too)."""
     shipped = [algo for env, algo in available_pretrained() if env == env_id]
@@ -84,11 +90,11 @@ def resolve_policy(name: str, env_id: str, env, allow_other_task: bool = False):
     if path.exists():
         agent = load_agent(path)
         agent.check_env(env, allow_other_task)
-        return f"{agent.algo} ({how_made(agent.algo)}, {path})", agent
+        return f"{agent_label(agent)} ({how_made(agent.algo)}, {path})", agent
     if any(env == env_id and algo == name for env, algo in available_pretrained()):
         agent = load_agent(pretrained_path(env_id, name))
         agent.check_env(env, allow_other_task)
-        return f"{name} ({how_made(name)}, shipped)", agent
+        return f"{agent_label(agent)} ({how_made(name)}, shipped)", agent
     raise PretrainedAgentError(
         f"unknown policy {name!r} for {env_id!r}; valid: {policy_names(env_id)} or a path to a "
         f"run directory, agent directory or model.zip"
@@ -314,9 +320,11 @@ def report_run(
 
     run_dir = Path(run_dir)
     config = yaml.safe_load((run_dir / "config.yml").read_text())
-    named = {f"{config['algo']} (final model)": load_agent(run_dir / "model.zip")}
+    final = load_agent(run_dir / "model.zip")
+    named = {f"{agent_label(final)} (final model)": final}
     if (run_dir / "best_model.zip").is_file():
-        named[f"{config['algo']} (EvalCallback best)"] = load_agent(run_dir / "best_model.zip")
+        best = load_agent(run_dir / "best_model.zip")
+        named[f"{agent_label(best)} (EvalCallback best)"] = best
     return evaluate(
         config["env_id"],
         ["sine", "smooth", "damper"],

@@ -6,7 +6,9 @@
 Copies the chosen model (as ``model.zip``) with the VecNormalize statistics saved alongside it (as
 ``vecnormalize.json``; the pickle is not shipped), ``config.yml``, ``command.txt`` and ``run.json``
 (with the chosen model recorded), then evaluates the shipped agent on held-out seeds and writes
-``results.json`` and ``results.md`` there.
+``results.json`` and ``results.md`` there. An SBX model ships as its acting copy
+(:func:`agents.learners.save_for_acting`: the actor without the critics and optimiser states,
+which only a resume needs); an SB3 model as it is.
 """
 
 from __future__ import annotations
@@ -16,6 +18,7 @@ import json
 import shutil
 from pathlib import Path
 
+from agents.learners import SB3, save_for_acting
 from agents.pretrained import PRETRAINED_DIR, load_agent, stats_for
 from tether_env.evaluation import HELD_OUT_SEED
 
@@ -53,12 +56,17 @@ def ship(
     algo = name or config["algo"]
     dest = PRETRAINED_DIR / config["env_id"].split("/")[-1] / algo
     dest.mkdir(parents=True, exist_ok=True)
-    shutil.copyfile(model, dest / "model.zip")
+    trained = load_agent(model)
+    if trained.backend == SB3:
+        shutil.copyfile(model, dest / "model.zip")
+    else:
+        save_for_acting(trained.model, dest / "model.zip")
     shutil.copyfile(stats, dest / "vecnormalize.json")
     shutil.copyfile(run_dir / "config.yml", dest / "config.yml")
     shutil.copyfile(run_dir / "command.txt", dest / "command.txt")
     meta = json.loads((run_dir / "run.json").read_text())
     meta["shipped_model"] = str(model.relative_to(run_dir))
+    meta["shipped_archive"] = "whole" if trained.backend == SB3 else "acting copy (actor only)"
     (dest / "run.json").write_text(json.dumps(meta, indent=1))
     for path in dest.iterdir():
         if path.stat().st_size > MAX_FILE_BYTES:
@@ -86,6 +94,7 @@ def ship(
                 "sine_law": result["summaries"]["open-loop sine law"],
                 "damper": result["summaries"]["shaping + damper"],
                 "from_scratch": bool(config.get("from_scratch", False)),
+                "backend": agent.backend,
             },
             indent=1,
         )

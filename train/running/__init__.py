@@ -4,5 +4,6 @@
 once, over :mod:`.config`, the YAML hyperparameters) -> :mod:`.run` (build, learn, save, report)
 with :mod:`.envs` (the training and EvalCallback envs; :mod:`.replay`, failure replay),
 :mod:`.callbacks`, :mod:`.bc` (the optional behaviour-cloned warm start), :mod:`.rundir` (the run
-directory and its metadata) and :mod:`.seeds` (which scenario stream each env draws).
+directory and its metadata), :mod:`.seeds` (which scenario stream each env draws) and
+:mod:`.threads` (one compute thread per run, JAX's included).
 """

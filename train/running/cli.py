@@ -15,12 +15,14 @@ import sys
 from pathlib import Path
 
 import tether_env
+from agents.learners import BACKENDS, JAX_EXTRA
 from tether_env.cli import ArgumentParser, nonnegative_int, positive_int, refusals, writable_dir
 
 from .config import ALGOS, DEFAULT_ALGO, HYPERPARAMS_DIR, load_hyperparams
 from .runconfig import DEFAULTS, RunSpec, resolve_run
 from .rundir import RUN_DIR_PATTERN
 from .seeds import TRAIN_SEED_LIMIT, check_train_seed
+from .threads import single_thread_xla
 
 REPO = Path(__file__).resolve().parents[2]
 
@@ -96,6 +98,14 @@ def parser() -> ArgumentParser:
         help="parallel envs, >= 1 (None: the config's n_envs)",
     )
     p.add_argument(
+        "--backend",
+        default=None,
+        choices=BACKENDS,
+        help="the library the algorithm runs on: sb3 (Stable-Baselines3, torch) or sbx (SBX, "
+        f"JAX: {JAX_EXTRA}); tqc and crossq run on sbx only (None: the config's backend key, "
+        "else the algorithm's first: sb3 where it has one)",
+    )
+    p.add_argument(
         "--config",
         default=None,
         metavar="FILE",
@@ -131,6 +141,7 @@ def parser() -> ArgumentParser:
 
 
 def main(argv: list[str] | None = None) -> int:
+    single_thread_xla()  # before anything imports JAX (an SBX algorithm, when resolved)
     from .run import execute
 
     argv = sys.argv[1:] if argv is None else list(argv)
@@ -142,6 +153,7 @@ def main(argv: list[str] | None = None) -> int:
         timesteps=args.timesteps,
         seed=args.seed,
         n_envs=args.n_envs,
+        backend=args.backend,
         config_file=args.config,
         out=None if args.out is None else str(args.out),
         progress_bar=not args.no_progress,

@@ -28,6 +28,9 @@ whole, not merged). Keys (zoo names where zoo has one):
   env only);
 * ``eval_freq``, ``n_eval_episodes``, ``save_freq``, ``report_episodes`` (run bookkeeping, in
   env steps summed over sub-envs / episodes);
+* ``backend`` (``sb3`` or ``sbx``: the library the algorithm runs on, :mod:`agents.learners`;
+  default the algorithm's first, ``sb3`` where it has one; ``tqc`` and ``crossq`` run on
+  ``sbx`` only);
 * everything else is passed to the SB3 algorithm's constructor (``learning_rate: lin_3e-4`` is a
   linear schedule, as in zoo).
 """
@@ -41,16 +44,21 @@ from typing import Any
 
 import yaml
 
+from agents.learners import default_backend, learner_class, loaded_learner_classes
+
 # Names say how an agent was made: a plain algorithm name ("ppo") learned with that algorithm
 # from scratch; "bc_" agents start from a behaviour clone of the damper; "residual_" agents learn a
 # correction on top of it. The config of each is checked against its name (``check_provenance``).
-ALGOS = ("ppo", "sac", "td3", "residual_ppo", "bc_ppo", "bc_sac")
+ALGOS = ("ppo", "sac", "td3", "tqc", "crossq", "residual_ppo", "bc_ppo", "bc_sac")
 DEFAULT_ALGO = "ppo"  # python -m train's algorithm: the main job, PPO from scratch
-FROM_SCRATCH_ALGOS = ("ppo", "sac", "td3")
+FROM_SCRATCH_ALGOS = ("ppo", "sac", "td3", "tqc", "crossq")
+_SCRATCH = "from scratch (no behaviour cloning, no classical controller in the policy or loop)"
 PROVENANCE = {
-    "ppo": "PPO from scratch (no behaviour cloning, no classical controller in the policy or loop)",
-    "sac": "SAC from scratch (no behaviour cloning, no classical controller in the policy or loop)",
-    "td3": "TD3 from scratch (no behaviour cloning, no classical controller in the policy or loop)",
+    "ppo": f"PPO {_SCRATCH}",
+    "sac": f"SAC {_SCRATCH}",
+    "td3": f"TD3 {_SCRATCH}",
+    "tqc": f"TQC {_SCRATCH}",
+    "crossq": f"CrossQ {_SCRATCH}",
     "residual_ppo": "residual PPO: a learned correction added to the shaping + damper controller",
     "bc_ppo": "behaviour clone of the shaping + damper controller, fine-tuned with PPO",
     "bc_sac": "behaviour clone of the shaping + damper controller, fine-tuned with SAC",
@@ -80,18 +88,9 @@ RUN_KEYS = (
     "curriculum",
     "truncated_starts",
     "failure_replay",
+    "backend",
 )
-
-
-# the SB3 class each algo name trains with (imported on use: this module stays light)
-ALGO_CLASS_NAMES = {
-    "ppo": "PPO",
-    "sac": "SAC",
-    "td3": "TD3",
-    "residual_ppo": "PPO",
-    "bc_ppo": "PPO",
-    "bc_sac": "SAC",
-}
+BACKEND_KEY = "backend"
 # constructor arguments the run itself passes (a config that sets one would collide with it)
 RUN_SET_ARGS = (
     "policy",
@@ -128,13 +127,12 @@ def read_yaml(path: str | Path) -> Any:
         raise ConfigError(f"{path}: not a text file ({exc.reason})") from None
 
 
-def algo_class(algo: str) -> type:
-    """The Stable-Baselines3 class ``algo`` trains with."""
-    if algo not in ALGO_CLASS_NAMES:
+def algo_class(algo: str, backend: str | None = None) -> type:
+    """The class ``algo`` trains with on ``backend`` (None: the algorithm's default), imported
+    on use (:func:`agents.learners.learner_class`: SBX, and so JAX, only when asked for)."""
+    if algo not in ALGOS:
         raise ValueError(f"unknown algo {algo!r}; valid algos: {list(ALGOS)}")
-    import stable_baselines3
-
-    return getattr(stable_baselines3, ALGO_CLASS_NAMES[algo])
+    return learner_class(algo, backend)
 
 
 def constructor_args(cls: type) -> set[str]:
@@ -153,7 +151,8 @@ def check_algo_keys(algo: str, hyperparams: dict, source: str) -> None:
     classes that do take them (a config written for another algorithm) and ``source``; and keys
     the run sets itself."""
     _, algo_kwargs = split(hyperparams)
-    cls = algo_class(algo)
+    backend = hyperparams.get(BACKEND_KEY) or default_backend(algo)
+    cls = algo_class(algo, backend)
     takes = constructor_args(cls) - set(RUN_SET_ARGS)
     collide = sorted(set(algo_kwargs) & set(RUN_SET_ARGS))
     if collide:
@@ -164,16 +163,17 @@ def check_algo_keys(algo: str, hyperparams: dict, source: str) -> None:
     unknown = sorted(set(algo_kwargs) - takes - set(TRANSLATED_KEYS))
     if not unknown:
         return
-    owners = sorted(
+    owners = sorted(  # among the classes of the same backend (no other library is imported)
         {
-            name
-            for name in set(ALGO_CLASS_NAMES.values()) - {cls.__name__}
-            if set(unknown) <= constructor_args(algo_class(name.lower()))
+            other.__name__
+            for other in loaded_learner_classes(backend).values()
+            if other is not cls and set(unknown) <= constructor_args(other)
         }
     )
+    library = cls.__module__.split(".")[0]
     hint = f"; they are {' and '.join(owners)} keys: a config for another algorithm?"
     raise ConfigError(
-        f"{source}: {algo} trains with {cls.__name__}, which takes no {unknown}"
+        f"{source}: {algo} trains with {library}'s {cls.__name__}, which takes no {unknown}"
         + (hint if owners else " (nor are they run keys, train.running.config.RUN_KEYS)")
     )
 

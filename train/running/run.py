@@ -7,6 +7,7 @@ the callbacks: :mod:`.callbacks`.
 
 from __future__ import annotations
 
+import copy
 import json
 import sys
 import time
@@ -18,19 +19,21 @@ from stable_baselines3.common.noise import NormalActionNoise
 from stable_baselines3.common.utils import set_random_seed
 from stable_baselines3.common.vec_env import unwrap_vec_normalize
 
+from agents.learners import SBX
 from agents.policies import POLICIES
 
 from . import bc
 from .callbacks import callbacks, save_stats
-from .config import SCHEDULE_KEYS, algo_class, schedule, split
+from .config import BACKEND_KEY, SCHEDULE_KEYS, algo_class, schedule, split
 from .envs import freeze_obs_stats, make_train_env
 from .runconfig import DEFAULTS, RunConfig, RunSpec, resolve, resolve_run  # noqa: F401 - API
 from .rundir import MODEL_FILE, append_command, update_metadata
 from .seeds import sub_env_seeds
+from .threads import single_thread_xla
 
 
 def build_model(config: dict, env, run_dir: Path):
-    """A fresh SB3 model from a resolved config."""
+    """A fresh model (SB3's or SBX's, the config's ``backend``) from a resolved config."""
     run, algo_kwargs = split(config["hyperparams"])
     algo_kwargs = dict(algo_kwargs)
     for key in SCHEDULE_KEYS:
@@ -40,14 +43,16 @@ def build_model(config: dict, env, run_dir: Path):
     if noise_std:
         dim = env.action_space.shape[0]
         algo_kwargs["action_noise"] = NormalActionNoise(np.zeros(dim), noise_std * np.ones(dim))
-    cls = algo_class(config["algo"])
+    cls = algo_class(config["algo"], run.get(BACKEND_KEY))
     policy = run.get("policy", "MlpPolicy")
     return cls(
         POLICIES.get(policy, policy),
         env,
         seed=config["seed"],
         device="cpu",
-        policy_kwargs=run.get("policy_kwargs") or None,
+        # a copy: SB3 and SBX write into the dict they get (use_sde, TQC's quantiles to drop),
+        # and the config written at the end of the run must be the resolved one
+        policy_kwargs=copy.deepcopy(run.get("policy_kwargs")) or None,
         tensorboard_log=str(run_dir / "tb"),
         verbose=0,
         **algo_kwargs,
@@ -63,6 +68,7 @@ def train(
     """Train a run, or resume an interrupted one up to its budget; returns its directory.
     ``on_evaluation``: functions called with the run's evaluator after each of its evaluations
     (:class:`train.running.callbacks.RunEvaluator`), e.g. the sweep's Tune report."""
+    single_thread_xla()  # before resolving imports JAX for an SBX algorithm
     return execute(resolve_run(spec, resume, argv), on_evaluation)
 
 
@@ -76,12 +82,12 @@ def execute(run: RunConfig, on_evaluation: tuple = ()) -> Path:
         run.env_id, run.n_envs, run.seed, run.run_keys, hp.get("gamma"), stats, run.first_child
     )
     if resume:
-        model = algo_class(run.algo).load(
+        model = algo_class(run.algo, run.backend).load(
             resume.checkpoint, env=env, device="cpu", tensorboard_log=str(run.run_dir / "tb")
         )
         # load() seeded the env (this resume's block of seed children) and the global RNGs with
         # the run seed; this attempt gets global RNG states of its own
-        set_random_seed(sub_env_seeds(run.seed, 1, run.first_child)[0] % 2**32)
+        reseed_attempt(model, run.backend, sub_env_seeds(run.seed, 1, run.first_child)[0] % 2**32)
     else:
         model = build_model(config, env, run.run_dir)
     for line in resume.refused if resume else ():
@@ -123,6 +129,16 @@ def execute(run: RunConfig, on_evaluation: tuple = ()) -> Path:
 
         report_run(run.run_dir, episodes=hp["report_episodes"], verbose=run.verbose)
     return run.run_dir
+
+
+def reseed_attempt(model, backend: str, seed: int) -> None:
+    """Seed the global RNGs (random, numpy: the replay buffer's draws; torch) and, on SBX, the
+    model's JAX keys (updates, and the policy's exploration noise), without reseeding the env."""
+    set_random_seed(seed)
+    if backend == SBX:
+        import jax
+
+        model.key, model.policy.key = jax.random.split(jax.random.PRNGKey(seed))
 
 
 def write_attempt(run: RunConfig) -> dict:

@@ -24,10 +24,12 @@ from pathlib import Path
 from types import MappingProxyType
 from typing import Any
 
+from agents.learners import SB3, check_backend, default_backend
 from tether_env import DEFAULT_ENV_ID
 from tether_env.cli import check_writable
 
 from .config import (
+    BACKEND_KEY,
     DEFAULT_ALGO,
     HYPERPARAMS_DIR,
     ConfigError,
@@ -84,6 +86,7 @@ class RunSpec:
     progress_bar: bool = True
     report: bool = True
     verbose: int = 1
+    backend: str | None = None  # None: the config's, else the algorithm's default
 
 
 @dataclass(frozen=True)
@@ -125,6 +128,11 @@ class RunConfig:
         return int(self.hyperparams["n_envs"])
 
     @property
+    def backend(self) -> str:
+        """The library the algorithm runs on (``sb3``, ``sbx``; :mod:`agents.learners`)."""
+        return str(self.hyperparams[BACKEND_KEY])
+
+    @property
     def first_child(self) -> int:
         """The first seed child of this attempt's training env (each attempt has its block)."""
         return self.attempt * self.n_envs
@@ -157,6 +165,8 @@ def resolve(spec: RunSpec) -> dict:
         hp["n_envs"] = spec.n_envs
     if spec.timesteps is not None:
         hp["n_timesteps"] = spec.timesteps
+    if spec.backend is not None:
+        hp[BACKEND_KEY] = spec.backend
     if "n_timesteps" not in hp:
         raise ValueError(f"no n_timesteps for {env_id!r} in {source}; pass --timesteps")
     if algo == "residual_ppo" and not hp.get("residual"):
@@ -173,13 +183,19 @@ def resolve(spec: RunSpec) -> dict:
 
 def check_hyperparams(algo: str, env_id: str, hp: dict, source: str) -> bool:
     """Refuse hyperparameters a run could not use, naming ``source`` and the key (the counts
-    of ``COUNT_KEYS`` become ints in ``hp``); returns whether they learn from scratch
+    of ``COUNT_KEYS`` become ints in ``hp``, and a config without a ``backend`` gets the
+    algorithm's default); returns whether they learn from scratch
     (:func:`train.running.config.check_provenance`)."""
     for key in COUNT_KEYS:
         hp[key] = count(hp.get(key), f"{source}: {key}")
+    hp.setdefault(BACKEND_KEY, default_backend(algo))
+    try:
+        check_backend(algo, hp[BACKEND_KEY])
+    except ValueError as exc:
+        raise ConfigError(f"{source}: {exc}") from None
     from_scratch = check_provenance(algo, hp)
     check_algo_keys(algo, hp, source)
-    _check_policy(algo, hp.get("policy", "MlpPolicy"), source)
+    _check_policy(algo, hp, source)
     _check_entries(env_id, hp, source)
     return from_scratch
 
@@ -192,14 +208,19 @@ def count(value: Any, where: str) -> int:
     return int(value)
 
 
-def _check_policy(algo: str, policy: Any, source: str) -> None:
+def _check_policy(algo: str, hp: dict, source: str) -> None:
+    """The policy names the algorithm's class takes, and on ``sb3`` the project's torch policies
+    (:data:`agents.policies.POLICIES`)."""
     from agents.policies import POLICIES
 
-    aliases = sorted(getattr(algo_class(algo), "policy_aliases", {}))
-    if policy not in POLICIES and policy not in aliases:
+    policy, backend = hp.get("policy", "MlpPolicy"), hp[BACKEND_KEY]
+    valid = set(getattr(algo_class(algo, backend), "policy_aliases", {}))
+    if backend == SB3:
+        valid |= set(POLICIES)
+    if policy not in valid:
         raise ConfigError(
-            f"{source}: policy {policy!r} is not a policy of {algo}; valid: "
-            f"{sorted({*aliases, *POLICIES})}"
+            f"{source}: policy {policy!r} is not a policy of {algo} on {backend}; valid: "
+            f"{sorted(valid)}"
         )
 
 
@@ -287,6 +308,12 @@ def _resolve_resume(spec: RunSpec, run_dir: Path, argv, options: dict) -> RunCon
         raise ValueError(
             f"--timesteps with --resume: a resumed run trains to the budget of its config.yml "
             f"({hp['n_timesteps']} steps)"
+        )
+    saved_backend = hp.get(BACKEND_KEY, default_backend(config["algo"]))
+    if spec.backend is not None and spec.backend != saved_backend:
+        raise ValueError(
+            f"--backend {spec.backend} with {where}: a resumed run keeps the backend of its "
+            f"config.yml ({saved_backend})"
         )
     if spec.n_envs is not None and spec.n_envs != hp["n_envs"]:
         raise ValueError(

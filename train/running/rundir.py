@@ -30,6 +30,7 @@ import time
 import zipfile
 from pathlib import Path
 
+from agents.learners import SB3, SBX, default_backend
 from agents.pretrained import stats_for
 from tether_env.evaluation import HELD_OUT_SEED
 
@@ -98,17 +99,31 @@ def merge_run_json(run_dir: Path, **fields) -> dict:
     return meta
 
 
+# the libraries whose versions run.json records, by backend
+BACKEND_LIBRARIES = {
+    SB3: ("torch", "stable_baselines3", "gymnasium", "tether_env"),
+    SBX: ("torch", "stable_baselines3", "sbx", "jax", "flax", "gymnasium", "tether_env"),
+}
+
+
+def run_backend(config: dict) -> str:
+    """The backend of a resolved config (a run from before backends: its algorithm's default)."""
+    return (config.get("hyperparams") or {}).get("backend") or default_backend(config["algo"])
+
+
 def update_metadata(run_dir: Path, config: dict, **extra) -> dict:
     """Write config.yml and merge ``extra`` into run.json (seed, git revision, versions, ...)."""
+    backend = run_backend(config)
     meta = merge_run_json(
         run_dir,
         env_id=config["env_id"],
         algo=config["algo"],
+        backend=backend,
         seed=config["seed"],
         from_scratch=bool(config.get("from_scratch", False)),
         made_by=PROVENANCE.get(config["algo"], config["algo"]),
         git=git_revision(),
-        versions=library_versions("torch", "stable_baselines3", "gymnasium", "tether_env"),
+        versions=library_versions(*BACKEND_LIBRARIES[backend]),
         seed_ranges={  # see train/running/seeds.py
             "train": f"SeedSequence({config['seed']}) children, n_envs per block",
             "eval_callback": f"SeedSequence({eval_callback_seed(config['seed'])}) children",
@@ -120,8 +135,9 @@ def update_metadata(run_dir: Path, config: dict, **extra) -> dict:
     return meta
 
 
-# the members of an SB3 model archive a resume needs
-MODEL_MEMBERS = ("data", "policy.pth")
+# the members of a model archive a resume needs, by backend: SBX writes SB3's archive with its
+# JAX states pickled into ``data`` and no torch state dicts
+MODEL_MEMBERS = {SB3: ("data", "policy.pth"), SBX: ("data",)}
 RUN_CONFIG_KEYS = ("env_id", "algo", "seed", "hyperparams")
 
 
@@ -146,13 +162,14 @@ def load_run_config(run_dir: Path) -> dict:
     return config
 
 
-def checkpoint_problem(model: Path, stats: Path | None) -> str | None:
+def checkpoint_problem(model: Path, stats: Path | None, backend: str = SB3) -> str | None:
     """Why a checkpoint cannot be resumed from (None if it can): the model archive must open,
-    hold SB3's members and pass its CRC checks; ``stats`` (its VecNormalize pickle, None for a
-    run without) must unpickle. A SIGKILL during a save leaves either file truncated."""
+    hold the members of ``backend``'s archive and pass its CRC checks; ``stats`` (its
+    VecNormalize pickle, None for a run without) must unpickle. A SIGKILL during a save leaves
+    either file truncated."""
     try:
         with zipfile.ZipFile(model) as archive:
-            missing = [m for m in MODEL_MEMBERS if m not in archive.namelist()]
+            missing = [m for m in MODEL_MEMBERS[backend] if m not in archive.namelist()]
             if missing:  # a truncated archive may open as the torch archive nested in it
                 return f"not an SB3 model archive (no {missing}: truncated or overwritten?)"
             broken = archive.testzip()
@@ -206,7 +223,8 @@ def latest_checkpoint(run_dir: Path, run: dict | None = None) -> tuple[Path, int
     refused = []
     for steps, path in found:
         stats = checkpoint_stats(path, run or {})
-        problem = checkpoint_problem(path, Path(stats) if stats else None)
+        backend = (run or {}).get("backend") or SB3
+        problem = checkpoint_problem(path, Path(stats) if stats else None, backend)
         if problem is None:
             return path, steps, refused
         refused.append(f"refused checkpoint {path}: {problem}")

@@ -268,9 +268,20 @@ def yaml_entries() -> list[tuple[str, str, str]]:
     return entries
 
 
+def entry_installed(name: str, algo: str) -> bool:
+    """Whether the backend of a YAML file's entries (its ``default``'s, else the algo's default)
+    is installed: SBX's need the jax extra."""
+    from agents.learners import backend_installed, default_backend
+
+    table = yaml.safe_load((HYPERPARAMS_DIR / name).read_text())
+    return backend_installed((table.get("default") or {}).get("backend") or default_backend(algo))
+
+
 def build_entry(name: str, algo: str, env_id: str, run_dir):
     """The entry's model, training env and callbacks as ``train`` builds them (on 2 sub-envs;
-    a bc_ entry without its warm start)."""
+    a bc_ entry without its warm start); skipped when its backend is not installed."""
+    if not entry_installed(name, algo):
+        pytest.skip(f"{name}: its backend is not installed (the jax extra)")
     from train.running.callbacks import callbacks
     from train.running.envs import make_train_env
     from train.running.run import build_model
