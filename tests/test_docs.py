@@ -555,3 +555,41 @@ def test_the_decentralised_ppo_numbers_are_its_runs_reports():
     page = " ".join((ROOT / "docs/multiagent.md").read_text().split())
     assert ", ".join(f"{100 * r:.1f} %" for r in rates) in page
     assert f"median {median:.1f} %" in page and f"{100 * record:.1f} % against" in page
+
+
+def test_the_offpolicy_throughput_the_training_page_quotes_is_the_benchmarks_record():
+    """Each row of the off-policy throughput table is its learner's repeats in the record that
+    ``benchmarks/offpolicy_throughput.py --out`` wrote, the load the text describes is the
+    record's, and the verdict on SBX's SAC (and the default backend) follows from it."""
+    from agents.learners import default_backend
+
+    record = load_json(FIGURES / MAIN_ENV / "offpolicy_throughput.json")
+    learners = record["learners"]
+    text = section(DOCS["training.md"], "## Off-policy learners (SAC, TQC, CrossQ)")
+    rows = table_with(text, "learner")
+    assert [bare(r["learner"]) for r in rows] == list(learners)
+    columns = {
+        "env steps/s": ("env_steps_per_s", ",.0f"),
+        "CPU s / wall s": ("cpu_per_wall", ".2f"),
+        "ratio to SB3 SAC": ("ratio_to_sb3_sac", ".2f"),
+        "env steps / CPU s": ("env_steps_per_cpu_s", ",.0f"),
+        "CPU ratio to SB3 SAC": ("cpu_ratio_to_sb3_sac", ".2f"),
+    }
+    for row in rows:
+        data = learners[bare(row["learner"])]
+        for column, (key, spec) in columns.items():
+            assert row[column] == ", ".join(format(x, spec) for x in data[key]), (row, column)
+    prose = flat(text)
+    assert f"({record['date']}, `{record['command']}`)" in prose
+    busy = np.array([data["cpu_per_wall"] for data in learners.values()])  # (learners, repeats)
+    assert f"({busy[:, 1].min():.2f}-{busy[:, 1].max():.2f} CPU s per wall s)" in prose
+    shared = busy[2:, 0]  # repeat 1 from TQC on
+    assert f"from TQC on ({shared.min():.2f}-{shared.max():.2f} CPU s per wall s)" in prose
+    sbx = learners["sac:sbx"]
+    faster = min(sbx["ratio_to_sb3_sac"]) > 1 and min(sbx["cpu_ratio_to_sb3_sac"]) > 1
+    verdict = "SBX's SAC is faster than SB3's here" if faster else "SBX's SAC is not faster"
+    assert verdict in prose
+    assert default_backend("sac") == "sb3" and "sb3 stays the default backend" in prose
+    wide = [data for name, data in learners.items() if name.endswith("crossq_wide.yml")][0]
+    cost = np.array(learners["crossq:sbx"]["env_steps_per_cpu_s"]) / wide["env_steps_per_cpu_s"]
+    assert "costs about ten times CrossQ per env step" in prose and np.all(np.abs(cost - 10) < 3)
