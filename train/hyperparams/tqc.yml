@@ -28,3 +28,20 @@ default:
   n_eval_envs: 64
   save_freq: 500000
   report_episodes: 200
+
+# The baseline table of issue 22 (docs/results.md): the training env of ppo.yml's entry for the
+# same task, so that the learners compare on one environment (half the sub-envs cut at 64 steps,
+# the training reward's stronger length term; the EvalCallback and the held-out report score v2's
+# own reward), at a budget of 500k env steps (two trainings at once fit ~15 min each on 2 cores),
+# evaluated every 50k. Not tuned: written before the first run.
+tether_env/Deploy-v2:
+  n_timesteps: 500000
+  eval_freq: 50000
+  truncated_starts: {share: 0.5, steps: 64}
+  env_kwargs: {reward: {final_length: 1500.0, collapse: 700.0}}
+
+tether_env/Retrieve-v2:
+  n_timesteps: 500000
+  eval_freq: 50000
+  truncated_starts: {share: 0.5, steps: 64}
+  env_kwargs: {reward: {final_length: 3000.0, collapse: 1200.0}}
