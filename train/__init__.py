@@ -1,8 +1,8 @@
 """Training, evaluation and studies of the benchmark's agents, in four groups::
 
     group         what it holds                             modules
-    reporting     held-out scores of any policy, results    evaluate, aggregate, baseline_table,
-                  over seeds, shipping an agent             ship, tables
+    reporting     held-out scores of any policy, results    evaluate, aggregate, compare,
+                  over seeds, shipping an agent             baseline_table, ship, tables
     running       one training run, CLI to run directory    cli, runconfig, config, run, envs,
                                                             replay, callbacks, bc, rundir, seeds,
                                                             threads
@@ -20,6 +20,7 @@ that calls its group's ``main``::
     python -m train                  running.cli (train/__main__.py)
     python -m train.evaluate         reporting.evaluate
     python -m train.aggregate        reporting.aggregate
+    python -m train.compare          reporting.compare
     python -m train.baseline_table   reporting.baseline_table
     python -m train.ship             reporting.ship
     python -m train.sweep            distributed.sweep

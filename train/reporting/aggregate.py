@@ -354,41 +354,65 @@ def curve_estimates(success: np.ndarray) -> tuple[np.ndarray, np.ndarray, str]:
 def plot_curves(runs: list[dict], path: Path) -> None:
     """EvalCallback success over runs against env steps (and wall-clock, where every run holds
     it), with rliable's ``plot_sample_efficiency_curve``, the baselines as horizontal lines."""
-    from rliable import plot_utils
+    plot_groups({"": runs}, path)
 
+
+def group_curve(runs: list[dict]) -> tuple | None:
+    """One group's curve over its runs, at the evaluations every run holds: (env steps, point
+    estimate [%], interval [%] (2, evaluations), the estimate's name, mean wall-clock [s] per
+    evaluation or None where a run lacks it); None where no run has a curve."""
     curves = [r["curve"] for r in runs if r["curve"] is not None]
     steps = sorted(set.intersection(*(set(c[0].tolist()) for c in curves))) if curves else []
-    walls = bool(curves) and all(len(c) > 2 and c[2] is not None for c in curves)
+    if not steps:
+        return None
+    cols = [[c[0].tolist().index(t) for t in steps] for c in curves]
+    success = 100 * np.array([c[1][k] for c, k in zip(curves, cols, strict=True)])
+    point, interval, name = curve_estimates(success)
+    wall = None
+    if all(len(c) > 2 and c[2] is not None for c in curves):
+        wall = np.array([c[2][k] for c, k in zip(curves, cols, strict=True)]).mean(axis=0)
+    return np.array(steps), point, interval, f"{name} of {len(curves)} runs", wall
+
+
+def plot_groups(groups: dict[str, list[dict]], path: Path) -> None:
+    """Each group's EvalCallback success over its runs (:func:`group_curve`, drawn with rliable's
+    ``plot_sample_efficiency_curve``) against env steps, and against wall-clock where every group
+    holds it; the first run's baselines (held-out success) as horizontal lines."""
+    from rliable import plot_utils
+
+    curves = {name: group_curve(runs) for name, runs in groups.items()}
+    curves = {name: c for name, c in curves.items() if c is not None}
+    walls = bool(curves) and all(c[4] is not None for c in curves.values())
     fig = agg_figure((11.5 if walls else 6.4, 3.8))
     axes = fig.subplots(1, 2 if walls else 1, squeeze=False)[0]
-    if steps:
-        cols = [[c[0].tolist().index(t) for t in steps] for c in curves]
-        success = 100 * np.array([c[1][k] for c, k in zip(curves, cols, strict=True)])
-        point, interval, name = curve_estimates(success)
-        label = f"{name} of {len(curves)} runs" + (" (95 % CI)" if name == "IQM" else " [min, max]")
-        xs = [(np.array(steps), "env steps")]
+    colours = ["C0", "C1", "C2", "C3", "C4", "C5"]
+    for k, (name, (steps, point, interval, estimate, wall)) in enumerate(curves.items()):
+        bars = " (95 % CI)" if estimate.startswith("IQM") else " [min, max]"
+        label = f"{name}: {estimate}{bars}" if name else estimate + bars
+        xs = [(steps, "env steps")]
         if walls:
-            wall = np.array([c[2][k] for c, k in zip(curves, cols, strict=True)])
-            xs.append((wall.mean(axis=0) / 60.0, "wall-clock [min] (mean over runs)"))
-        for ax, (x, xlabel) in zip(axes, xs, strict=True):
+            xs.append((wall / 60.0, "wall-clock [min] (mean over runs)"))
+        for ax, (x, xlabel) in zip(axes, xs, strict=False):
             plot_utils.plot_sample_efficiency_curve(
                 x,
                 {label: point},
                 {label: interval},
                 algorithms=[label],
+                colors={label: colours[k % len(colours)]},
                 xlabel=xlabel,
                 ylabel="EvalCallback success [%]",
                 ax=ax,
                 labelsize="small",
                 ticklabelsize="small",
             )
+    first = next(iter(groups.values()))[0]
     for ax in axes:
         styles = iter(["--", ":", "-."])
-        for label, s in runs[0]["baselines"].items():
+        for label, s in first["baselines"].items():
             ax.axhline(100 * s["success_rate"], color="k", ls=next(styles), lw=0.8, label=label)
         ax.set_ylim(-2, 102)
         ax.legend(fontsize=6, loc="lower right")
-    axes[0].set_title(runs[0]["env_id"], fontsize=9)
+    axes[0].set_title(first["env_id"], fontsize=9)
     fig.tight_layout()
     fig.savefig(path, dpi=110)
 
