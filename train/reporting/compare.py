@@ -43,6 +43,7 @@ HEADERS = (
     "mean",
     "min",
     "max",
+    "held-out return",
     "failures, all seeds: slack in steps 0-19 / slack later / other end / final length",
 )
 
@@ -146,14 +147,29 @@ def row(group: dict) -> list[str]:
         f"{success.mean():.1f} %",
         f"{success.min():.1f} %",
         f"{success.max():.1f} %",
+        f"{np.mean(summary['per_seed']['return_mean']):.1f}",
         " / ".join(map(str, totals)),
     ]
+
+
+def baseline_rows(group: dict) -> list[list[str]]:
+    """The classical baselines on the same held-out episodes (one report's rows: they are equal
+    in every run, :func:`check_groups`), success and return as the learners' cells."""
+    rows = []
+    for label, result in group["_runs"][0]["baselines"].items():
+        counts = result.get("failure_taxonomy", {}).get("counts")
+        failures = " / ".join(str(counts[c]) for c in TAXONOMY_CLASSES) if counts else "-"
+        success = f"{100 * result['success_rate']:.1f} %"
+        rows.append(
+            [label, "-", "-", "-", "-", success, success, success,
+             f"{result['return_mean']:.1f}", failures]
+        )  # fmt: skip
+    return rows
 
 
 def markdown(groups: list[dict]) -> str:
     """``compare.md``: the learners' table, then the baselines on the same episodes."""
     first = groups[0]["summary"]
-    base = ", ".join(f"{k} {100 * v:.1f} %" for k, v in first["baselines"].items())
     per_seed = [
         f"- {g['label']} ({', '.join(g['algo'])} on {', '.join(g['backend'])}"
         f"{', from scratch' if g['from_scratch'] else ''}): "
@@ -168,9 +184,10 @@ def markdown(groups: list[dict]) -> str:
             f"{first['env_id']}, {first['model']} models, {first['episodes']} held-out episodes "
             "per training seed.",
             "",
-            markdown_table(HEADERS, [row(g) for g in groups]),
+            markdown_table(HEADERS, [*map(row, groups), *baseline_rows(groups[0])]),
             "",
-            f"Baselines on the same episodes: {base}.",
+            "The classical baselines' rows are their results on the same episodes (one report's: "
+            "every run's agree); the learners' return is the mean over seeds of each seed's mean.",
             "",
             "Per training seed:",
             *per_seed,

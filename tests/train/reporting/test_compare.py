@@ -11,6 +11,7 @@ import pytest
 from tests.train.reporting.test_aggregate import fake_run
 from train.reporting.aggregate import TAXONOMY_CLASSES
 from train.reporting.compare import HEADERS, main
+from train.reporting.evaluate import LABELS
 
 
 def learner_run(root, name, successes, algo, seed, wall_s, steps=500_000, counts=None):
@@ -55,11 +56,15 @@ def test_one_row_per_learner_with_its_seeds_budget_wall_and_taxonomy(tmp_path, c
     # PPO: 100, 95, 90, 85, 80 %: IQM of 5 runs trims one from each end (mean of 95, 90, 85)
     assert ppo_row[:4] == ["ppo", "5", "500,000", "8.0-8.1"]
     assert ppo_row[4].startswith("90.0 % [") and ppo_row[5:8] == ["90.0 %", "80.0 %", "100.0 %"]
-    assert ppo_row[8] == "10 / 0 / 0 / 0"  # 0 + 1 + 2 + 3 + 4 early slack failures
+    assert ppo_row[9] == "10 / 0 / 0 / 0"  # 0 + 1 + 2 + 3 + 4 early slack failures
     # SAC: three runs, no IQM by the project's rule; the taxonomy summed over seeds
     assert sac_row[:4] == ["sac", "3", "400", "15.0"]
     assert sac_row[4].startswith("- (below 5 runs)") and sac_row[5:8] == ["80.0 %"] * 3
-    assert sac_row[8] == " / ".join(str(3 * counts[c]) for c in TAXONOMY_CLASSES)
+    assert sac_row[9] == " / ".join(str(3 * counts[c]) for c in TAXONOMY_CLASSES)
+    assert ppo_row[8] == sac_row[8] == "0.0"  # fake_run's returns
+    # the baselines below, from the first report: fake_run's damper succeeds in every episode
+    assert [r[0] for r in cells[3:]] == [LABELS[k] for k in ("sine", "smooth", "damper")]
+    assert cells[5][5:8] == ["100.0 %"] * 3 and cells[3][5] == "0.0 %" and cells[5][1] == "-"
     record = json.loads((out / "compare.json").read_text())
     assert [g["label"] for g in record] == ["ppo", "sac"] and record[1]["seeds"] == [10, 11, 12]
     assert record[1]["curve"]["env_steps"] == [200, 400]
