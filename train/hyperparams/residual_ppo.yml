@@ -42,3 +42,18 @@ tether_env/Retrieve-v2: &gentle
   eval_freq: 100000
 tether_env/DeployStiff-v2: *gentle
 tether_env/Deploy-v2: *gentle
+
+# The stiff tasks' tethers ring at a tenth of a degree; a correction of at most 0.05 on the damper
+# (scale) and 300k steps keep it near the damper. ReconfigureStiff-v2 (issue 24): 100.0 % on 200
+# held-out episodes, as the damper. RetrieveStiff-v2 (issue 22 item 4): the same settings,
+# written before its first run.
+tether_env/ReconfigureStiff-v2: &stiff
+  n_timesteps: 300000
+  residual: {base: damper, scale: 0.05, fade: true}
+  policy_kwargs: {net_arch: [64, 64], log_std_init: -2.5}
+  learning_rate: 1.0e-4
+  clip_range: 0.1
+  eval_freq: 100000
+  n_eval_episodes: 32
+  n_eval_envs: 32
+tether_env/RetrieveStiff-v2: *stiff

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import pickle
+from pathlib import Path
 
 import pytest
 import torch.nn as nn
@@ -83,3 +84,13 @@ def test_a_bad_schedule_in_a_config_file_fails_at_load(tmp_path):
     path.write_text(yaml.safe_dump({"default": {"policy_kwargs": "dict(a=exec('1'))"}}))
     with pytest.raises(ValueError, match="not a literal"):
         load_hyperparams("ppo", "tether_env/Deploy-v2", path)
+
+
+def test_the_stiff_residual_entry_is_the_shipped_reconfigure_stiff_agents_config():
+    """residual_ppo.yml's stiff entry resolves to the hyperparameters the shipped
+    ReconfigureStiff-v2 agent was trained with (its run's config.yml), so RetrieveStiff-v2's run
+    on the same entry uses that recipe."""
+    shipped = Path(__file__).parents[3] / "agents/pretrained/ReconfigureStiff-v2/residual_ppo"
+    recorded = yaml.safe_load((shipped / "config.yml").read_text())["hyperparams"]
+    for env_id in ("tether_env/ReconfigureStiff-v2", "tether_env/RetrieveStiff-v2"):
+        assert load_hyperparams("residual_ppo", env_id) == recorded
