@@ -1,5 +1,5 @@
 """The docs' text and the shipped data, read and formatted as the docs state them (for
-``tests/test_docs.py``).
+``tests/test_docs.py`` and ``tests/test_docs_results.py``).
 
 The data: ``docs/figures/<Env>/summary.json`` (``python -m train.aggregate``: the main job's
 distribution over training seeds and the baselines on the same held-out episodes),
@@ -23,6 +23,7 @@ import yaml
 
 from tether_env import DEFAULT_ENV_ID
 from tether_env.envs.tasks import RewardWeights
+from tether_env.evaluation import wilson_interval
 from train.running.envs import start_share as train_start_share
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -400,3 +401,48 @@ def task_claims(env_id: str) -> list[str]:
         f"a control every {task.control_interval_deg:g} deg",
         f"end within {task.success_length_tolerance * lf:.0f} m",
     ]
+
+
+# --- a seed summary and a table row, as the docs' tables state them ---------------------------
+
+
+def check_row(row: dict, success: float, episodes: int, where: str, summary_row=None) -> int:
+    """The success cell of ``row`` against ``success`` over ``episodes`` (Wilson 95 % CI), and
+    its return and ripple cells against ``summary_row`` where given; returns the cells checked."""
+    (success_key,) = [k for k in row if k.startswith("success")]
+    value, interval = success_cell(row[success_key])
+    assert value == pct(success), (where, row)
+    if interval is not None:
+        k = round(success * episodes)
+        assert interval == ci(*wilson_interval(k, episodes)), (where, row)
+    checked = 1
+    if summary_row is not None:
+        for key, field, digits in (
+            ("return", "return_mean", 1),
+            ("median ripple", "ripple_median", 3),
+        ):
+            column = [c for c in row if c.startswith(key)]
+            if column and re.fullmatch(NUMBER, row[column[0]].split(" ±")[0]):
+                assert row[column[0]].split(" ±")[0] == f"{summary_row[field]:.{digits}f}", (
+                    where,
+                    row,
+                )
+                checked += 1
+    return checked
+
+
+def seed_facts(path) -> dict[str, str]:
+    """A seed summary's distribution as the docs' tables state it."""
+    s = load_json(path)
+    success = np.array(s["per_seed"]["success_rate"])
+    rel = s["success_over_runs"]
+    returns, ripple = s["per_seed"]["return_mean"], s["per_seed"]["ripple_median"]
+    return {
+        "n": str(len(success)),
+        "median": pct(np.median(success)),
+        "worst": pct(success.min()),
+        "best": pct(success.max()),
+        "iqm": f"{pct(rel['iqm'])} {ci(*rel['iqm_ci95'])}",
+        "returns": f"{min(returns):.1f} to {max(returns):.1f}",
+        "ripple": f"{min(ripple):.3f}-{max(ripple):.3f}",
+    }
