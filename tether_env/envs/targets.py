@@ -27,6 +27,7 @@ import numpy as np
 
 from ..analysis.triangle_spin import reconfiguration_is_taut, triangle_is_valid
 from ..errors import InfeasibleConfigurationError
+from .tasks.common import outside_tolerance
 
 FLATNESS_MARGIN = 0.05
 # Spin to spare at the end, as a fraction of the final inertial spin: the drawn targets hold for
@@ -49,7 +50,9 @@ def worst_case_mass_ratios(task) -> tuple[tuple[float, float, float], ...]:
 
 def is_drawable(lengths: np.ndarray, task) -> bool:
     """Conditions 1-3 of the module docstring for the target ``lengths`` (3,) of ``task``."""
-    if not triangle_is_valid(lengths, FLATNESS_MARGIN) or not _changes(lengths, task):
+    if not triangle_is_valid(lengths, FLATNESS_MARGIN) or not changes_beyond_tolerance(
+        lengths, task.initial_lengths_m, task
+    ):
         return False
     spin = task.spin_rate_range[0]
     return all(
@@ -58,9 +61,14 @@ def is_drawable(lengths: np.ndarray, task) -> bool:
     )
 
 
-def _changes(lengths: np.ndarray, task) -> bool:
-    initial = np.asarray(task.initial_lengths_m)
-    return bool(np.any(np.abs(lengths - initial) > task.success_length_tolerance * lengths))
+def changes_beyond_tolerance(lengths, initial, task) -> bool:
+    """Condition 2: the ``initial`` lengths fail the success test of the target ``lengths``
+    in some tether (the env's own test, :func:`.tasks.common.outside_tolerance`)."""
+    tolerance = float(task.success_length_tolerance)
+    return any(
+        bool(outside_tolerance(float(i), float(t), tolerance))
+        for i, t in zip(initial, lengths, strict=True)
+    )
 
 
 def draw_target_lengths(rng: np.random.Generator, task) -> tuple[float, float, float]:
@@ -91,7 +99,7 @@ def check_target_lengths(lengths: np.ndarray, initial: np.ndarray, spin: float, 
             f"final_lengths_m must form a triangle that is not flat (every side < "
             f"{1.0 - FLATNESS_MARGIN} x the sum of the other two), got {shown!r}"
         )
-    if not np.any(np.abs(lengths - initial) > task.success_length_tolerance * lengths):
+    if not changes_beyond_tolerance(lengths, initial, task):
         raise ValueError(
             f"final_lengths_m must differ from initial_lengths_m={tuple(initial.tolist())!r} by "
             f"more than the success tolerance in some tether, got {shown!r}"
