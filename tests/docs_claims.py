@@ -186,10 +186,11 @@ def ppo_entry(env_id: str, file: str = "ppo.yml") -> dict:
 
 
 @cache
-def seed_table() -> list[dict]:
-    """``seed_table.md`` parsed: per training seed its failure counts by class, its length
-    failures by tether (signed errors, m), its mean first action and its training wall time."""
-    text = (FIGURES / MAIN_ENV / "seed_table.md").read_text()
+def seed_table(directory: Path = FIGURES / MAIN_ENV) -> list[dict]:
+    """``directory``'s ``seed_table.md`` (the main job's by default) parsed: per training seed
+    its failure counts by class, its length failures by tether (signed errors, m), its mean
+    first action and its training wall time."""
+    text = (directory / "seed_table.md").read_text()
     (table,) = markdown_tables(text)
 
     def column(row: dict, prefix: str) -> str:
@@ -215,7 +216,7 @@ def seed_table() -> list[dict]:
                 "wall_min": float(column(row, "train wall")),
             }
         )
-    footer = re.search(r"taxonomy totals[^{]*(\{.*?\})", text)  # the issue-17 table's, by hand
+    footer = re.search(r"taxonomy totals[^{]*(\{.*?\})", text)  # the issue-17 table's footer
     if footer:
         totals = ast.literal_eval(footer.group(1))
         assert totals == {c: sum(r["failures"][c] for r in rows) for c in FAILURE_CLASSES}
@@ -227,17 +228,16 @@ def seed_of(run: str) -> int:
 
 
 @cache
-def main_job() -> dict[str, str]:
-    """Every fact the docs state about the main job's distribution, formatted as they state it,
-    from ``summary.json`` and ``seed_table.md``."""
-    s, rows = summary(MAIN_ENV), seed_table()
+def main_job(directory: Path = FIGURES / MAIN_ENV) -> dict[str, str]:
+    """Every fact the docs state about a job's distribution over training seeds, formatted as
+    they state it, from ``directory``'s ``summary.json`` and ``seed_table.md``: the main job's by
+    default, a former main job's (``docs/figures/Deploy-v2/issue17``) where given."""
+    s, rows = load_json(directory / "summary.json"), seed_table(directory)
     success = np.array(s["per_seed"]["success_rate"])
     seeds = [seed_of(r) for r in s["runs"]]
     assert sorted(seeds) == sorted(r["seed"] for r in rows)  # one table, one summary
     n, episodes = len(success), s["episodes"]
-    base, _ = baseline_success(MAIN_ENV)
-    returns, ripple = s["per_seed"]["return_mean"], s["per_seed"]["ripple_median"]
-    rel = s["success_over_runs"]
+    base = {k: s["baselines"][label] for k, label in BASELINES.items()}
     count = {c: sum(r["failures"][c] for r in rows) for c in FAILURE_CLASSES}
     errors = [abs(e) for r in rows for es in r["length_errors"].values() for e in es]
     with_length = [r for r in rows if r["failures"]["length"]]
@@ -252,21 +252,15 @@ def main_job() -> dict[str, str]:
     reach = int(np.sum(success >= TARGET))
     tether_word = "tethers" if len(tethers) > 1 else "tether"
     return {
-        "n": str(n),
+        **seed_facts(directory / "summary.json"),  # n, median, worst, best, iqm, returns, ripple
         "episodes": str(episodes),
-        "median": pct(np.median(success)),
-        "worst": pct(success.min()),
-        "best": pct(success.max()),
         "mean": pct(success.mean()),
         "mean_std": f"{100 * success.mean():.1f} ± {100 * s['std']['success_rate']:.1f} %",
-        "iqm": f"{pct(rel['iqm'])} {ci(*rel['iqm_ci95'])}",
         "reach": f"{reach} of {n}",
         "target_verdict": "met" if reach >= n - 1 else "missed",
         "floor_verdict": "met" if success.min() >= WORST_SEED_FLOOR else "missed",
         "worst_seed": str(seeds[int(success.argmin())]),
         "best_seed": str(seeds[int(success.argmax())]),
-        "returns": f"{min(returns):.1f} to {max(returns):.1f}",
-        "ripple": f"{min(ripple):.3f}-{max(ripple):.3f}",
         **{f"{k}": pct(v) for k, v in base.items()},
         **{f"{k}_round": pct(v, 0) for k, v in base.items()},
         "margin": f"{100 * (success.min() - base['smooth']):.0f}-"

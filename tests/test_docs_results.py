@@ -104,6 +104,44 @@ def test_the_results_page_on_the_main_job_is_the_data():
     assert job["all_lose"] and "every seed loses" in prose
 
 
+def test_the_results_page_on_the_issue17_recipe_is_its_data():
+    """The former main job's section (the issue-17 recipe): its per-seed table is
+    ``figures/Deploy-v2/issue17/seed_table.md``, and its distribution, verdicts and failure
+    counts (the worst length seed's failures by tether included) are computed from that table
+    and its ``summary.json``."""
+    directory = FIGURES / MAIN_ENV / "issue17"
+    job = main_job(directory)
+    text = section(DOCS["results.md"], "### Deploy-v2 from scratch: the issue-17 recipe")
+    table = "\n".join(
+        line
+        for line in (directory / "seed_table.md").read_text().splitlines()
+        if line.startswith("|")
+    )
+    assert table in text
+    earlier = load_json(FIGURES / MAIN_ENV / "pilots" / "constant_lr_3seeds_summary.json")
+    former = [f"{100 * x:.1f}" for x in sorted(earlier["per_seed"]["success_rate"])]
+    prose = flat(text)
+    for claim in (
+        f"Over the {job['n']} seeds (final models): **median {job['median']}, worst "
+        f"{job['worst']} (seed {job['worst_seed']}), best {job['best']}**, mean "
+        f"{job['mean_std']}, IQM {job['iqm']}",
+        f"on at least {int(job['n']) - 1} of {job['n']}: **{job['target_verdict']} "
+        f"({job['reach']})**; worst seed >= {pct(WORST_SEED_FLOOR, 0)}: {job['floor_verdict']}",
+        f"({job['wall']} of training)",
+        f"every seed loses on the same {job['episodes']} episodes (exact McNemar p from "
+        f"{job['p_range']};",
+        f"({len(former)} seeds: {', '.join(former)} %,",
+        f"Of the {job['failures']} failures in {int(job['n']) * int(job['episodes'])} episodes, "
+        f"**{job['slack_early']} are slack in the first 20 control steps**, {job['length']} a "
+        f"final length {job['length_range']} off ({job['length_seeds']}; {job['length_top']}) "
+        f"and {job['slack_late']} slack later; the mean first actions are {job['first_actions']}",
+        f"{job['early_share']} of scenarios need ({job['slack_early']} of the "
+        f"{int(job['n']) * int(job['episodes'])} episodes",
+    ):
+        assert claim in prose, claim
+    assert job["all_lose"] and job["termination"] == "0"
+
+
 def test_the_shipped_main_agent_is_the_judged_run_the_results_page_names():
     """The shipped Deploy-v2 ``ppo`` is one of the main job's judged runs, its record is that
     run's held-out success, and the results page says which."""
