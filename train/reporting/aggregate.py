@@ -21,6 +21,7 @@ from __future__ import annotations
 
 import json
 import os
+import shlex
 from pathlib import Path
 
 import numpy as np
@@ -283,6 +284,33 @@ def portable_paths(run_dirs: list[str | Path]) -> list[str]:
         p.relative_to(REPO_ROOT if p.is_relative_to(REPO_ROOT) else parent).as_posix()
         for p in paths
     ]
+
+
+def portable_command(argv: list[str]) -> list[str]:
+    """``argv`` with its absolute paths (``/a/b`` or ``--flag=/a/b``) as :func:`portable_paths`
+    stores them, the other arguments as given: the command line a committed record stores
+    (``command.txt``, ``paired.json``)."""
+    spots = []
+    for i, arg in enumerate(argv):
+        flag, eq, value = arg.partition("=") if arg.startswith("-") else ("", "", arg)
+        if value.startswith("/") and value != "/":
+            spots.append((i, flag + eq, value))
+    out = list(argv)
+    for (i, prefix, _), path in zip(spots, portable_paths([v for *_, v in spots]), strict=True):
+        out[i] = prefix + path
+    return out
+
+
+def portable_command_line(line: str) -> str:
+    """A shell command line (a ``command.txt`` line) through :func:`portable_command`; a comment
+    line, or one that does not split as shell words, as it is."""
+    if line.lstrip().startswith("#"):
+        return line
+    try:
+        words = shlex.split(line)
+    except ValueError:
+        return line
+    return shlex.join(portable_command(words)) if words else line
 
 
 def statistics_sentence(summary: dict) -> str:

@@ -14,6 +14,7 @@ was trained with, so every row is scored on the same task.
 from __future__ import annotations
 
 import json
+import shlex
 import sys
 from pathlib import Path
 
@@ -88,9 +89,12 @@ def resolve_policy(name: str, env_id: str, env, allow_other_task: bool = False):
         return LABELS[name], BASELINES[name](env)
     path = Path(name)
     if path.exists():
+        from .aggregate import portable_paths  # it imports this module
+
         agent = load_agent(path)
         agent.check_env(env, allow_other_task)
-        return f"{agent_label(agent)} ({how_made(agent.algo)}, {path})", agent
+        shown = portable_paths([path])[0] if path.is_absolute() else path  # no machine's paths
+        return f"{agent_label(agent)} ({how_made(agent.algo)}, {shown})", agent
     if any(env == env_id and algo == name for env, algo in available_pretrained()):
         agent = load_agent(pretrained_path(env_id, name))
         agent.check_env(env, allow_other_task)
@@ -433,11 +437,11 @@ def main(argv: list[str] | None = None) -> int:
         pair = paired_labels(names, list(named), args.paired) if args.paired else None
     result = evaluate(args.env, [], args.episodes, args.seed, args.out, args.verbose, named)
     if pair:
-        from .aggregate import paired_comparison
+        from .aggregate import paired_comparison, portable_command
 
+        words = portable_command(list(sys.argv[1:] if argv is None else argv))
         paired = {
-            "command": "python -m train.evaluate "
-            + " ".join(sys.argv[1:] if argv is None else argv),
+            "command": shlex.join(["python", "-m", "train.evaluate", *words]),
             "seed_range": result["seed_range"],
             "episodes": args.episodes,
             "paired": paired_comparison(result["per_episode"], *pair),

@@ -4,8 +4,9 @@
         [--episodes 200]
 
 Copies the chosen model (as ``model.zip``) with the VecNormalize statistics saved alongside it (as
-``vecnormalize.json``; the pickle is not shipped), ``config.yml``, ``command.txt`` and ``run.json``
-(with the chosen model recorded), then evaluates the shipped agent on held-out seeds and writes
+``vecnormalize.json``; the pickle is not shipped), ``config.yml``, ``command.txt`` (its absolute
+paths made relative, :func:`train.reporting.aggregate.portable_command`) and ``run.json`` (with
+the chosen model recorded), then evaluates the shipped agent on held-out seeds and writes
 ``results.json`` and ``results.md`` there. An SBX model ships as its acting copy
 (:func:`agents.learners.save_for_acting`: the actor without the critics and optimiser states,
 which only a resume needs); an SB3 model as it is.
@@ -22,6 +23,7 @@ from agents.learners import SB3, save_for_acting
 from agents.pretrained import PRETRAINED_DIR, load_agent, stats_for
 from tether_env.evaluation import HELD_OUT_SEED
 
+from .aggregate import portable_command_line
 from .evaluate import evaluate
 
 MAX_FILE_BYTES = 2_000_000
@@ -63,7 +65,8 @@ def ship(
         save_for_acting(trained.model, dest / "model.zip")
     shutil.copyfile(stats, dest / "vecnormalize.json")
     shutil.copyfile(run_dir / "config.yml", dest / "config.yml")
-    shutil.copyfile(run_dir / "command.txt", dest / "command.txt")
+    lines = (run_dir / "command.txt").read_text().splitlines()  # with no machine's paths
+    (dest / "command.txt").write_text("".join(f"{portable_command_line(x)}\n" for x in lines))
     meta = json.loads((run_dir / "run.json").read_text())
     meta["shipped_model"] = str(model.relative_to(run_dir))
     meta["shipped_archive"] = "whole" if trained.backend == SB3 else "acting copy (actor only)"

@@ -74,11 +74,15 @@ def default_run_dir(env_id: str, algo: str, seed: int) -> Path:
 
 
 def append_command(run_dir: Path, argv: list[str] | None = None, module: str = "train") -> None:
-    """Append ``python -m MODULE ARGV`` (default: this process's arguments) to command.txt."""
+    """Append ``python -m MODULE ARGV`` (default: this process's arguments) to command.txt, its
+    absolute paths relative to the repository (``train.reporting.aggregate.portable_command``:
+    a shipped run's record holds no machine's paths)."""
+    from ..reporting.aggregate import portable_command
+
     run_dir.mkdir(parents=True, exist_ok=True)
     argv = sys.argv[1:] if argv is None else argv
     with open(run_dir / "command.txt", "a") as f:
-        f.write(shlex.join(["python", "-m", module, *argv]) + "\n")
+        f.write(shlex.join(["python", "-m", module, *portable_command(list(argv))]) + "\n")
 
 
 def library_versions(*modules: str) -> dict:

@@ -136,6 +136,29 @@ def test_the_summary_stores_run_directories_relative_to_the_repository(tmp_path)
     assert str(tmp_path) not in text
 
 
+def test_a_stored_command_line_holds_no_machine_paths(tmp_path):
+    """``portable_command``: the absolute paths of a command line as ``portable_paths`` stores
+    them, everything else as given; ``append_command`` (a run's ``command.txt``) and
+    ``portable_command_line`` (``train.ship``'s copy of it) store it so."""
+    from train.reporting.aggregate import REPO_ROOT, portable_command, portable_command_line
+    from train.running.rundir import append_command
+
+    config, out = tmp_path / "p" / "config.yml", tmp_path / "p" / "s7"
+    argv = ["--env", "tether_env/Deploy-v2", "--config", str(config), f"--out={out}", "--seed", "7"]
+    stored = ["--env", "tether_env/Deploy-v2", "--config", "config.yml", "--out=s7", "--seed", "7"]
+    assert portable_command(argv) == stored
+    inside = str(REPO_ROOT / "runs" / "x")
+    relative = ["--out", "runs/y"]  # relative paths stay as given
+    assert portable_command(["--out", inside, *relative]) == ["--out", "runs/x", *relative]
+    assert portable_command(["--seed", "3"]) == ["--seed", "3"]
+    line = f"python -m train --config {config} --out {out}"
+    assert portable_command_line(line) == "python -m train --config config.yml --out s7"
+    assert portable_command_line(f"# equivalent: {line}") == f"# equivalent: {line}"
+    append_command(tmp_path / "run", argv)
+    text = (tmp_path / "run" / "command.txt").read_text()
+    assert text == "python -m train " + " ".join(stored) + "\n" and str(tmp_path) not in text
+
+
 def test_three_runs_print_mean_min_and_max(tmp_path, capsys):
     runs = [fake_run(tmp_path, f"s{k}", *table(5, 1 + k, 9 - k, 5)) for k in range(3)]
     assert main([*runs, "--out", str(tmp_path / "out")]) == 0

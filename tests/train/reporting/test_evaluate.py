@@ -186,6 +186,7 @@ def test_paired_counts_the_episodes_only_one_policy_wins(report):
     assert c["success_a"] == damper.mean() and c["success_b"] == sine.mean()
     assert paired["seed_range"] == [HELD_OUT_SEED, HELD_OUT_SEED + 5]
     assert "--paired damper sine" in paired["command"]
+    assert f"--out {report.name} " in paired["command"] and str(report) not in paired["command"]
 
 
 def test_paired_names_must_be_scored_policies(tmp_path, capsys):
