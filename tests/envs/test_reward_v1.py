@@ -134,4 +134,4 @@ def test_saturating_the_action_scores_below_every_tracking_baseline(env_id, valu
 def test_v1_weights_are_the_version_defaults_and_merge_overrides():
     task = TaskConfig(version=1, reward={"success": 30.0})
     assert task.reward == RewardWeights.for_version(1, success=30.0)
-    assert TaskConfig(version=0).reward == RewardWeights()  # v0 unchanged
+    assert TaskConfig(version=0).reward == RewardWeights.for_version(0)  # v0 unchanged

@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, fields
-from typing import Any
 
 import numpy as np
 
@@ -13,6 +12,7 @@ from ..analysis import critical_spin_rate
 from ..physics.simulate import check_phase_per_step
 from .targets import check_target_lengths, draw_target_lengths
 from .tasks import NEWEST_VERSION, TASK_VERSIONS, RewardWeights, task_module
+from .tasks.weights import VERSION_VALUE
 
 ACTION_MODES = ("hold", "value_slope")
 # What the reel does (the index is the compiled ``family`` code of a row): "transfer" runs the
@@ -26,27 +26,19 @@ MANOEUVRES = ("transfer", "reconfigure", "station_keep")
 MAX_ECCENTRICITY = 0.9
 
 
-class _VersionValue:
-    """The default of every ``TaskConfig`` task field: "the value of the task version's module"."""
-
-    def __repr__(self) -> str:
-        return "<the version's value>"
-
-
-# Typed Any so that the fields keep their own annotations.
-VERSION_VALUE: Any = _VersionValue()
-
-
 @dataclass(frozen=True)
 class TaskConfig:
     """Everything that defines a task; every field is a constructor kwarg of ``TetherFormationEnv``.
 
     Lengths in m, angles as named, rates d/dtheta. Ranges are (low, high) of uniform draws. A
     field left out takes the value of ``version``'s module (``TASK_CONSTANTS``; ``reward``: its
-    ``DEFAULT_WEIGHTS``), on every path: ``TaskConfig(version=0)`` is v0 as released and
-    ``TaskConfig()`` the newest version. No value lives in this class, so no edit here can change
-    a released version. ``dataclasses.replace(task, version=v)`` keeps ``task``'s values (it
-    passes every field); :meth:`for_version` builds version ``v`` with named overrides.
+    ``DEFAULT_WEIGHTS``; a ``RewardWeights`` or dict given fills the weights it leaves out from
+    them), on every path: ``TaskConfig(version=0)`` is v0 as released and ``TaskConfig()`` the
+    newest version. No value lives in this class, so no edit here can change a released version.
+    To change a task's version, use :meth:`with_version` (what the task changes from its own
+    version carries over, the rest is the new version's); ``dataclasses.replace(task,
+    version=v)`` passes every field, so it keeps the old version's values under the new number.
+    :meth:`for_version` builds version ``v`` with named overrides.
 
     ``manoeuvre`` (:data:`MANOEUVRES`) says what the reel does; with ``"reconfigure"`` each
     episode's target triangle is drawn from ``target_lengths_range_m`` (:mod:`.targets`) and
@@ -142,6 +134,9 @@ class TaskConfig:
         elif not isinstance(self.reward, RewardWeights):
             reward = RewardWeights.for_version(self.version, **dict(self.reward))
             object.__setattr__(self, "reward", reward)
+        elif not self.reward.is_complete():  # the weights it leaves out are the version's
+            reward = RewardWeights.for_version(self.version, **self.reward.given())
+            object.__setattr__(self, "reward", reward)
         task_module(self.version).check_weights(self.reward, self.offset_limit_fraction)
         self._check_spin_above_critical()
 
@@ -153,6 +148,21 @@ class TaskConfig:
         valid = not isinstance(version, bool) and version in TASK_VERSIONS
         pinned = task_module(version).TASK_CONSTANTS if valid else {}  # else __post_init__ raises
         return cls(**{**pinned, **overrides, "version": version})
+
+    def with_version(self, version: int) -> TaskConfig:
+        """This task in task ``version``: every field (and weight) in which it differs from its
+        own version's values carries over, every other one is ``version``'s (``TaskConfig(
+        version=0, damping=0.25).with_version(2)`` is v2 with damping 0.25). Not
+        ``dataclasses.replace(task, version=v)``, which keeps every value of the old version."""
+        own = task_module(self.version)
+        changed = {
+            name: getattr(self, name)
+            for name, value in own.TASK_CONSTANTS.items()
+            if getattr(self, name) != value
+        }
+        weights = self.reward.given()
+        reward = {k: v for k, v in weights.items() if v != own.DEFAULT_WEIGHTS[k]}
+        return TaskConfig.for_version(version, **changed, reward=reward)
 
     def _check_spin_above_critical(self) -> None:
         """Every drawable spin exceeds the critical spin (Eq 54) of every drawable mass ratio."""

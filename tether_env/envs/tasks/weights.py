@@ -4,6 +4,7 @@ reward reads (one row per episode, beside the physics row ``prm``, never inside 
 from __future__ import annotations
 
 from dataclasses import dataclass, fields
+from typing import Any
 
 import numpy as np
 
@@ -11,43 +12,64 @@ from ... import _validation as check
 from ...physics.layout import Layout
 
 
+class _VersionValue:
+    """The default of every ``TaskConfig`` task field and ``RewardWeights`` weight: "the value of
+    the task version's module"."""
+
+    def __repr__(self) -> str:
+        return "<the version's value>"
+
+
+# Typed Any so that the fields keep their own annotations.
+VERSION_VALUE: Any = _VersionValue()
+
+
 @dataclass(frozen=True)
 class RewardWeights:
     """Weights of the reward terms; each task version gives them their meaning and its defaults
     (``RewardWeights.for_version(v)``; see the env docstring's Rewards section).
 
+    A weight left out is "the task version's value" (:data:`VERSION_VALUE`), as in
+    ``TaskConfig``: ``RewardWeights(slack=2.0)`` holds one weight, and a ``TaskConfig`` (or an
+    env) given it fills the others from its own version's ``DEFAULT_WEIGHTS``, exactly as
+    ``reward={"slack": 2.0}`` does. No weight lives in this class, so a bare ``RewardWeights()``
+    is no version's weights: it cannot be packed into a reward row (:func:`weights_row` refuses
+    it); ``RewardWeights.for_version(v)`` gives version ``v``'s, every field.
+
     Per-step weights are per degree of true anomaly (scaled by the control interval in the row),
     so an episode's return does not depend on the control interval.
     """
 
-    slack: float = 1.0
-    ripple: float = 0.05
-    tracking: float = 0.02
-    effort: float = 0.01
-    final_length: float = 300.0
-    collapse: float = 100.0
-    success: float = 50.0
-    alive: float = 0.0
-    ripple_cap: float = 1.0
-    saturation: float = 0.0
-    tolerance: float = 0.0
-    slack_depth: float = 0.0
-    slack_depth_scale: float = 1.0
-    first_slack: float = 0.0
+    slack: float = VERSION_VALUE
+    ripple: float = VERSION_VALUE
+    tracking: float = VERSION_VALUE
+    effort: float = VERSION_VALUE
+    final_length: float = VERSION_VALUE
+    collapse: float = VERSION_VALUE
+    success: float = VERSION_VALUE
+    alive: float = VERSION_VALUE
+    ripple_cap: float = VERSION_VALUE
+    saturation: float = VERSION_VALUE
+    tolerance: float = VERSION_VALUE
+    slack_depth: float = VERSION_VALUE
+    slack_depth_scale: float = VERSION_VALUE
+    first_slack: float = VERSION_VALUE
     # The discount of potential-based shaping, F = shaping_gamma Phi' - Phi (task version 2 only;
     # None: F = Phi' - Phi, the shipped v2). Not a weight: it is not scaled per step.
-    shaping_gamma: float | None = None
+    shaping_gamma: float | None = VERSION_VALUE
 
     def __post_init__(self) -> None:
-        for f in fields(self):
-            if f.name == "shaping_gamma":
+        given = self.given()
+        for name, value in given.items():
+            if name == "shaping_gamma":
                 continue
-            value = check.finite_float(f"reward.{f.name}", getattr(self, f.name))
+            value = check.finite_float(f"reward.{name}", value)
             if value < 0:
-                raise ValueError(f"reward.{f.name} must be >= 0, got {value!r}")
-        check.positive_float("reward.ripple_cap", self.ripple_cap)
-        check.positive_float("reward.slack_depth_scale", self.slack_depth_scale)
-        if self.shaping_gamma is not None:
+                raise ValueError(f"reward.{name} must be >= 0, got {value!r}")
+        for name in ("ripple_cap", "slack_depth_scale"):
+            if name in given:
+                check.positive_float(f"reward.{name}", given[name])
+        if given.get("shaping_gamma") is not None:
             gamma = self.shaping_gamma
             value = (
                 None
@@ -75,6 +97,15 @@ class RewardWeights:
             )
         return cls(**{**task_module(version).DEFAULT_WEIGHTS, **overrides})
 
+    def given(self) -> dict[str, Any]:
+        """The weights this object sets, by name (all of them for ``for_version``'s)."""
+        values = {f.name: getattr(self, f.name) for f in fields(self)}
+        return {name: v for name, v in values.items() if v is not VERSION_VALUE}
+
+    def is_complete(self) -> bool:
+        """Whether every weight is set (a version's weights), not left to a task version."""
+        return len(self.given()) == len(fields(self))
+
 
 def refuse_shaping_gamma(weights: RewardWeights, version: int) -> None:
     """``ValueError`` when ``shaping_gamma`` is set for a version without potential shaping."""
@@ -99,6 +130,13 @@ def weights_row(
 ) -> np.ndarray:
     """The ``WEIGHTS`` row of a task: the weights named in ``per_step`` are multiplied by the
     control interval / 1 deg (they are rates per degree), the others are per event."""
+    if not weights.is_complete():
+        missing = sorted(set(WEIGHT_NAMES) - set(weights.given()))
+        raise ValueError(
+            f"reward weights {missing} are left to the task version: build the weights with "
+            f"RewardWeights.for_version({version}, ...) or give them to a TaskConfig, which "
+            f"fills them from its version"
+        )
     scale = control_interval_deg / REWARD_REFERENCE_INTERVAL_DEG
     row = np.zeros(N_WEIGHTS)
     row[WEIGHT_COL.version] = version
