@@ -350,3 +350,24 @@ def test_the_seed_tables_in_the_docs_are_the_one_in_train_seeds():
 
 def test_the_package_default_env_id_is_registered():
     assert DEFAULT_ENV_ID in tether_env.ENV_IDS
+
+
+def test_the_floors_the_validation_page_says_ci_tests_are_the_ones_ci_lowest_pins():
+    """``.ci/lowest`` pins the ``>=`` bound of each package it names and runs ``tests/envs``;
+    the validation page names those packages with their bounds, and the train extra's other
+    bounds as untested."""
+    script = (ROOT / ".ci" / "lowest").read_text()
+    pyproject = (ROOT / "pyproject.toml").read_text()
+    pinned = re.search(r"for name in ([\w\- ]+); do", script).group(1).split()
+    floors = {n: re.search(rf'"{re.escape(n)}>=([\d.]+)', pyproject).group(1) for n in pinned}
+    text = flat(section(DOCS["physics.md"], "## Validation: the test suite"))
+    for name, floor in floors.items():
+        assert f"{name} {floor}" in text or f"{name} ({floor})" in text, name
+    assert re.search(r'pytest .*-m "not slow" tests/envs$', script, re.M)
+    assert "`tests/envs`, not slow" in text and "only `tests/envs` runs against the floors" in text
+    train = re.search(r"^train = \[(.*?)^\]", pyproject, re.S | re.M).group(1)
+    untested = [n for n in re.findall(r'"([\w-]+)>=', train) if n not in pinned]
+    assert untested
+    said = text[text.index("are declared but not tested") - 200 :]
+    for name in untested:
+        assert name in said, name
