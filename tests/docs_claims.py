@@ -1,5 +1,5 @@
 """The docs' text and the shipped data, read and formatted as the docs state them (for
-``tests/test_docs.py``).
+``tests/test_docs.py`` and ``tests/test_docs_results.py``).
 
 The data: ``docs/figures/<Env>/summary.json`` (``python -m train.aggregate``: the main job's
 distribution over training seeds and the baselines on the same held-out episodes),
@@ -23,6 +23,7 @@ import yaml
 
 from tether_env import DEFAULT_ENV_ID
 from tether_env.envs.tasks import RewardWeights
+from tether_env.evaluation import wilson_interval
 from train.running.envs import start_share as train_start_share
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -185,10 +186,11 @@ def ppo_entry(env_id: str, file: str = "ppo.yml") -> dict:
 
 
 @cache
-def seed_table() -> list[dict]:
-    """``seed_table.md`` parsed: per training seed its failure counts by class, its length
-    failures by tether (signed errors, m), its mean first action and its training wall time."""
-    text = (FIGURES / MAIN_ENV / "seed_table.md").read_text()
+def seed_table(directory: Path = FIGURES / MAIN_ENV) -> list[dict]:
+    """``directory``'s ``seed_table.md`` (the main job's by default) parsed: per training seed
+    its failure counts by class, its length failures by tether (signed errors, m), its mean
+    first action and its training wall time."""
+    text = (directory / "seed_table.md").read_text()
     (table,) = markdown_tables(text)
 
     def column(row: dict, prefix: str) -> str:
@@ -214,7 +216,7 @@ def seed_table() -> list[dict]:
                 "wall_min": float(column(row, "train wall")),
             }
         )
-    footer = re.search(r"taxonomy totals[^{]*(\{.*?\})", text)  # the issue-17 table's, by hand
+    footer = re.search(r"taxonomy totals[^{]*(\{.*?\})", text)  # the issue-17 table's footer
     if footer:
         totals = ast.literal_eval(footer.group(1))
         assert totals == {c: sum(r["failures"][c] for r in rows) for c in FAILURE_CLASSES}
@@ -226,17 +228,16 @@ def seed_of(run: str) -> int:
 
 
 @cache
-def main_job() -> dict[str, str]:
-    """Every fact the docs state about the main job's distribution, formatted as they state it,
-    from ``summary.json`` and ``seed_table.md``."""
-    s, rows = summary(MAIN_ENV), seed_table()
+def main_job(directory: Path = FIGURES / MAIN_ENV) -> dict[str, str]:
+    """Every fact the docs state about a job's distribution over training seeds, formatted as
+    they state it, from ``directory``'s ``summary.json`` and ``seed_table.md``: the main job's by
+    default, a former main job's (``docs/figures/Deploy-v2/issue17``) where given."""
+    s, rows = load_json(directory / "summary.json"), seed_table(directory)
     success = np.array(s["per_seed"]["success_rate"])
     seeds = [seed_of(r) for r in s["runs"]]
     assert sorted(seeds) == sorted(r["seed"] for r in rows)  # one table, one summary
     n, episodes = len(success), s["episodes"]
-    base, _ = baseline_success(MAIN_ENV)
-    returns, ripple = s["per_seed"]["return_mean"], s["per_seed"]["ripple_median"]
-    rel = s["success_over_runs"]
+    base = {k: s["baselines"][label] for k, label in BASELINES.items()}
     count = {c: sum(r["failures"][c] for r in rows) for c in FAILURE_CLASSES}
     errors = [abs(e) for r in rows for es in r["length_errors"].values() for e in es]
     with_length = [r for r in rows if r["failures"]["length"]]
@@ -251,21 +252,15 @@ def main_job() -> dict[str, str]:
     reach = int(np.sum(success >= TARGET))
     tether_word = "tethers" if len(tethers) > 1 else "tether"
     return {
-        "n": str(n),
+        **seed_facts(directory / "summary.json"),  # n, median, worst, best, iqm, returns, ripple
         "episodes": str(episodes),
-        "median": pct(np.median(success)),
-        "worst": pct(success.min()),
-        "best": pct(success.max()),
         "mean": pct(success.mean()),
         "mean_std": f"{100 * success.mean():.1f} ± {100 * s['std']['success_rate']:.1f} %",
-        "iqm": f"{pct(rel['iqm'])} {ci(*rel['iqm_ci95'])}",
         "reach": f"{reach} of {n}",
         "target_verdict": "met" if reach >= n - 1 else "missed",
         "floor_verdict": "met" if success.min() >= WORST_SEED_FLOOR else "missed",
         "worst_seed": str(seeds[int(success.argmin())]),
         "best_seed": str(seeds[int(success.argmax())]),
-        "returns": f"{min(returns):.1f} to {max(returns):.1f}",
-        "ripple": f"{min(ripple):.3f}-{max(ripple):.3f}",
         **{f"{k}": pct(v) for k, v in base.items()},
         **{f"{k}_round": pct(v, 0) for k, v in base.items()},
         "margin": f"{100 * (success.min() - base['smooth']):.0f}-"
@@ -400,3 +395,48 @@ def task_claims(env_id: str) -> list[str]:
         f"a control every {task.control_interval_deg:g} deg",
         f"end within {task.success_length_tolerance * lf:.0f} m",
     ]
+
+
+# --- a seed summary and a table row, as the docs' tables state them ---------------------------
+
+
+def check_row(row: dict, success: float, episodes: int, where: str, summary_row=None) -> int:
+    """The success cell of ``row`` against ``success`` over ``episodes`` (Wilson 95 % CI), and
+    its return and ripple cells against ``summary_row`` where given; returns the cells checked."""
+    (success_key,) = [k for k in row if k.startswith("success")]
+    value, interval = success_cell(row[success_key])
+    assert value == pct(success), (where, row)
+    if interval is not None:
+        k = round(success * episodes)
+        assert interval == ci(*wilson_interval(k, episodes)), (where, row)
+    checked = 1
+    if summary_row is not None:
+        for key, field, digits in (
+            ("return", "return_mean", 1),
+            ("median ripple", "ripple_median", 3),
+        ):
+            column = [c for c in row if c.startswith(key)]
+            if column and re.fullmatch(NUMBER, row[column[0]].split(" ±")[0]):
+                assert row[column[0]].split(" ±")[0] == f"{summary_row[field]:.{digits}f}", (
+                    where,
+                    row,
+                )
+                checked += 1
+    return checked
+
+
+def seed_facts(path) -> dict[str, str]:
+    """A seed summary's distribution as the docs' tables state it."""
+    s = load_json(path)
+    success = np.array(s["per_seed"]["success_rate"])
+    rel = s["success_over_runs"]
+    returns, ripple = s["per_seed"]["return_mean"], s["per_seed"]["ripple_median"]
+    return {
+        "n": str(len(success)),
+        "median": pct(np.median(success)),
+        "worst": pct(success.min()),
+        "best": pct(success.max()),
+        "iqm": f"{pct(rel['iqm'])} {ci(*rel['iqm_ci95'])}",
+        "returns": f"{min(returns):.1f} to {max(returns):.1f}",
+        "ripple": f"{min(ripple):.3f}-{max(ripple):.3f}",
+    }
