@@ -360,3 +360,37 @@ def test_the_offpolicy_throughput_the_training_page_quotes_is_the_benchmarks_rec
     wide = [data for name, data in learners.items() if name.endswith("crossq_wide.yml")][0]
     cost = np.array(learners["crossq:sbx"]["env_steps_per_cpu_s"]) / wide["env_steps_per_cpu_s"]
     assert "costs about ten times CrossQ per env step" in prose and np.all(np.abs(cost - 10) < 3)
+
+
+@pytest.mark.parametrize("short", ["Deploy-v2", "Retrieve-v2"])
+def test_the_results_page_baseline_table_is_train_compares_record(short):
+    """docs/results.md's baseline table of each task is ``python -m train.compare``'s table, whose
+    learner rows follow from its ``compare.json``; the prose's budgets, wall-clock and PPO's
+    EvalCallback success at the off-policy budget come from that record."""
+    from train.reporting.compare import row
+    from train.reporting.tables import markdown_table
+
+    directory = FIGURES / short / "baseline_table"
+    groups = load_json(directory / "compare.json")
+    table = [
+        line for line in (directory / "compare.md").read_text().splitlines() if line[:2] == "| "
+    ]
+    page = section(DOCS["results.md"], "### The baseline table")
+    text = section(page, f"#### {short}")
+    for group in groups:
+        assert markdown_table(["x"] * 10, [row(group)]).splitlines()[-1] in table
+    assert all(line in text for line in table)
+    assert [g["label"] for g in groups] == ["ppo", "sac (SBX)", "tqc (SBX)"]
+    ppo, *offpolicy = groups
+    assert all(g["from_scratch"] for g in groups) and len(ppo["seeds"]) >= 5
+    assert all(len(g["seeds"]) >= 3 for g in offpolicy)
+    budget = {b for g in offpolicy for b in g["budget_env_steps"]}
+    (steps,) = budget
+    curve = ppo["curve"]
+    at = curve["success_pct"][curve["env_steps"].index(steps)]
+    prose = flat(text)
+    assert f"PPO's EvalCallback success at {steps:,} env steps is {at:.1f} %" in prose
+    fastest = min(min(g["train_wall_s"]) for g in offpolicy) / 60
+    assert f"{max(ppo['train_wall_s']) / 60:.1f} min" in prose and f"{fastest:.1f} min" in prose
+    best = max(max(g["summary"]["per_seed"]["success_rate"]) for g in offpolicy)
+    assert f"best off-policy seed: {pct(best)}" in prose
