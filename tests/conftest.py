@@ -5,9 +5,17 @@ tests start). A cache that holds the kernels already is left alone."""
 
 from __future__ import annotations
 
+import os
 import time
 
 import pytest
+
+# One torch (OpenMP) and one numba thread per process unless the caller chose: two xdist workers
+# with the default pools (a thread per core each) oversubscribe 2 cores; the README's command
+# ran 337 s warm that way on 2026-12-21, against 134 s with one thread each. Set before any test
+# module imports torch or numba.
+for _var in ("OMP_NUM_THREADS", "NUMBA_NUM_THREADS"):
+    os.environ.setdefault(_var, "1")
 
 
 def _workers(config) -> int:
