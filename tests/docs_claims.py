@@ -149,6 +149,11 @@ def listing(items: list) -> str:
 
 
 @cache
+def table_lines(path: Path) -> str:
+    """The Markdown table rows of a committed file (its lines starting with ``|``), joined."""
+    return "\n".join(line for line in path.read_text().splitlines() if line.startswith("|"))
+
+
 def load_json(path: Path) -> dict:
     return json.loads(path.read_text())
 

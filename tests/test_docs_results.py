@@ -35,6 +35,7 @@ from tests.docs_claims import (
     seed_facts,
     shipped,
     summary,
+    table_lines,
     table_with,
 )
 from tether_env.envs.tasks import v2
@@ -79,11 +80,7 @@ def test_the_readme_main_job_distribution_is_the_summary():
 def test_the_results_page_on_the_main_job_is_the_data():
     job = main_job()
     text = section(DOCS["results.md"], "### Deploy-v2 from scratch: the main job's recipe")
-    table = "\n".join(
-        line
-        for line in (FIGURES / MAIN_ENV / "seed_table.md").read_text().splitlines()
-        if line.startswith("|")
-    )
+    table = table_lines(FIGURES / MAIN_ENV / "seed_table.md")
     assert table in text  # the per-seed table is the shipped one
     prose = flat(text)
     for claim in (
@@ -112,11 +109,7 @@ def test_the_results_page_on_the_issue17_recipe_is_its_data():
     directory = FIGURES / MAIN_ENV / "issue17"
     job = main_job(directory)
     text = section(DOCS["results.md"], "### Deploy-v2 from scratch: the issue-17 recipe")
-    table = "\n".join(
-        line
-        for line in (directory / "seed_table.md").read_text().splitlines()
-        if line.startswith("|")
-    )
+    table = table_lines(directory / "seed_table.md")
     assert table in text
     earlier = load_json(FIGURES / MAIN_ENV / "pilots" / "constant_lr_3seeds_summary.json")
     former = [f"{100 * x:.1f}" for x in sorted(earlier["per_seed"]["success_rate"])]
@@ -372,9 +365,7 @@ def test_the_results_page_baseline_table_is_train_compares_record(short):
 
     directory = FIGURES / short / "baseline_table"
     groups = load_json(directory / "compare.json")
-    table = [
-        line for line in (directory / "compare.md").read_text().splitlines() if line[:2] == "| "
-    ]
+    table = table_lines(directory / "compare.md").splitlines()
     page = section(DOCS["results.md"], "### The baseline table")
     text = section(page, f"#### {short}")
     for group in groups:

@@ -196,15 +196,6 @@ def markdown(groups: list[dict]) -> str:
     )
 
 
-def compare(groups: dict[str, list[str | Path]], out: str | Path, model: str = "final") -> list:
-    """Read and check every group, then write ``compare.md``, ``compare.json`` and
-    ``learning_curves.png`` into ``out``; returns the loaded groups."""
-    loaded = [load_group(label, runs, model) for label, runs in groups.items()]
-    check_groups(loaded)
-    write(loaded, out)
-    return loaded
-
-
 def write(groups: list[dict], out: str | Path) -> None:
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
