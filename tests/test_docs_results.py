@@ -385,3 +385,24 @@ def test_the_results_page_baseline_table_is_train_compares_record(short):
     assert f"{max(ppo['train_wall_s']) / 60:.1f} min" in prose and f"{fastest:.1f} min" in prose
     best = max(max(g["summary"]["per_seed"]["success_rate"]) for g in offpolicy)
     assert f"best off-policy seed: {pct(best)}" in prose
+
+
+def test_the_retrieve_stiff_residual_claims_are_its_paired_record():
+    """README's and results.md's RetrieveStiff-v2 residual numbers: the shipped agent's 200
+    held-out record and the 1000 paired episodes' exact McNemar record."""
+    from tests.docs_claims import p_value
+
+    paired = load_json(FIGURES / "RetrieveStiff-v2/residual/paired_1000/paired.json")["paired"]
+    record = shipped("RetrieveStiff-v2", "residual_ppo")["summary"]
+    gap = 100 * (paired["success_b"] - paired["success_a"])
+    assert paired["n"] == 1000 and 0 < gap < 2  # within item 4's 0.02, below the damper
+    readme = flat(README)
+    assert f"{pct(record['success_rate'])} (`residual_ppo`, a correction on the damper) |" in README
+    assert f"{gap:.1f} points below the damper on {paired['n']} paired episodes" in readme
+    assert f"(p = {p_value(paired['p_value'])})" in readme
+    page = flat(DOCS["results.md"])
+    assert f"**{pct(paired['success_a'])} against the damper's {pct(paired['success_b'])}**" in page
+    assert (
+        f"{paired['only_a']} episodes only the agent wins against {paired['only_b']} only the "
+        f"damper wins, exact McNemar p = {p_value(paired['p_value'])}" in page
+    )
