@@ -10,6 +10,8 @@ import json
 import subprocess
 import sys
 
+import pytest
+
 HEAVY = (
     "torch",
     "stable_baselines3",
@@ -59,17 +61,31 @@ def test_import_and_make_load_no_torch_or_sb3():
     assert result["loaded"] == []
 
 
+def _probe_importing(line: str, every_id: bool) -> list[str]:
+    """The probe's loaded heavy modules after ``line`` is imported too; without ``every_id``
+    the probe skips its make-every-id loop (the part that takes seconds)."""
+    code = (_PROBE % (HEAVY,)).replace(
+        "import tether_env.physics,", f"{line}\nimport tether_env.physics,"
+    )
+    if not every_id:
+        start, end = code.index("for env_id in"), code.index("import tether_env.physics")
+        code = code[:start] + code[code.index(line, start, end) :]
+    return _probe(code)["loaded"]
+
+
 def test_the_probe_can_fail():
-    # the same probe sees torch once the SB3 adapter is imported and pettingzoo once the Parallel
-    # env is (skipped without the extras)
+    # the probe sees pettingzoo once the Parallel env is imported (skipped without the extra)
     import pytest
 
+    pytest.importorskip("pettingzoo")
+    assert "pettingzoo" in _probe_importing("from tether_env.multiagent import env", False)
+
+
+@pytest.mark.slow
+def test_the_whole_probe_sees_the_sb3_adapter_and_the_parallel_env():
+    # every id made, then the SB3 adapter and the Parallel env: torch and pettingzoo show
     pytest.importorskip("stable_baselines3")
     pytest.importorskip("pettingzoo")
-    code = (_PROBE % (HEAVY,)).replace(
-        "import tether_env.physics,",
-        "import tether_env.envs.sb3\nfrom tether_env.multiagent import env\n"
-        "import tether_env.physics,",
-    )
-    loaded = _probe(code)["loaded"]
-    assert "torch" in loaded and "pettingzoo" in loaded
+    line = "import tether_env.envs.sb3\nfrom tether_env.multiagent import env"
+    loaded = _probe_importing(line, True)
+    assert "torch" in loaded and "stable_baselines3" in loaded and "pettingzoo" in loaded

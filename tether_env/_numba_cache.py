@@ -71,26 +71,33 @@ def _compile_resets() -> None:
     simulate(params, equilibrium_state(params, 1.0, (1000.0,) * 3), 0.1)
 
 
-def _run_episodes() -> None:
-    """An episode to its end in the single and the vector env (episode metrics, autoreset)."""
-    import gymnasium as gym
+def _compile_episode_metrics() -> None:
+    """The end-of-episode metrics (``envs.metrics.metrics_rows``), compiled from its argument
+    types without an episode: it needs neither a step nor a reset, so it compiles beside both."""
+    import numba
+    import numpy as np
 
-    from ._registration import DEFAULT_ENV_ID
+    from .envs.batch import EpisodeBatch
+    from .envs.config import TaskConfig
+    from .envs.metrics import METRICS, metrics_rows
 
-    env = gym.make(DEFAULT_ENV_ID)
-    env.reset(seed=0)
-    while not any(env.step(env.action_space.sample())[2:4]):
-        pass
-    venv = gym.make_vec(DEFAULT_ENV_ID, num_envs=2, vectorization_mode="vector_entry_point")
-    venv.reset(seed=0)
-    venv.step(venv.action_space.sample())
+    batch = EpisodeBatch.allocate(2, TaskConfig())
+    rows = np.zeros(2, dtype=np.int64)
+    out = np.empty((2, METRICS.size))
+    args = (rows, batch.pos, batch.vel, batch.theta, batch.prm, batch.ctrl, batch.tally)
+    args += (batch.ripple_hist, batch.codes, out)
+    metrics_rows.compile(tuple(numba.typeof(a) for a in args))
 
 
-# Parts compiled at once, one process each; then the next group. The step kernels need no reset,
-# so they compile beside the resets; the episodes then find both in the cache.
+# Parts compiled at once, one process each; then the next group, if any. None of the parts
+# runs another's kernels, so they all compile side by side (a single group: a second group of
+# one part, an episode run, once left a core idle for 12 s of a cold test run).
 GROUPS = (
-    {"steps": _compile_step_kernels, "resets": _compile_resets},
-    {"episodes": _run_episodes},
+    {
+        "steps": _compile_step_kernels,
+        "resets": _compile_resets,
+        "metrics": _compile_episode_metrics,
+    },
 )
 
 
@@ -102,7 +109,8 @@ def compile_part(name: str) -> None:
 
 
 def kernels_cached() -> bool:
-    """Whether numba's cache holds an index of the env's step kernels and resets (a cold cache,
+    """Whether numba's cache holds an index of the env's step kernels, resets and episode
+    metrics (a cold cache,
     such as a fresh clone's, does not; a stale entry is still recompiled by numba itself)."""
     import numba
 
@@ -111,6 +119,7 @@ def kernels_cached() -> bool:
         "core.step_batch_parallel-*.nbi",
         "core.step_batch_serial-*.nbi",
         "reset.load_rows-*.nbi",
+        "metrics.metrics_rows-*.nbi",
     )
     return all(any(root.rglob(name)) for name in names)
 

@@ -1,6 +1,7 @@
 """``python -m train.rllib``: one PPO iteration, checkpoint save + restore, deterministic episode.
 
-Runs in the RLlib venv (``.venv-rllib``, see the README); skipped where RLlib is not installed.
+Runs in the RLlib venv (``.venv-rllib``, see the README), collected only when named on the command
+line (``conftest.py``); skipped where RLlib is not installed.
 """
 
 from __future__ import annotations
