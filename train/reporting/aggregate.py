@@ -22,6 +22,7 @@ from __future__ import annotations
 import json
 import os
 import shlex
+from contextlib import contextmanager
 from pathlib import Path
 
 import numpy as np
@@ -34,6 +35,9 @@ from .tables import markdown_table
 
 METRICS = ("success_rate", "return_mean", "slack_fraction_mean", "ripple_median")
 BOOTSTRAP_REPS = 5000
+# The bootstrap's own random state, so that a rerun over the same runs writes the same CIs (the
+# records committed before 2026-12-21 were drawn unseeded: a rerun moves their CIs by ~0.1 %).
+BOOTSTRAP_SEED = 0
 # The project's rule: an IQM and its stratified-bootstrap CI only from 5 runs up; fewer runs
 # report mean, min and max. It is a rule, not an identity: rliable's IQM is scipy's trim_mean
 # with a 25 % cut, int(0.25 n) runs from each end, which removes none of 3 runs (the IQM is then
@@ -92,17 +96,41 @@ def success_statistics(scores: np.ndarray) -> dict:
     }
 
 
+@contextmanager
+def seeded_bootstrap():
+    """numpy's global random state seeded with ``BOOTSTRAP_SEED`` for one of rliable's
+    bootstraps, and the caller's state restored after it. rliable's ``random_state`` argument
+    does not reach its resampling (``StratifiedBootstrap.update_indices`` draws from
+    ``np.random.choice``, rliable 1.2), so the global state is what seeds it."""
+    state = np.random.get_state()  # noqa: NPY002 (rliable draws from the legacy global)
+    np.random.seed(BOOTSTRAP_SEED)  # noqa: NPY002
+    try:
+        yield
+    finally:
+        np.random.set_state(state)  # noqa: NPY002
+
+
+def iqm_columns(scores: np.ndarray) -> np.ndarray:
+    """The interquartile mean of each column of ``scores`` (runs, ...): rliable's
+    ``aggregate_iqm``, scipy's ``trim_mean(., 0.25)`` (``int(0.25 n)`` runs cut from each end),
+    for all columns at once. scipy's per-call overhead made the 5000-rep bootstrap of a 7-run,
+    30-evaluation curve take 44 s; this takes a fraction of a second."""
+    n = scores.shape[0]
+    cut = int(0.25 * n)
+    return np.sort(scores, axis=0)[cut : n - cut].mean(axis=0)
+
+
 def interval_estimates(scores: np.ndarray) -> dict:
     """IQM and mean with stratified-bootstrap 95 % CIs over runs (rliable), scores (runs,)."""
     from rliable import library as rly
-    from rliable import metrics
 
     def aggregates(x: np.ndarray) -> np.ndarray:
-        return np.array([metrics.aggregate_iqm(x), metrics.aggregate_mean(x)])
+        return np.array([iqm_columns(x.reshape(-1))[()], x.mean()])
 
-    point, ci = rly.get_interval_estimates(
-        {"agent": scores.reshape(-1, 1)}, aggregates, reps=BOOTSTRAP_REPS
-    )
+    with seeded_bootstrap():
+        point, ci = rly.get_interval_estimates(
+            {"agent": scores.reshape(-1, 1)}, aggregates, reps=BOOTSTRAP_REPS
+        )
     return {
         "iqm": float(point["agent"][0]),
         "iqm_ci95": [float(ci["agent"][0, 0]), float(ci["agent"][1, 0])],
@@ -370,12 +398,14 @@ def curve_estimates(success: np.ndarray) -> tuple[np.ndarray, np.ndarray, str]:
     if success.shape[0] < MIN_RUNS_FOR_IQM:
         return success.mean(axis=0), np.stack([success.min(axis=0), success.max(axis=0)]), "mean"
     from rliable import library as rly
-    from rliable import metrics
 
     def iqm(scores: np.ndarray) -> np.ndarray:  # scores (runs, 1 task, evaluations)
-        return np.array([metrics.aggregate_iqm(scores[..., k]) for k in range(scores.shape[-1])])
+        return iqm_columns(scores[:, 0, :])
 
-    point, ci = rly.get_interval_estimates({"agent": success[:, None, :]}, iqm, reps=BOOTSTRAP_REPS)
+    with seeded_bootstrap():
+        point, ci = rly.get_interval_estimates(
+            {"agent": success[:, None, :]}, iqm, reps=BOOTSTRAP_REPS
+        )
     return point["agent"], ci["agent"], "IQM"
 
 

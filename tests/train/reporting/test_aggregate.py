@@ -177,6 +177,14 @@ def test_learning_curves_against_steps_and_wall_clock(tmp_path):
     assert interval.tolist() == [[0.0, 0.25, 0.5], [0.5, 0.5, 1.0]]
     _, ci, name = curve_estimates(np.tile(success, (2, 1)))
     assert name == "IQM" and np.all(ci[0] <= ci[1])
+    # from 5 runs: each evaluation's point is rliable's IQM of that column, its CI around it
+    from rliable import metrics
+
+    many = np.random.default_rng(3).uniform(0, 100, (7, 4))
+    point, ci, _ = curve_estimates(many)
+    assert point == pytest.approx([metrics.aggregate_iqm(many[:, k]) for k in range(4)], rel=1e-12)
+    assert np.all((ci[0] <= point) & (point <= ci[1]))
+
     base = {"damper": {"success_rate": 1.0}, "smooth": {"success_rate": 0.3}}
     steps = np.array([100, 200, 300])
     runs = [
@@ -187,3 +195,30 @@ def test_learning_curves_against_steps_and_wall_clock(tmp_path):
     plot_curves([{**r, "curve": r["curve"][:2] + (None,)} for r in runs], tmp_path / "one.png")
     two, one = (Image.open(tmp_path / f"{n}.png").size[0] for n in ("two", "one"))
     assert two > 1.5 * one  # a second panel, against wall-clock, only where every run holds it
+
+
+@pytest.mark.parametrize("runs", [1, 2, 3, 4, 5, 7, 8, 10, 13])
+def test_the_column_iqm_is_rliables_iqm_of_each_column(runs):
+    from rliable import metrics
+
+    from train.reporting.aggregate import iqm_columns
+
+    scores = np.random.default_rng(runs).uniform(0, 1, (runs, 3))
+    scores[0, 0] = scores[-1, 0]  # ties
+    expected = [metrics.aggregate_iqm(scores[:, k]) for k in range(3)]
+    assert iqm_columns(scores) == pytest.approx(expected, rel=1e-12)
+
+
+def test_the_bootstrap_cis_repeat_and_leave_numpys_global_state_alone():
+    # rliable resamples from np.random's global state whatever random_state it is given; the
+    # report seeds that state for its bootstraps only, so a rerun writes the same CIs
+    from train.reporting.aggregate import curve_estimates, interval_estimates
+
+    scores = np.random.default_rng(4).uniform(0, 1, (6, 3))
+    np.random.seed(11)  # noqa: NPY002 (the caller's legacy global state)
+    expected_next = np.random.rand()  # noqa: NPY002
+    np.random.seed(11)  # noqa: NPY002
+    first = curve_estimates(scores)[1], interval_estimates(scores[:, 0])
+    assert np.random.rand() == expected_next  # noqa: NPY002
+    again = curve_estimates(scores)[1], interval_estimates(scores[:, 0])
+    assert np.array_equal(first[0], again[0]) and first[1] == again[1]
