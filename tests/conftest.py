@@ -26,6 +26,22 @@ def _workers(config) -> int:
     return int(n or 0) if not isinstance(n, str) else 2  # "auto"/"logical": several
 
 
+def pytest_configure(config):
+    # xdist's default ``-n 2`` scheduling (``load``) splits a module's tests between workers, so
+    # a module-scoped fixture ran on both: the paper's ``--quick`` run (27 s) twice in a cold
+    # run. ``loadgroup`` is ``load`` that keeps each ``xdist_group`` on one worker. The workers
+    # parse the command line themselves, so they learn it from their workerinput.
+    if getattr(config.option, "dist", "no") == "load":
+        config.option.dist = "loadgroup"
+    if getattr(config, "workerinput", {}).get("loadgroup"):
+        config.option.loadgroup = True  # the worker then sends its tests' group names
+
+
+@pytest.hookimpl(optionalhook=True)
+def pytest_configure_node(node):
+    node.workerinput["loadgroup"] = node.config.option.dist == "loadgroup"
+
+
 @pytest.hookimpl(tryfirst=True)
 def pytest_sessionstart(session):
     config = session.config

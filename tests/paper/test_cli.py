@@ -11,6 +11,8 @@ import pytest
 from tether_env import paper
 
 MIN_DISTINCT_GREY_LEVELS = 10
+# the module's tests share one --quick run (27 s): one xdist worker takes them all
+pytestmark = pytest.mark.xdist_group("paper_quick_run")
 
 
 @pytest.fixture(scope="module")
