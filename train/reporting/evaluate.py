@@ -98,7 +98,9 @@ def resolve_policy(name: str, env_id: str, env, allow_other_task: bool = False):
     if any(env == env_id and algo == name for env, algo in available_pretrained()):
         agent = load_agent(pretrained_path(env_id, name))
         agent.check_env(env, allow_other_task)
-        return f"{agent_label(agent)} ({how_made(name)}, shipped)", agent
+        # the shipped name, not the algo: decentralised_ppo and ppo are both PPO agents
+        shipped = name if agent.backend == SB3 else f"{name} on {agent.backend.upper()}"
+        return f"{shipped} ({how_made(name)}, shipped)", agent
     raise PretrainedAgentError(
         f"unknown policy {name!r} for {env_id!r}; valid: {policy_names(env_id)} or a path to a "
         f"run directory, agent directory or model.zip"
@@ -267,10 +269,20 @@ def policies_to_score(
     if env_id not in tether_env.ENV_IDS:
         raise ValueError(f"unknown env id {env_id!r}; valid ids: {list(tether_env.ENV_IDS)}")
     probe = gym.make(env_id)
-    names = ["sine", *[p for p in policies if p != "sine"]]
-    resolved = dict(resolve_policy(n, env_id, probe, allow_other_task) for n in names)
-    resolved.update(named or {})
+    named = named or {}
+    sine = [] if LABELS["sine"] in named else ["sine"]  # every report has the sine law, once
+    names = [*sine, *[p for p in policies if p != "sine"]]
+    pairs = [(n, *resolve_policy(n, env_id, probe, allow_other_task)) for n in names]
+    pairs += [(label, label, predictor) for label, predictor in named.items()]
     probe.close()
+    resolved, given = {}, {}
+    for name, label, predictor in pairs:
+        if label in resolved:  # one row per label: a second one would overwrite the first
+            raise ValueError(
+                f"policies {given[label]!r} and {name!r} would share the row label {label!r}; "
+                "give each policy once"
+            )
+        resolved[label], given[label] = predictor, name
     return resolved
 
 

@@ -310,3 +310,23 @@ def test_the_suite_prints_one_table_for_every_current_task(tmp_path, monkeypatch
         with pytest.raises(SystemExit):
             main(["--suite", *extra])
         assert f"drop {extra[0]}" in capsys.readouterr().err
+
+
+def test_two_shipped_agents_of_one_algo_get_a_row_each():
+    # Deploy-v2 ships ppo and decentralised_ppo, both PPO: the rows carry the shipped names
+    # (labelled by algo, the second overwrote the first and the suite table lost a row)
+    from train.reporting.evaluate import policies_to_score
+
+    labels = list(policies_to_score("tether_env/Deploy-v2", ["ppo", "decentralised_ppo"]))
+    assert labels[1:] == [
+        "ppo (from scratch, shipped)",
+        "decentralised_ppo (from scratch, shipped)",
+    ]
+
+
+def test_a_policy_given_twice_is_refused_before_any_episode(tmp_path):
+    from train.reporting.evaluate import evaluate
+
+    with pytest.raises(ValueError, match="would share the row label"):
+        evaluate("tether_env/Deploy-v2", ["damper", "damper"], 2, 0, tmp_path / "out")
+    assert not (tmp_path / "out").exists()

@@ -1,7 +1,7 @@
 # Pilot (issue 22 item 3): the Deploy-v2 / Retrieve-v2 recipes (StartStdPolicy, truncated starts,
 # the training env's length weight) with the stiff tasks' horizon (gamma 0.9995, lambda 0.995 at
 # a 0.1 deg step), a wide start (log_std -1) and after it a std of e^-8 = 3.4e-4: the damper
-# survives white action noise of 3e-4 (81-91 %), not 1e-3 (0-56 %).
+# survives white action noise of 3e-4 (73-83 %, control_precision/), not 1e-3 (3-44 %).
 default:
   n_timesteps: 3000000
   n_envs: 16
