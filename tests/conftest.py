@@ -37,6 +37,11 @@ def pytest_configure(config):
         config.option.loadgroup = True  # the worker then sends its tests' group names
 
 
+# The tests that load JAX (SBX learners, XLA threads) share one worker: JAX's import and first
+# compilations (~6 s) are then paid once, not on both workers.
+JAX_GROUP = pytest.mark.xdist_group("jax")
+
+
 @pytest.hookimpl(optionalhook=True)
 def pytest_configure_node(node):
     node.workerinput["loadgroup"] = node.config.option.dist == "loadgroup"

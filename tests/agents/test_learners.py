@@ -23,6 +23,7 @@ from agents.learners import (
     learner_class,
     loaded_learner_classes,
 )
+from tests.conftest import JAX_GROUP
 from train.running.config import ALGOS, FROM_SCRATCH_ALGOS
 
 
@@ -53,7 +54,9 @@ def test_an_unknown_algo_lists_the_valid_ones():
     assert "'crossq'" in str(err.value) and "bc_" in str(err.value)
 
 
-@pytest.mark.parametrize("backend", BACKENDS)
+@pytest.mark.parametrize(
+    "backend", [pytest.param(b, marks=[JAX_GROUP] if b == "sbx" else []) for b in BACKENDS]
+)
 def test_each_class_comes_from_its_backends_package(backend):
     if not backend_installed(backend):
         pytest.skip(f"{backend} is not installed")

@@ -16,6 +16,7 @@ import pytest
 import yaml
 
 from agents.learners import JAX_EXTRA, SB3, SBX
+from tests.conftest import JAX_GROUP
 from train.running.cli import main
 from train.running.config import ConfigError
 from train.running.runconfig import RunSpec, resolve, resolve_run
@@ -23,6 +24,7 @@ from train.running.threads import XLA_THREADS_VARIABLES, single_thread_xla
 
 ROOT = Path(__file__).resolve().parents[3]
 JAX_MODULES = ("jax", "jaxlib", "flax", "optax", "sbx")
+pytestmark = JAX_GROUP  # one worker pays for JAX (tests/conftest.py)
 
 
 @pytest.mark.parametrize(

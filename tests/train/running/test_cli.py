@@ -268,6 +268,20 @@ def yaml_entries() -> list[tuple[str, str, str]]:
     return entries
 
 
+def entry_params() -> list:
+    """:func:`yaml_entries` as test parameters, the SBX entries in the suite's JAX group."""
+    from agents.learners import SBX, default_backend
+    from tests.conftest import JAX_GROUP
+
+    params = []
+    for name, algo, env_id in yaml_entries():
+        table = yaml.safe_load((HYPERPARAMS_DIR / name).read_text())
+        backend = (table.get("default") or {}).get("backend") or default_backend(algo)
+        marks = [JAX_GROUP] if backend == SBX else []
+        params.append(pytest.param(name, algo, env_id, marks=marks))
+    return params
+
+
 def entry_installed(name: str, algo: str) -> bool:
     """Whether the backend of a YAML file's entries (its ``default``'s, else the algo's default)
     is installed: SBX's need the jax extra."""
@@ -298,7 +312,7 @@ def build_entry(name: str, algo: str, env_id: str, run_dir):
     return model, env, callbacks(config, env, run_dir)
 
 
-@pytest.mark.parametrize(("name", "algo", "env_id"), yaml_entries())
+@pytest.mark.parametrize(("name", "algo", "env_id"), entry_params())
 def test_every_yaml_entry_builds_its_model_envs_and_callbacks(name, algo, env_id, tmp_path):
     model, env, _ = build_entry(name, algo, env_id, tmp_path)
     assert model.env is not None and model.n_envs == 2
@@ -306,7 +320,7 @@ def test_every_yaml_entry_builds_its_model_envs_and_callbacks(name, algo, env_id
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize(("name", "algo", "env_id"), yaml_entries())
+@pytest.mark.parametrize(("name", "algo", "env_id"), entry_params())
 def test_every_yaml_entry_takes_a_learn_step(name, algo, env_id, tmp_path):
     """One update of each entry's model (off-policy ones learning from the first step)."""
     model, env, cbs = build_entry(name, algo, env_id, tmp_path)

@@ -15,13 +15,17 @@ import yaml
 
 from agents.learners import SBX, backend_installed
 from agents.pretrained import load_agent
+from tests.conftest import JAX_GROUP
 from train.reporting import ship as ship_module
 from train.running.config import load_hyperparams
 from train.running.run import train
 from train.running.runconfig import RunSpec
 from train.running.rundir import checkpoint_problem
 
-pytestmark = pytest.mark.skipif(not backend_installed(SBX), reason="needs the jax extra (SBX)")
+pytestmark = [
+    pytest.mark.skipif(not backend_installed(SBX), reason="needs the jax extra (SBX)"),
+    JAX_GROUP,
+]
 
 ENV_ID = "tether_env/Deploy-v2"
 STEPS = 1024  # env steps between checkpoints and evaluations
