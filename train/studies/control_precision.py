@@ -76,7 +76,8 @@ def study(env_id: str, holds, noises, episodes: int, seed: int) -> list[dict]:
     """One row per (law, hold) and per (law, noise): success, mean slack fraction, failures."""
     if int(episodes) != episodes or episodes < 1:
         raise ValueError(f"--episodes must be an integer >= 1, got {episodes!r}")
-    cases = [(k, 0.0) for k in holds] + [(1, s) for s in noises if (1, s) != (1, 0.0) or not holds]
+    # each (hold, noise) once: --holds 1 and --noise 0 are the same row
+    cases = list(dict.fromkeys([(k, 0.0) for k in holds] + [(1, float(s)) for s in noises]))
     rows = []
     for law in LAWS:
         for hold, noise in cases:

@@ -75,10 +75,10 @@ def test_bad_settings_are_refused_by_name(kwargs, match):
 
 def test_the_cli_writes_a_table_and_a_record(tmp_path, capsys):
     out = tmp_path / "precision"
-    argv = ["--env", ENV, "--holds", "1", "2", "--noise", "0.5", "--episodes", "2"]
+    argv = ["--env", ENV, "--holds", "1", "2", "--noise", "0", "0.5", "--episodes", "2"]
     assert main([*argv, "--out", str(out)]) == 0
     record = json.loads((out / "results.json").read_text())
-    cases = [(r["law"], r["hold"], r["noise"]) for r in record["rows"]]
+    cases = [(r["law"], r["hold"], r["noise"]) for r in record["rows"]]  # (1, 0) once
     assert cases == [
         (law, k, s) for law in ("smooth", "damper") for k, s in ((1, 0), (2, 0), (1, 0.5))
     ]
