@@ -40,3 +40,20 @@ def test_no_committed_record_holds_an_absolute_machine_path():
         if m
     }
     assert not found, f"absolute paths in committed records (store them relative): {found}"
+
+
+def test_no_shipped_archive_holds_an_absolute_machine_path():
+    # the model.zip archives too (SB3 keeps the training run's tensorboard_log in ``data``;
+    # train.reporting.ship.portable_archive drops it)
+    import zipfile
+
+    archives = sorted((ROOT / "agents" / "pretrained").glob("*/*/model.zip"))
+    assert len(archives) >= 10
+    found = {}
+    for path in archives:
+        with zipfile.ZipFile(path) as archive:
+            for name in archive.namelist():
+                text = archive.read(name).decode("latin-1")
+                if match := MACHINE_PATH.search(text):
+                    found[f"{path.relative_to(ROOT).as_posix()}:{name}"] = match.group(0)
+    assert not found, f"absolute paths in shipped archives: {found}"

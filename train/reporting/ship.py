@@ -29,6 +29,23 @@ from .evaluate import evaluate
 MAX_FILE_BYTES = 2_000_000
 
 
+def portable_archive(src: Path, dest: Path) -> None:
+    """Copy an SB3 ``model.zip``, its ``data`` member's ``tensorboard_log`` (the training
+    machine's directory, which acting never reads) set to null: a shipped archive then holds no
+    path of the machine that trained it. Every other member is copied byte for byte."""
+    import zipfile
+
+    with zipfile.ZipFile(src) as zin, zipfile.ZipFile(dest, "w", zipfile.ZIP_DEFLATED) as zout:
+        for item in zin.infolist():
+            data = zin.read(item.filename)
+            if item.filename == "data":
+                fields = json.loads(data)
+                if fields.get("tensorboard_log") is not None:
+                    fields["tensorboard_log"] = None
+                    data = json.dumps(fields, indent=4).encode()
+            zout.writestr(item, data)
+
+
 def model_path(run_dir: Path, which: str) -> Path:
     if which == "final":
         return run_dir / "model.zip"
@@ -60,7 +77,7 @@ def ship(
     dest.mkdir(parents=True, exist_ok=True)
     trained = load_agent(model)
     if trained.backend == SB3:
-        shutil.copyfile(model, dest / "model.zip")
+        portable_archive(model, dest / "model.zip")
     else:
         save_for_acting(trained.model, dest / "model.zip")
     shutil.copyfile(stats, dest / "vecnormalize.json")
