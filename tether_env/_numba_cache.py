@@ -110,8 +110,8 @@ def compile_part(name: str) -> None:
 
 def kernels_cached() -> bool:
     """Whether numba's cache holds an index of the env's step kernels, resets and episode
-    metrics (a cold cache,
-    such as a fresh clone's, does not; a stale entry is still recompiled by numba itself)."""
+    metrics (a cold cache, such as a fresh clone's, does not; a stale entry is still recompiled
+    by numba itself)."""
     import numba
 
     root = Path(numba.config.CACHE_DIR)

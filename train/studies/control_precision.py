@@ -33,7 +33,9 @@ import gymnasium as gym
 import numpy as np
 
 from agents import ShapingDamperPolicy, SmoothShapingPolicy
-from tether_env.evaluation import FAILURE_CLASSES, HELD_OUT_SEED, run_episodes
+from tether_env.evaluation import FAILURE_CLASSES, HELD_OUT_SEED, run_episodes, summarize
+
+from ..reporting.tables import markdown_table
 
 LAWS = {"smooth": SmoothShapingPolicy, "damper": ShapingDamperPolicy}
 
@@ -83,14 +85,15 @@ def study(env_id: str, holds, noises, episodes: int, seed: int) -> list[dict]:
         for hold, noise in cases:
             policy = law_for(env_id, law, hold, noise)
             out, _ = run_episodes(env_id, policy, episodes, seed, trace=False, chunk_size=episodes)
+            s = summarize(out)
             rows.append(
                 {
                     "law": law,
                     "hold": hold,
                     "noise": noise,
-                    "success_rate": float(np.mean([e["is_success"] for e in out])),
-                    "slack_fraction_mean": float(np.mean([e["slack_fraction"] for e in out])),
-                    "failures": {c: sum(e["failure"] == c for e in out) for c in FAILURE_CLASSES},
+                    "success_rate": s["success_rate"],
+                    "slack_fraction_mean": s["slack_fraction_mean"],
+                    "failures": s["failure_taxonomy"]["counts"],
                 }
             )
     return rows
@@ -98,21 +101,17 @@ def study(env_id: str, holds, noises, episodes: int, seed: int) -> list[dict]:
 
 def markdown(env_id: str, rows: list[dict], episodes: int, seed: int) -> str:
     """The rows as a Markdown table, with its episodes named."""
-    classes = list(FAILURE_CLASSES)
-    lines = [
-        f"### {env_id}: actions held for k control steps, or with white noise of std sigma "
-        f"({episodes} held-out episodes, seeds {seed}..{seed + episodes - 1})",
-        "",
-        "| law | k | sigma | success | slack fraction | " + " | ".join(classes) + " |",
-        "|---|---:|---:|---:|---:|" + "---:|" * len(classes),
+    headers = ["law", "k", "sigma", "success", "slack fraction", *FAILURE_CLASSES]
+    cells = [
+        [r["law"], r["hold"], f"{r['noise']:g}", f"{100 * r['success_rate']:.1f} %"]
+        + [f"{r['slack_fraction_mean']:.3f}", *(r["failures"][c] for c in FAILURE_CLASSES)]
+        for r in rows
     ]
-    for r in rows:
-        counts = " | ".join(str(r["failures"][c]) for c in classes)
-        lines.append(
-            f"| {r['law']} | {r['hold']} | {r['noise']:g} | {100 * r['success_rate']:.1f} % | "
-            f"{r['slack_fraction_mean']:.3f} | {counts} |"
-        )
-    return "\n".join(lines) + "\n"
+    title = (
+        f"### {env_id}: actions held for k control steps, or with white noise of std sigma "
+        f"({episodes} held-out episodes, seeds {seed}..{seed + episodes - 1})"
+    )
+    return f"{title}\n\n{markdown_table(headers, cells)}\n"
 
 
 def main(argv: list[str] | None = None) -> int:

@@ -268,27 +268,32 @@ def yaml_entries() -> list[tuple[str, str, str]]:
     return entries
 
 
+def entry_backend(name: str, algo: str) -> str:
+    """The backend of a YAML file's entries: its ``default``'s, else the algo's default."""
+    from agents.learners import default_backend
+
+    table = yaml.safe_load((HYPERPARAMS_DIR / name).read_text())
+    return (table.get("default") or {}).get("backend") or default_backend(algo)
+
+
 def entry_params() -> list:
     """:func:`yaml_entries` as test parameters, the SBX entries in the suite's JAX group."""
-    from agents.learners import SBX, default_backend
+    from agents.learners import SBX
     from tests.conftest import JAX_GROUP
 
-    params = []
-    for name, algo, env_id in yaml_entries():
-        table = yaml.safe_load((HYPERPARAMS_DIR / name).read_text())
-        backend = (table.get("default") or {}).get("backend") or default_backend(algo)
-        marks = [JAX_GROUP] if backend == SBX else []
-        params.append(pytest.param(name, algo, env_id, marks=marks))
-    return params
+    return [
+        pytest.param(
+            name, algo, env_id, marks=[JAX_GROUP] if entry_backend(name, algo) == SBX else []
+        )
+        for name, algo, env_id in yaml_entries()
+    ]
 
 
 def entry_installed(name: str, algo: str) -> bool:
-    """Whether the backend of a YAML file's entries (its ``default``'s, else the algo's default)
-    is installed: SBX's need the jax extra."""
-    from agents.learners import backend_installed, default_backend
+    """Whether the backend of a YAML file's entries is installed: SBX's need the jax extra."""
+    from agents.learners import backend_installed
 
-    table = yaml.safe_load((HYPERPARAMS_DIR / name).read_text())
-    return backend_installed((table.get("default") or {}).get("backend") or default_backend(algo))
+    return backend_installed(entry_backend(name, algo))
 
 
 def build_entry(name: str, algo: str, env_id: str, run_dir):
