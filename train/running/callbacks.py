@@ -1,6 +1,6 @@
 """Callbacks of a training run: EvalCallback with its VecNormalize statistics, its history and
 failure taxonomy (:class:`RunEvaluator`), checkpoints, critic warm-up after a behaviour-cloned
-start, the scenario curriculum and progress lines."""
+start, the scenario and stiffness curricula and progress lines."""
 
 from __future__ import annotations
 
@@ -27,6 +27,7 @@ from .config import split
 from .envs import ReseedOnReset, make_eval_env
 from .rundir import CHECKPOINT_PREFIX, EVALUATIONS_FILE
 from .seeds import eval_callback_seed
+from .stiffness import StiffnessCurriculum
 
 
 class FreezeActor(BaseCallback):
@@ -363,6 +364,10 @@ def callbacks(
         curriculum = TaskCurriculum(hp["curriculum"])
         curriculum.apply(env, resumed_at)  # before learn() draws the first episodes
         cbs.append(curriculum)
+    if hp.get("stiffness_curriculum"):
+        stiffening = StiffnessCurriculum(hp["stiffness_curriculum"])
+        stiffening.apply(env, resumed_at)  # before learn() draws the first episodes
+        cbs.append(stiffening)
     if progress_lines:
         cbs.append(ProgressLines(hp["n_timesteps"], evaluator=evaluator))
     return CallbackList(cbs)

@@ -20,6 +20,10 @@ whole, not merged). Keys (zoo names where zoo has one):
 * ``curriculum`` (``{duration_orbits_range: [6, 8], steps: 1500000}``: start the training env's
   scenario ranges there and anneal them linearly to the task's own,
   :class:`train.running.callbacks.TaskCurriculum`);
+* ``stiffness_curriculum`` (``{start: 1.0e6, begin: 1000000, end: 4000000, log_std_caps:
+  {log_std: -3.5}}``: train on a softer tether first, stiffened geometrically to the task's own
+  between ``begin`` and ``end``, the exploration std capped in proportion to 1/C,
+  :class:`train.running.stiffness.StiffnessCurriculum`);
 * ``truncated_starts`` (``{share: 0.5, steps: 64}``: over-sample episode starts by cutting that
   share of the sub-envs' episodes short as time-limit truncations,
   :class:`train.running.envs.TruncatedStarts`; training env only);
@@ -86,6 +90,7 @@ RUN_KEYS = (
     "freeze_actor_steps",
     "freeze_obs_stats",
     "curriculum",
+    "stiffness_curriculum",
     "truncated_starts",
     "failure_replay",
     "backend",

@@ -234,6 +234,7 @@ def _check_entries(env_id: str, hp: dict, source: str) -> None:
     from .callbacks import TaskCurriculum
     from .envs import TruncatedStarts
     from .replay import FailureReplay
+    from .stiffness import StiffnessCurriculum
 
     def build(key: str, factory) -> None:
         value = hp.get(key)
@@ -262,6 +263,7 @@ def _check_entries(env_id: str, hp: dict, source: str) -> None:
     build("bc_warmstart", lambda value: BCConfig(**value))
     build("residual", lambda value: ResidualSpec(**value))
     build("curriculum", TaskCurriculum)
+    build("stiffness_curriculum", StiffnessCurriculum)
     build("truncated_starts", truncated_starts)
     build("failure_replay", failure_replay)
     build("policy_kwargs", lambda value: None)
