@@ -19,7 +19,10 @@ both on the classical laws:
   learner exploring at that std sees no success in its rollouts.
 
 Each row is a law with one hold k and one noise std on the held-out seeds: success, slack and
-the failure taxonomy. Noise rows hold no action (k = 1); hold rows add no noise.
+the failure taxonomy. Noise rows hold no action (k = 1); hold rows add no noise. ``--stiffness
+C`` runs the same on a tether of that C (the laws told it): how the tolerance scales with the
+stiffness, which sets the exploration schedule of a curriculum in C
+(:mod:`train.running.stiffness`).
 """
 
 from __future__ import annotations
@@ -66,16 +69,32 @@ class HeldNoisyPolicy:
         return np.clip(noisy, -1.0, 1.0).astype(self.action.dtype), state
 
 
-def law_for(env_id: str, law: str, hold: int = 1, noise: float = 0.0, seed: int = 0):
+def law_for(
+    env_id: str,
+    law: str,
+    hold: int = 1,
+    noise: float = 0.0,
+    seed: int = 0,
+    stiffness_m: float | None = None,
+):
     """The ``law`` (a key of :data:`LAWS`) built for a control interval ``hold`` times the
-    task's, its actions held for ``hold`` steps, with noise of std ``noise`` (seeded)."""
-    task = gym.make(env_id).unwrapped.task
+    task's (and the tether ``stiffness_m`` if given), its actions held for ``hold`` steps, with
+    noise of std ``noise`` (seeded)."""
+    task = gym.make(env_id, **stiffness_kwargs(stiffness_m)).unwrapped.task
     longer = dataclasses.replace(task, control_interval_deg=task.control_interval_deg * hold)
     return HeldNoisyPolicy(LAWS[law](longer), hold, noise, np.random.default_rng(seed))
 
 
-def study(env_id: str, holds, noises, episodes: int, seed: int) -> list[dict]:
-    """One row per (law, hold) and per (law, noise): success, mean slack fraction, failures."""
+def stiffness_kwargs(stiffness_m: float | None) -> dict:
+    """The env kwargs of a study run on another tether: ``{stiffness_m: C}``, or none."""
+    return {} if stiffness_m is None else {"stiffness_m": float(stiffness_m)}
+
+
+def study(
+    env_id: str, holds, noises, episodes: int, seed: int, stiffness_m: float | None = None
+) -> list[dict]:
+    """One row per (law, hold) and per (law, noise): success, mean slack fraction, failures
+    (on the task's tether, or on one of stiffness ``stiffness_m`` with the task's spread)."""
     if int(episodes) != episodes or episodes < 1:
         raise ValueError(f"--episodes must be an integer >= 1, got {episodes!r}")
     # each (hold, noise) once: --holds 1 and --noise 0 are the same row
@@ -83,8 +102,16 @@ def study(env_id: str, holds, noises, episodes: int, seed: int) -> list[dict]:
     rows = []
     for law in LAWS:
         for hold, noise in cases:
-            policy = law_for(env_id, law, hold, noise)
-            out, _ = run_episodes(env_id, policy, episodes, seed, trace=False, chunk_size=episodes)
+            policy = law_for(env_id, law, hold, noise, stiffness_m=stiffness_m)
+            out, _ = run_episodes(
+                env_id,
+                policy,
+                episodes,
+                seed,
+                trace=False,
+                chunk_size=episodes,
+                **stiffness_kwargs(stiffness_m),
+            )
             s = summarize(out)
             rows.append(
                 {
@@ -99,16 +126,20 @@ def study(env_id: str, holds, noises, episodes: int, seed: int) -> list[dict]:
     return rows
 
 
-def markdown(env_id: str, rows: list[dict], episodes: int, seed: int) -> str:
-    """The rows as a Markdown table, with its episodes named."""
+def markdown(
+    env_id: str, rows: list[dict], episodes: int, seed: int, stiffness_m: float | None = None
+) -> str:
+    """The rows as a Markdown table, with its episodes (and a tether other than the task's)
+    named."""
     headers = ["law", "k", "sigma", "success", "slack fraction", *FAILURE_CLASSES]
     cells = [
         [r["law"], r["hold"], f"{r['noise']:g}", f"{100 * r['success_rate']:.1f} %"]
         + [f"{r['slack_fraction_mean']:.3f}", *(r["failures"][c] for c in FAILURE_CLASSES)]
         for r in rows
     ]
+    tether = "" if stiffness_m is None else f" with C = {stiffness_m:g} m"
     title = (
-        f"### {env_id}: actions held for k control steps, or with white noise of std sigma "
+        f"### {env_id}{tether}: actions held for k control steps, or with white noise of std sigma "
         f"({episodes} held-out episodes, seeds {seed}..{seed + episodes - 1})"
     )
     return f"{title}\n\n{markdown_table(headers, cells)}\n"
@@ -123,20 +154,30 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--noise", type=float, nargs="*", default=[1e-4, 1e-3], help="stds, >= 0")
     p.add_argument("--episodes", type=int, default=100, help="held-out episodes per row")
     p.add_argument("--seed", type=int, default=HELD_OUT_SEED, help="first held-out seed")
+    p.add_argument(
+        "--stiffness",
+        type=float,
+        default=None,
+        help="run on a tether of this C [m] (the task's spread kept) instead of the task's",
+    )
     p.add_argument("--out", default=None, help="write results.json and results.md here")
     args = p.parse_args(argv)
     if any(k < 1 for k in args.holds):
         p.error(f"--holds must be integers >= 1, got {args.holds}")
     if any(not (np.isfinite(s) and s >= 0) for s in args.noise):
         p.error(f"--noise must be finite stds >= 0, got {args.noise}")
+    if args.stiffness is not None and not (np.isfinite(args.stiffness) and args.stiffness > 0):
+        p.error(f"--stiffness must be a stiffness C > 0 [m], got {args.stiffness}")
     if not args.holds and not args.noise:
         p.error("give --holds or --noise (or both)")
-    rows = study(args.env, args.holds, args.noise, args.episodes, args.seed)
-    text = markdown(args.env, rows, args.episodes, args.seed)
+    rows = study(args.env, args.holds, args.noise, args.episodes, args.seed, args.stiffness)
+    text = markdown(args.env, rows, args.episodes, args.seed, args.stiffness)
     if args.out:
         out = Path(args.out)
         out.mkdir(parents=True, exist_ok=True)
         record = {"env_id": args.env, "episodes": args.episodes, "seed": args.seed, "rows": rows}
+        if args.stiffness is not None:
+            record["stiffness_m"] = args.stiffness
         (out / "results.json").write_text(json.dumps(record, indent=1))
         (out / "results.md").write_text(text)
     print(text, end="")

@@ -90,3 +90,25 @@ def test_the_cli_writes_a_table_and_a_record(tmp_path, capsys):
     for bad in (["--holds", "0"], ["--noise", "-1"], ["--holds", "--noise"]):
         with pytest.raises(SystemExit):
             main(["--env", ENV, *bad])
+
+
+def test_on_another_tether_the_laws_are_told_its_stiffness_and_the_episodes_draw_it(
+    tmp_path, capsys
+):
+    """``--stiffness C``: the episodes run on C (with the task's spread), the laws' feedback uses
+    C, and the table and record name it. Deploy-v2's damper fails with C = 1e8 at Deploy-v2's
+    1 deg control step, and succeeds on Deploy-v2's own tether."""
+    soft = law_for(ENV, "damper", stiffness_m=2.0e6).policy
+    assert soft.task.stiffness_m == 2.0e6
+    assert law_for(ENV, "damper").policy.task.stiffness_m == 1.0e6  # Deploy-v2's own
+    out = tmp_path / "stiff"
+    argv = ["--env", ENV, "--holds", "1", "--noise", "--episodes", "2", "--stiffness", "1e8"]
+    assert main([*argv, "--out", str(out)]) == 0
+    record = json.loads((out / "results.json").read_text())
+    assert record["stiffness_m"] == 1e8
+    assert [r["success_rate"] for r in record["rows"]] == [0.0, 0.0]
+    assert f"### {ENV} with C = 1e+08 m:" in capsys.readouterr().out
+    for bad, shown in (("0", "0.0"), ("-1e6", "-1000000.0"), ("nan", "nan")):
+        with pytest.raises(SystemExit):
+            main(["--env", ENV, "--holds", "1", f"--stiffness={bad}"])
+        assert f"--stiffness must be a stiffness C > 0 [m], got {shown}" in capsys.readouterr().err
