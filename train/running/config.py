@@ -22,7 +22,7 @@ whole, not merged). Keys (zoo names where zoo has one):
   :class:`train.running.callbacks.TaskCurriculum`);
 * ``stiffness_curriculum`` (``{start: 1.0e6, begin: 1000000, end: 4000000, log_std_caps:
   {log_std: -3.5}}``: train on a softer tether first, stiffened geometrically to the task's own
-  between ``begin`` and ``end``, the exploration std capped in proportion to 1/C,
+  between ``begin`` and ``end``, the exploration std capped in proportion to (1/C)^std_exponent,
   :class:`train.running.stiffness.StiffnessCurriculum`);
 * ``truncated_starts`` (``{share: 0.5, steps: 64}``: over-sample episode starts by cutting that
   share of the sub-envs' episodes short as time-limit truncations,

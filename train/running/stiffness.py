@@ -14,8 +14,9 @@ while the exploration shrinks with it:
   set as the training env's ``stiffness_m`` (each episode still draws C (1 + U(-s, s)) with the
   task's spread s) at every rollout start and once before training;
 * each log-std parameter named in ``log_std_caps`` (``log_std``; ``start_log_std`` of
-  :class:`agents.policies.StartStdPolicy`) is clamped to at most its cap + ln(``start`` / C(t))
-  before every rollout: the std shrinks in proportion to 1/C, as the tolerance does.
+  :class:`agents.policies.StartStdPolicy`) is clamped to at most its cap + p ln(``start`` / C(t))
+  before every rollout, p = ``std_exponent`` (default 1): the std shrinks in proportion to
+  (1/C)^p; with p = 1 as the tolerance does.
 
 From ``end`` on the training env is the task. The observation carries strains over the episode's
 own mean steady strain, so a policy's inputs keep their scale across C. Nothing of a classical
@@ -32,12 +33,12 @@ from dataclasses import replace
 import torch as th
 from stable_baselines3.common.callbacks import BaseCallback
 
-KEYS = ("start", "begin", "end", "log_std_caps")
+KEYS = ("start", "begin", "end", "log_std_caps", "std_exponent")
 
 
 class StiffnessCurriculum(BaseCallback):
-    """See the module docstring; ``spec``: ``{start, begin, end, log_std_caps}`` (the caps optional:
-    without them only the stiffness moves)."""
+    """See the module docstring; ``spec``: ``{start, begin, end, log_std_caps, std_exponent}`` (the
+    caps optional: without them only the stiffness moves; the exponent default 1)."""
 
     def __init__(self, spec: dict) -> None:
         super().__init__()
@@ -69,6 +70,13 @@ class StiffnessCurriculum(BaseCallback):
                     f"stiffness_curriculum.log_std_caps.{name} must be a finite number, got {cap!r}"
                 )
             self.caps[str(name)] = float(cap)
+        self.exponent = spec.get("std_exponent", 1.0)
+        if not (isinstance(self.exponent, int | float) and 0.0 <= self.exponent <= 2.0):
+            raise ValueError(
+                f"stiffness_curriculum.std_exponent must be a number in [0, 2], got "
+                f"{self.exponent!r}"
+            )
+        self.exponent = float(self.exponent)
         self.nominal: float | None = None
 
     def fraction(self, steps: int) -> float:
@@ -95,8 +103,8 @@ class StiffnessCurriculum(BaseCallback):
         return stiffness
 
     def log_std_caps(self, steps: int) -> dict[str, float]:
-        """Each capped parameter's bound at env step ``steps``: cap + ln(start / C(t))."""
-        shift = math.log(self.start / self.stiffness(steps))
+        """Each capped parameter's bound at env step ``steps``: cap + p ln(start / C(t))."""
+        shift = self.exponent * math.log(self.start / self.stiffness(steps))
         return {name: cap + shift for name, cap in self.caps.items()}
 
     def cap_policy(self, policy, steps: int) -> None:

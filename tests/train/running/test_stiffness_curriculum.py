@@ -40,6 +40,8 @@ def drawn_stiffness(env) -> np.ndarray:
         ({**SPEC, "begin": -1}, r"got begin=-1, end=300"),
         ({**SPEC, "log_std_caps": [-3.5]}, r"log_std_caps must be a mapping, got \[-3.5\]"),
         ({**SPEC, "log_std_caps": {"log_std": "low"}}, r"log_std_caps.log_std must be a finite"),
+        ({**SPEC, "std_exponent": -0.5}, r"std_exponent must be a number in \[0, 2\], got -0.5"),
+        ({**SPEC, "std_exponent": "1"}, r"std_exponent must be a number in \[0, 2\], got '1'"),
     ],
 )
 def test_bad_entries_are_refused_at_construction_by_name(spec, message):
@@ -67,6 +69,9 @@ def test_the_schedule_is_geometric_from_start_to_the_task_and_the_caps_follow_1_
         assert cap == pytest.approx(-3.5 - math.log(expected / 1.0e6), rel=1e-12)
     assert curriculum.stiffness(10**9) == nominal
     assert curriculum.log_std_caps(10**9) == {"log_std": pytest.approx(-3.5 - math.log(100.0))}
+    half = StiffnessCurriculum({**SPEC, "std_exponent": 0.5})  # std as 1 / sqrt(C)
+    half.apply(make_train_env(ENV_ID, 2, 0, {"normalize": False}, None), 0)
+    assert half.log_std_caps(10**9) == {"log_std": pytest.approx(-3.5 - math.log(10.0))}
 
 
 def test_the_episodes_draw_the_scheduled_stiffness_with_the_tasks_spread():

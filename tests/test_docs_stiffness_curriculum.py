@@ -1,0 +1,180 @@
+"""docs/results.md's section on the stiffness curriculum, against its committed records: the
+control-precision studies at C = 1e6, 1e7 and 1e8 (``figures/<task>/control_precision*/``), each
+pilot's config, held-out report, EvalCallback history and training curve, and the checkpoint
+ladder (``figures/<task>/stiffness_curriculum*/``)."""
+
+from __future__ import annotations
+
+import json
+import math
+
+import yaml
+
+from tests.docs_claims import DOCS, FIGURES, flat, section
+
+HEADING = "### The stiff tasks with a curriculum in stiffness"
+STIFF = ("DeployStiff-v2", "RetrieveStiff-v2")
+NOISES = (0.0, 1e-3, 3e-3, 1e-2, 3e-2)
+STUDIES = (("control_precision_c1e6", "1e6"), ("control_precision_c1e7", "1e7"))
+STUDIES += (("control_precision", "1e8"),)
+# (task, directory) of each pilot, in the page's order
+PILOTS = (
+    ("DeployStiff-v2", "stiffness_curriculum_pilot"),
+    ("DeployStiff-v2", "stiffness_curriculum_slow_pilot"),
+    ("RetrieveStiff-v2", "stiffness_curriculum_pilot"),
+    ("RetrieveStiff-v2", "stiffness_curriculum_1e7_pilot"),
+)
+
+
+def body() -> str:
+    page = DOCS["results.md"]
+    heading = next(line for line in page.splitlines() if line.startswith(HEADING))
+    return section(page, heading)
+
+
+def record(task: str, *parts: str):
+    return json.loads(FIGURES.joinpath(task, *parts).read_text())
+
+
+def tolerance_rows() -> list[str]:
+    rows = []
+    for task in STIFF:
+        for law in ("smooth", "damper"):
+            for directory, label in STUDIES:
+                rec = record(task, directory, "results.json")
+                assert rec.get("stiffness_m", 1e8) == float(label)
+                rates = {(r["law"], r["noise"]): r["success_rate"] for r in rec["rows"]}
+                cells = [
+                    f"{100 * rates[(law, s)]:.0f} %" if (law, s) in rates else "-" for s in NOISES
+                ]
+                rows.append(f"| {task} | {law} | {label} | " + " | ".join(cells) + " |")
+    return rows
+
+
+def sci(value: float) -> str:
+    """1e6 -> '1e6', 5805220 -> '5.8e6'."""
+    exponent = math.floor(math.log10(value))
+    mantissa = value / 10**exponent
+    return (
+        f"{mantissa:.0f}e{exponent}"
+        if round(mantissa, 1) == round(mantissa)
+        else (f"{mantissa:.1f}e{exponent}")
+    )
+
+
+def curriculum_text(spec: dict) -> str:
+    caps = spec.get("log_std_caps", {})
+    return (
+        f"C {sci(spec['start'])} to {spec['begin'] / 1e6:g}M, to 1e8 by {spec['end'] / 1e6:g}M; "
+        f"log-std caps {caps.get('log_std'):g}, {caps.get('start_log_std'):g}"
+    )
+
+
+def final_report(task: str, pilot: str) -> tuple[str, str, str] | None:
+    """(final success, best success, final return) of the pilot's held-out report, if it ran."""
+    path = FIGURES / task / pilot / "results.md"
+    if not path.is_file():
+        return None
+    lines = path.read_text().splitlines()
+
+    def cells(label: str) -> list[str]:
+        row = next(line for line in lines if line.startswith(f"| ppo ({label}) |"))
+        return [c.strip() for c in row.strip("|").split("|")]
+
+    final, best = cells("final model"), cells("EvalCallback best")
+    return final[1].split(" [")[0], best[1].split(" [")[0], f"{float(final[2].split(' ± ')[0]):.0f}"
+
+
+def training_text(task: str, pilot: str) -> str:
+    curve = record(task, pilot, "training.json")
+    returns, stiffness = curve["rollout/ep_rew_mean"], curve["train/stiffness_m"]
+
+    def c_at(step: int) -> float:
+        return max((s for s in stiffness if s[0] <= step), key=lambda s: s[0])[1]
+
+    first, last = returns[0], returns[-1]
+    best = max(returns, key=lambda r: r[1])
+    parts = [f"{first[1]:.0f} at {first[0] / 1e6:.2f}M"]
+    if best not in (first, last):
+        parts.append(f"best {best[1]:.0f} at {best[0] / 1e6:.2f}M (C = {sci(c_at(best[0]))})")
+    parts.append(f"{last[1]:.0f} at {last[0] / 1e6:.2f}M (C = {sci(c_at(last[0]))})")
+    return ", ".join(parts)
+
+
+def pilot_rows() -> list[str]:
+    rows = []
+    for task, pilot in PILOTS:
+        config = yaml.safe_load((FIGURES / task / pilot / "config.yml").read_text())
+        hp = config["hyperparams"]
+        report = final_report(task, pilot)
+        if report is None:
+            stopped = record(task, pilot, "training.json")["stopped_at_timesteps"]
+            budget = f"stopped at {stopped / 1e6:.2f}M of {hp['n_timesteps'] / 1e6:g}M"
+            outcome = "- | -"
+        else:
+            budget = f"{hp['n_timesteps'] / 1e6:g}M"
+            outcome = f"{report[0]} / {report[1]} | {report[2]}"
+        rows.append(
+            f"| {task} | `{pilot}/` | {curriculum_text(hp['stiffness_curriculum'])} | {budget} "
+            f"| {outcome} | {training_text(task, pilot)} |"
+        )
+    return rows
+
+
+def ladder_rows() -> list[str]:
+    rows = []
+    for task, pilot in PILOTS:
+        path = FIGURES / task / pilot / "checkpoint_ladder.json"
+        if not path.is_file():
+            continue
+        for r in json.loads(path.read_text()):
+            failures = ", ".join(f"{k} {v}" for k, v in r["failures"].items() if v)
+            rows.append(
+                f"| {task} | `{pilot}/` | {r['steps'] / 1e6:g}M | {sci(r['stiffness_m'])} | "
+                f"{100 * r['success_rate']:.0f} % | {r['slack_fraction_mean']:.4f} | {failures} |"
+            )
+    return rows
+
+
+def test_the_tolerance_table_is_the_three_studies():
+    text = body()
+    for row in tolerance_rows():
+        assert row in text, row
+
+
+def test_every_pilot_row_is_its_config_report_and_training_curve():
+    text = body()
+    for row in pilot_rows():
+        assert row in text, row
+
+
+def test_the_checkpoint_ladder_table_is_its_records():
+    rows = ladder_rows()
+    assert len(rows) >= 8
+    text = body()
+    for row in rows:
+        assert row in text, row
+
+
+def test_the_sentences_are_the_records():
+    text = flat(body())
+    deploy = {
+        label: {
+            (r["law"], r["noise"]): r["success_rate"]
+            for r in record("DeployStiff-v2", d, "results.json")["rows"]
+        }
+        for d, label in STUDIES
+    }
+    survives = (
+        f"the damper survives σ = 3e-2 at C = 1e6 ({100 * deploy['1e6'][('damper', 3e-2)]:.0f} %), "
+        f"3e-3 at 1e7 ({100 * deploy['1e7'][('damper', 3e-3)]:.0f} %) and 3e-4 at 1e8 "
+        f"({100 * deploy['1e8'][('damper', 3e-4)]:.0f} %"
+    )
+    assert survives in text
+    ladder = record("DeployStiff-v2", "stiffness_curriculum_pilot", "checkpoint_ladder.json")
+    soft = next(r for r in ladder if r["steps"] == 2_000_000 and r["stiffness_m"] == 1e6)
+    assert soft["success_rate"] == 0.0 and soft["failures"]["slack_early"] == 0
+    assert f"(slack fraction {soft['slack_fraction_mean']:.4f} at 2M steps" in text
+    lost = next(r for r in ladder if r["steps"] == 4_000_000 and r["stiffness_m"] < 1e8)
+    assert lost["failures"]["slack_early"] == 50
+    assert f"by C = {sci(lost['stiffness_m'])} every episode is slack in its first 20 steps" in text
