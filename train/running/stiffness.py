@@ -16,7 +16,11 @@ while the exploration shrinks with it:
 * each log-std parameter named in ``log_std_caps`` (``log_std``; ``start_log_std`` of
   :class:`agents.policies.StartStdPolicy`) is clamped to at most its cap + p ln(``start`` / C(t))
   before every rollout, p = ``std_exponent`` (default 1): the std shrinks in proportion to
-  (1/C)^p; with p = 1 as the tolerance does.
+  (1/C)^p; with p = 1 as the tolerance does;
+* with ``lr_exponent`` q > 0, the optimiser's learning rate is the configured schedule times
+  (``start`` / C(t))^q: Adam moves each weight by about the learning rate per step whatever the
+  gradient's size, so the mean action's step-to-step jitter scales with it, and a tolerance that
+  shrinks as 1/C asks for a learning rate that shrinks too.
 
 From ``end`` on the training env is the task. The observation carries strains over the episode's
 own mean steady strain, so a policy's inputs keep their scale across C. Nothing of a classical
@@ -33,12 +37,25 @@ from dataclasses import replace
 import torch as th
 from stable_baselines3.common.callbacks import BaseCallback
 
-KEYS = ("start", "begin", "end", "log_std_caps", "std_exponent")
+KEYS = ("start", "begin", "end", "log_std_caps", "std_exponent", "lr_exponent")
+
+
+class ScaledSchedule:
+    """A learning-rate schedule times a factor (picklable: SB3 saves the schedule with the
+    model, and a resume unwraps it to its ``base`` before scaling again)."""
+
+    def __init__(self, base, factor: float) -> None:
+        self.base = base.base if isinstance(base, ScaledSchedule) else base
+        self.factor = float(factor)
+
+    def __call__(self, progress_remaining: float) -> float:
+        return self.factor * self.base(progress_remaining)
 
 
 class StiffnessCurriculum(BaseCallback):
-    """See the module docstring; ``spec``: ``{start, begin, end, log_std_caps, std_exponent}`` (the
-    caps optional: without them only the stiffness moves; the exponent default 1)."""
+    """See the module docstring; ``spec``: ``{start, begin, end, log_std_caps, std_exponent,
+    lr_exponent}`` (the caps optional: without them only the stiffness and, with q > 0, the
+    learning rate move; p defaults to 1, q to 0)."""
 
     def __init__(self, spec: dict) -> None:
         super().__init__()
@@ -77,6 +94,13 @@ class StiffnessCurriculum(BaseCallback):
                 f"{self.exponent!r}"
             )
         self.exponent = float(self.exponent)
+        self.lr_exponent = spec.get("lr_exponent", 0.0)
+        if not (isinstance(self.lr_exponent, int | float) and 0.0 <= self.lr_exponent <= 2.0):
+            raise ValueError(
+                f"stiffness_curriculum.lr_exponent must be a number in [0, 2], got "
+                f"{self.lr_exponent!r}"
+            )
+        self.lr_exponent = float(self.lr_exponent)
         self.nominal: float | None = None
 
     def fraction(self, steps: int) -> float:
@@ -120,12 +144,23 @@ class StiffnessCurriculum(BaseCallback):
                     )
                 params[name].clamp_(max=bound)
 
+    def lr_factor(self, steps: int) -> float:
+        """The learning rate's factor at env step ``steps``: (start / C(t))^q."""
+        return (self.start / self.stiffness(steps)) ** self.lr_exponent
+
+    def scale_learning_rate(self, model, steps: int) -> None:
+        """Set ``model``'s learning-rate schedule to the configured one times the factor."""
+        if self.lr_exponent > 0.0:
+            model.lr_schedule = ScaledSchedule(model.lr_schedule, self.lr_factor(steps))
+
     def _on_training_start(self) -> None:
         self.cap_policy(self.model.policy, self.num_timesteps)
+        self.scale_learning_rate(self.model, self.num_timesteps)
 
     def _on_rollout_start(self) -> None:
         stiffness = self.apply(self.training_env, self.num_timesteps)
         self.cap_policy(self.model.policy, self.num_timesteps)
+        self.scale_learning_rate(self.model, self.num_timesteps)
         self.logger.record("train/stiffness_m", stiffness)
 
     def _on_step(self) -> bool:

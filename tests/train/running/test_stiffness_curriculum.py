@@ -17,7 +17,7 @@ from agents.policies import StartStdPolicy  # noqa: E402
 from train.running.config import ConfigError  # noqa: E402
 from train.running.envs import make_train_env  # noqa: E402
 from train.running.runconfig import _check_entries  # noqa: E402
-from train.running.stiffness import StiffnessCurriculum  # noqa: E402
+from train.running.stiffness import ScaledSchedule, StiffnessCurriculum  # noqa: E402
 
 ENV_ID = "tether_env/DeployStiff-v2"
 SPEC = {"start": 1.0e6, "begin": 100, "end": 300, "log_std_caps": {"log_std": -3.5}}
@@ -42,6 +42,7 @@ def drawn_stiffness(env) -> np.ndarray:
         ({**SPEC, "log_std_caps": {"log_std": "low"}}, r"log_std_caps.log_std must be a finite"),
         ({**SPEC, "std_exponent": -0.5}, r"std_exponent must be a number in \[0, 2\], got -0.5"),
         ({**SPEC, "std_exponent": "1"}, r"std_exponent must be a number in \[0, 2\], got '1'"),
+        ({**SPEC, "lr_exponent": 3}, r"lr_exponent must be a number in \[0, 2\], got 3"),
     ],
 )
 def test_bad_entries_are_refused_at_construction_by_name(spec, message):
@@ -132,6 +133,7 @@ def test_a_run_trains_on_the_scheduled_tether_and_ends_with_the_std_capped(tmp_p
             "begin": 32,
             "end": 64,
             "log_std_caps": {"log_std": -3.5, "start_log_std": -1.0},
+            "lr_exponent": 1.0,
         },
     }
     config = {"env_id": ENV_ID, "algo": "ppo", "seed": 0, "hyperparams": hp}
@@ -147,3 +149,30 @@ def test_a_run_trains_on_the_scheduled_tether_and_ends_with_the_std_capped(tmp_p
     # at most Adam's step (the learning rate) per gradient step
     assert np.all(model.policy.log_std.detach().numpy() < -3.5 - math.log(100.0) + 0.01)
     assert np.all(model.policy.start_log_std.detach().numpy() < -1.0 - math.log(100.0) + 0.01)
+    # the last update ran at a hundredth of the configured learning rate
+    assert model.policy.optimizer.param_groups[0]["lr"] == pytest.approx(3e-6)
+
+
+def test_the_learning_rate_scales_as_a_power_of_start_over_c_and_survives_a_pickle():
+    import pickle
+
+    from stable_baselines3.common.utils import LinearSchedule
+
+    env = make_train_env(ENV_ID, 2, 0, {"normalize": False}, None)
+    model = PPO("MlpPolicy", env, n_steps=8, batch_size=16, learning_rate=3e-4, device="cpu")
+    base = model.lr_schedule
+    curriculum = StiffnessCurriculum({**SPEC, "lr_exponent": 1.0})
+    curriculum.apply(env, 0)
+    curriculum.scale_learning_rate(model, 200)  # C = 1e7: a tenth
+    assert model.lr_schedule(1.0) == pytest.approx(3e-5)
+    curriculum.scale_learning_rate(model, 300)  # C = 1e8: a hundredth of the base, not of 3e-5
+    assert model.lr_schedule(0.5) == pytest.approx(3e-6) and model.lr_schedule.base is base
+    restored = pickle.loads(pickle.dumps(model.lr_schedule))
+    assert restored(1.0) == pytest.approx(3e-6)
+    linear = ScaledSchedule(LinearSchedule(3e-4, 0.0, 1.0), 0.5)
+    assert linear(0.5) == pytest.approx(0.5 * 1.5e-4)
+    untouched = StiffnessCurriculum(SPEC)  # lr_exponent 0: the schedule is left as it is
+    untouched.apply(env, 0)
+    model.lr_schedule = base
+    untouched.scale_learning_rate(model, 300)
+    assert model.lr_schedule is base
