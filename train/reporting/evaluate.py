@@ -33,6 +33,7 @@ from agents.pretrained import (
 from tether_env.cli import (
     ArgumentParser,
     nonnegative_int,
+    positive_float,
     positive_int,
     refusals,
     writable_dir,
@@ -130,13 +131,22 @@ def summary_cells(s: dict) -> list[str]:
     ]
 
 
-def results_table(env_id: str, summaries: dict[str, dict], seed: int) -> str:
+def tether_words(env_kwargs: dict | None) -> str:
+    """ " with C = 1e+06 m" for a report on another tether (``--stiffness``), else ""."""
+    c = (env_kwargs or {}).get("stiffness_m")
+    return "" if c is None else f" with C = {c:g} m"
+
+
+def results_table(
+    env_id: str, summaries: dict[str, dict], seed: int, env_kwargs: dict | None = None
+) -> str:
     """The held-out report: the success table (one row per policy, with a note on what each
     column averages), the failure taxonomy and the mean first actions."""
     n = next(iter(summaries.values()))["episodes"]
     rows = [[label, *summary_cells(s)] for label, s in summaries.items()]
     lines = [
-        f"### {env_id}: {n} held-out episodes (seeds {seed}..{seed + n - 1})",
+        f"### {env_id}{tether_words(env_kwargs)}: {n} held-out episodes "
+        f"(seeds {seed}..{seed + n - 1})",
         "",
         markdown_table(["policy", *SUMMARY_HEADERS], rows),
         "",
@@ -262,13 +272,15 @@ def policies_to_score(
     policies: list[str],
     allow_other_task: bool = False,
     named: dict | None = None,
+    env_kwargs: dict | None = None,
 ) -> dict:
     """{label: predictor} of the sine law, ``policies`` (names, paths) and ``named``; refuses
     an unknown env id or policy, a path that is not an agent and an agent of another task
-    (unless ``allow_other_task``), before any episode runs."""
+    (unless ``allow_other_task``), before any episode runs. The baselines are built for the env
+    with ``env_kwargs`` (a tether of another stiffness: the damper is told its C)."""
     if env_id not in tether_env.ENV_IDS:
         raise ValueError(f"unknown env id {env_id!r}; valid ids: {list(tether_env.ENV_IDS)}")
-    probe = gym.make(env_id)
+    probe = gym.make(env_id, **(env_kwargs or {}))
     named = named or {}
     sine = [] if LABELS["sine"] in named else ["sine"]  # every report has the sine law, once
     names = [*sine, *[p for p in policies if p != "sine"]]
@@ -295,20 +307,23 @@ def evaluate(
     verbose: int = 1,
     named: dict | None = None,
     allow_other_task: bool = False,
+    env_kwargs: dict | None = None,
 ) -> dict:
     """Evaluate ``policies`` (names, paths) and ``named`` ({label: predictor}); write the report.
-    ``allow_other_task``: score agents trained on another task or version too."""
+    ``allow_other_task``: score agents trained on another task or version too; ``env_kwargs``:
+    the episodes' env arguments beyond the id's (``{"stiffness_m": C}`` for ``--stiffness``)."""
     if episodes < 1:
         raise ValueError(f"--episodes must be >= 1, got {episodes}")
-    resolved = policies_to_score(env_id, policies, allow_other_task, named)
+    env_kwargs = dict(env_kwargs or {})
+    resolved = policies_to_score(env_id, policies, allow_other_task, named, env_kwargs)
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)  # once every policy is known to load
     per_episode, summaries, traces = {}, {}, {}
     for label, predictor in resolved.items():
-        eps, rec = run_episodes(env_id, predictor, episodes, seed)
+        eps, rec = run_episodes(env_id, predictor, episodes, seed, **env_kwargs)
         per_episode[label], summaries[label], traces[label] = eps, summarize(eps), rec
     agent_label = next((k for k in resolved if k not in LABELS.values()), None)
-    table = results_table(env_id, summaries, seed)
+    table = results_table(env_id, summaries, seed, env_kwargs)
     (out / "results.md").write_text(table)
     plots = plot_all(out, env_id, summaries, traces, agent_label)
     result = {
@@ -316,6 +331,7 @@ def evaluate(
         "seed": seed,
         "episodes": episodes,
         "seed_range": [seed, seed + episodes - 1],
+        **({"env_kwargs": env_kwargs} if env_kwargs else {}),
         "summaries": summaries,
         "per_episode": per_episode,
         "plots": [p.name for p in plots],
@@ -383,6 +399,15 @@ def parser() -> ArgumentParser:
         "--out", type=writable_dir, default="runs/eval", metavar="DIR", help="output directory"
     )
     p.add_argument(
+        "--stiffness",
+        type=positive_float,
+        default=None,
+        metavar="C",
+        help="score on a tether of this C [m] instead of the task's (its spread kept; the "
+        "baselines are told it): e.g. a stiffness curriculum's checkpoints on the tether they "
+        "trained on",
+    )
+    p.add_argument(
         "--allow-other-task",
         action="store_true",
         help="score an agent on --env although it was trained on another task or version",
@@ -433,6 +458,7 @@ def main(argv: list[str] | None = None) -> int:
                 ("--env", argv_has(argv, "--env")),
                 ("--policy", args.policy),
                 ("--paired", args.paired),
+                ("--stiffness", args.stiffness),
             )
             if v
         ]
@@ -444,10 +470,13 @@ def main(argv: list[str] | None = None) -> int:
         print(baseline_table(args.episodes, args.seed, args.out, quiet, suite_ids()))
         return 0
     names = args.policy or list(BASELINES)
+    env_kwargs = {} if args.stiffness is None else {"stiffness_m": args.stiffness}
     with refusals(p):  # every policy loads and fits --env before any episode runs
-        named = policies_to_score(args.env, names, args.allow_other_task)
+        named = policies_to_score(args.env, names, args.allow_other_task, env_kwargs=env_kwargs)
         pair = paired_labels(names, list(named), args.paired) if args.paired else None
-    result = evaluate(args.env, [], args.episodes, args.seed, args.out, args.verbose, named)
+    result = evaluate(
+        args.env, [], args.episodes, args.seed, args.out, args.verbose, named, env_kwargs=env_kwargs
+    )
     if pair:
         from .aggregate import paired_comparison, portable_command
 

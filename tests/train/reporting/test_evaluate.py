@@ -330,3 +330,42 @@ def test_a_policy_given_twice_is_refused_before_any_episode(tmp_path):
     with pytest.raises(ValueError, match="would share the row label"):
         evaluate("tether_env/Deploy-v2", ["damper", "damper"], 2, 0, tmp_path / "out")
     assert not (tmp_path / "out").exists()
+
+
+def test_on_another_tether_the_baselines_are_told_it_and_bad_values_are_refused(tmp_path, capsys):
+    """``--stiffness C`` (cheap half): the baselines are built for C; a C <= 0 and --suite with
+    it are refused by name before any episode runs."""
+    from train.reporting.evaluate import policies_to_score
+
+    scored = policies_to_score("tether_env/Deploy-v2", ["damper"], env_kwargs={"stiffness_m": 3e6})
+    assert scored[LABELS["damper"]].task.stiffness_m == 3e6
+    assert (
+        policies_to_score("tether_env/Deploy-v2", ["damper"])[LABELS["damper"]].task.stiffness_m
+        == 1e6
+    )
+    for bad in (["--stiffness", "0"], ["--suite", "--stiffness", "1e6"]):
+        with pytest.raises(SystemExit):
+            main([*bad, "--out", str(tmp_path / "refused")])
+    err = capsys.readouterr().err
+    assert "--stiffness: must be a number > 0, got '0'" in err
+    assert "drop --stiffness" in err
+
+
+@pytest.mark.slow  # two episodes at C = 1e8 on a 1 deg step: ~10x the integration substeps
+def test_on_another_tether_the_episodes_draw_it_and_the_damper_is_told_it(tmp_path):
+    """``--stiffness C``: the episodes run on C with the task's spread, the damper's feedback uses
+    C, the report and record name it. Deploy-v2 at C = 1e8 (its 1 deg step) slackens the damper;
+    the same seeds on Deploy-v2's own tether do not."""
+    args = ["--env", "tether_env/Deploy-v2", "--policy", "damper", "--episodes", "2", "-v", "0"]
+    assert main([*args, "--out", str(tmp_path / "stiff"), "--stiffness", "1e8"]) == 0
+    assert main([*args, "--out", str(tmp_path / "own")]) == 0
+    stiff = json.loads((tmp_path / "stiff" / "results.json").read_text())
+    own = json.loads((tmp_path / "own" / "results.json").read_text())
+    assert stiff["env_kwargs"] == {"stiffness_m": 1e8} and "env_kwargs" not in own
+    damper = LABELS["damper"]
+    assert stiff["summaries"][damper]["success_rate"] == 0.0
+    assert own["summaries"][damper]["success_rate"] == 1.0
+    assert (
+        "### tether_env/Deploy-v2 with C = 1e+08 m: 2 held-out episodes"
+        in (tmp_path / "stiff" / "results.md").read_text()
+    )

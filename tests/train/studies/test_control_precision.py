@@ -92,15 +92,20 @@ def test_the_cli_writes_a_table_and_a_record(tmp_path, capsys):
             main(["--env", ENV, *bad])
 
 
-def test_on_another_tether_the_laws_are_told_its_stiffness_and_the_episodes_draw_it(
-    tmp_path, capsys
-):
-    """``--stiffness C``: the episodes run on C (with the task's spread), the laws' feedback uses
-    C, and the table and record name it. Deploy-v2's damper fails with C = 1e8 at Deploy-v2's
-    1 deg control step, and succeeds on Deploy-v2's own tether."""
+def test_on_another_tether_the_laws_are_told_its_stiffness_and_bad_values_are_refused(capsys):
     soft = law_for(ENV, "damper", stiffness_m=2.0e6).policy
     assert soft.task.stiffness_m == 2.0e6
     assert law_for(ENV, "damper").policy.task.stiffness_m == 1.0e6  # Deploy-v2's own
+    for bad, shown in (("0", "0.0"), ("-1e6", "-1000000.0"), ("nan", "nan")):
+        with pytest.raises(SystemExit):
+            main(["--env", ENV, "--holds", "1", f"--stiffness={bad}"])
+        assert f"--stiffness must be a stiffness C > 0 [m], got {shown}" in capsys.readouterr().err
+
+
+@pytest.mark.slow  # two episodes at C = 1e8 on a 1 deg step: ~10x the integration substeps
+def test_on_another_tether_the_episodes_draw_its_stiffness(tmp_path, capsys):
+    """``--stiffness C``: the episodes run on C (with the task's spread) and the table and
+    record name it. Deploy-v2's damper fails with C = 1e8 at Deploy-v2's 1 deg control step."""
     out = tmp_path / "stiff"
     argv = ["--env", ENV, "--holds", "1", "--noise", "--episodes", "2", "--stiffness", "1e8"]
     assert main([*argv, "--out", str(out)]) == 0
@@ -108,7 +113,3 @@ def test_on_another_tether_the_laws_are_told_its_stiffness_and_the_episodes_draw
     assert record["stiffness_m"] == 1e8
     assert [r["success_rate"] for r in record["rows"]] == [0.0, 0.0]
     assert f"### {ENV} with C = 1e+08 m:" in capsys.readouterr().out
-    for bad, shown in (("0", "0.0"), ("-1e6", "-1000000.0"), ("nan", "nan")):
-        with pytest.raises(SystemExit):
-            main(["--env", ENV, "--holds", "1", f"--stiffness={bad}"])
-        assert f"--stiffness must be a stiffness C > 0 [m], got {shown}" in capsys.readouterr().err
