@@ -20,7 +20,11 @@ STUDIES += (("control_precision", "1e8"),)
 # (task, directory) of each pilot, in the page's order
 PILOTS = (
     ("DeployStiff-v2", "stiffness_curriculum_pilot"),
+    ("DeployStiff-v2", "stiffness_curriculum_sqrt_pilot"),
     ("DeployStiff-v2", "stiffness_curriculum_slow_pilot"),
+    ("DeployStiff-v2", "stiffness_curriculum_slow_lr_pilot"),
+    ("DeployStiff-v2", "stiffness_curriculum_slow_lr_freestart_pilot"),
+    ("DeployStiff-v2", "stiffness_curriculum_slow_freestart_pilot"),
     ("RetrieveStiff-v2", "stiffness_curriculum_pilot"),
     ("RetrieveStiff-v2", "stiffness_curriculum_1e7_pilot"),
 )
@@ -63,11 +67,14 @@ def sci(value: float) -> str:
 
 
 def curriculum_text(spec: dict) -> str:
-    caps = spec.get("log_std_caps", {})
-    return (
-        f"C {sci(spec['start'])} to {spec['begin'] / 1e6:g}M, to 1e8 by {spec['end'] / 1e6:g}M; "
-        f"log-std caps {caps.get('log_std'):g}, {caps.get('start_log_std'):g}"
+    caps = ", ".join(f"{name} {cap:g}" for name, cap in spec.get("log_std_caps", {}).items())
+    start, begin, end = sci(float(spec["start"])), spec["begin"] / 1e6, spec["end"] / 1e6
+    text = (
+        f"C {start} to {begin:g}M, to 1e8 by {end:g}M; "
+        f"caps {caps}, p = {spec.get('std_exponent', 1.0):g}"
     )
+    q = spec.get("lr_exponent", 0.0)
+    return text + (f"; learning rate x (start / C)^{q:g}" if q else "")
 
 
 def final_report(task: str, pilot: str) -> tuple[str, str, str] | None:
@@ -98,7 +105,13 @@ def training_text(task: str, pilot: str) -> str:
     if best not in (first, last):
         parts.append(f"best {best[1]:.0f} at {best[0] / 1e6:.2f}M (C = {sci(c_at(best[0]))})")
     parts.append(f"{last[1]:.0f} at {last[0] / 1e6:.2f}M (C = {sci(c_at(last[0]))})")
-    return ", ".join(parts)
+    wins = max(curve["rollout/success_rate"], key=lambda r: r[1])
+    won = (
+        "none"
+        if wins[1] == 0
+        else (f"{100 * wins[1]:.0f} % at {wins[0] / 1e6:.2f}M (C = {sci(c_at(wins[0]))})")
+    )
+    return ", ".join(parts) + f" | {won}"
 
 
 def pilot_rows() -> list[str]:

@@ -66,11 +66,20 @@ class StiffnessCurriculum(BaseCallback):
         for key in ("start", "begin", "end"):
             if key not in spec:
                 raise ValueError(f"stiffness_curriculum.{key} is required, got {spec}")
-        self.start = float(spec["start"])
+        try:  # YAML 1.1 reads 1.0e6 (no sign in the exponent) as a string: accept its text
+            self.start = float(spec["start"])
+        except (TypeError, ValueError):
+            self.start = math.nan
         if not (math.isfinite(self.start) and self.start > 0):
             raise ValueError(
                 f"stiffness_curriculum.start must be a stiffness C > 0 [m], got {spec['start']!r}"
             )
+        for key in ("begin", "end"):
+            value = spec[key]
+            if isinstance(value, bool) or not isinstance(value, int | float) or value != int(value):
+                raise ValueError(
+                    f"stiffness_curriculum.{key} must be a whole number of env steps, got {value!r}"
+                )
         self.begin, self.end = int(spec["begin"]), int(spec["end"])
         if not 0 <= self.begin < self.end:
             raise ValueError(

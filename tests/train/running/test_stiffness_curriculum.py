@@ -36,6 +36,9 @@ def drawn_stiffness(env) -> np.ndarray:
         ({k: v for k, v in SPEC.items() if k != "end"}, r"stiffness_curriculum.end is required"),
         ({**SPEC, "start": 0.0}, r"start must be a stiffness C > 0 \[m\], got 0.0"),
         ({**SPEC, "start": float("nan")}, r"start must be a stiffness C > 0 \[m\], got nan"),
+        ({**SPEC, "start": "stiff"}, r"start must be a stiffness C > 0 \[m\], got 'stiff'"),
+        ({**SPEC, "begin": "2M"}, r"begin must be a whole number of env steps, got '2M'"),
+        ({**SPEC, "end": 300.5}, r"end must be a whole number of env steps, got 300.5"),
         ({**SPEC, "begin": 300}, r"need 0 <= begin < end \(env steps\), got begin=300, end=300"),
         ({**SPEC, "begin": -1}, r"got begin=-1, end=300"),
         ({**SPEC, "log_std_caps": [-3.5]}, r"log_std_caps must be a mapping, got \[-3.5\]"),
@@ -55,6 +58,15 @@ def test_a_config_check_refuses_a_bad_entry_naming_the_file_and_key():
     with pytest.raises(ConfigError, match=r"my.yml: stiffness_curriculum: .*begin=500, end=300"):
         _check_entries(ENV_ID, hp, "my.yml")
     _check_entries(ENV_ID, {"stiffness_curriculum": SPEC}, "my.yml")  # a good one passes
+
+
+def test_yaml_reads_1_0e6_as_text_and_the_curriculum_takes_it():
+    import yaml
+
+    spec = yaml.safe_load("{start: 1.0e6, begin: 100, end: 3.0e2}")
+    assert spec["start"] == "1.0e6"  # YAML 1.1: no sign in the exponent, not a float
+    curriculum = StiffnessCurriculum({**spec, "end": 300})
+    assert curriculum.start == 1.0e6
 
 
 def test_the_schedule_is_geometric_from_start_to_the_task_and_the_caps_follow_1_over_c():
