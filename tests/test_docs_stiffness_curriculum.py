@@ -10,7 +10,7 @@ import math
 
 import yaml
 
-from tests.docs_claims import DOCS, FIGURES, flat, section
+from tests.docs_claims import DOCS, FIGURES, README, flat, section
 
 HEADING = "### The stiff tasks with a curriculum in stiffness"
 STIFF = ("DeployStiff-v2", "RetrieveStiff-v2")
@@ -184,10 +184,77 @@ def test_the_sentences_are_the_records():
         f"({100 * deploy['1e8'][('damper', 3e-4)]:.0f} %"
     )
     assert survives in text
-    ladder = record("DeployStiff-v2", "stiffness_curriculum_pilot", "checkpoint_ladder.json")
-    soft = next(r for r in ladder if r["steps"] == 2_000_000 and r["stiffness_m"] == 1e6)
-    assert soft["success_rate"] == 0.0 and soft["failures"]["slack_early"] == 0
-    assert f"(slack fraction {soft['slack_fraction_mean']:.4f} at 2M steps" in text
-    lost = next(r for r in ladder if r["steps"] == 4_000_000 and r["stiffness_m"] < 1e8)
+    slow = record("DeployStiff-v2", "stiffness_curriculum_slow_pilot", "checkpoint_ladder.json")
+    soft = next(r for r in slow if r["steps"] == 2_000_000 and r["stiffness_m"] == 1e6)
+    assert sum(soft["failures"].values()) == soft["failures"]["length"]  # length misses only
+    assert (
+        f"2M checkpoint has slack fraction {soft['slack_fraction_mean']:.4f} and misses the final "
+        f"lengths in {soft['failures']['length']} of 50 episodes "
+        f"({100 * soft['success_rate']:.0f} % succeed)"
+    ) in text
+    curve = record("DeployStiff-v2", "stiffness_curriculum_slow_pilot", "training.json")
+    step, won = max(curve["rollout/success_rate"], key=lambda r: r[1])
+    c_then = max((c for c in curve["train/stiffness_m"] if c[0] <= step), key=lambda c: c[0])[1]
+    assert f"{100 * won:.0f} % of its training episodes succeed at C = {sci(c_then)}" in text
+    ten = next(r for r in slow if r["steps"] == 6_000_000 and r["stiffness_m"] < 1e8)
+    assert sci(ten["stiffness_m"]) == "1e7"
+    early = ten["failures"]["slack_early"]
+    assert f"({early} of 50 in the first 20 steps)" in text
+    first = record("DeployStiff-v2", "stiffness_curriculum_pilot", "checkpoint_ladder.json")
+    lost = next(r for r in first if r["steps"] == 4_000_000 and r["stiffness_m"] < 1e8)
     assert lost["failures"]["slack_early"] == 50
     assert f"by C = {sci(lost['stiffness_m'])} every episode is slack in its first 20 steps" in text
+    for task, pilot in PILOTS:  # every final model that ran to its budget: 0 % on the task
+        report = final_report(task, pilot)
+        assert report is None or report[0] == "0.0 %", (task, pilot)
+    retrieve = record("RetrieveStiff-v2", "stiffness_curriculum_pilot", "training.json")
+    returns = retrieve["rollout/ep_rew_mean"]
+    best = max(returns, key=lambda r: r[1])
+    assert f"fell from {best[1]:.0f} to {returns[-1][1]:.0f} over 2M steps" in text
+    rungs = record("RetrieveStiff-v2", "stiffness_curriculum_pilot", "checkpoint_ladder.json")
+    soft_slack = sorted(r["slack_fraction_mean"] for r in rungs if r["stiffness_m"] == 1e6)
+    assert f"slacken in {100 * soft_slack[0]:.0f}-{100 * soft_slack[-1]:.0f} % of substeps" in text
+
+
+def test_the_start_paragraph_is_the_reports_and_the_physics():
+    """The final models' first actions, and the stretch and payout numbers, computed."""
+    import re
+
+    import gymnasium as gym
+    import numpy as np
+
+    from tether_env.physics.steady_strain import mean_equal_mass_tension
+
+    text = flat(body())
+    step0, step1 = [], []
+    for task, pilot in PILOTS:
+        path = FIGURES / task / pilot / "results.md"
+        if task != "DeployStiff-v2" or not path.is_file():
+            continue
+        row = next(
+            line
+            for line in path.read_text().splitlines()
+            if line.startswith("| ppo (final model) | (")
+        )
+        cells = [[float(x) for x in re.findall(r"[-+]\d+\.\d+", c)] for c in row.split("|")[2:4]]
+        step0 += cells[0]
+        step1 += cells[1]
+    assert max(abs(a) for a in step0) <= 0.08 and "within 0.08 of 0" in text
+    assert f"(-{-max(step1):.2f} to -{-min(step1):.2f})" in text
+    env = gym.make("tether_env/DeployStiff-v2")
+    scenario = env.reset(seed=2_000_000)[1]["scenario"]
+    kbar = mean_equal_mass_tension(np.array([scenario.spin_rate]), np.array([1.0]))[0]
+    stretch = {c: kbar * 500.0**2 / c for c in (1e6, 1e8)}  # eps_bar l at l = 500 m
+    payout = 500.0 * (math.pi / 2) / (2 * math.pi * scenario.duration_orbits) * math.radians(0.1)
+    assert f"spin {scenario.spin_rate:.1f}" in text
+    assert f"pays out ~{100 * payout:.0f} cm, within a stretch of ~{stretch[1e6]:.1f} m" in text
+    assert f"at 1e8 the stretch is ~{100 * stretch[1e8]:.1f} cm, a twentieth" in text
+    assert 15 < payout / stretch[1e8] < 25
+
+
+def test_the_readme_sentence_is_the_slow_pilots_curve():
+    curve = record("DeployStiff-v2", "stiffness_curriculum_slow_pilot", "training.json")
+    step, won = max(curve["rollout/success_rate"], key=lambda r: r[1])
+    c_then = max((c for c in curve["train/stiffness_m"] if c[0] <= step), key=lambda c: c[0])[1]
+    readme = flat(README)
+    assert f"({100 * won:.0f} % of its training episodes succeed at C = {sci(c_then)} m)" in readme
