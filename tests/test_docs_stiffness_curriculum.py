@@ -258,3 +258,28 @@ def test_the_readme_sentence_is_the_slow_pilots_curve():
     c_then = max((c for c in curve["train/stiffness_m"] if c[0] <= step), key=lambda c: c[0])[1]
     readme = flat(README)
     assert f"({100 * won:.0f} % of its training episodes succeed at C = {sci(c_then)} m)" in readme
+
+
+TRANSFER = ("1e6", "3e6", "1e7", "3e7", "1e8")
+
+
+def transfer_rates() -> str:
+    """'22 % at C = 1e6, 25 % at 3e6, ... and 0 % at 3e7 and 1e8' from the five reports."""
+    rates = []
+    for c in TRANSFER:
+        rec = record("DeployStiff-v2", "deploy_v2_ppo_transfer", f"c{c}", "results.json")
+        assert rec["env_kwargs"] == {"stiffness_m": float(c)} and rec["episodes"] == 32
+        agent = next(k for k in rec["summaries"] if k.startswith("ppo (from scratch"))
+        rates.append(f"{100 * rec['summaries'][agent]['success_rate']:.0f} %")
+    # runs of equal rates at the end are written once: "0 % at 3e7 and 1e8"
+    tail = len(rates) - 1
+    while tail > 0 and rates[tail - 1] == rates[-1]:
+        tail -= 1
+    pairs = list(zip(rates, TRANSFER, strict=True))[:tail]
+    head = [f"{r} at {'C = ' if i == 0 else ''}{c}" for i, (r, c) in enumerate(pairs)]
+    last = f"{rates[-1]} at " + " and ".join(TRANSFER[tail:])
+    return ", ".join(head) + " and " + last if head else last
+
+
+def test_the_transfer_sentence_is_the_five_reports():
+    assert f"acting every 0.1 deg scores {transfer_rates()} (32 held-out" in flat(body())
