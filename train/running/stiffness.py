@@ -24,9 +24,9 @@ while the exploration shrinks with it:
 
 From ``end`` on the training env is the task. The observation carries strains over the episode's
 own mean steady strain, so a policy's inputs keep their scale across C. Nothing of a classical
-controller enters: this is a schedule over reset parameters and exploration, as the scenario
-curriculum (:class:`train.running.callbacks.TaskCurriculum`) is. EvalCallback and the held-out
-report always run the task.
+controller enters: this is a schedule over a reset parameter, the exploration and the step size,
+as the scenario curriculum (:class:`train.running.callbacks.TaskCurriculum`) is one over scenario
+ranges. EvalCallback and the held-out report always run the task.
 """
 
 from __future__ import annotations
