@@ -283,3 +283,25 @@ def transfer_rates() -> str:
 
 def test_the_transfer_sentence_is_the_five_reports():
     assert f"acting every 0.1 deg scores {transfer_rates()} (32 held-out" in flat(body())
+
+
+def test_the_soft_stage_alone_is_its_record():
+    directory = "soft_only_1e6_pilot"
+    config = yaml.safe_load((FIGURES / "DeployStiff-v2" / directory / "config.yml").read_text())
+    hp = config["hyperparams"]
+    assert hp["env_kwargs"]["stiffness_m"] == 1e6 and "stiffness_curriculum" not in hp
+    assert hp["n_timesteps"] == 10_000_000
+    history = record("DeployStiff-v2", directory, "evaluations.json")
+    assert history["timesteps"][-1] == 10_000_000
+    best, last = max(history["success_rate"]), history["success_rate"][-1]
+    text = flat(body())
+    assert (
+        f"reaches an EvalCallback success of {100 * best:.0f} % of 16 episodes at best "
+        f"({100 * last:.0f} % at 10M)"
+    ) in text
+    soft = record("DeployStiff-v2", "control_precision_c1e6", "results.json")["rows"]
+    rates = {(r["law"], r["noise"]): r["success_rate"] for r in soft}
+    assert (
+        f"the smooth law scores {100 * rates[('smooth', 0.0)]:.0f} % and the damper "
+        f"{100 * rates[('damper', 0.0)]:.0f} % on that tether"
+    ) in text
