@@ -47,7 +47,10 @@ def tolerance_rows() -> list[str]:
             for directory, label in STUDIES:
                 rec = record(task, directory, "results.json")
                 assert rec.get("stiffness_m", 1e8) == float(label)
-                rates = {(r["law"], r["noise"]): r["success_rate"] for r in rec["rows"]}
+                # the action held for one step (k = 1): the hold rows carry sigma 0 too
+                rates = {
+                    (r["law"], r["noise"]): r["success_rate"] for r in rec["rows"] if r["hold"] == 1
+                }
                 cells = [
                     f"{100 * rates[(law, s)]:.0f} %" if (law, s) in rates else "-" for s in NOISES
                 ]
@@ -175,6 +178,7 @@ def test_the_sentences_are_the_records():
         label: {
             (r["law"], r["noise"]): r["success_rate"]
             for r in record("DeployStiff-v2", d, "results.json")["rows"]
+            if r["hold"] == 1
         }
         for d, label in STUDIES
     }
@@ -300,8 +304,23 @@ def test_the_soft_stage_alone_is_its_record():
         f"({100 * last:.0f} % at 10M)"
     ) in text
     soft = record("DeployStiff-v2", "control_precision_c1e6", "results.json")["rows"]
-    rates = {(r["law"], r["noise"]): r["success_rate"] for r in soft}
+    rates = {(r["law"], r["noise"]): r["success_rate"] for r in soft if r["hold"] == 1}
     assert (
         f"the smooth law scores {100 * rates[('smooth', 0.0)]:.0f} % and the damper "
         f"{100 * rates[('damper', 0.0)]:.0f} % on that tether"
     ) in text
+
+
+def test_the_slow_pilot_and_its_learning_rate_variant_are_one_run_until_the_ramp():
+    """Determinism across runs: the same settings up to 3M steps, the same training returns."""
+
+    def curve(pilot: str) -> dict:
+        returns = record("DeployStiff-v2", pilot, "training.json")["rollout/ep_rew_mean"]
+        return {step: value for step, value in returns}
+
+    slow = curve("stiffness_curriculum_slow_pilot")
+    lr = curve("stiffness_curriculum_slow_lr_pilot")
+    before = [step for step in slow if step in lr and step <= 3_000_000]
+    assert len(before) > 100 and all(slow[s] == lr[s] for s in before)
+    assert any(slow[s] != lr[s] for s in slow if s in lr and s > 3_000_000)
+    assert "learning-rate variant agree to the digit until 3M steps" in flat(body())
