@@ -52,6 +52,14 @@ class ScaledSchedule:
         return self.factor * self.base(progress_remaining)
 
 
+def _exponent(spec: dict, key: str, default: float) -> float:
+    """``spec[key]`` (or ``default``) as a float in [0, 2]; anything else is refused by name."""
+    value = spec.get(key, default)
+    if isinstance(value, bool) or not isinstance(value, int | float) or not 0.0 <= value <= 2.0:
+        raise ValueError(f"stiffness_curriculum.{key} must be a number in [0, 2], got {value!r}")
+    return float(value)
+
+
 class StiffnessCurriculum(BaseCallback):
     """See the module docstring; ``spec``: ``{start, begin, end, log_std_caps, std_exponent,
     lr_exponent}`` (the caps optional: without them only the stiffness and, with q > 0, the
@@ -96,20 +104,8 @@ class StiffnessCurriculum(BaseCallback):
                     f"stiffness_curriculum.log_std_caps.{name} must be a finite number, got {cap!r}"
                 )
             self.caps[str(name)] = float(cap)
-        self.exponent = spec.get("std_exponent", 1.0)
-        if not (isinstance(self.exponent, int | float) and 0.0 <= self.exponent <= 2.0):
-            raise ValueError(
-                f"stiffness_curriculum.std_exponent must be a number in [0, 2], got "
-                f"{self.exponent!r}"
-            )
-        self.exponent = float(self.exponent)
-        self.lr_exponent = spec.get("lr_exponent", 0.0)
-        if not (isinstance(self.lr_exponent, int | float) and 0.0 <= self.lr_exponent <= 2.0):
-            raise ValueError(
-                f"stiffness_curriculum.lr_exponent must be a number in [0, 2], got "
-                f"{self.lr_exponent!r}"
-            )
-        self.lr_exponent = float(self.lr_exponent)
+        self.exponent = _exponent(spec, "std_exponent", 1.0)
+        self.lr_exponent = _exponent(spec, "lr_exponent", 0.0)
         self.nominal: float | None = None
 
     def fraction(self, steps: int) -> float:

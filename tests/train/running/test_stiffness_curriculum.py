@@ -46,6 +46,7 @@ def drawn_stiffness(env) -> np.ndarray:
         ({**SPEC, "std_exponent": -0.5}, r"std_exponent must be a number in \[0, 2\], got -0.5"),
         ({**SPEC, "std_exponent": "1"}, r"std_exponent must be a number in \[0, 2\], got '1'"),
         ({**SPEC, "lr_exponent": 3}, r"lr_exponent must be a number in \[0, 2\], got 3"),
+        ({**SPEC, "lr_exponent": True}, r"lr_exponent must be a number in \[0, 2\], got True"),
     ],
 )
 def test_bad_entries_are_refused_at_construction_by_name(spec, message):
