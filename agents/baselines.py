@@ -135,7 +135,18 @@ class SineLawPolicy(_Baseline):
 
 
 class SmoothShapingPolicy(_Baseline):
-    """Open loop: offsets that make the unstretched lengths follow the 1 - cos law."""
+    """Open loop: offsets that make the unstretched lengths follow the 1 - cos law.
+
+    ``shaping_scale`` s scales the offset target: the lengths follow l_sine + s (l_1-cos -
+    l_sine), so s = 0 is the sine law, s = 1 (the default) the 1 - cos law. It is the hold-back
+    path of ``python -m train.homotopy --path hold`` (the damper's feedback kept, its hold-back at
+    the start scaled)."""
+
+    def __init__(self, env_or_task, shaping_scale: float = 1.0) -> None:
+        super().__init__(env_or_task)
+        if not math.isfinite(shaping_scale):
+            raise ValueError(f"shaping_scale must be finite, got {shaping_scale!r}")
+        self.shaping_scale = float(shaping_scale)
 
     def shaping_rate(self, obs: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """(rate landing the offset on the 1-cos/sine difference at the interval end, target)."""
@@ -143,7 +154,7 @@ class SmoothShapingPolicy(_Baseline):
         phase = np.minimum(obs[:, OBS_PHASE] + self.dtheta / span, 1.0)
         shape_diff = 0.5 * (1.0 - np.cos(math.pi * phase)) - np.sin(0.5 * math.pi * phase)
         man = self.manoeuvre(obs)
-        target = shape_diff[:, None] * man.delta
+        target = self.shaping_scale * shape_diff[:, None] * man.delta
         offset = obs[:, OBS_OFFSET] * man.offset_limit
         return (target - offset) / self.dtheta, target
 
@@ -173,7 +184,7 @@ class SmoothShapingPolicy(_Baseline):
             )
             / span
         )
-        delta = self.manoeuvre(obs).delta
+        delta = self.shaping_scale * self.manoeuvre(obs).delta
         return diff[:, None] * delta, ddiff[:, None] * delta
 
 
@@ -185,8 +196,9 @@ class ShapingDamperPolicy(SmoothShapingPolicy):
         env_or_task,
         damping_rate: float = DEFAULT_DAMPING_RATE,
         offset_return_rate: float = DEFAULT_OFFSET_RETURN_RATE,
+        shaping_scale: float = 1.0,
     ) -> None:
-        super().__init__(env_or_task)
+        super().__init__(env_or_task, shaping_scale)
         if not (math.isfinite(damping_rate) and damping_rate >= 0):
             raise ValueError(f"damping_rate must be finite and >= 0, got {damping_rate!r}")
         if not (math.isfinite(offset_return_rate) and offset_return_rate >= 0):

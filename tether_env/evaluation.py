@@ -85,10 +85,16 @@ class EpisodeTally:
     """The running return, step count and first slack step of each row's episode in progress:
     the one bookkeeping of :func:`run_episodes` and of the training EvalCallback
     (``train.running.callbacks.RunEvaluator``). ``rows`` below is an index, an index array or a
-    mask."""
+    mask. With ``gamma`` set, also the discounted return from the episode's start,
+    ``sum_k gamma^k r_k`` (``discounted``): the objective a learner with that discount ranks the
+    start by."""
 
-    def __init__(self, n: int) -> None:
+    def __init__(self, n: int, gamma: float | None = None) -> None:
+        if gamma is not None and not 0.0 < float(gamma) <= 1.0:
+            raise ValueError(f"gamma must lie in (0, 1], got {gamma!r}")
+        self.gamma = None if gamma is None else float(gamma)
         self.returns = np.zeros(n)
+        self.discounted = np.zeros(n)
         self.steps = np.zeros(n, dtype=np.int64)
         self.first_slack = np.full(n, -1, dtype=np.int64)
 
@@ -99,12 +105,15 @@ class EpisodeTally:
         self.first_slack[rows] = np.where(
             (first < 0) & (np.asarray(costs) > 0), self.steps[rows], first
         )
+        if self.gamma is not None:
+            self.discounted[rows] += self.gamma ** self.steps[rows] * np.asarray(rewards)
         self.steps[rows] += 1
         self.returns[rows] += rewards
 
     def restart(self, rows) -> None:
         """``rows`` start a new episode."""
         self.returns[rows], self.steps[rows], self.first_slack[rows] = 0.0, 0, -1
+        self.discounted[rows] = 0.0
 
 
 def wilson_interval(successes: int, n: int, confidence: float = 0.95) -> tuple[float, float]:
@@ -126,10 +135,12 @@ def run_episodes(
     trace: bool = True,
     options: dict | None = None,
     chunk_size: int = EVAL_CHUNK,
+    gamma: float | None = None,
     **env_kwargs,
 ):
     """Episode i on seed ``seed + i`` (reset with ``options``, env built with ``env_kwargs``);
-    returns (per-episode dicts, Trace of episode 0 or None).
+    returns (per-episode dicts, Trace of episode 0 or None). With ``gamma``, each dict also
+    holds ``discounted_return`` (:class:`EpisodeTally`).
 
     The episodes run ``chunk_size`` at a time, one per sub-env of a native vector env, and the
     policy always acts on exactly ``chunk_size`` observations (a short last chunk is padded with
@@ -156,11 +167,12 @@ def run_episodes(
             rec if first == 0 else None,
             options,
             env_kwargs,
+            gamma,
         )
     return out, rec
 
 
-def _run_chunk(env_id, policy, n, batch, seed, rec, options, env_kwargs) -> list[dict]:
+def _run_chunk(env_id, policy, n, batch, seed, rec, options, env_kwargs, gamma) -> list[dict]:
     """Episodes ``seed .. seed + n - 1`` in one vector env, the policy acting on ``batch`` rows."""
     env = gym.make_vec(env_id, num_envs=n, vectorization_mode="vector_entry_point", **env_kwargs)
     formation = env.unwrapped  # its formation_state() feeds the trace plots
@@ -168,7 +180,7 @@ def _run_chunk(env_id, policy, n, batch, seed, rec, options, env_kwargs) -> list
     obs, reset_infos = env.reset(seed=seed, options=options)
     targets = np.array([s.final_lengths_m for s in reset_infos["scenario"]])
     done = np.zeros(n, dtype=bool)
-    tally = EpisodeTally(n)
+    tally = EpisodeTally(n, gamma)
     first_actions = np.full((n, FIRST_ACTION_STEPS, env.single_action_space.shape[0]), np.nan)
     out: list[dict] = [{} for _ in range(n)]
     if rec is not None:
@@ -194,6 +206,8 @@ def _run_chunk(env_id, policy, n, batch, seed, rec, options, env_kwargs) -> list
                     out[i], tally.first_slack[i], info["final_lengths_m"][i], targets[i], tolerance
                 ),
             )
+            if gamma is not None:
+                out[i]["discounted_return"] = float(tally.discounted[i])
         done |= end
         step += 1
     env.close()

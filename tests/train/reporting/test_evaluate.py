@@ -109,6 +109,32 @@ def test_mean_first_actions_are_the_policy_on_the_start_states():
     assert np.all(np.array(mean)[:, :3] < -0.5)  # the smooth law holds back the sine law's jump
 
 
+def test_the_discounted_return_is_the_sum_of_discounted_rewards():
+    """``gamma`` adds sum_k gamma^k r_k from the episode's start, against a hand loop over the
+    same episode; gamma = 1 is the return; the undiscounted fields do not change."""
+    env_id, gamma = "tether_env/Deploy-v2", 0.99
+    env = gym.make(env_id, **SHORT)
+    smooth = SmoothShapingPolicy(env)
+    (plain,), _ = run_episodes(env_id, smooth, 1, HELD_OUT_SEED, trace=False, **SHORT)
+    (ep,), _ = run_episodes(env_id, smooth, 1, HELD_OUT_SEED, False, gamma=gamma, **SHORT)
+    (one,), _ = run_episodes(env_id, smooth, 1, HELD_OUT_SEED, False, gamma=1.0, **SHORT)
+    obs, _ = env.reset(seed=HELD_OUT_SEED)
+    total, k, done = 0.0, 0, False
+    while not done:
+        obs, reward, terminated, truncated, _ = env.step(smooth.predict(obs)[0])
+        total += gamma**k * float(reward)
+        k, done = k + 1, terminated or truncated
+    assert k == ep["episode_steps"] > 100
+    assert ep["discounted_return"] == pytest.approx(total, rel=1e-9)
+    assert ep["discounted_return"] != pytest.approx(ep["episode_return"], rel=1e-3)
+    assert one["discounted_return"] == pytest.approx(one["episode_return"], rel=1e-12)
+    assert "discounted_return" not in plain
+    assert {k: v for k, v in ep.items() if k != "discounted_return"} == plain
+    for bad in (0.0, 1.5, float("nan")):
+        with pytest.raises(ValueError, match="gamma must lie in"):
+            run_episodes(env_id, smooth, 1, HELD_OUT_SEED, False, gamma=bad, **SHORT)
+
+
 class BatchSensitive:
     """The damper-free stand-in for a network whose rounding depends on the batch size: its
     action is a reel-rate offset that grows with the number of rows it is given."""

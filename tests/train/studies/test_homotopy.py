@@ -1,9 +1,19 @@
 """Learnability: along the straight path from the zero action (the sine law) to each baseline,
 a = alpha x baseline(obs), the v2 return rises, with no plateau on [0, 0.6]."""
 
+import gymnasium as gym
+import numpy as np
 import pytest
 
-from train.studies.homotopy import PathPoint, path_returns, rise_report, table
+from agents import ShapingDamperPolicy, SineLawPolicy, SmoothShapingPolicy
+from train.studies.homotopy import (
+    PathPoint,
+    main,
+    path_returns,
+    reward_entry,
+    rise_report,
+    table,
+)
 
 ALPHAS = (0.0, 0.2, 0.4, 0.6, 0.8, 1.0)
 
@@ -56,3 +66,43 @@ def test_bad_arguments_are_refused():
         path_returns("tether_env/Deploy-v2", "pid")
     with pytest.raises(ValueError, match="episodes must be >= 1"):
         path_returns("tether_env/Deploy-v2", "smooth", episodes=0)
+
+
+def test_the_hold_path_runs_from_the_sine_laws_lengths_to_the_damper():
+    """``shaping_scale`` s: the smooth law at s = 0 is the sine law (its offset stays 0) and s = 1
+    is the default bit for bit; the damper at s = 0 keeps its feedback. The hold path's end
+    points are those policies, with the discounted return alongside."""
+    env_id = "tether_env/Deploy-v2"
+    env = gym.make(env_id).unwrapped
+    obs, _ = env.reset(seed=4_000_000)
+    sine = SineLawPolicy(env)
+    for _ in range(40):
+        a0 = SmoothShapingPolicy(env, shaping_scale=0.0).predict(obs)[0]
+        np.testing.assert_array_equal(a0, sine.predict(obs)[0])
+        np.testing.assert_array_equal(
+            ShapingDamperPolicy(env, shaping_scale=1.0).predict(obs)[0],
+            ShapingDamperPolicy(env).predict(obs)[0],
+        )
+        obs = env.step(a0)[0]
+    feedback = ShapingDamperPolicy(env, shaping_scale=0.0).predict(obs)[0]
+    assert np.any(feedback != 0.0)  # the strain feedback stays on the sine law's lengths
+    damper = path_returns(env_id, "damper", (1.0,), episodes=2)
+    hold = path_returns(env_id, "hold", (0.0, 1.0), episodes=2, gamma=0.995)
+    assert hold[1].return_mean == damper[0].return_mean
+    assert hold[1].success_rate == 1.0 > hold[0].success_rate
+    assert hold[1].discounted_mean < hold[1].return_mean  # a positive return, discounted
+    text = table(env_id, {"hold": hold}, gamma=0.995)
+    assert "| hold, γ = 0.995 |" in text and "| hold, γ = 0.995: rises |" in text
+    with pytest.raises(ValueError, match="shaping_scale must be finite"):
+        ShapingDamperPolicy(env, shaping_scale=float("inf"))
+
+
+def test_reward_entries_and_the_discount_are_checked(capsys):
+    assert reward_entry("shaping_gamma=0.9995") == ("shaping_gamma", 0.9995)
+    assert reward_entry("shaping_gamma=None") == ("shaping_gamma", None)
+    for bad in ("final_length", "=3", "collapse=big"):
+        with pytest.raises(Exception, match="NAME=VALUE|finite|number"):
+            reward_entry(bad)
+    with pytest.raises(SystemExit):
+        main(["--env", "tether_env/Deploy-v2", "--gamma", "1.5"])
+    assert "--gamma: must lie in (0, 1], got 1.5" in capsys.readouterr().err
