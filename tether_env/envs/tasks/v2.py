@@ -58,8 +58,13 @@ Why the graded slack signal cannot be gamed by failing earlier:
   undiscounted return only: the sum telescopes to Phi_K - Phi_0 on every episode. A learner that
   discounts by gamma < 1 (PPO here trains with 0.995) optimises sum_k gamma^k r_k, for which Ng
   et al.'s invariance needs F = gamma Phi' - Phi; Phi' - Phi differs from it by (1 - gamma) Phi'
-  = -(1 - gamma) L', a small per-step cost on carrying an offset, so the discounted optimum can
-  move. ``reward.shaping_gamma = gamma`` (a constructor option, 0 < gamma <= 1) gives F = gamma
+  = -(1 - gamma) L', a per-step cost on carrying an offset. Small per step, it sums over the
+  discount horizon to -(1 - gamma) sum_k gamma^k L_k+1, the discounted mean of L, and that moves
+  the discounted optimum at the start: holding the sine law's first payout back (what the damper
+  does) carries an offset for a third of the manoeuvre, and with the training configs' length
+  weights the discounted return from the start is lower at the damper's hold-back than at none
+  on Deploy-v2, Retrieve-v2 and DeployStiff-v2, and dips on the way on RetrieveStiff-v2 (``python
+  -m train.homotopy --path hold --gamma G``, docs/results.md). ``reward.shaping_gamma = gamma`` (a constructor option, 0 < gamma <= 1) gives F = gamma
   Phi' - Phi, for which sum_k gamma^k F_k = gamma^K Phi_K - Phi_0 on every episode (tested); the
   default (None) is the shipped F = Phi' - Phi, bit for bit.
 """
