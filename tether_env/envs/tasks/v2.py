@@ -63,10 +63,11 @@ Why the graded slack signal cannot be gamed by failing earlier:
   the discounted optimum at the start: holding the sine law's first payout back (what the damper
   does) carries an offset for a third of the manoeuvre, and with the training configs' length
   weights the discounted return from the start is lower at the damper's hold-back than at none
-  on Deploy-v2, Retrieve-v2 and DeployStiff-v2, and dips on the way on RetrieveStiff-v2 (``python
-  -m train.homotopy --path hold --gamma G``, docs/results.md). ``reward.shaping_gamma = gamma`` (a constructor option, 0 < gamma <= 1) gives F = gamma
-  Phi' - Phi, for which sum_k gamma^k F_k = gamma^K Phi_K - Phi_0 on every episode (tested); the
-  default (None) is the shipped F = Phi' - Phi, bit for bit.
+  on Deploy-v2, Retrieve-v2 and DeployStiff-v2, and dips on the way on RetrieveStiff-v2
+  (``python -m train.homotopy --path hold --gamma G``, docs/results.md).
+  ``reward.shaping_gamma = gamma`` (a constructor option, 0 < gamma <= 1) gives F = gamma Phi' -
+  Phi, for which sum_k gamma^k F_k = gamma^K Phi_K - Phi_0 on every episode (tested); the default
+  (None) is the shipped F = Phi' - Phi, bit for bit.
 """
 
 from __future__ import annotations
