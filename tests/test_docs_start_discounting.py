@@ -6,6 +6,7 @@ history and training curve."""
 from __future__ import annotations
 
 import json
+import re
 
 import yaml
 
@@ -237,3 +238,39 @@ def test_the_pilots_train_on_shaping_gamma_at_their_discount():
         assert (
             f"{task}, this pilot: {own[1].split(' [')[0]}, failures {' / '.join(counts)}" in text
         ), task
+
+
+def test_the_prose_numbers_are_the_records():
+    """The numbers the section's text quotes outside its tables: the weights' ratio to v2's, the
+    offset limit, the Retrieve-v2 pilot's length failures, the stiff pilots' length errors and
+    the shared start's first action, and the start std cap at C = 1e7."""
+    import gymnasium as gym
+    import numpy as np
+
+    text = flat(body())
+    task = gym.make("tether_env/DeployStiff-v2").unwrapped.task
+    ratios = [weights[0] / task.reward.final_length for _, _, weights in TASKS]
+    assert f"make that offset cost {min(ratios):.0f}-{max(ratios):.0f} times v2's" in text
+    delta = np.abs(np.array(task.final_lengths_m) - np.array(task.initial_lengths_m))
+    assert f"(the offset limit is {task.offset_limit_fraction * delta.max():.0f} m)" in text
+    report = FIGURES.joinpath("Retrieve-v2", "shaping_gamma_pilot", "results.md").read_text()
+    row = next(r for r in report.split("| policy | failures")[1].splitlines() if "(final" in r)
+    count, low, high = re.search(r"tether 2: (\d+) x, \S+ m \[-(\S+), -(\S+)\]", row).groups()
+    assert f"{count} episodes end with tether 2 {float(high):.0f}-{float(low):.0f} m short" in text
+    stiff = [(t, d) for t, d in PILOTS if "curriculum" in d]
+    errors = [float(pilot_cells(t, d)[3]) for t, d in stiff]
+    assert f"({min(errors):.0f}-{max(errors):.0f} m off)" in text
+    common = pilot_cells("DeployStiff-v2", "stiffness_curriculum_slow_shaping_gamma_common_pilot")
+    assert f"the three reels apart instead, to {common[2]}." in text
+    spec = yaml.safe_load(
+        FIGURES.joinpath(
+            "DeployStiff-v2",
+            "stiffness_curriculum_slow_shaping_gamma_widestart_pilot",
+            "hyperparams.yml",
+        ).read_text()
+    )["default"]["stiffness_curriculum"]
+    cap = np.exp(spec["log_std_caps"]["start_log_std"]) * float(spec["start"]) / 1e7
+    assert (
+        f"capped at e^{spec['log_std_caps']['start_log_std']:g} x 1e6 / C ({cap:.2f} at C = 1e7)"
+        in text
+    )

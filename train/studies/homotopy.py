@@ -30,7 +30,13 @@ import numpy as np
 
 import tether_env
 from agents import ShapingDamperPolicy, SmoothShapingPolicy
-from tether_env.cli import ArgumentParser, finite_float, nonnegative_int, positive_int
+from tether_env.cli import (
+    ArgumentParser,
+    finite_float,
+    nonnegative_int,
+    positive_int,
+    refusals,
+)
 
 from ..reporting.evaluate import run_episodes
 
@@ -201,7 +207,10 @@ def parser() -> ArgumentParser:
         type=finite_float,
         nargs="+",
         default=list(DEFAULT_ALPHAS),
-        help="scales of the baseline action along the path (0: the sine law)",
+        help=(
+            "scales of the baseline action along the path (0: the sine law; on the hold path, the "
+            "sine law's lengths with the damper's feedback)"
+        ),
     )
     p.add_argument("--episodes", type=positive_int, default=24, help="scenarios per alpha, >= 1")
     p.add_argument(
@@ -233,6 +242,11 @@ def main(argv: list[str] | None = None) -> int:
     if args.gamma is not None and not 0.0 < args.gamma <= 1.0:
         p.error(f"argument --gamma: must lie in (0, 1], got {args.gamma!r}")
     env_kwargs = {"reward": dict(args.reward)} if args.reward else {}
+    import gymnasium as gym
+
+    with refusals(p):  # an unknown weight, or weights that break the task's guarantees
+        for env_id in [*args.env, *args.compare]:
+            gym.make(env_id, **env_kwargs).close()
     print("cells: mean return (median episode steps; mean slack fraction)")
     if args.gamma is not None:
         print(f"γ rows: mean discounted return from the start, γ = {args.gamma:g} (success rate)")

@@ -1,6 +1,9 @@
 """Learnability: along the straight path from the zero action (the sine law) to each baseline,
 a = alpha x baseline(obs), the v2 return rises, with no plateau on [0, 0.6]."""
 
+import re
+from argparse import ArgumentTypeError
+
 import gymnasium as gym
 import numpy as np
 import pytest
@@ -100,9 +103,19 @@ def test_the_hold_path_runs_from_the_sine_laws_lengths_to_the_damper():
 def test_reward_entries_and_the_discount_are_checked(capsys):
     assert reward_entry("shaping_gamma=0.9995") == ("shaping_gamma", 0.9995)
     assert reward_entry("shaping_gamma=None") == ("shaping_gamma", None)
-    for bad in ("final_length", "=3", "collapse=big"):
-        with pytest.raises(Exception, match="NAME=VALUE|finite|number"):
+    for bad, words in (
+        ("final_length", "expected NAME=VALUE"),
+        ("=3", "expected NAME=VALUE"),
+        ("collapse=big", "expected a number, got 'big'"),
+        ("collapse=inf", "must be a finite number, got 'inf'"),
+    ):
+        with pytest.raises(ArgumentTypeError, match=re.escape(words)):
             reward_entry(bad)
     with pytest.raises(SystemExit):
         main(["--env", "tether_env/Deploy-v2", "--gamma", "1.5"])
     assert "--gamma: must lie in (0, 1], got 1.5" in capsys.readouterr().err
+    # an unknown weight is refused in one line before any episode runs
+    with pytest.raises(SystemExit):
+        main(["--env", "tether_env/Deploy-v2", "--path", "hold", "--reward", "lenght=3"])
+    err = capsys.readouterr().err
+    assert "unknown reward weight(s) ['lenght']" in err and "Traceback" not in err
