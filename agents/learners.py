@@ -28,9 +28,12 @@ BACKEND_PACKAGES = {
     SB3: ("stable_baselines3", 'pip install -e ".[train]"'),
     SBX: ("sbx", JAX_EXTRA),
 }
-# algorithm -> {backend: class name in the backend's package}; the first backend is the default
+# algorithm -> {backend: class name in the backend's package, or "module:Class" for a class of
+# this project built on the backend}; the first backend is the default
 LEARNERS = {
     "ppo": {SB3: "PPO"},
+    # sb3-contrib's ARS (the train extra), its +/- pairs on common scenarios: agents.ars
+    "ars": {SB3: "agents.ars:ARS"},
     "sac": {SB3: "SAC", SBX: "SAC"},
     "td3": {SB3: "TD3"},
     "tqc": {SBX: "TQC"},
@@ -95,15 +98,28 @@ def learner_class(algo: str, backend: str | None = None) -> type:
         raise MissingBackendError(
             f"{algo} on backend {backend} needs the {package} package; install it with {install}"
         ) from None
-    return getattr(module, LEARNERS[base_algo(algo)][backend])
+    name = LEARNERS[base_algo(algo)][backend]
+    if ":" in name:
+        module_name, name = name.split(":")
+        try:
+            module = importlib.import_module(module_name)
+        except ModuleNotFoundError as exc:  # a library the class builds on (sb3-contrib)
+            raise MissingBackendError(
+                f"{algo} on backend {backend} needs the {exc.name} package; install it with "
+                f"{install}"
+            ) from None
+    return getattr(module, name)
 
 
 def backend_of(cls: type) -> str:
-    """The backend of a learner class (or of a model's class): the package that defines it."""
-    package = cls.__module__.split(".")[0]
-    for backend, (name, _) in BACKEND_PACKAGES.items():
-        if name == package:
-            return backend
+    """The backend of a learner class (or of a model's class): the package that defines it or,
+    for a class of this project (``agents.ars.ARS``), the first base class's package that is a
+    backend's."""
+    for base in cls.__mro__:
+        package = base.__module__.split(".")[0]
+        for backend, (name, _) in BACKEND_PACKAGES.items():
+            if name == package:
+                return backend
     raise ValueError(f"{cls.__qualname__} is not a class of a backend; valid: {list(BACKENDS)}")
 
 
@@ -118,7 +134,7 @@ def loaded_learner_classes(backend: str) -> dict[str, type]:
     return {
         algo: getattr(module, names[backend])
         for algo, names in LEARNERS.items()
-        if backend in names
+        if backend in names and ":" not in names[backend]
     }
 
 

@@ -53,9 +53,9 @@ from agents.learners import default_backend, learner_class, loaded_learner_class
 # Names say how an agent was made: a plain algorithm name ("ppo") learned with that algorithm
 # from scratch; "bc_" agents start from a behaviour clone of the damper; "residual_" agents learn a
 # correction on top of it. The config of each is checked against its name (``check_provenance``).
-ALGOS = ("ppo", "sac", "td3", "tqc", "crossq", "residual_ppo", "bc_ppo", "bc_sac")
+ALGOS = ("ppo", "sac", "td3", "tqc", "crossq", "ars", "residual_ppo", "bc_ppo", "bc_sac")
 DEFAULT_ALGO = "ppo"  # python -m train's algorithm: the main job, PPO from scratch
-FROM_SCRATCH_ALGOS = ("ppo", "sac", "td3", "tqc", "crossq")
+FROM_SCRATCH_ALGOS = ("ppo", "sac", "td3", "tqc", "crossq", "ars")
 _SCRATCH = "from scratch (no behaviour cloning, no classical controller in the policy or loop)"
 PROVENANCE = {
     "ppo": f"PPO {_SCRATCH}",
@@ -63,6 +63,7 @@ PROVENANCE = {
     "td3": f"TD3 {_SCRATCH}",
     "tqc": f"TQC {_SCRATCH}",
     "crossq": f"CrossQ {_SCRATCH}",
+    "ars": f"ARS (augmented random search) {_SCRATCH}",
     "residual_ppo": "residual PPO: a learned correction added to the shaping + damper controller",
     "bc_ppo": "behaviour clone of the shaping + damper controller, fine-tuned with PPO",
     "bc_sac": "behaviour clone of the shaping + damper controller, fine-tuned with SAC",
@@ -107,7 +108,9 @@ RUN_SET_ARGS = (
     "_init_setup_model",
 )
 # config keys the run turns into constructor arguments itself
-TRANSLATED_KEYS = ("action_noise_std",)  # -> action_noise (NormalActionNoise)
+# action_noise_std -> action_noise (NormalActionNoise); candidate_episodes -> ARS's
+# n_eval_episodes (episodes per candidate; the run key n_eval_episodes is the EvalCallback's)
+TRANSLATED_KEYS = ("action_noise_std", "candidate_episodes")
 
 
 class ConfigError(ValueError):

@@ -30,9 +30,11 @@ class SpawnedSeeds(VecEnvWrapper):
         super().__init__(venv)
         self.first = int(first)
 
-    def seed(self, seed: int | None = None):
-        if seed is None:
-            return self.venv.seed(None)
+    def seed(self, seed: int | list[int] | None = None):
+        """An int: this run's spawned children; a list of one seed per sub-env (ARS's paired
+        scenarios, :mod:`agents.ars`): those seeds."""
+        if seed is None or isinstance(seed, (list, tuple)):
+            return self.venv.seed(seed)
         return self.venv.seed(sub_env_seeds(seed, self.num_envs, self.first))
 
     def reset(self) -> np.ndarray:

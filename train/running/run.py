@@ -43,6 +43,8 @@ def build_model(config: dict, env, run_dir: Path):
     if noise_std:
         dim = env.action_space.shape[0]
         algo_kwargs["action_noise"] = NormalActionNoise(np.zeros(dim), noise_std * np.ones(dim))
+    if "candidate_episodes" in algo_kwargs:
+        algo_kwargs["n_eval_episodes"] = algo_kwargs.pop("candidate_episodes")
     cls = algo_class(config["algo"], run.get(BACKEND_KEY))
     policy = run.get("policy", "MlpPolicy")
     return cls(

@@ -1,0 +1,110 @@
+"""Augmented Random Search (sb3-contrib's ``ARS``) with paired scenarios and honest step counts.
+
+ARS (Mania et al. 2018) ranks 2 ``n_delta`` perturbed copies of a (linear) policy by their
+undiscounted episode returns and steps along the return differences of each +/- pair. It needs
+no discount, so the long stiff-tether episodes (~9,000 control steps) are ranked by the task's
+own return, which rises along the damper's hold-back (docs/results.md, "The start under
+discounting"), where PPO's discounted objective does not.
+
+Two changes to sb3-contrib's class, both on its single-process path:
+
+* **Common random numbers.** sb3-contrib evaluates every candidate on whatever scenarios its
+  vector env resets to next, so the two members of a +/- pair see different scenarios and their
+  return difference carries the spread between scenarios as well as the effect of the
+  perturbation. Here both members of pair j of update u start from the same scenarios: the vector
+  env is seeded, before each member's episodes, with the ``n_envs`` 64-bit states of
+  ``SeedSequence(seed, spawn_key=(PAIR_STREAM, u, j))``. These spawn keys are disjoint from the
+  training env's own children ``(k,)`` and from the held-out range (plain seeds 2,000,000+), so
+  no scenario the agent is judged on is trained on.
+* **Env steps counted once.** SB3's ``evaluate_policy`` calls its callback once per sub-env per
+  vector step, and sb3-contrib adds ``n_envs`` at each call, so ``num_timesteps`` grew by
+  ``n_envs ** 2`` per vector step (4x the env steps taken with 4 sub-envs). Here each call adds
+  one env step, and the callbacks' ``on_step`` runs once per ``n_envs`` env steps, as under
+  SB3's other algorithms (``eval_freq`` and ``save_freq`` then mean what they say).
+"""
+
+from __future__ import annotations
+
+import copy
+
+import numpy as np
+import torch as th
+from sb3_contrib import ARS as _ContribARS
+
+# the first spawn-key entry of the pair scenarios' seed sequences (the training env uses (k,))
+PAIR_STREAM = 1 << 20
+
+
+def pair_seeds(seed: int, update: int, pair: int, n_envs: int) -> list[int]:
+    """Scenario seeds of the sub-envs for pair ``pair`` of update ``update`` (both members)."""
+    sequence = np.random.SeedSequence(int(seed), spawn_key=(PAIR_STREAM, int(update), int(pair)))
+    return [int(s) for s in sequence.generate_state(n_envs, np.uint64)]
+
+
+class ARS(_ContribARS):
+    """sb3-contrib's ARS, its +/- pairs evaluated on common scenarios and its env steps counted
+    once (module docstring). Same constructor, same archive; ``seed`` is required, as the pair
+    scenarios are drawn from it."""
+
+    def _setup_model(self) -> None:
+        if self.seed is None:
+            raise ValueError("ARS needs an integer seed (the pair scenarios are drawn from it)")
+        n_envs = self.env.num_envs if self.env is not None else 1
+        per_update = 2 * self.n_delta * self.n_eval_episodes
+        if self.n_eval_episodes < 1 or per_update % n_envs:
+            raise ValueError(
+                f"2 n_delta x n_eval_episodes (the episodes of one update, {per_update}) must be a "
+                f"positive multiple of the {n_envs} sub-envs, which run them in batches; got "
+                f"n_delta={self.n_delta}, n_eval_episodes={self.n_eval_episodes}"
+            )
+        super()._setup_model()
+
+    def evaluate_candidates(self, candidate_weights, callback, async_eval):
+        """The undiscounted return of each candidate, summed over ``n_eval_episodes`` episodes.
+
+        Candidates run side by side: the vector env's ``n_envs`` sub-envs each run one
+        (candidate, episode) at a time, in batches of ``n_envs`` episodes, and pair j's two
+        members run episode e from the same scenario (module docstring). A sub-env whose
+        episode has ended idles (its steps still count) until its batch ends."""
+        if async_eval is not None:
+            raise ValueError(
+                "async_eval is not supported: its workers reset to scenarios of their own, "
+                "which breaks the pairing of the +/- candidates"
+            )
+        env, n_envs, episodes = self.env, self.env.num_envs, self.n_eval_episodes
+        jobs = [(c, e) for c in range(self.pop_size) for e in range(episodes)]
+        seeds = [
+            pair_seeds(self.seed, self._n_updates, pair, episodes) for pair in range(self.n_delta)
+        ]
+        policies = []
+        for weights in candidate_weights:
+            policy = copy.deepcopy(self.policy)
+            policy.load_from_vector(weights.cpu())
+            policies.append(policy)
+        returns = np.zeros(self.pop_size)
+        self.ep_info_buffer = []  # the logs show the mean over this update's candidates
+        callback.on_rollout_start()
+        for start in range(0, len(jobs), n_envs):
+            batch = jobs[start : start + n_envs]
+            candidate = np.array([c for c, _ in batch])
+            env.seed([seeds[c % self.n_delta][e] for c, e in batch])
+            obs = env.reset()
+            total = np.zeros(n_envs)
+            length = np.zeros(n_envs, dtype=np.int64)
+            running = np.ones(n_envs, dtype=bool)
+            groups = [(c, np.flatnonzero(candidate == c)) for c in np.unique(candidate)]
+            while running.any():
+                actions = np.zeros((n_envs, *self.action_space.shape), dtype=np.float32)
+                for c, rows in groups:
+                    actions[rows] = policies[c].predict(obs[rows], deterministic=True)[0]
+                obs, rewards, dones, _ = env.step(actions)
+                total += np.where(running, rewards, 0.0)
+                length += running
+                running &= ~dones
+                self.num_timesteps += n_envs
+                callback.on_step()
+            for row, (c, _) in enumerate(batch):
+                returns[c] += total[row] + self.alive_bonus_offset * length[row]
+            self._mimic_monitor_wrapper(total, length)
+        callback.on_rollout_end()
+        return th.as_tensor(returns, dtype=th.float32, device=self.device)
