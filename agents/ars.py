@@ -29,6 +29,7 @@ import copy
 
 import numpy as np
 import torch as th
+from gymnasium import spaces
 from sb3_contrib import ARS as _ContribARS
 
 # the first spawn-key entry of the pair scenarios' seed sequences (the training env uses (k,))
@@ -58,6 +59,17 @@ class ARS(_ContribARS):
                 f"n_delta={self.n_delta}, n_eval_episodes={self.n_eval_episodes}"
             )
         super()._setup_model()
+
+    def _to_action(self, out: np.ndarray) -> np.ndarray:
+        """The network's output as an action: what ``BasePolicy.predict`` does with it (a
+        squashed output rescaled to the action bounds, otherwise clipped to them), without its
+        per-call overhead (the candidates of a batch run one forward pass each per step)."""
+        space = self.action_space
+        if isinstance(space, spaces.Box):
+            if self.policy.squash_output:
+                return self.policy.unscale_action(out)
+            return np.clip(out, space.low, space.high)
+        return out
 
     def evaluate_candidates(self, candidate_weights, callback, async_eval):
         """The undiscounted return of each candidate, summed over ``n_eval_episodes`` episodes.
@@ -92,12 +104,15 @@ class ARS(_ContribARS):
             total = np.zeros(n_envs)
             length = np.zeros(n_envs, dtype=np.int64)
             running = np.ones(n_envs, dtype=bool)
-            groups = [(c, np.flatnonzero(candidate == c)) for c in np.unique(candidate)]
+            groups = [(c, th.as_tensor(np.flatnonzero(candidate == c))) for c in np.unique(candidate)]
+            order = np.concatenate([rows.numpy() for _, rows in groups])
             while running.any():
-                actions = np.zeros((n_envs, *self.action_space.shape), dtype=np.float32)
-                for c, rows in groups:
-                    actions[rows] = policies[c].predict(obs[rows], deterministic=True)[0]
-                obs, rewards, dones, _ = env.step(actions)
+                obs_t = th.as_tensor(obs, dtype=th.float32)
+                with th.no_grad():
+                    out = th.cat([policies[c](obs_t[rows]) for c, rows in groups]).numpy()
+                actions = np.empty_like(out)
+                actions[order] = out
+                obs, rewards, dones, _ = env.step(self._to_action(actions))
                 total += np.where(running, rewards, 0.0)
                 length += running
                 running &= ~dones
