@@ -1,26 +1,31 @@
-"""Augmented Random Search (sb3-contrib's ``ARS``) with paired scenarios and honest step counts.
+"""Augmented Random Search (sb3-contrib's ``ARS``): +/- pairs on common scenarios, candidates
+side by side, env steps counted once.
 
-ARS (Mania et al. 2018) ranks 2 ``n_delta`` perturbed copies of a (linear) policy by their
-undiscounted episode returns and steps along the return differences of each +/- pair. It needs
-no discount, so the long stiff-tether episodes (~9,000 control steps) are ranked by the task's
-own return, which rises along the damper's hold-back (docs/results.md, "The start under
-discounting"), where PPO's discounted objective does not.
+ARS (Mania et al. 2018) ranks 2 ``n_delta`` perturbed copies of a policy (here linear in the
+normalised observation) by their undiscounted episode returns, and steps along the return
+differences of each +/- pair. It needs no discount, so the ~9,000-step episodes of the stiff
+tasks are ranked by the task's own return, which rises along the damper's hold-back, where PPO's
+discounted objective does not (docs/results.md, "The start under discounting").
 
-Two changes to sb3-contrib's class, both on its single-process path:
+Three changes to sb3-contrib's class, all in :meth:`ARS.evaluate_candidates`:
 
-* **Common random numbers.** sb3-contrib evaluates every candidate on whatever scenarios its
-  vector env resets to next, so the two members of a +/- pair see different scenarios and their
-  return difference carries the spread between scenarios as well as the effect of the
-  perturbation. Here both members of pair j of update u start from the same scenarios: the vector
-  env is seeded, before each member's episodes, with the ``n_envs`` 64-bit states of
-  ``SeedSequence(seed, spawn_key=(PAIR_STREAM, u, j))``. These spawn keys are disjoint from the
-  training env's own children ``(k,)`` and from the held-out range (plain seeds 2,000,000+), so
-  no scenario the agent is judged on is trained on.
-* **Env steps counted once.** SB3's ``evaluate_policy`` calls its callback once per sub-env per
-  vector step, and sb3-contrib adds ``n_envs`` at each call, so ``num_timesteps`` grew by
-  ``n_envs ** 2`` per vector step (4x the env steps taken with 4 sub-envs). Here each call adds
-  one env step, and the callbacks' ``on_step`` runs once per ``n_envs`` env steps, as under
-  SB3's other algorithms (``eval_freq`` and ``save_freq`` then mean what they say).
+* **Common random numbers.** sb3-contrib runs each candidate on whatever scenarios its vector
+  env resets to next, so the two members of a pair see different scenarios, and their return
+  difference carries the spread between scenarios besides the effect of the perturbation. Here
+  episode e of both members of pair j of update u starts from the same scenario, seed
+  :func:`pair_seeds` ``(seed, u, j)[e]``: a 64-bit state of ``SeedSequence(seed,
+  spawn_key=(PAIR_STREAM, u, j))``, a stream disjoint from the training env's own children
+  ``(k,)`` and from the plain held-out seeds (2,000,000 + i).
+* **Candidates side by side.** sb3-contrib runs one candidate at a time through SB3's
+  ``evaluate_policy`` (one ``predict`` per step, on ``n_envs`` rows). Here the ``n_envs`` sub-envs
+  run the update's (candidate, episode) jobs in batches of ``n_envs``, each candidate's rows
+  through one forward pass a step: on DeployStiff-v2, 64 sub-envs ran ~34k env steps/s on one
+  core where 4 sub-envs through ``evaluate_policy`` ran ~3k.
+* **Env steps counted once.** ``evaluate_policy`` calls its callback once per sub-env and vector
+  step, and sb3-contrib adds ``n_envs`` at each call: ``num_timesteps`` grew by ``n_envs ** 2`` per
+  vector step. Here it grows by ``n_envs`` per vector step and the callbacks' ``on_step`` runs
+  once, as under SB3's other algorithms, so ``n_timesteps``, ``eval_freq`` and ``save_freq`` count
+  env steps. A sub-env whose episode has ended idles until its batch ends; its steps count.
 """
 
 from __future__ import annotations
@@ -104,7 +109,9 @@ class ARS(_ContribARS):
             total = np.zeros(n_envs)
             length = np.zeros(n_envs, dtype=np.int64)
             running = np.ones(n_envs, dtype=bool)
-            groups = [(c, th.as_tensor(np.flatnonzero(candidate == c))) for c in np.unique(candidate)]
+            groups = [
+                (c, th.as_tensor(np.flatnonzero(candidate == c))) for c in np.unique(candidate)
+            ]
             order = np.concatenate([rows.numpy() for _, rows in groups])
             while running.any():
                 obs_t = th.as_tensor(obs, dtype=th.float32)

@@ -104,6 +104,8 @@ def learner_class(algo: str, backend: str | None = None) -> type:
         try:
             module = importlib.import_module(module_name)
         except ModuleNotFoundError as exc:  # a library the class builds on (sb3-contrib)
+            if exc.name is None or exc.name.split(".")[0] == module_name.split(".")[0]:
+                raise  # this project's own module is broken: not a missing extra
             raise MissingBackendError(
                 f"{algo} on backend {backend} needs the {exc.name} package; install it with "
                 f"{install}"

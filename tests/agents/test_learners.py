@@ -11,6 +11,7 @@ import pytest
 from agents.learners import (
     BACKENDS,
     JAX_EXTRA,
+    LEARNERS,
     SB3,
     SBX,
     MissingBackendError,
@@ -64,8 +65,9 @@ def test_each_class_comes_from_its_backends_package(backend):
         if backend in backends(algo):
             cls = learner_class(algo, backend)
             assert backend_of(cls) == backend, (algo, cls)
+    # the backend's own classes (a project class built on it, agents.ars.ARS, is not one)
     assert set(loaded_learner_classes(backend)) == {
-        a for a in FROM_SCRATCH_ALGOS if backend in backends(a)
+        a for a in FROM_SCRATCH_ALGOS if ":" not in LEARNERS[a].get(backend, ":")
     }
 
 
@@ -77,6 +79,16 @@ def test_a_missing_sbx_names_the_jax_extra(monkeypatch):
     assert isinstance(err.value, ValueError)  # the command lines refuse it in one line
     monkeypatch.delitem(sys.modules, "sbx")
     assert loaded_learner_classes(SBX) == {}  # a hint never imports the library
+
+
+def test_a_missing_sb3_contrib_names_the_train_extra(monkeypatch):
+    monkeypatch.delitem(sys.modules, "agents.ars", raising=False)
+    monkeypatch.setitem(sys.modules, "sb3_contrib", None)  # as if not installed
+    with pytest.raises(
+        MissingBackendError, match="ars on backend sb3 needs the sb3_contrib"
+    ) as err:
+        learner_class("ars")
+    assert 'pip install -e ".[train]"' in str(err.value)
 
 
 def test_backend_of_refuses_a_class_of_no_backend():

@@ -2,22 +2,25 @@
 # perturbations is run on common scenarios, and env steps are counted once). ARS ranks whole
 # episodes by the task's own undiscounted return, so it needs no discount and no reward scale: the
 # observations are normalised (VecNormalize's running mean and std, which ARS applies to every
-# candidate), the reward is not. One update runs 2 n_delta candidates on n_eval_episodes episodes
-# each (n_envs sub-envs run them side by side): 32 x 2 = 64 episodes, ~576k env steps on a stiff
-# task (~8,900 control steps an episode). The policy is linear in the normalised observation,
+# candidate), the reward is not. One update runs 2 n_delta candidates on candidate_episodes
+# episodes each (ARS's n_eval_episodes; n_envs sub-envs run them side by side): 64 x 1 = 64
+# episodes, ~570k env steps on a stiff task (~8,900 control steps an episode), ~17 s on one core.
+# The stiff tether leaves a narrow ridge: with perturbations of std 0.02 or 0.01 (steps 0.02,
+# 0.01; 16 pairs, 2 episodes each) the EvalCallback return fell on both stiff tasks within 12-17M
+# steps (docs/results.md, "ARS on the stiff tasks"); hence 0.003, with 32 pairs of 1 episode. The policy is linear in the normalised observation,
 # with a bias, its actions clipped to [-1, 1]; it starts at zero (the sine law's action).
 default:
-  n_timesteps: 120000000
+  n_timesteps: 100000000
   n_envs: 64
   policy: LinearPolicy
   policy_kwargs: {with_bias: true}
   normalize: {norm_obs: true, norm_reward: false}
   env_kwargs: {}
-  n_delta: 16
-  n_top: 8
-  delta_std: 0.02
-  learning_rate: 0.02
-  candidate_episodes: 2
+  n_delta: 32
+  n_top: 16
+  delta_std: 0.003
+  learning_rate: 0.003
+  candidate_episodes: 1
   n_eval_episodes: 32
   n_eval_envs: 32
   eval_freq: 5760000

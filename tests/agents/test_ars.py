@@ -1,0 +1,130 @@
+"""agents.ars: ARS's candidates side by side, each +/- pair on common scenarios, steps counted once.
+
+The oracle of the batched evaluation is the plain one: each candidate run alone, episode by
+episode, on its own single Gymnasium env reset with the pair's seed, acting through SB3's
+``predict``."""
+
+from __future__ import annotations
+
+import gymnasium as gym
+import numpy as np
+import pytest
+import torch as th
+from stable_baselines3.common.callbacks import BaseCallback
+
+import tether_env  # noqa: F401 - registers the ids
+from agents.ars import ARS, pair_seeds
+from agents.learners import SB3, backend_of, learner_class
+from tether_env.envs.sb3 import TetherSB3VecEnv
+from tether_env.evaluation import HELD_OUT_SEED
+
+ENV_ID = "tether_env/Deploy-v2"
+
+
+def make_model(n_envs=8, n_delta=2, episodes=2, seed=3, **kwargs):
+    env = TetherSB3VecEnv(ENV_ID, num_envs=n_envs, seed=0)
+    return ARS(
+        "LinearPolicy",
+        env,
+        n_delta=n_delta,
+        n_eval_episodes=episodes,
+        seed=seed,
+        policy_kwargs={"with_bias": True},
+        **kwargs,
+    )
+
+
+class Counter(BaseCallback):
+    def _on_step(self) -> bool:
+        return True
+
+
+def candidates(model, rng, same_pairs=False):
+    """2 n_delta random weight vectors; with ``same_pairs`` each pair's + and - are equal."""
+    plus = th.as_tensor(rng.normal(0.0, 0.05, (model.n_delta, model.n_params)), dtype=th.float32)
+    minus = plus.clone() if same_pairs else -plus
+    return th.cat([plus, minus])
+
+
+def evaluate(model, weights):
+    model._setup_learn(1)  # the episode buffers learn() sets up
+    counter = Counter()
+    counter.init_callback(model)
+    returns = model.evaluate_candidates(weights, counter, None)
+    return returns.numpy(), counter
+
+
+def test_the_members_of_a_pair_start_from_the_same_scenarios_and_pairs_from_different_ones():
+    model = make_model()
+    returns, _ = evaluate(model, candidates(model, np.random.default_rng(0), same_pairs=True))
+    n = model.n_delta
+    np.testing.assert_array_equal(returns[:n], returns[n:])  # the same policy, same scenarios
+    same = th.zeros((2 * n, model.n_params))  # one policy everywhere: only the scenarios differ
+    returns, _ = evaluate(model, same)
+    assert returns[0] == returns[n] and returns[0] != returns[1]
+
+
+def test_pair_seeds_differ_between_updates_pairs_and_training_seeds():
+    seeds = {tuple(pair_seeds(s, u, j, 2)) for s in (1, 2) for u in (0, 1) for j in (0, 1)}
+    assert len(seeds) == 8
+    held_out = range(HELD_OUT_SEED, HELD_OUT_SEED + 10**6)  # plain seeds: the judged scenarios
+    assert not any(s in held_out for group in seeds for s in group)
+    assert pair_seeds(1, 0, 0, 3)[:2] == pair_seeds(1, 0, 0, 2)  # episode e's seed is fixed
+
+
+def test_batched_returns_match_each_candidate_run_alone_through_predict():
+    # one episode per candidate, so each forward pass is on one row, as predict's is: a batched
+    # matrix product may round differently in the last bit, and a slack tether amplifies that
+    model = make_model(n_envs=8, n_delta=4, episodes=1)
+    weights = candidates(model, np.random.default_rng(1))
+    returns, _ = evaluate(model, weights)
+    policy = model.policy
+    single = gym.make(ENV_ID)
+    for c in range(model.pop_size):
+        policy.load_from_vector(weights[c])
+        total = 0.0
+        for seed in pair_seeds(model.seed, 0, c % model.n_delta, model.n_eval_episodes):
+            obs, _ = single.reset(seed=seed)
+            done = False
+            while not done:
+                action, _ = policy.predict(obs, deterministic=True)
+                obs, reward, terminated, truncated, _ = single.step(action)
+                total += reward
+                done = terminated or truncated
+        assert returns[c] == pytest.approx(total, rel=1e-5, abs=1e-5), c
+
+
+def test_env_steps_are_counted_once_and_callbacks_step_once_per_vector_step():
+    model = make_model()
+    _, counter = evaluate(model, candidates(model, np.random.default_rng(2)))
+    longest = max(info["l"] for info in model.ep_info_buffer)
+    batches = model.pop_size * model.n_eval_episodes // model.env.num_envs  # 8 / 8
+    assert batches == 1 and counter.n_calls == longest
+    assert model.num_timesteps == model.env.num_envs * longest
+
+
+def test_two_batches_per_update_and_the_same_seed_learns_the_same_weights():
+    first = make_model(n_envs=4, seed=5).learn(2 * 8 * 900)  # 2 batches of 4 episodes each
+    again = make_model(n_envs=4, seed=5).learn(2 * 8 * 900)
+    other = make_model(n_envs=4, seed=6).learn(2 * 8 * 900)
+    assert first._n_updates == again._n_updates >= 1
+    assert th.equal(first.weights, again.weights)
+    assert not th.equal(first.weights, other.weights)
+
+
+def test_bad_settings_are_refused_by_name():
+    env = TetherSB3VecEnv(ENV_ID, num_envs=8, seed=0)
+    with pytest.raises(ValueError, match="ARS needs an integer seed"):
+        ARS("LinearPolicy", env, seed=None)
+    with pytest.raises(
+        ValueError, match=r"multiple of the 8 sub-envs.*n_delta=3, n_eval_episodes=1"
+    ):
+        ARS("LinearPolicy", env, n_delta=3, n_eval_episodes=1, seed=0)
+    model = make_model()
+    with pytest.raises(ValueError, match="async_eval is not supported"):
+        model.evaluate_candidates(candidates(model, np.random.default_rng(0)), Counter(), object())
+
+
+def test_ars_is_an_sb3_algorithm_of_the_train_cli():
+    cls = learner_class("ars")
+    assert cls is ARS and backend_of(cls) == SB3
