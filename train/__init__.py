@@ -8,7 +8,7 @@
                                                             threads
     distributed   many runs on Ray                          sweep/ (Tune), sweeps/*.yml, rllib
     studies       experiments on the benchmark itself       homotopy, feasibility, decentralised,
-                                                            control_precision
+                                                            control_precision, linear_policy
 
 The groups import in one direction: reporting imports no other group, running imports reporting
 (a run ends with its held-out report), distributed and studies import both and not each other.
@@ -30,6 +30,7 @@ that calls its group's ``main``::
     python -m train.feasibility      studies.feasibility
     python -m train.decentralised    studies.decentralised
     python -m train.control_precision studies.control_precision
+    python -m train.linear_policy    studies.linear_policy
 
 Short entry modules, not the dotted paths (``python -m train.reporting.evaluate``) nor a
 dispatcher (``python -m train evaluate``): the commands are the public interface, named by the

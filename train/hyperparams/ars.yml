@@ -7,8 +7,9 @@
 # episodes, ~570k env steps on a stiff task (~8,900 control steps an episode), ~17 s on one core.
 # The stiff tether leaves a narrow ridge: with perturbations of std 0.02 or 0.01 (steps 0.02,
 # 0.01; 16 pairs, 2 episodes each) the EvalCallback return fell on both stiff tasks within 12-17M
-# steps (docs/results.md, "ARS on the stiff tasks"); hence 0.003, with 32 pairs of 1 episode. The policy is linear in the normalised observation,
-# with a bias, its actions clipped to [-1, 1]; it starts at zero (the sine law's action).
+# steps (docs/results.md, "ARS on the stiff tasks"); hence 0.003, with 32 pairs of 1 episode. The
+# policy is linear in the normalised observation, with a bias, its actions clipped to [-1, 1]; it
+# starts at zero (the sine law's action).
 default:
   n_timesteps: 100000000
   n_envs: 64

@@ -1,0 +1,120 @@
+"""train.studies.linear_policy: the linear actor is the ARS policy it is read from, the blocks
+cover the observation, the fit is a least-squares fit, and bad input is refused up front."""
+
+from __future__ import annotations
+
+import pickle
+
+import numpy as np
+import pytest
+import torch as th
+from stable_baselines3.common.vec_env import VecNormalize
+
+import tether_env
+from agents.ars import ARS
+from tether_env.envs.sb3 import TetherSB3VecEnv
+from train.studies import linear_policy as lp
+
+SOFT = "tether_env/Deploy-v2"
+
+
+@pytest.fixture(scope="module")
+def ars_run(tmp_path_factory):
+    """An ARS run directory after one update (model.zip, vecnormalize.pkl), and its env."""
+    run_dir = tmp_path_factory.mktemp("ars_run")
+    env = VecNormalize(TetherSB3VecEnv(SOFT, num_envs=4, seed=0), norm_reward=False)
+    model = ARS("LinearPolicy", env, n_delta=2, seed=1, policy_kwargs={"with_bias": True})
+    model.learn(1)
+    model.weights = th.as_tensor(np.random.default_rng(0).normal(0, 0.05, model.n_params))
+    model.weights = model.weights.float()
+    model.policy.load_from_vector(model.weights)
+    model.save(run_dir / "model.zip")
+    env.save(str(run_dir / "vecnormalize.pkl"))
+    return run_dir, model, env
+
+
+def test_the_actor_acts_as_the_ars_policy_on_normalised_observations(ars_run):
+    run_dir, model, env = ars_run
+    actor = lp.run_actor(run_dir)
+    with open(run_dir / "vecnormalize.pkl", "rb") as f:
+        norm = pickle.load(f)
+    raw = env.venv.reset()
+    expected, _ = model.predict(norm.normalize_obs(raw), deterministic=True)
+    np.testing.assert_allclose(actor.predict(raw)[0], expected, atol=1e-5)
+    assert np.abs(expected).max() > 0.01  # the weights act: not a comparison of zeros
+
+
+def test_moving_the_actor_moves_the_ars_parameter_vector_in_its_order(ars_run):
+    run_dir, model, env = ars_run
+    actor = lp.run_actor(run_dir)
+    direction = np.random.default_rng(1).normal(size=model.n_params)
+    moved = actor.moved(direction, 0.1)
+    model.policy.load_from_vector((model.weights + 0.1 * th.as_tensor(direction)).float())
+    raw = env.venv.reset()
+    expected, _ = model.predict(env.normalize_obs(raw), deterministic=True)
+    model.policy.load_from_vector(model.weights)
+    np.testing.assert_allclose(moved.predict(raw)[0], expected, atol=1e-5)
+
+
+@pytest.mark.parametrize("env_id", [e for e in tether_env.ENV_IDS if e.endswith("-v2")])
+def test_the_blocks_cover_every_observation_column_once(env_id):
+    columns = lp.block_columns(env_id)
+    flat = [c for cols in columns.values() for c in cols]
+    assert sorted(flat) == list(range(lp.layout_of(env_id).size)) and len(set(flat)) == len(flat)
+    assert columns["bias"] == []
+
+
+def test_a_block_direction_moves_only_that_block(ars_run):
+    run_dir, _, _ = ars_run
+    actor = lp.run_actor(run_dir)
+    a_dim, o_dim = actor.weight.shape
+    rng = np.random.default_rng(2)
+    d = lp.block_direction(actor, [3, 4], rng)
+    weights = d[: a_dim * o_dim].reshape(a_dim, o_dim)
+    assert np.count_nonzero(weights[:, [3, 4]]) == 2 * a_dim
+    assert np.count_nonzero(weights) == 2 * a_dim and not d[a_dim * o_dim :].any()
+    bias = lp.block_direction(actor, [], rng)
+    assert not bias[: a_dim * o_dim].any() and np.count_nonzero(bias[a_dim * o_dim :]) == a_dim
+
+
+def test_the_fit_is_the_least_squares_fit_of_the_damper_on_its_states():
+    actor = lp.fit_damper(SOFT, 0.05, 2)
+    # refit by the normal equations on fresh copies of the same states: the same coefficients
+    from agents.baselines import ShapingDamperPolicy
+
+    env = TetherSB3VecEnv(SOFT, num_envs=2, seed=lp.FIT_SEED)
+    env.seed([lp.FIT_SEED, lp.FIT_SEED + 1])
+    damper = ShapingDamperPolicy(env)
+    rng = np.random.default_rng(lp.FIT_SEED)
+    obs, done, xs, ys = env.reset(), np.zeros(2, dtype=bool), [], []
+    while not done.all():
+        action, _ = damper.predict(obs)
+        xs.append(obs[~done])
+        ys.append(action[~done])
+        noisy = np.clip(action + rng.normal(0.0, 0.05, action.shape), -1.0, 1.0)
+        obs, _, dones, _ = env.step(noisy.astype(np.float32))
+        done |= dones
+    x, y = np.concatenate(xs).astype(float), np.concatenate(ys)
+    np.testing.assert_allclose(actor.mean, x.mean(0))
+    np.testing.assert_allclose(actor.var, x.var(0))
+    z = np.hstack([actor.features(x), np.ones((len(x), 1))])
+    residual = y - (z @ np.vstack([actor.weight.T, actor.bias]))
+    # the residual is orthogonal to every feature: the normal equations hold
+    assert np.abs(z.T @ residual).max() < 1e-6 * len(x)
+
+
+@pytest.mark.parametrize(
+    ("args", "message"),
+    [
+        (["--env", "tether_env/Nope", "--fit-damper", "0.1"], "--env: unknown id"),
+        (["--env", SOFT, "--fit-damper", "-1"], "--fit-damper must be a finite std >= 0"),
+        (["--env", SOFT, "--fit-damper", "0", "--episodes", "0"], "--episodes must be >= 1"),
+        (["--env", SOFT, "--ridge", "/nonexistent"], "has no model.zip"),
+        (["--env", SOFT, "--ridge", "x", "--scales", "0"], "--scales must be finite and > 0"),
+    ],
+)
+def test_bad_input_is_refused_in_one_line(args, message, capsys):
+    with pytest.raises(SystemExit) as exc:
+        lp.main(args)
+    err = capsys.readouterr().err
+    assert exc.value.code == 2 and message in err and len(err.strip().splitlines()) == 1

@@ -1,0 +1,286 @@
+"""``python -m train.linear_policy``: can a linear policy do a task, and how wide is the ridge a
+linear policy sits on? Two measurements behind the ARS runs (``--algo ars``, :mod:`agents.ars`):
+
+* ``--fit-damper NOISE`` (representability). The shaping + damper controller is run on
+  ``--fit-episodes`` training-range scenarios with white noise of std NOISE added to its actions
+  (so that its states include some off its own trajectory), a policy linear in the standardised
+  observation, with a bias, is fitted to the damper's noise-free actions on those states by least
+  squares, and the fit and the damper then run, clipped to the action range, on held-out
+  scenarios. This is behaviour cloning, a diagnostic of the policy class: it says whether the
+  linear policies ARS searches hold a solution, and it is not an agent.
+* ``--ridge RUN_DIR`` (the ridge). The linear policy of an ARS run (its final model, or ``--best``
+  its EvalCallback best), with the run's observation statistics frozen, is perturbed along random
+  directions confined to one block of observation fields at a time (and the bias), w + s d, with
+  d ~ N(0, 1) over the block's weights divided by sqrt(the block's width), so that the action
+  moves by about s per unit of standardised input; each candidate runs the same ``--episodes``
+  held-out scenarios.
+
+The table prints to stdout; ``--out FILE.md`` writes it with the command line. Records:
+``docs/figures/<task>/ars/``.
+"""
+
+from __future__ import annotations
+
+import sys
+from dataclasses import dataclass
+from pathlib import Path
+
+import gymnasium as gym
+import numpy as np
+
+import tether_env
+from tether_env.cli import ArgumentParser, refusals
+from tether_env.evaluation import HELD_OUT_SEED, run_episodes, summarize
+
+# the fields of each block of the observation (fields a layout lacks are left out)
+BLOCKS = {
+    "strains (now, min, max)": ("strain", "min_strain", "max_strain"),
+    "lengths, reel rates, offsets": ("remaining_length", "reel_rate", "offset"),
+    "phase, time left": ("phase", "remaining_time"),
+    "geometry, spin, tau": (
+        "sin_2beta",
+        "cos_2beta",
+        "spin",
+        "spin_error",
+        "eta",
+        "eta_rate",
+        "spin0",
+        "tau",
+    ),
+    "targets, orbit (Reconfigure, StationKeep)": ("target_length", "eccentricity", "anomaly"),
+    "previous action": ("prev_action",),
+    "strain deviation and its rate": ("strain_deviation", "strain_deviation_rate"),
+    "bias": (),
+}
+FIT_SEED = 900_000  # training range (below the EvalCallback's and the held-out ranges)
+
+
+@dataclass
+class LinearActor:
+    """a = clip(W z + b, -1, 1), z = clip((obs - mean) / sqrt(var + eps), -clip_obs, clip_obs):
+    VecNormalize's standardisation, frozen, and a linear map (``predict`` as SB3's)."""
+
+    mean: np.ndarray
+    var: np.ndarray
+    weight: np.ndarray  # (action_dim, obs_dim)
+    bias: np.ndarray  # (action_dim,)
+    clip_obs: float = 10.0
+    epsilon: float = 1e-8
+
+    def features(self, obs: np.ndarray) -> np.ndarray:
+        z = (np.asarray(obs, dtype=np.float64) - self.mean) / np.sqrt(self.var + self.epsilon)
+        return np.clip(z, -self.clip_obs, self.clip_obs)
+
+    def predict(self, obs, state=None, episode_start=None, deterministic: bool = True):
+        action = self.features(obs) @ self.weight.T + self.bias
+        return np.clip(action, -1.0, 1.0).astype(np.float32), state
+
+    def moved(self, direction: np.ndarray, scale: float) -> LinearActor:
+        """This actor with its parameters (weights row by row, then the bias) moved by
+        ``scale`` x ``direction``, sb3-contrib's parameter vector order."""
+        n = self.weight.size
+        step = scale * np.asarray(direction, dtype=np.float64)
+        return LinearActor(
+            self.mean,
+            self.var,
+            self.weight + step[:n].reshape(self.weight.shape),
+            self.bias + step[n:],
+            self.clip_obs,
+            self.epsilon,
+        )
+
+
+def layout_of(env_id: str):
+    from tether_env.envs.core import observation_layout
+
+    env = gym.make(env_id)
+    task, dim = env.unwrapped.task, env.action_space.shape[0]
+    env.close()
+    return observation_layout(dim, task.version, task.family)
+
+
+def block_columns(env_id: str) -> dict[str, list[int]]:
+    """Observation columns of each block of :data:`BLOCKS` present in ``env_id``'s layout."""
+    layout = layout_of(env_id)
+    columns = {}
+    for name, fields in BLOCKS.items():
+        cols = [c for f in fields if f in layout for c in range(layout[f].start, layout[f].stop)]
+        if cols or not fields:  # the bias block has no fields
+            columns[name] = cols
+    covered = sorted(c for cols in columns.values() for c in cols)
+    if covered != list(range(layout.size)):
+        missing = sorted(set(range(layout.size)) - set(covered))
+        raise ValueError(f"{env_id}: observation columns {missing} are in no block of BLOCKS")
+    return columns
+
+
+def block_direction(actor: LinearActor, cols: list[int], rng) -> np.ndarray:
+    """A random direction over one block's weights (the bias for an empty block), each weight
+    N(0, 1) / sqrt(width): the action moves by ~1 per unit of standardised input."""
+    a_dim, o_dim = actor.weight.shape
+    direction = np.zeros(a_dim * o_dim + a_dim)
+    if not cols:  # the bias
+        direction[a_dim * o_dim :] = rng.normal(size=a_dim)
+        return direction
+    mask = np.zeros((a_dim, o_dim))
+    mask[:, cols] = 1.0
+    direction[: a_dim * o_dim] = (rng.normal(size=(a_dim, o_dim)) * mask).ravel()
+    return direction / np.sqrt(len(cols))
+
+
+def fit_damper(env_id: str, noise: float, episodes: int, seed: int = FIT_SEED) -> LinearActor:
+    """The least-squares linear fit of the damper's actions on the states of its noisy runs."""
+    from agents.baselines import ShapingDamperPolicy
+    from tether_env.envs.sb3 import TetherSB3VecEnv
+
+    env = TetherSB3VecEnv(env_id, num_envs=episodes, seed=seed)
+    env.seed([seed + i for i in range(episodes)])
+    damper = ShapingDamperPolicy(env)
+    rng = np.random.default_rng(seed)
+    obs, done = env.reset(), np.zeros(episodes, dtype=bool)
+    states, actions = [], []
+    while not done.all():
+        action, _ = damper.predict(obs)
+        states.append(obs[~done])
+        actions.append(action[~done])
+        noisy = np.clip(action + rng.normal(0.0, noise, action.shape), -1.0, 1.0)
+        obs, _, dones, _ = env.step(noisy.astype(np.float32))
+        done |= dones
+    env.close()
+    x, y = np.concatenate(states).astype(np.float64), np.concatenate(actions)
+    mean, var = x.mean(axis=0), x.var(axis=0)
+    actor = LinearActor(mean, var, np.zeros((y.shape[1], x.shape[1])), np.zeros(y.shape[1]))
+    z = np.hstack([actor.features(x), np.ones((len(x), 1))])
+    coef, *_ = np.linalg.lstsq(z, y, rcond=None)
+    actor.weight, actor.bias = coef[:-1].T.copy(), coef[-1].copy()
+    return actor
+
+
+def run_actor(run_dir: str | Path, best: bool = False) -> LinearActor:
+    """The linear actor of an ARS run (``model.zip`` or ``best_model.zip``) with the run's
+    observation statistics."""
+    import pickle
+
+    from agents.ars import ARS
+
+    run_dir = Path(run_dir)
+    stem = "best_" if best else ""
+    for name in (f"{stem}model.zip", f"{stem}vecnormalize.pkl"):
+        if not (run_dir / name).is_file():
+            raise FileNotFoundError(f"--ridge: {run_dir} has no {name} (an ARS run directory?)")
+    model = ARS.load(run_dir / f"{stem}model.zip", device="cpu")
+    layers = [m for m in model.policy.action_net if hasattr(m, "weight")]
+    if len(layers) != 1:
+        raise ValueError(f"{run_dir}: the policy is not linear ({len(layers)} layers)")
+    layer = layers[0]
+    bias = layer.bias.detach().numpy() if layer.bias is not None else np.zeros(layer.out_features)
+    with open(run_dir / f"{stem}vecnormalize.pkl", "rb") as f:
+        norm = pickle.load(f)
+    return LinearActor(
+        norm.obs_rms.mean,
+        norm.obs_rms.var,
+        layer.weight.detach().numpy().astype(np.float64),
+        bias.astype(np.float64),
+        float(norm.clip_obs),
+        float(norm.epsilon),
+    )
+
+
+def score(env_id: str, policy, episodes: int, seed: int) -> dict:
+    rows, _ = run_episodes(env_id, policy, episodes, seed, trace=False, chunk_size=episodes)
+    return summarize(rows)
+
+
+def row(name: str, summary: dict) -> str:
+    counts = summary["failure_taxonomy"]["counts"]
+    failures = ", ".join(f"{k} {v}" for k, v in counts.items() if v)
+    return (
+        f"| {name} | {100 * summary['success_rate']:.1f} % | {summary['return_mean']:.1f} | "
+        f"{summary['slack_fraction_mean']:.4f} | {failures or '-'} |"
+    )
+
+
+def parser() -> ArgumentParser:
+    p = ArgumentParser(prog="python -m train.linear_policy", description=__doc__.split("\n\n")[0])
+    p.add_argument("--env", required=True, help="task id, e.g. tether_env/DeployStiff-v2")
+    mode = p.add_mutually_exclusive_group(required=True)
+    mode.add_argument("--fit-damper", type=float, metavar="NOISE", help="action noise std, >= 0")
+    mode.add_argument("--ridge", metavar="RUN_DIR", help="an ARS run directory")
+    p.add_argument("--best", action="store_true", help="--ridge: the EvalCallback best model")
+    p.add_argument("--fit-episodes", type=int, default=32, help="--fit-damper: damper runs")
+    p.add_argument("--episodes", type=int, default=32, help="held-out episodes per row")
+    p.add_argument("--scales", type=float, nargs="+", default=[0.003, 0.03], help="--ridge: s")
+    p.add_argument("--directions", type=int, default=2, help="--ridge: directions per block")
+    p.add_argument("--seed", type=int, default=HELD_OUT_SEED, help="first held-out seed")
+    p.add_argument("--out", help="also write the table (markdown) here (None: stdout only)")
+    return p
+
+
+def main(argv: list[str] | None = None) -> int:
+    p = parser()
+    args = p.parse_args(argv)
+    with refusals(p):
+        if args.env not in tether_env.ENV_IDS:
+            raise ValueError(f"--env: unknown id {args.env!r}; valid: {sorted(tether_env.ENV_IDS)}")
+        noise = args.fit_damper
+        if noise is not None and not (np.isfinite(noise) and noise >= 0):
+            raise ValueError(f"--fit-damper must be a finite std >= 0, got {noise}")
+        for name in ("episodes", "fit_episodes", "directions"):
+            if getattr(args, name) < 1:
+                flag = "--" + name.replace("_", "-")
+                raise ValueError(f"{flag} must be >= 1, got {getattr(args, name)}")
+        if any(not (np.isfinite(s) and s > 0) for s in args.scales):
+            raise ValueError(f"--scales must be finite and > 0, got {args.scales}")
+        actor = None if args.ridge is None else run_actor(args.ridge, args.best)
+        columns = block_columns(args.env)
+    lines = fit_table(args) if actor is None else ridge_table(args, actor, columns)
+    text = "\n".join(lines) + "\n"
+    print(text, end="")
+    if args.out:
+        command = "python -m train.linear_policy " + " ".join(
+            sys.argv[1:] if argv is None else argv
+        )
+        Path(args.out).write_text(f"`{command}`\n\n{text}")
+    return 0
+
+
+HEADER = [
+    "| policy | success | mean return | slack fraction | failures |",
+    "|---|---|---|---|---|",
+]
+
+
+def fit_table(args) -> list[str]:
+    from agents.baselines import ShapingDamperPolicy
+
+    actor = fit_damper(args.env, args.fit_damper, args.fit_episodes)
+    env = gym.make(args.env)
+    damper = ShapingDamperPolicy(env)
+    env.close()
+    return [
+        f"{args.env}: {args.episodes} held-out episodes (seeds {args.seed}+); the linear fit of "
+        f"the damper on {args.fit_episodes} of its runs with action noise std {args.fit_damper:g}",
+        "",
+        *HEADER,
+        row("shaping + damper", score(args.env, damper, args.episodes, args.seed)),
+        row("linear fit of the damper", score(args.env, actor, args.episodes, args.seed)),
+    ]
+
+
+def ridge_table(args, actor: LinearActor, columns: dict[str, list[int]]) -> list[str]:
+    rng = np.random.default_rng(0)
+    lines = [
+        f"{args.env}: {args.episodes} held-out episodes (seeds {args.seed}+) per row; the "
+        f"{'best' if args.best else 'final'} linear policy of {args.ridge}, moved by s along "
+        f"{args.directions} random directions per block",
+        "",
+        *HEADER,
+        row("the run's policy", score(args.env, actor, args.episodes, args.seed)),
+    ]
+    for name, cols in columns.items():
+        for k in range(args.directions):
+            direction = block_direction(actor, cols, rng)
+            for s in args.scales:
+                summary = score(args.env, actor.moved(direction, s), args.episodes, args.seed)
+                lines.append(row(f"{name}, direction {k + 1}, s = {s:g}", summary))
+    return lines
