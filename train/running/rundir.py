@@ -110,6 +110,10 @@ BACKEND_LIBRARIES = {
 }
 
 
+# libraries an algorithm's class builds on besides its backend's (agents.ars: sb3-contrib's ARS)
+ALGO_LIBRARIES = {"ars": ("sb3_contrib",)}
+
+
 def run_backend(config: dict) -> str:
     """The backend of a resolved config (a run from before backends: its algorithm's default)."""
     return (config.get("hyperparams") or {}).get("backend") or default_backend(config["algo"])
@@ -127,7 +131,9 @@ def update_metadata(run_dir: Path, config: dict, **extra) -> dict:
         from_scratch=bool(config.get("from_scratch", False)),
         made_by=PROVENANCE.get(config["algo"], config["algo"]),
         git=git_revision(),
-        versions=library_versions(*BACKEND_LIBRARIES[backend]),
+        versions=library_versions(
+            *BACKEND_LIBRARIES[backend], *ALGO_LIBRARIES.get(config["algo"], ())
+        ),
         seed_ranges={  # see train/running/seeds.py
             "train": f"SeedSequence({config['seed']}) children, n_envs per block",
             "eval_callback": f"SeedSequence({eval_callback_seed(config['seed'])}) children",

@@ -1,0 +1,100 @@
+"""ARS (``--algo ars``, agents.ars) through a whole ``python -m train`` run on a tiny config:
+candidate_episodes reaches ARS, env steps are counted once, the EvalCallback and checkpoints run,
+run.json names ARS from scratch and records sb3-contrib, ``load_agent`` acts as the trained model
+on raw observations (through the run's observation statistics), and a run resumes."""
+
+from __future__ import annotations
+
+import json
+
+import gymnasium as gym
+import numpy as np
+import pytest
+import yaml
+
+from agents.pretrained import load_agent
+from train.running.config import load_hyperparams
+from train.running.run import train
+from train.running.runconfig import RunSpec
+
+ENV_ID = "tether_env/Deploy-v2"
+SHORT = {"duration_orbits_range": [0.2, 0.25], "settle_orbits": 0.1}
+
+
+def tiny_config(path, **changes) -> dict:
+    """ars.yml's default entry on 4 sub-envs, 2 pairs of 1 episode (one batch an update)."""
+    entry = {
+        **load_hyperparams("ars", ENV_ID),
+        "n_timesteps": 1,
+        "n_envs": 4,
+        "n_delta": 2,
+        "n_top": 2,
+        "candidate_episodes": 1,
+        "eval_freq": 400,
+        "n_eval_episodes": 2,
+        "n_eval_envs": 2,
+        "save_freq": 400,
+        "report_episodes": 2,
+        "env_kwargs": SHORT,
+        **changes,
+    }
+    path.write_text(yaml.safe_dump({"default": entry}))
+    return entry
+
+
+def spec(config, out) -> RunSpec:
+    return RunSpec(
+        ENV_ID, "ars", config_file=str(config), out=str(out), progress_bar=False, report=False
+    )
+
+
+def raw_observations(n: int = 6) -> np.ndarray:
+    env = gym.make(ENV_ID, **SHORT)
+    return np.stack([env.reset(seed=3_000_000 + i)[0] for i in range(n)]).astype(np.float32)
+
+
+def test_an_ars_run_trains_counts_its_steps_and_loads_back(tmp_path):
+    tiny_config(tmp_path / "tiny.yml")
+    trained = {}
+    run_dir = train(
+        spec(tmp_path / "tiny.yml", tmp_path / "run"),
+        on_evaluation=(lambda evaluator: trained.setdefault("model", evaluator.model),),
+    )
+    meta = json.loads((run_dir / "run.json").read_text())
+    assert meta["algo"] == "ars" and meta["from_scratch"] and "ARS" in meta["made_by"]
+    assert "sb3_contrib" in meta["versions"]
+    model = trained["model"]
+    assert model.n_eval_episodes == 1 and model._n_updates == 1  # a budget of 1: one update
+    # one batch of 4 episodes on 4 sub-envs: 4 env steps per vector step, none counted twice
+    longest = max(info["l"] for info in model.ep_info_buffer)
+    assert meta["total_timesteps"] == model.num_timesteps == 4 * longest
+    assert (run_dir / "evaluations.npz").is_file() and any((run_dir / "checkpoints").iterdir())
+    obs = raw_observations()
+    expected, _ = model.predict(model.get_vec_normalize_env().normalize_obs(obs))
+    agent = load_agent(run_dir)
+    assert agent.algo == "ars"
+    np.testing.assert_allclose(agent.predict(obs)[0], expected, atol=1e-6)
+    assert np.abs(expected).max() > 0  # one update moved the zero policy
+
+
+class Interrupted(Exception):
+    pass
+
+
+def test_an_ars_run_resumes_to_its_budget(tmp_path):
+    tiny_config(tmp_path / "tiny.yml", n_timesteps=2000)
+
+    def stop(evaluator):
+        if evaluator.model._n_updates >= 1:
+            raise Interrupted
+
+    with pytest.raises(Interrupted):
+        train(spec(tmp_path / "tiny.yml", tmp_path / "run"), on_evaluation=(stop,))
+    run_dir = tmp_path / "run"
+    assert not (run_dir / "model.zip").exists()
+    resumed = RunSpec(None, None, seed=None, progress_bar=False, report=False, verbose=0)
+    train(resumed, resume=str(run_dir))
+    meta = json.loads((run_dir / "run.json").read_text())
+    assert meta["resumes"] == 1 and meta["resumed_from"]["timesteps"] > 0
+    assert meta["total_timesteps"] >= 2000
+    load_agent(run_dir).predict(raw_observations(2))
