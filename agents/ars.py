@@ -52,6 +52,38 @@ class ARS(_ContribARS):
     once (module docstring). Same constructor, same archive; ``seed`` is required, as the pair
     scenarios are drawn from it."""
 
+    def __init__(
+        self,
+        *args,
+        horizon_start: int | None = None,
+        horizon_doubling: int | None = None,
+        **kwargs,
+    ) -> None:
+        if horizon_start is not None:
+            if isinstance(horizon_start, bool) or not isinstance(horizon_start, int | np.integer):
+                raise ValueError(
+                    f"horizon_start must be a whole number of steps, got {horizon_start!r}"
+                )
+            if horizon_start < 1:
+                raise ValueError(f"horizon_start must be >= 1 control step, got {horizon_start}")
+            if not (isinstance(horizon_doubling, int | np.integer) and horizon_doubling >= 1):
+                raise ValueError(
+                    "horizon_doubling (env steps per doubling of the horizon) must be a whole "
+                    f"number >= 1 with horizon_start, got {horizon_doubling!r}"
+                )
+        elif horizon_doubling is not None:
+            raise ValueError("horizon_doubling needs horizon_start")
+        self.horizon_start = horizon_start
+        self.horizon_doubling = horizon_doubling
+        super().__init__(*args, **kwargs)
+
+    def horizon(self) -> int | None:
+        """The steps each candidate episode is scored on now: ``horizon_start`` x 2^(env steps /
+        ``horizon_doubling``), or None (whole episodes) without a horizon curriculum."""
+        if self.horizon_start is None:
+            return None
+        return int(self.horizon_start * 2.0 ** min(self.num_timesteps / self.horizon_doubling, 60))
+
     def _setup_model(self) -> None:
         if self.seed is None:
             raise ValueError("ARS needs an integer seed (the pair scenarios are drawn from it)")
@@ -99,6 +131,9 @@ class ARS(_ContribARS):
             policy.load_from_vector(weights.cpu())
             policies.append(policy)
         returns = np.zeros(self.pop_size)
+        horizon = self.horizon()
+        if horizon is not None:
+            self.logger.record("train/horizon", horizon)
         self.ep_info_buffer = []  # the logs show the mean over this update's candidates
         callback.on_rollout_start()
         for start in range(0, len(jobs), n_envs):
@@ -123,6 +158,8 @@ class ARS(_ContribARS):
                 total += np.where(running, rewards, 0.0)
                 length += running
                 running &= ~dones
+                if horizon is not None:
+                    running &= length < horizon
                 self.num_timesteps += n_envs
                 callback.on_step()
             for row, (c, _) in enumerate(batch):

@@ -128,3 +128,34 @@ def test_bad_settings_are_refused_by_name():
 def test_ars_is_an_sb3_algorithm_of_the_train_cli():
     cls = learner_class("ars")
     assert cls is ARS and backend_of(cls) == SB3
+
+
+def test_a_horizon_scores_each_candidate_on_its_first_steps_and_doubles():
+    model = make_model(n_envs=8, n_delta=4, episodes=1, horizon_start=50, horizon_doubling=400)
+    weights = candidates(model, np.random.default_rng(3))
+    returns, counter = evaluate(model, weights)
+    assert model.horizon() == 100  # 400 env steps taken: one doubling
+    assert counter.n_calls == 50 and all(info["l"] == 50 for info in model.ep_info_buffer)
+    policy, single = model.policy, gym.make(ENV_ID)
+    for c in (0, model.n_delta):  # a pair's two members
+        policy.load_from_vector(weights[c])
+        obs, _ = single.reset(seed=pair_seeds(model.seed, 0, 0, 1)[0])
+        total = 0.0
+        for _ in range(50):
+            obs, reward, *_ = single.step(policy.predict(obs, deterministic=True)[0])
+            total += reward
+        assert returns[c] == pytest.approx(total, rel=1e-5, abs=1e-5)
+
+
+@pytest.mark.parametrize(
+    ("kwargs", "message"),
+    [
+        ({"horizon_start": 0, "horizon_doubling": 10}, "horizon_start must be >= 1"),
+        ({"horizon_start": 2.5, "horizon_doubling": 10}, "horizon_start must be a whole number"),
+        ({"horizon_start": 50}, "horizon_doubling .* must be a whole number >= 1"),
+        ({"horizon_doubling": 10}, "horizon_doubling needs horizon_start"),
+    ],
+)
+def test_a_bad_horizon_is_refused_by_name(kwargs, message):
+    with pytest.raises(ValueError, match=message):
+        make_model(**kwargs)

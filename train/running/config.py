@@ -147,11 +147,17 @@ def constructor_args(cls: type) -> set[str]:
     """The keyword arguments of an SB3 algorithm's constructor."""
     import inspect
 
-    return {
-        name
-        for name, p in inspect.signature(cls.__init__).parameters.items()
-        if name != "self" and p.kind in (p.POSITIONAL_OR_KEYWORD, p.KEYWORD_ONLY)
-    }
+    names: set[str] = set()
+    for klass in cls.__mro__:  # a subclass passing **kwargs on (agents.ars.ARS) takes its base's
+        if "__init__" not in vars(klass):
+            continue
+        params = inspect.signature(klass.__init__).parameters.values()
+        names |= {p.name for p in params if p.kind in (p.POSITIONAL_OR_KEYWORD, p.KEYWORD_ONLY)} - {
+            "self"
+        }
+        if not any(p.kind is p.VAR_KEYWORD for p in params):
+            break
+    return names
 
 
 def check_algo_keys(algo: str, hyperparams: dict, source: str) -> None:
