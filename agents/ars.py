@@ -7,7 +7,7 @@ differences of each +/- pair. It needs no discount, so the ~9,000-step episodes 
 tasks are ranked by the task's own return, which rises along the damper's hold-back, where PPO's
 discounted objective does not (docs/results.md, "The start under discounting").
 
-Three changes to sb3-contrib's class, all in :meth:`ARS.evaluate_candidates`:
+Three changes to sb3-contrib's class, all in :meth:`ARS.evaluate_candidates`, and one option:
 
 * **Common random numbers.** sb3-contrib runs each candidate on whatever scenarios its vector
   env resets to next, so the two members of a pair see different scenarios, and their return
@@ -17,15 +17,24 @@ Three changes to sb3-contrib's class, all in :meth:`ARS.evaluate_candidates`:
   spawn_key=(PAIR_STREAM, u, j))``, a stream disjoint from the training env's own children
   ``(k,)`` and from the plain held-out seeds (2,000,000 + i).
 * **Candidates side by side.** sb3-contrib runs one candidate at a time through SB3's
-  ``evaluate_policy`` (one ``predict`` per step, on ``n_envs`` rows). Here the ``n_envs`` sub-envs
+  ``evaluate_policy`` (one ``predict`` per step on ``n_envs`` rows). Here the ``n_envs`` sub-envs
   run the update's (candidate, episode) jobs in batches of ``n_envs``, each candidate's rows
-  through one forward pass a step: on DeployStiff-v2, 64 sub-envs ran ~34k env steps/s on one
-  core where 4 sub-envs through ``evaluate_policy`` ran ~3k.
+  through one forward pass a step (``python benchmarks/bench_ars.py``: the env steps per second
+  against sb3-contrib's loop, in the same run).
 * **Env steps counted once.** ``evaluate_policy`` calls its callback once per sub-env and vector
   step, and sb3-contrib adds ``n_envs`` at each call: ``num_timesteps`` grew by ``n_envs ** 2`` per
   vector step. Here it grows by ``n_envs`` per vector step and the callbacks' ``on_step`` runs
   once, as under SB3's other algorithms, so ``n_timesteps``, ``eval_freq`` and ``save_freq`` count
   env steps. A sub-env whose episode has ended idles until its batch ends; its steps count.
+* **A horizon curriculum** (``horizon_start``, ``horizon_doubling``; off by default): each
+  candidate is scored on the first K steps of its episodes only, K = ``horizon_start`` x 2^(env
+  steps / ``horizon_doubling``), until K passes the episode's length. An update on the first 250
+  steps of a stiff task costs 1/36 of one on whole episodes, so the start, where every
+  candidate slackens, gets that many more updates. The truncated return is honest about the
+  offset it leaves: under v2's length shaping its sum telescopes to the length potential at step
+  K (minus that at the start), so a candidate is charged the final-length penalty it would pay
+  if the episode ended at K. Training side only: the EvalCallback and the held-out reports run
+  whole episodes.
 """
 
 from __future__ import annotations

@@ -58,7 +58,9 @@ def timed(cls, env_id: str, n_envs: int, n_delta: int, episodes: int, seed: int)
     weights = th.cat([model.weights + deltas, model.weights - deltas])
     CountingEnv.taken = 0
     start = time.perf_counter()
-    model.evaluate_candidates(weights, StepCounter(), None)
+    counter = StepCounter()
+    counter.init_callback(model)
+    model.evaluate_candidates(weights, counter, None)
     seconds = time.perf_counter() - start
     env.close()
     return CountingEnv.taken / seconds
