@@ -19,10 +19,11 @@ from tether_env.envs.sb3 import TetherSB3VecEnv
 from tether_env.evaluation import HELD_OUT_SEED
 
 ENV_ID = "tether_env/Deploy-v2"
+SHORT = {"duration_orbits_range": [0.2, 0.25], "settle_orbits": 0.1}  # ~1/4 of the steps
 
 
 def make_model(n_envs=8, n_delta=2, episodes=2, seed=3, **kwargs):
-    env = TetherSB3VecEnv(ENV_ID, num_envs=n_envs, seed=0)
+    env = TetherSB3VecEnv(ENV_ID, num_envs=n_envs, seed=0, **SHORT)
     return ARS(
         "LinearPolicy",
         env,
@@ -79,7 +80,7 @@ def test_batched_returns_match_each_candidate_run_alone_through_predict():
     weights = candidates(model, np.random.default_rng(1))
     returns, _ = evaluate(model, weights)
     policy = model.policy
-    single = gym.make(ENV_ID)
+    single = gym.make(ENV_ID, **SHORT)
     for c in range(model.pop_size):
         policy.load_from_vector(weights[c])
         total = 0.0
@@ -104,9 +105,9 @@ def test_env_steps_are_counted_once_and_callbacks_step_once_per_vector_step():
 
 
 def test_two_batches_per_update_and_the_same_seed_learns_the_same_weights():
-    first = make_model(n_envs=4, seed=5).learn(2 * 8 * 900)  # 2 batches of 4 episodes each
-    again = make_model(n_envs=4, seed=5).learn(2 * 8 * 900)
-    other = make_model(n_envs=4, seed=6).learn(2 * 8 * 900)
+    first = make_model(n_envs=4, seed=5).learn(1)  # one update: 2 batches of 4 episodes
+    again = make_model(n_envs=4, seed=5).learn(1)
+    other = make_model(n_envs=4, seed=6).learn(1)
     assert first._n_updates == again._n_updates >= 1
     assert th.equal(first.weights, again.weights)
     assert not th.equal(first.weights, other.weights)
@@ -131,19 +132,22 @@ def test_ars_is_an_sb3_algorithm_of_the_train_cli():
 
 
 def test_a_horizon_scores_each_candidate_on_its_first_steps_and_doubles():
-    model = make_model(n_envs=8, n_delta=4, episodes=1, horizon_start=50, horizon_doubling=400)
+    model = make_model(n_envs=8, n_delta=4, episodes=1, horizon_start=20, horizon_doubling=160)
     weights = candidates(model, np.random.default_rng(3))
     returns, counter = evaluate(model, weights)
-    assert model.horizon() == 100  # 400 env steps taken: one doubling
-    assert counter.n_calls == 50 and all(info["l"] == 50 for info in model.ep_info_buffer)
-    policy, single = model.policy, gym.make(ENV_ID)
+    assert model.horizon() == 40  # 8 x 20 = 160 env steps taken: one doubling
+    lengths = [info["l"] for info in model.ep_info_buffer]  # an episode may end before
+    assert counter.n_calls == 20 == max(lengths) and all(n <= 20 for n in lengths)
+    policy, single = model.policy, gym.make(ENV_ID, **SHORT)
     for c in (0, model.n_delta):  # a pair's two members
         policy.load_from_vector(weights[c])
         obs, _ = single.reset(seed=pair_seeds(model.seed, 0, 0, 1)[0])
         total = 0.0
-        for _ in range(50):
-            obs, reward, *_ = single.step(policy.predict(obs, deterministic=True)[0])
+        for _ in range(20):
+            obs, reward, terminated, truncated, _ = single.step(policy.predict(obs)[0])
             total += reward
+            if terminated or truncated:
+                break
         assert returns[c] == pytest.approx(total, rel=1e-5, abs=1e-5)
 
 

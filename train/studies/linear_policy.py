@@ -13,7 +13,8 @@ linear policy sits on? Two measurements behind the ARS runs (``--algo ars``, :mo
   directions confined to one block of observation fields at a time (and the bias), w + s d, with
   d ~ N(0, 1) over the block's weights divided by sqrt(the block's width), so that the action
   moves by about s per unit of standardised input; each candidate runs the same ``--episodes``
-  held-out scenarios.
+  held-out scenarios. A last block moves every parameter by N(0, 1) at once, as ARS perturbs, so
+  that s there is ARS's ``delta_std``.
 
 The table prints to stdout; ``--out FILE.md`` writes it with the command line. Records:
 ``docs/figures/<task>/ars/``.
@@ -52,6 +53,7 @@ BLOCKS = {
     "strain deviation and its rate": ("strain_deviation", "strain_deviation_rate"),
     "bias": (),
 }
+ALL_WEIGHTS = "all weights and the bias, N(0, 1) each (ARS's perturbation)"
 FIT_SEED = 900_000  # training range (below the EvalCallback's and the held-out ranges)
 
 
@@ -277,9 +279,13 @@ def ridge_table(args, actor: LinearActor, columns: dict[str, list[int]]) -> list
         *HEADER,
         row("the run's policy", score(args.env, actor, args.episodes, args.seed)),
     ]
-    for name, cols in columns.items():
+    blocks = [*columns.items(), (ALL_WEIGHTS, None)]
+    for name, cols in blocks:
         for k in range(args.directions):
-            direction = block_direction(actor, cols, rng)
+            if cols is None:  # every parameter N(0, 1), as ARS perturbs: s is ARS's delta_std
+                direction = rng.normal(size=actor.weight.size + actor.bias.size)
+            else:
+                direction = block_direction(actor, cols, rng)
             for s in args.scales:
                 summary = score(args.env, actor.moved(direction, s), args.episodes, args.seed)
                 lines.append(row(f"{name}, direction {k + 1}, s = {s:g}", summary))

@@ -1,0 +1,128 @@
+"""docs/results.md's section on ARS on the stiff tasks, against its committed records: the linear
+fits of the damper (``figures/<task>/ars/linear_fit_noise_*.md``), each pilot's config, training
+curve and EvalCallback history (``figures/<task>/ars/<pilot>/``), the ridge record and the
+baselines' held-out scores."""
+
+from __future__ import annotations
+
+import json
+import re
+
+import yaml
+
+from tests.docs_claims import DOCS, FIGURES, flat, section
+
+HEADING = "### ARS on the stiff tasks"
+TASKS = ("DeployStiff-v2", "RetrieveStiff-v2")
+
+
+def body() -> str:
+    page = DOCS["results.md"]
+    heading = next(line for line in page.splitlines() if line.startswith(HEADING))
+    return section(page, heading)
+
+
+def rows(label: str) -> list[list[str]]:
+    """The cells of the section's table rows that start with ``| label |``."""
+    return [
+        [cell.strip() for cell in line.strip().strip("|").split("|")]
+        for line in body().splitlines()
+        if line.startswith(f"| {label} |")
+    ]
+
+
+def record_row(text: str, label: str) -> list[str]:
+    line = next(row for row in text.splitlines() if row.startswith(f"| {label} |"))
+    return [cell.strip() for cell in line.strip().strip("|").split("|")]
+
+
+def ars_dir(task: str):
+    return FIGURES / task / "ars"
+
+
+def baseline(task: str, label: str) -> list[str]:
+    return record_row((FIGURES / task / "baselines.md").read_text(), label)
+
+
+def test_the_linear_fit_table_is_its_records():
+    for task in TASKS:
+        (cells,) = rows(task)[:1]
+        fits = {
+            noise: (ars_dir(task) / f"linear_fit_noise_{noise}.md").read_text()
+            for noise in ("0", "0.02")
+        }
+        for text in fits.values():
+            assert record_row(text, "shaping + damper")[1] == cells[1]
+            assert "--episodes 100" in text and "on 32 of its runs" in text
+        assert record_row(fits["0"], "linear fit of the damper")[1] == cells[2]
+        assert record_row(fits["0.02"], "linear fit of the damper")[1] == cells[3]
+        smooth = baseline(task, "smooth open loop (1 - cos)")[1].split(" [")[0]
+        assert cells[4] == smooth
+
+
+def test_the_fit_prose_is_its_records():
+    text = flat(body())
+    deploy = (ars_dir("DeployStiff-v2") / "linear_fit_noise_0.02.md").read_text()
+    fit, damper = record_row(deploy, "linear fit of the damper"), record_row(deploy, "shaping + damper")
+    assert f"(return {fit[2]} against {damper[2]})" in text
+    retrieve = (ars_dir("RetrieveStiff-v2") / "linear_fit_noise_0.02.md").read_text()
+    early = re.search(r"slack_early (\d+)", record_row(retrieve, "linear fit of the damper")[4])
+    assert f"({early.group(1)} episodes slack early)" in text
+
+
+def pilot_rows() -> list[list[str]]:
+    return [r for task in TASKS for r in rows(task) if r[1].startswith("`") and "pilot" in r[1]]
+
+
+def test_every_pilot_row_is_its_config_curve_and_evaluations():
+    checked = 0
+    for cells in pilot_rows():
+        task, pilot = cells[0], cells[1].strip("`")
+        path = ars_dir(task) / pilot
+        hp = yaml.safe_load((path / "config.yml").read_text())["hyperparams"]
+        assert cells[2] == f"{hp['delta_std']:g}, {hp['learning_rate']:g}"
+        assert cells[3] == f"{hp['n_delta']} ({hp['n_top']}) x {hp['candidate_episodes']}"
+        curve = json.loads((path / "training.json").read_text())["rollout/ep_rew_mean"]
+        assert cells[4] == f"{curve[-1][0] / 1e6:.1f}M"
+        history = json.loads((path / "evaluations.json").read_text())
+        assert cells[5] == ", ".join(f"{r:.1f}" for r in history["mean_return"])
+        assert cells[6] == f"{100 * history['success_rate'][-1]:.0f} %"
+        n, early = history["episodes"], history["fail_slack_early"][-1]
+        assert cells[7] == f"{early} of {n} slack early"
+        checked += 1
+    assert checked >= 6
+
+
+def test_the_scale_prose_is_the_baselines_records():
+    text = flat(body())
+    for label in ("open-loop sine law", "smooth open loop (1 - cos)", "shaping + damper"):
+        returns = [baseline(t, label)[2].split(" ±")[0] for t in TASKS]
+        assert f"{returns[0]} and {returns[1]}" in text, label
+    hold = (FIGURES / "DeployStiff-v2" / "hold_path" / "task.md").read_text()
+    alpha0 = record_row(hold, "hold")[1].split(" (")[0]
+    assert f"{alpha0} on DeployStiff-v2" in text
+
+
+def test_the_ridge_prose_is_its_record():
+    record = (ars_dir("DeployStiff-v2") / "ridge_std0.01_best.md").read_text()
+    text = flat(body())
+    own = record_row(record, "the run's policy")[2]
+    assert f"From {own}" in text
+
+    def returns(scale: str, all_weights: bool) -> list[float]:
+        out = []
+        for line in record.splitlines():
+            if line.startswith("| ") and line.split("|")[1].strip().endswith(f"s = {scale}"):
+                name = line.split("|")[1]
+                if ("all weights" in name) == all_weights:
+                    out.append(float(line.split("|")[3]))
+        return out
+
+    for scale in ("0.003", "0.03"):
+        block = returns(scale, False)
+        assert f"{min(block):.1f} and {max(block):.1f}" in text or (
+            f"{min(block):.1f} to {max(block):.1f}" in text
+        ), scale
+    for scale in ("0.003", "0.01", "0.03"):
+        every = returns(scale, True)
+        assert f"{min(every):.1f} to {max(every):.1f}" in text, scale
