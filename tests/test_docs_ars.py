@@ -63,7 +63,8 @@ def test_the_linear_fit_table_is_its_records():
 def test_the_fit_prose_is_its_records():
     text = flat(body())
     deploy = (ars_dir("DeployStiff-v2") / "linear_fit_noise_0.02.md").read_text()
-    fit, damper = record_row(deploy, "linear fit of the damper"), record_row(deploy, "shaping + damper")
+    fit = record_row(deploy, "linear fit of the damper")
+    damper = record_row(deploy, "shaping + damper")
     assert f"(return {fit[2]} against {damper[2]})" in text
     retrieve = (ars_dir("RetrieveStiff-v2") / "linear_fit_noise_0.02.md").read_text()
     early = re.search(r"slack_early (\d+)", record_row(retrieve, "linear fit of the damper")[4])
