@@ -48,6 +48,7 @@ from sb3_contrib import ARS as _ContribARS
 
 # the first spawn-key entry of the pair scenarios' seed sequences (the training env uses (k,))
 PAIR_STREAM = 1 << 20
+WARMUP_STREAM = PAIR_STREAM + 1  # the warm-up episodes' (ARS.warm_up)
 
 
 def pair_seeds(seed: int, update: int, pair: int, n_envs: int) -> list[int]:
@@ -66,6 +67,7 @@ class ARS(_ContribARS):
         *args,
         horizon_start: int | None = None,
         horizon_doubling: int | None = None,
+        warmup_episodes: int = 0,
         **kwargs,
     ) -> None:
         if horizon_start is not None:
@@ -84,7 +86,38 @@ class ARS(_ContribARS):
             raise ValueError("horizon_doubling needs horizon_start")
         self.horizon_start = horizon_start
         self.horizon_doubling = horizon_doubling
+        if isinstance(warmup_episodes, bool) or not isinstance(warmup_episodes, int | np.integer):
+            raise ValueError(f"warmup_episodes must be a whole number, got {warmup_episodes!r}")
+        if warmup_episodes < 0:
+            raise ValueError(f"warmup_episodes must be >= 0, got {warmup_episodes}")
+        self.warmup_episodes = int(warmup_episodes)
         super().__init__(*args, **kwargs)
+
+    def learn(self, total_timesteps: int, callback=None, *args, **kwargs):
+        """sb3-contrib's ``learn``, after :meth:`warm_up` on a fresh model."""
+        if self.warmup_episodes and self._n_updates == 0 and self.num_timesteps == 0:
+            self.warm_up()
+        return super().learn(total_timesteps, callback, *args, **kwargs)
+
+    def warm_up(self) -> None:
+        """Run the policy (at its start: zero, the sine law) for ``warmup_episodes`` whole
+        episodes on the training env, so that its observation statistics (``VecNormalize``,
+        updated online) start from whole episodes. With a horizon curriculum the candidates'
+        states are first the episodes' starts only, and statistics fitted on them move as the
+        horizon doubles, and with them what the policy does at the start. The steps count."""
+        env, n_envs = self.env, self.env.num_envs
+        for first in range(0, self.warmup_episodes, n_envs):
+            rows = min(n_envs, self.warmup_episodes - first)
+            sequence = np.random.SeedSequence(self.seed, spawn_key=(WARMUP_STREAM, first))
+            env.seed([int(x) for x in sequence.generate_state(n_envs, np.uint64)])
+            obs, running = env.reset(), np.zeros(n_envs, dtype=bool)
+            running[:rows] = True
+            while running.any():
+                with th.no_grad():
+                    out = self.policy(th.as_tensor(obs, dtype=th.float32)).numpy()
+                obs, _, dones, _ = env.step(self._to_action(out))
+                running &= ~dones
+                self.num_timesteps += n_envs
 
     def horizon(self) -> int | None:
         """The steps each candidate episode is scored on now: ``horizon_start`` x 2^(env steps /

@@ -163,3 +163,16 @@ def test_a_horizon_scores_each_candidate_on_its_first_steps_and_doubles():
 def test_a_bad_horizon_is_refused_by_name(kwargs, message):
     with pytest.raises(ValueError, match=message):
         make_model(**kwargs)
+
+
+def test_a_warm_up_runs_whole_episodes_of_the_start_policy_and_counts_them():
+    from stable_baselines3.common.vec_env import VecNormalize
+
+    env = VecNormalize(TetherSB3VecEnv(ENV_ID, num_envs=4, seed=0, **SHORT), norm_reward=False)
+    model = ARS("LinearPolicy", env, n_delta=2, seed=1, warmup_episodes=6)
+    model.warm_up()
+    # two batches (4 + 2 episodes) of whole episodes; every step counted, idle rows included
+    assert model.num_timesteps > 2 * 4 * 100 and model.num_timesteps % 4 == 0
+    assert env.obs_rms.count > model.num_timesteps  # the statistics saw every step (and resets)
+    with pytest.raises(ValueError, match="warmup_episodes must be >= 0"):
+        ARS("LinearPolicy", env, n_delta=2, seed=1, warmup_episodes=-1)
