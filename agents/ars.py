@@ -93,18 +93,27 @@ class ARS(_ContribARS):
         self.warmup_episodes = int(warmup_episodes)
         super().__init__(*args, **kwargs)
 
-    def learn(self, total_timesteps: int, callback=None, *args, **kwargs):
-        """sb3-contrib's ``learn``, after :meth:`warm_up` on a fresh model."""
-        if self.warmup_episodes and self._n_updates == 0 and self.num_timesteps == 0:
-            self.warm_up()
-        return super().learn(total_timesteps, callback, *args, **kwargs)
+    def _setup_learn(self, *args, **kwargs):
+        """SB3's set-up of ``learn`` (which may reset ``num_timesteps``), then :meth:`warm_up`
+        on a fresh model (its steps count in the budget) and the statistics frozen."""
+        out = super()._setup_learn(*args, **kwargs)
+        if self.warmup_episodes:
+            if self._n_updates == 0 and self.num_timesteps == 0:
+                self.warm_up()
+            norm = self.get_vec_normalize_env()
+            if norm is not None:  # frozen from here on (a resume loads them trainable)
+                norm.training = False
+        return out
 
     def warm_up(self) -> None:
         """Run the policy (at its start: zero, the sine law) for ``warmup_episodes`` whole
-        episodes on the training env, so that its observation statistics (``VecNormalize``,
-        updated online) start from whole episodes. With a horizon curriculum the candidates'
-        states are first the episodes' starts only, and statistics fitted on them move as the
-        horizon doubles, and with them what the policy does at the start. The steps count."""
+        episodes on the training env to fit its observation statistics (``VecNormalize``),
+        which ``learn`` then freezes. With a horizon curriculum the candidates' states are
+        first the episodes' starts only, and statistics fitted online move as the horizon
+        doubles, and with them what the policy does at the start: on DeployStiff-v2 a policy
+        whose first action was the damper's (-0.82 to -0.86) paid out at half that (-0.41 to
+        -0.48) under the statistics of 11.5M env steps later, and every episode slackened early
+        (docs/results.md, "ARS on the stiff tasks"). The steps count."""
         env, n_envs = self.env, self.env.num_envs
         for first in range(0, self.warmup_episodes, n_envs):
             rows = min(n_envs, self.warmup_episodes - first)

@@ -170,9 +170,13 @@ def test_a_warm_up_runs_whole_episodes_of_the_start_policy_and_counts_them():
 
     env = VecNormalize(TetherSB3VecEnv(ENV_ID, num_envs=4, seed=0, **SHORT), norm_reward=False)
     model = ARS("LinearPolicy", env, n_delta=2, seed=1, warmup_episodes=6)
-    model.warm_up()
+    model._setup_learn(1)  # learn's set-up: the warm-up, then the statistics frozen
     # two batches (4 + 2 episodes) of whole episodes; every step counted, idle rows included
-    assert model.num_timesteps > 2 * 4 * 100 and model.num_timesteps % 4 == 0
-    assert env.obs_rms.count > model.num_timesteps  # the statistics saw every step (and resets)
+    warm = model.num_timesteps
+    assert warm > 2 * 4 * 100 and warm % 4 == 0
+    assert env.obs_rms.count > warm and env.training is False  # they saw every step, then froze
+    count = env.obs_rms.count
+    model.learn(1, reset_num_timesteps=False)  # one update past the warm-up; no second one
+    assert model._n_updates == 1 and env.obs_rms.count == count
     with pytest.raises(ValueError, match="warmup_episodes must be >= 0"):
         ARS("LinearPolicy", env, n_delta=2, seed=1, warmup_episodes=-1)
