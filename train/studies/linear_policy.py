@@ -158,25 +158,32 @@ def fit_damper(env_id: str, noise: float, episodes: int, seed: int = FIT_SEED) -
     return actor
 
 
-def run_actor(run_dir: str | Path, best: bool = False) -> LinearActor:
-    """The linear actor of an ARS run (``model.zip`` or ``best_model.zip``) with the run's
-    observation statistics."""
+def run_actor(
+    run_dir: str | Path, best: bool = False, model: str | None = None, stats: str | None = None
+) -> LinearActor:
+    """The linear actor of an ARS run (``model.zip``, ``best_model.zip`` with ``best``, or the
+    file ``model`` names in the run directory, e.g. a checkpoint) with the run's observation
+    statistics (the matching ``vecnormalize.pkl``, or the file ``stats`` names)."""
     import pickle
 
     from agents.ars import ARS
 
     run_dir = Path(run_dir)
     stem = "best_" if best else ""
-    for name in (f"{stem}model.zip", f"{stem}vecnormalize.pkl"):
-        if not (run_dir / name).is_file():
-            raise FileNotFoundError(f"--ridge: {run_dir} has no {name} (an ARS run directory?)")
-    model = ARS.load(run_dir / f"{stem}model.zip", device="cpu")
+    model_path = run_dir / (model or f"{stem}model.zip")
+    stats_path = run_dir / (stats or f"{stem}vecnormalize.pkl")
+    for path in (model_path, stats_path):
+        if not path.is_file():
+            raise FileNotFoundError(
+                f"--ridge: {run_dir} has no {path.name} (an ARS run directory?)"
+            )
+    model = ARS.load(model_path, device="cpu")
     layers = [m for m in model.policy.action_net if hasattr(m, "weight")]
     if len(layers) != 1:
         raise ValueError(f"{run_dir}: the policy is not linear ({len(layers)} layers)")
     layer = layers[0]
     bias = layer.bias.detach().numpy() if layer.bias is not None else np.zeros(layer.out_features)
-    with open(run_dir / f"{stem}vecnormalize.pkl", "rb") as f:
+    with open(stats_path, "rb") as f:
         norm = pickle.load(f)
     return LinearActor(
         norm.obs_rms.mean,
@@ -196,9 +203,10 @@ def score(env_id: str, policy, episodes: int, seed: int) -> dict:
 def row(name: str, summary: dict) -> str:
     counts = summary["failure_taxonomy"]["counts"]
     failures = ", ".join(f"{k} {v}" for k, v in counts.items() if v)
+    first = ", ".join(f"{a:+.3f}" for a in summary["mean_first_actions"][0])
     return (
         f"| {name} | {100 * summary['success_rate']:.1f} % | {summary['return_mean']:.1f} | "
-        f"{summary['slack_fraction_mean']:.4f} | {failures or '-'} |"
+        f"{summary['slack_fraction_mean']:.4f} | {failures or '-'} | ({first}) |"
     )
 
 
@@ -209,10 +217,19 @@ def parser() -> ArgumentParser:
     mode.add_argument("--fit-damper", type=float, metavar="NOISE", help="action noise std, >= 0")
     mode.add_argument("--ridge", metavar="RUN_DIR", help="an ARS run directory")
     p.add_argument("--best", action="store_true", help="--ridge: the EvalCallback best model")
+    p.add_argument(
+        "--model", help="--ridge: this model file of the run directory (None: model.zip)"
+    )
+    p.add_argument(
+        "--stats",
+        help="--ridge: these observation statistics of the run directory (None: the model's)",
+    )
     p.add_argument("--fit-episodes", type=int, default=32, help="--fit-damper: damper runs")
     p.add_argument("--episodes", type=int, default=32, help="held-out episodes per row")
     p.add_argument("--scales", type=float, nargs="+", default=[0.003, 0.03], help="--ridge: s")
-    p.add_argument("--directions", type=int, default=2, help="--ridge: directions per block")
+    p.add_argument(
+        "--directions", type=int, default=2, help="--ridge: directions per block (0: none)"
+    )
     p.add_argument("--seed", type=int, default=HELD_OUT_SEED, help="first held-out seed")
     p.add_argument("--out", help="also write the table (markdown) here (None: stdout only)")
     return p
@@ -228,12 +245,17 @@ def main(argv: list[str] | None = None) -> int:
         if noise is not None and not (np.isfinite(noise) and noise >= 0):
             raise ValueError(f"--fit-damper must be a finite std >= 0, got {noise}")
         for name in ("episodes", "fit_episodes", "directions"):
-            if getattr(args, name) < 1:
+            if getattr(args, name) < (0 if name == "directions" else 1):
                 flag = "--" + name.replace("_", "-")
-                raise ValueError(f"{flag} must be >= 1, got {getattr(args, name)}")
+                bound = 0 if name == "directions" else 1
+                raise ValueError(f"{flag} must be >= {bound}, got {getattr(args, name)}")
         if any(not (np.isfinite(s) and s > 0) for s in args.scales):
             raise ValueError(f"--scales must be finite and > 0, got {args.scales}")
-        actor = None if args.ridge is None else run_actor(args.ridge, args.best)
+        if args.ridge is None and (args.model or args.stats or args.best):
+            raise ValueError("--best, --model and --stats go with --ridge")
+        actor = None
+        if args.ridge is not None:
+            actor = run_actor(args.ridge, args.best, args.model, args.stats)
         columns = block_columns(args.env)
     lines = fit_table(args) if actor is None else ridge_table(args, actor, columns)
     text = "\n".join(lines) + "\n"
@@ -247,8 +269,8 @@ def main(argv: list[str] | None = None) -> int:
 
 
 HEADER = [
-    "| policy | success | mean return | slack fraction | failures |",
-    "|---|---|---|---|---|",
+    "| policy | success | mean return | slack fraction | failures | mean first action |",
+    "|---|---|---|---|---|---|",
 ]
 
 
@@ -269,11 +291,19 @@ def fit_table(args) -> list[str]:
     ]
 
 
+def which(args) -> str:
+    """The policy a ridge table moves: best or final, or its model file and statistics."""
+    if args.model or args.stats:
+        model = args.model or ("best_model.zip" if args.best else "model.zip")
+        return f"{model} (statistics: {args.stats or 'its own'})"
+    return "best" if args.best else "final"
+
+
 def ridge_table(args, actor: LinearActor, columns: dict[str, list[int]]) -> list[str]:
     rng = np.random.default_rng(0)
     lines = [
         f"{args.env}: {args.episodes} held-out episodes (seeds {args.seed}+) per row; the "
-        f"{'best' if args.best else 'final'} linear policy of {args.ridge}, moved by s along "
+        f"{which(args)} linear policy of {args.ridge}, moved by s along "
         f"{args.directions} random directions per block",
         "",
         *HEADER,

@@ -111,6 +111,8 @@ def test_the_fit_is_the_least_squares_fit_of_the_damper_on_its_states():
         (["--env", SOFT, "--fit-damper", "0", "--episodes", "0"], "--episodes must be >= 1"),
         (["--env", SOFT, "--ridge", "/nonexistent"], "has no model.zip"),
         (["--env", SOFT, "--ridge", "x", "--scales", "0"], "--scales must be finite and > 0"),
+        (["--env", SOFT, "--fit-damper", "0", "--stats", "s.pkl"], "go with --ridge"),
+        (["--env", SOFT, "--ridge", "x", "--directions", "-1"], "--directions must be >= 0"),
     ],
 )
 def test_bad_input_is_refused_in_one_line(args, message, capsys):
@@ -118,3 +120,24 @@ def test_bad_input_is_refused_in_one_line(args, message, capsys):
         lp.main(args)
     err = capsys.readouterr().err
     assert exc.value.code == 2 and message in err and len(err.strip().splitlines()) == 1
+
+
+def test_a_ridge_table_of_a_checkpoint_under_other_statistics(ars_run, tmp_path, capsys):
+    run_dir, _, _ = ars_run
+    (run_dir / "other.pkl").write_bytes((run_dir / "vecnormalize.pkl").read_bytes())
+    out = tmp_path / "ridge.md"
+    args = ["--env", SOFT, "--ridge", str(run_dir), "--stats", "other.pkl", "--directions", "0"]
+    assert lp.main([*args, "--episodes", "2", "--out", str(out)]) == 0
+    text = out.read_text()
+    assert "model.zip (statistics: other.pkl)" in text and "--stats other.pkl" in text
+    rows = [line for line in text.splitlines() if line.startswith("| the run's policy |")]
+    assert len(rows) == 1 and rows[0].count("|") == 7  # one row: no directions, 6 columns
+    first = rows[0].split("|")[6].strip()
+    actor = lp.run_actor(run_dir)
+    episodes, _ = lp.run_episodes(SOFT, actor, 2, lp.HELD_OUT_SEED, trace=False, chunk_size=2)
+    assert (
+        first
+        == "("
+        + ", ".join(f"{a:+.3f}" for a in lp.summarize(episodes)["mean_first_actions"][0])
+        + ")"
+    )
