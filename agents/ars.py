@@ -45,10 +45,16 @@ import numpy as np
 import torch as th
 from gymnasium import spaces
 from sb3_contrib import ARS as _ContribARS
+from stable_baselines3.common.running_mean_std import RunningMeanStd
 
 # the first spawn-key entry of the pair scenarios' seed sequences (the training env uses (k,))
 PAIR_STREAM = 1 << 20
 WARMUP_STREAM = PAIR_STREAM + 1  # the warm-up episodes' (ARS.warm_up)
+# the observation statistics (VecNormalize) during training: updated at every step (sb3-contrib's
+# way), frozen after the warm-up, or refitted after each update on the scored steps with the
+# policy re-expressed in them (ARS._refit_stats)
+ONLINE, FROZEN, PRESERVED = "online", "frozen", "preserved"
+OBS_STATS = (ONLINE, FROZEN, PRESERVED)
 
 
 def pair_seeds(seed: int, update: int, pair: int, n_envs: int) -> list[int]:
@@ -68,6 +74,7 @@ class ARS(_ContribARS):
         horizon_start: int | None = None,
         horizon_doubling: int | None = None,
         warmup_episodes: int = 0,
+        obs_stats: str | None = None,
         **kwargs,
     ) -> None:
         if horizon_start is not None:
@@ -91,19 +98,51 @@ class ARS(_ContribARS):
         if warmup_episodes < 0:
             raise ValueError(f"warmup_episodes must be >= 0, got {warmup_episodes}")
         self.warmup_episodes = int(warmup_episodes)
+        if obs_stats is None:
+            obs_stats = FROZEN if warmup_episodes else ONLINE
+        if obs_stats not in OBS_STATS:
+            raise ValueError(f"obs_stats must be one of {list(OBS_STATS)}, got {obs_stats!r}")
+        self.obs_stats = obs_stats
+        self._scored: RunningMeanStd | None = None  # this update's scored raw observations
         super().__init__(*args, **kwargs)
 
     def _setup_learn(self, *args, **kwargs):
         """SB3's set-up of ``learn`` (which may reset ``num_timesteps``), then :meth:`warm_up`
         on a fresh model (its steps count in the budget) and the statistics frozen."""
         out = super()._setup_learn(*args, **kwargs)
-        if self.warmup_episodes:
-            if self._n_updates == 0 and self.num_timesteps == 0:
-                self.warm_up()
-            norm = self.get_vec_normalize_env()
-            if norm is not None:  # frozen from here on (a resume loads them trainable)
-                norm.training = False
+        if self.warmup_episodes and self._n_updates == 0 and self.num_timesteps == 0:
+            self.warm_up()
+        norm = self.get_vec_normalize_env()
+        if norm is not None and self.obs_stats != ONLINE:
+            norm.training = False  # frozen, or refitted by _refit_stats (a resume loads it on)
         return out
+
+    def _do_one_update(self, callback, async_eval) -> None:
+        super()._do_one_update(callback, async_eval)
+        if self.obs_stats == PRESERVED and self._scored is not None:
+            self._refit_stats(self._scored)
+        self._scored = None
+
+    def _excluded_save_params(self) -> list[str]:
+        return [*super()._excluded_save_params(), "_scored"]
+
+    def _refit_stats(self, scored: RunningMeanStd) -> None:
+        """Update the observation statistics with this update's scored raw observations and
+        re-express the policy's first linear layer in them, so that its actions do not change:
+        with z = (x - mu) / s, W z + b = W' z' + b' for W' = W diag(s' / s), b' = b + W (mu' -
+        mu) / s (exact but for VecNormalize's clip of |z| at clip_obs)."""
+        norm = self.get_vec_normalize_env()
+        old_mean, old_std = norm.obs_rms.mean.copy(), np.sqrt(norm.obs_rms.var + norm.epsilon)
+        norm.obs_rms.combine(scored)
+        new_mean, new_std = norm.obs_rms.mean, np.sqrt(norm.obs_rms.var + norm.epsilon)
+        layer = next(m for m in self.policy.action_net if isinstance(m, th.nn.Linear))
+        with th.no_grad():
+            weight = layer.weight.double()
+            shift = th.as_tensor((new_mean - old_mean) / old_std)
+            if layer.bias is not None:
+                layer.bias += (weight @ shift).float()
+            layer.weight.copy_((weight * th.as_tensor(new_std / old_std)).float())
+        self.weights = th.nn.utils.parameters_to_vector(self.policy.parameters()).detach()
 
     def warm_up(self) -> None:
         """Run the policy (at its start: zero, the sine law) for ``warmup_episodes`` whole
@@ -182,6 +221,9 @@ class ARS(_ContribARS):
             policy.load_from_vector(weights.cpu())
             policies.append(policy)
         returns = np.zeros(self.pop_size)
+        norm = self.get_vec_normalize_env()
+        collect = self.obs_stats == PRESERVED and norm is not None
+        self._scored = RunningMeanStd(shape=self.observation_space.shape) if collect else None
         horizon = self.horizon()
         if horizon is not None:
             self.logger.record("train/horizon", horizon)
@@ -205,6 +247,8 @@ class ARS(_ContribARS):
                     out = th.cat([policies[c](obs_t[rows]) for c, rows in groups]).numpy()
                 actions = np.empty_like(out)
                 actions[order] = out
+                if collect:
+                    self._scored.update(norm.get_original_obs()[running])
                 obs, rewards, dones, _ = env.step(self._to_action(actions))
                 total += np.where(running, rewards, 0.0)
                 length += running

@@ -127,3 +127,27 @@ def test_the_ridge_prose_is_its_record():
     for scale in ("0.003", "0.01", "0.03"):
         every = returns(scale, True)
         assert f"{min(every):.1f} to {max(every):.1f}" in text, scale
+
+
+def test_the_horizon_pilot_table_is_its_evaluations():
+    for task in TASKS:
+        history = json.loads((ars_dir(task) / "horizon_pilot" / "evaluations.json").read_text())
+        (cells,) = [r for r in rows(task) if r[1].endswith("M") and "," in r[1]]
+        assert cells[1] == ", ".join(f"{t / 1e6:.1f}M" for t in history["timesteps"])
+        assert cells[2] == ", ".join(f"{r:.1f}" for r in history["mean_return"])
+        n = history["episodes"]
+        assert cells[3] == ", ".join(f"{round(s * n)}" for s in history["success_rate"])
+        for cell, key in zip(cells[4:], ("slack_early", "slack_late", "length"), strict=True):
+            assert cell == ", ".join(str(c) for c in history[f"fail_{key}"]), (task, key)
+    curve = json.loads((ars_dir(TASKS[0]) / "horizon_pilot" / "training.json").read_text())
+    assert f"stopped at {curve['rollout/ep_rew_mean'][-1][0] / 1e6:.1f}M" in flat(body())
+
+
+def test_the_drift_table_is_its_records():
+    for stats, label in (("11520000", "11.5M"), ("23040000", "23.0M")):
+        record = (ars_dir(TASKS[0]) / "horizon_pilot" / f"drift_stats_{stats}.md").read_text()
+        assert "--model checkpoints/model_11520000_steps.zip" in record
+        assert f"--stats checkpoints/model_vecnormalize_{stats}_steps.pkl" in record
+        expected = record_row(record, "the run's policy")[1:]
+        (cells,) = [r for r in rows("11.5M") if r[1] == label]
+        assert cells[2:] == expected

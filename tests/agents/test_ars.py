@@ -11,6 +11,7 @@ import numpy as np
 import pytest
 import torch as th
 from stable_baselines3.common.callbacks import BaseCallback
+from stable_baselines3.common.running_mean_std import RunningMeanStd
 
 import tether_env  # noqa: F401 - registers the ids
 from agents.ars import ARS, pair_seeds
@@ -180,3 +181,31 @@ def test_a_warm_up_runs_whole_episodes_of_the_start_policy_and_counts_them():
     assert model._n_updates == 1 and env.obs_rms.count == count
     with pytest.raises(ValueError, match="warmup_episodes must be >= 0"):
         ARS("LinearPolicy", env, n_delta=2, seed=1, warmup_episodes=-1)
+
+
+def test_preserved_statistics_are_refitted_and_the_policy_acts_as_before():
+    from stable_baselines3.common.vec_env import VecNormalize
+
+    env = VecNormalize(TetherSB3VecEnv(ENV_ID, num_envs=4, seed=0, **SHORT), norm_reward=False)
+    model = ARS(
+        "LinearPolicy",
+        env,
+        n_delta=2,
+        seed=1,
+        obs_stats="preserved",
+        policy_kwargs={"with_bias": True},
+    )
+    model.learn(1)  # one update: the statistics from the scored steps, the policy re-expressed
+    assert env.training is False and env.obs_rms.count > 4 * 50  # the 4 scored episodes
+    raw = env.venv.reset()
+    before = model.policy.predict(env.normalize_obs(raw))[0]
+    mean, var = env.obs_rms.mean.copy(), env.obs_rms.var.copy()
+    scored = RunningMeanStd(shape=mean.shape)
+    scored.update(raw * 1.5 + 0.1)  # other statistics
+    model._refit_stats(scored)
+    assert not np.allclose(env.obs_rms.mean, mean) and not np.allclose(env.obs_rms.var, var)
+    after = model.policy.predict(env.normalize_obs(raw))[0]
+    np.testing.assert_allclose(after, before, atol=1e-4)
+    assert th.equal(model.weights, th.nn.utils.parameters_to_vector(model.policy.parameters()))
+    with pytest.raises(ValueError, match="obs_stats must be one of"):
+        ARS("LinearPolicy", env, n_delta=2, seed=1, obs_stats="sometimes")

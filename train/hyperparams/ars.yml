@@ -11,7 +11,7 @@
 # policy is linear in the normalised observation, with a bias, its actions clipped to [-1, 1]; it
 # starts at zero (the sine law's action).
 default:
-  n_timesteps: 50000000
+  n_timesteps: 45000000
   n_envs: 64
   policy: LinearPolicy
   policy_kwargs: {with_bias: true}
@@ -28,9 +28,11 @@ default:
   save_freq: 11520000
   report_episodes: 100
   # the horizon curriculum: candidates scored on their first 250 steps, doubling every 5M env
-  # steps (whole episodes from ~26M); the observation statistics fitted on 64 whole episodes of
-  # the zero policy first, then frozen (agents.ars: statistics fitted online on the starts moved
-  # as the horizon grew, and undid the start the policy had learnt)
+  # steps (whole episodes from ~26M). The observation statistics are refitted after each update
+  # on the steps it scored, with the policy re-expressed in them so that its actions do not move
+  # (agents.ars, obs_stats: preserved): fitted online, they moved as the horizon grew and undid
+  # the start the policy had learnt; fitted on 64 whole episodes of the zero policy and frozen,
+  # no start was learnt by 6.5M (docs/results.md, "ARS on the stiff tasks")
   horizon_start: 250
   horizon_doubling: 5000000
-  warmup_episodes: 64
+  obs_stats: preserved
