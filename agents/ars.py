@@ -7,7 +7,7 @@ differences of each +/- pair. It needs no discount, so the ~9,000-step episodes 
 tasks are ranked by the task's own return, which rises along the damper's hold-back, where PPO's
 discounted objective does not (docs/results.md, "The start under discounting").
 
-Three changes to sb3-contrib's class, all in :meth:`ARS.evaluate_candidates`, and one option:
+Three changes to sb3-contrib's class, all in :meth:`ARS.evaluate_candidates`, and two options:
 
 * **Common random numbers.** sb3-contrib runs each candidate on whatever scenarios its vector
   env resets to next, so the two members of a pair see different scenarios, and their return
@@ -35,6 +35,13 @@ Three changes to sb3-contrib's class, all in :meth:`ARS.evaluate_candidates`, an
   K (minus that at the start), so a candidate is charged the final-length penalty it would pay
   if the episode ended at K. Training side only: the EvalCallback and the held-out reports run
   whole episodes.
+* **The observation statistics** (``obs_stats``): ``online`` (sb3-contrib's: VecNormalize
+  updated at every step the candidates take), ``frozen`` (fitted on ``warmup_episodes`` whole
+  episodes of the start policy, then fixed) or ``preserved`` (refitted after each update on the
+  steps it scored, the policy's first linear layer re-expressed so that its actions do not
+  change, :meth:`ARS._refit_stats`). Under the horizon curriculum the scored states move from the
+  episodes' starts to whole episodes, and ``online`` statistics moved what the weights meant with
+  them (:meth:`ARS.warm_up`).
 """
 
 from __future__ import annotations

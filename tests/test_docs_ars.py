@@ -151,3 +151,23 @@ def test_the_drift_table_is_its_records():
         expected = record_row(record, "the run's policy")[1:]
         (cells,) = [r for r in rows("11.5M") if r[1] == label]
         assert cells[2:] == expected
+
+
+def test_the_frozen_statistics_pilot_prose_is_its_records():
+    text = flat(body())
+    histories, stops = [], []
+    for task in TASKS:
+        path = ars_dir(task) / "warmup_frozen_pilot"
+        histories.append(json.loads((path / "evaluations.json").read_text()))
+        curve = json.loads((path / "training.json").read_text())["rollout/ep_rew_mean"]
+        stops.append(f"{curve[-1][0] / 1e6:.1f}M")
+        hp = yaml.safe_load((path / "config.yml").read_text())["hyperparams"]
+        assert hp["warmup_episodes"] == 64 and hp["horizon_start"] == 250
+    assert f"stopped at {stops[0]} and {stops[1]}" in text
+    first = [h["mean_return"][0] for h in histories]
+    assert f"(returns {first[0]:.1f} and {first[1]:.1f})" in text
+    assert f"At the first evaluation ({histories[0]['timesteps'][0] / 1e6:.1f}M;" in text
+    assert all(h["fail_slack_early"][0] == h["episodes"] for h in histories)
+    online = json.loads((ars_dir(TASKS[0]) / "horizon_pilot" / "evaluations.json").read_text())
+    passed = online["episodes"] - online["fail_slack_early"][0]
+    assert f"passed the start on {passed} of {online['episodes']}" in text
