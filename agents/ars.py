@@ -152,27 +152,41 @@ class ARS(_ContribARS):
         self.weights = th.nn.utils.parameters_to_vector(self.policy.parameters()).detach()
 
     def warm_up(self) -> None:
-        """Run the policy (at its start: zero, the sine law) for ``warmup_episodes`` whole
-        episodes on the training env to fit its observation statistics (``VecNormalize``),
-        which ``learn`` then freezes. With a horizon curriculum the candidates' states are
-        first the episodes' starts only, and statistics fitted online move as the horizon
-        doubles, and with them what the policy does at the start: on DeployStiff-v2 a policy
-        whose first action was the damper's (-0.82 to -0.86) paid out at half that (-0.41 to
-        -0.48) under the statistics of 11.5M env steps later, and every episode slackened early
-        (docs/results.md, "ARS on the stiff tasks"). The steps count."""
-        env, n_envs = self.env, self.env.num_envs
+        """Run the policy (at its start: zero, the sine law) for ``warmup_episodes`` episodes
+        on the training env (each to the current horizon, or whole without a horizon
+        curriculum) and set its observation statistics (``VecNormalize``) to those of the steps
+        they scored; ``learn`` then freezes them (``obs_stats: frozen``) or refits them after
+        each update (``preserved``: without a warm-up its first update acts on the raw
+        observation, whose fields spread over tens, std up to ~70 on DeployStiff-v2). With a
+        horizon curriculum and ``online`` statistics the candidates' states are first the
+        episodes' starts only, and the statistics move as the horizon doubles, and with them
+        what the policy does at the start: on DeployStiff-v2 a policy whose first action was the
+        damper's (-0.82 to -0.86) paid out at half that (-0.41 to -0.48) under the statistics of
+        11.5M env steps later, and every episode slackened early (docs/results.md, "ARS on the
+        stiff tasks"). The steps count."""
+        env, n_envs, horizon = self.env, self.env.num_envs, self.horizon()
+        norm = self.get_vec_normalize_env()
+        scored = RunningMeanStd(shape=self.observation_space.shape)
         for first in range(0, self.warmup_episodes, n_envs):
             rows = min(n_envs, self.warmup_episodes - first)
             sequence = np.random.SeedSequence(self.seed, spawn_key=(WARMUP_STREAM, first))
             env.seed([int(x) for x in sequence.generate_state(n_envs, np.uint64)])
             obs, running = env.reset(), np.zeros(n_envs, dtype=bool)
             running[:rows] = True
+            length = np.zeros(n_envs, dtype=np.int64)
             while running.any():
+                if norm is not None:
+                    scored.update(norm.get_original_obs()[running])
                 with th.no_grad():
                     out = self.policy(th.as_tensor(obs, dtype=th.float32)).numpy()
                 obs, _, dones, _ = env.step(self._to_action(out))
+                length += running
                 running &= ~dones
+                if horizon is not None:
+                    running &= length < horizon
                 self.num_timesteps += n_envs
+        if norm is not None:  # the statistics of the steps the warm-up scored
+            norm.obs_rms = scored
 
     def horizon(self) -> int | None:
         """The steps each candidate episode is scored on now: ``horizon_start`` x 2^(env steps /

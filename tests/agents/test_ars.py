@@ -175,7 +175,8 @@ def test_a_warm_up_runs_whole_episodes_of_the_start_policy_and_counts_them():
     # two batches (4 + 2 episodes) of whole episodes; every step counted, idle rows included
     warm = model.num_timesteps
     assert warm > 2 * 4 * 100 and warm % 4 == 0
-    assert env.obs_rms.count > warm and env.training is False  # they saw every step, then froze
+    # the statistics are those of the steps the episodes scored (not the idle rows'), then frozen
+    assert 6 * 100 < env.obs_rms.count <= warm and env.training is False
     count = env.obs_rms.count
     model.learn(1, reset_num_timesteps=False)  # one update past the warm-up; no second one
     assert model._n_updates == 1 and env.obs_rms.count == count

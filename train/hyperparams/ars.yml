@@ -30,9 +30,12 @@ default:
   # the horizon curriculum: candidates scored on their first 250 steps, doubling every 5M env
   # steps (whole episodes from ~26M). The observation statistics are refitted after each update
   # on the steps it scored, with the policy re-expressed in them so that its actions do not move
-  # (agents.ars, obs_stats: preserved): fitted online, they moved as the horizon grew and undid
-  # the start the policy had learnt; fitted on 64 whole episodes of the zero policy and frozen,
-  # no start was learnt by 6.5M (docs/results.md, "ARS on the stiff tasks")
+  # (agents.ars, obs_stats: preserved), first fitted on 64 episodes of the zero policy to the
+  # first horizon (warmup_episodes). Fitted online, they moved as the horizon grew and undid the
+  # start the policy had learnt; fitted on 64 whole episodes of the zero policy and frozen, no
+  # start was learnt by 6.5M; preserved from the raw observation (no warm-up), nothing was
+  # learnt by 5.8M (docs/results.md, "ARS on the stiff tasks")
   horizon_start: 250
   horizon_doubling: 5000000
   obs_stats: preserved
+  warmup_episodes: 64
