@@ -18,6 +18,26 @@ for _var in ("OMP_NUM_THREADS", "NUMBA_NUM_THREADS"):
     os.environ.setdefault(_var, "1")
 
 
+def _has_avx512() -> bool:
+    try:
+        with open("/proc/cpuinfo") as f:
+            return any(line.startswith("flags") and " avx512f" in line for line in f)
+    except OSError:
+        return False
+
+
+# The golden records (tests/envs/golden) compare every value bit for bit. numpy's AVX-512 math
+# kernels and OpenBLAS's AVX-512 kernels round some results differently in the last bit from the
+# AVX2 ones the records were made with: on an AMD EPYC with AVX-512 (2026-12-21) 38 of the 65
+# golden cases drifted (relative 1e-13 to 1e-15, e.g. final_spin_rate 5.254648797170845 against
+# ...842), and all 65 held with numpy's dispatch capped at AVX2 and OpenBLAS's Haswell kernels.
+# So on such a CPU the suite runs with those (every AVX-512 CPU has AVX2), set before anything
+# imports numpy; xdist's workers inherit them. A caller's own setting wins.
+if _has_avx512():
+    os.environ.setdefault("NPY_DISABLE_CPU_FEATURES", "X86_V4 AVX512_ICL AVX512_SPR")
+    os.environ.setdefault("OPENBLAS_CORETYPE", "Haswell")
+
+
 def _workers(config) -> int:
     try:
         n = config.getoption("numprocesses")
