@@ -30,10 +30,10 @@ def tiny_config(path, **changes) -> dict:
         "n_delta": 2,
         "n_top": 2,
         "candidate_episodes": 1,
-        "eval_freq": 400,
+        "eval_freq": 200,
         "n_eval_episodes": 2,
         "n_eval_envs": 2,
-        "save_freq": 400,
+        "save_freq": 200,
         "report_episodes": 2,
         "env_kwargs": SHORT,
         **changes,
@@ -54,7 +54,7 @@ def raw_observations(n: int = 6) -> np.ndarray:
 
 
 def test_an_ars_run_trains_counts_its_steps_and_loads_back(tmp_path):
-    tiny_config(tmp_path / "tiny.yml")
+    tiny_config(tmp_path / "tiny.yml", warmup_episodes=0, obs_stats="online")
     trained = {}
     run_dir = train(
         spec(tmp_path / "tiny.yml", tmp_path / "run"),
@@ -82,7 +82,9 @@ class Interrupted(Exception):
 
 
 def test_an_ars_run_resumes_to_its_budget(tmp_path):
-    tiny_config(tmp_path / "tiny.yml", n_timesteps=2000)
+    """The recipe's options (a warm-up of 4 episodes, preserved statistics) through a resume:
+    no second warm-up, the statistics still refitted, not updated online."""
+    tiny_config(tmp_path / "tiny.yml", n_timesteps=3000, warmup_episodes=4)
 
     def stop(evaluator):
         if evaluator.model._n_updates >= 1:
@@ -96,5 +98,7 @@ def test_an_ars_run_resumes_to_its_budget(tmp_path):
     train(resumed, resume=str(run_dir))
     meta = json.loads((run_dir / "run.json").read_text())
     assert meta["resumes"] == 1 and meta["resumed_from"]["timesteps"] > 0
-    assert meta["total_timesteps"] >= 2000
+    assert meta["total_timesteps"] >= 3000
+    config = yaml.safe_load((run_dir / "config.yml").read_text())["hyperparams"]
+    assert config["obs_stats"] == "preserved" and config["warmup_episodes"] == 4
     load_agent(run_dir).predict(raw_observations(2))
