@@ -171,3 +171,56 @@ def test_the_frozen_statistics_pilot_prose_is_its_records():
     online = json.loads((ars_dir(TASKS[0]) / "horizon_pilot" / "evaluations.json").read_text())
     passed = online["episodes"] - online["fail_slack_early"][0]
     assert f"passed the start on {passed} of {online['episodes']}" in text
+
+
+def test_the_held_out_table_is_its_reports():
+    for task in TASKS:
+        report = (ars_dir(task) / "horizon_pilot" / "heldout" / "results.md").read_text()
+        label = f"ars (from scratch, docs/figures/{task}/ars/horizon_pilot/best_model.zip)"
+        scores = record_row(report, label)
+        (cells,) = [r for r in rows(task) if r[1].endswith("M") and "," not in r[1]]
+        assert cells[2] == scores[1] and cells[3] == scores[2].split(" ±")[0]
+        failures = record_row(report.split("| policy | failures |")[1], label)
+        assert cells[4] == failures[2].split(" (")[0]
+        first = record_row(report.split("| policy | step 0 |")[1], label)[1]
+        assert cells[6] == first
+        history = json.loads((ars_dir(task) / "horizon_pilot" / "evaluations.json").read_text())
+        best = history["timesteps"][history["mean_return"].index(max(history["mean_return"]))]
+        assert cells[1] == f"{best / 1e6:.1f}M"
+        assert cells[7] == baseline(task, "smooth open loop (1 - cos)")[1].split(" [")[0]
+
+
+def test_the_preserved_pilots_prose_is_their_records():
+    text = flat(body())
+    for name, at in (("preserved_raw_pilot", 0), ("preserved_warmup_pilot", -1)):
+        histories = [
+            json.loads((ars_dir(t) / name / "evaluations.json").read_text()) for t in TASKS
+        ]
+        returns = [h["mean_return"][at] for h in histories]
+        assert (
+            f"{returns[0]:.1f} and {returns[1]:.1f} at {histories[0]['timesteps'][at] / 1e6:.1f}M"
+            in text
+        )
+        assert all(
+            h["fail_slack_early"] == [h["episodes"]] * len(h["timesteps"]) for h in histories
+        )
+        stops = [
+            json.loads((ars_dir(t) / name / "training.json").read_text())["rollout/ep_rew_mean"][
+                -1
+            ][0]
+            for t in TASKS
+        ]
+        assert f"stopped at {stops[0] / 1e6:.1f}M and {stops[1] / 1e6:.1f}M" in text
+
+
+def test_ars_yml_is_the_horizon_pilots_recipe():
+    shipped = yaml.safe_load(
+        (FIGURES.parent.parent / "train" / "hyperparams" / "ars.yml").read_text()
+    )
+    recipe = dict(shipped["default"])
+    pilot = yaml.safe_load((ars_dir(TASKS[0]) / "horizon_pilot" / "config.yml").read_text())
+    pilot = dict(pilot["hyperparams"])
+    assert recipe.pop("obs_stats") == "online" and "obs_stats" not in pilot  # the default
+    assert recipe.pop("n_timesteps") == 30_000_000 and pilot.pop("n_timesteps") == 80_000_000
+    assert pilot.pop("backend") == "sb3" and recipe == pilot  # the run records its backend
+    assert "its budget cut to 30M, the pilot ran 27.3M" in flat(body())

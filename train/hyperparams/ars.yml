@@ -11,7 +11,7 @@
 # policy is linear in the normalised observation, with a bias, its actions clipped to [-1, 1]; it
 # starts at zero (the sine law's action).
 default:
-  n_timesteps: 45000000
+  n_timesteps: 30000000
   n_envs: 64
   policy: LinearPolicy
   policy_kwargs: {with_bias: true}
@@ -28,14 +28,11 @@ default:
   save_freq: 11520000
   report_episodes: 100
   # the horizon curriculum: candidates scored on their first 250 steps, doubling every 5M env
-  # steps (whole episodes from ~26M). The observation statistics are refitted after each update
-  # on the steps it scored, with the policy re-expressed in them so that its actions do not move
-  # (agents.ars, obs_stats: preserved), first fitted on 64 episodes of the zero policy to the
-  # first horizon (warmup_episodes). Fitted online, they moved as the horizon grew and undid the
-  # start the policy had learnt; fitted on 64 whole episodes of the zero policy and frozen, no
-  # start was learnt by 6.5M; preserved from the raw observation (no warm-up), nothing was
-  # learnt by 5.8M (docs/results.md, "ARS on the stiff tasks")
+  # steps (whole episodes from ~26M), the observation statistics updated online (the
+  # horizon_pilot of docs/results.md, "ARS on the stiff tasks", which learnt the start and then
+  # lost it by 23M as the statistics moved; it ran 27.3M of an 80M budget). Neither statistics
+  # fix tried (frozen after a warm-up; preserved) learnt the start at all, so they are options
+  # (agents.ars: obs_stats, warmup_episodes), not the default.
   horizon_start: 250
   horizon_doubling: 5000000
-  obs_stats: preserved
-  warmup_episodes: 64
+  obs_stats: online
