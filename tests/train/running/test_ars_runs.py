@@ -82,9 +82,9 @@ class Interrupted(Exception):
 
 
 def test_an_ars_run_resumes_to_its_budget(tmp_path):
-    """The recipe's options (a warm-up of 4 episodes, preserved statistics) through a resume:
+    """The statistics options (a warm-up of 4 episodes, preserved statistics) through a resume:
     no second warm-up, the statistics still refitted, not updated online."""
-    tiny_config(tmp_path / "tiny.yml", n_timesteps=3000, warmup_episodes=4)
+    tiny_config(tmp_path / "tiny.yml", n_timesteps=3000, warmup_episodes=4, obs_stats="preserved")
 
     def stop(evaluator):
         if evaluator.model._n_updates >= 1:
