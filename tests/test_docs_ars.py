@@ -224,3 +224,12 @@ def test_ars_yml_is_the_horizon_pilots_recipe():
     assert recipe.pop("n_timesteps") == 30_000_000 and pilot.pop("n_timesteps") == 80_000_000
     assert pilot.pop("backend") == "sb3" and recipe == pilot  # the run records its backend
     assert "its budget cut to 30M, the pilot ran 27.3M" in flat(body())
+
+
+def test_the_commands_the_section_quotes_are_its_records():
+    text = flat(body())
+    record = (ars_dir("DeployStiff-v2") / "ridge_std0.01_best.md").read_text()
+    command = record.splitlines()[0].strip("`").split(" --out ")[0]
+    assert command in text
+    slack = record_row(record, "the run's policy")[3]
+    assert f"({slack} for the `std0.01_pilot`'s best policy" in text
