@@ -36,12 +36,12 @@ Three changes to sb3-contrib's class, all in :meth:`ARS.evaluate_candidates`, an
   if the episode ended at K. Training side only: the EvalCallback and the held-out reports run
   whole episodes.
 * **The observation statistics** (``obs_stats``): ``online`` (sb3-contrib's: VecNormalize
-  updated at every step the candidates take), ``frozen`` (fitted on ``warmup_episodes`` whole
-  episodes of the start policy, then fixed) or ``preserved`` (refitted after each update on the
-  steps it scored, the policy's first linear layer re-expressed so that its actions do not
-  change, :meth:`ARS._refit_stats`). Under the horizon curriculum the scored states move from the
-  episodes' starts to whole episodes, and ``online`` statistics moved what the weights meant with
-  them (:meth:`ARS.warm_up`).
+  updated at every step the candidates take), ``frozen`` (fitted on ``warmup_episodes``
+  episodes of the start policy, each to the current horizon, then fixed) or ``preserved``
+  (refitted after each update on the steps it scored, the policy's first linear layer
+  re-expressed so that its actions do not change, :meth:`ARS._refit_stats`). Under the horizon
+  curriculum the scored states move from the episodes' starts to whole episodes, and ``online``
+  statistics moved what the weights meant with them (:meth:`ARS.warm_up`).
 """
 
 from __future__ import annotations
@@ -142,12 +142,11 @@ class ARS(_ContribARS):
         old_mean, old_std = norm.obs_rms.mean.copy(), np.sqrt(norm.obs_rms.var + norm.epsilon)
         norm.obs_rms.combine(scored)
         new_mean, new_std = norm.obs_rms.mean, np.sqrt(norm.obs_rms.var + norm.epsilon)
-        layer = next(m for m in self.policy.action_net if isinstance(m, th.nn.Linear))
+        layer = self._first_layer()
         with th.no_grad():
             weight = layer.weight.double()
             shift = th.as_tensor((new_mean - old_mean) / old_std)
-            if layer.bias is not None:
-                layer.bias += (weight @ shift).float()
+            layer.bias += (weight @ shift).float()
             layer.weight.copy_((weight * th.as_tensor(new_std / old_std)).float())
         self.weights = th.nn.utils.parameters_to_vector(self.policy.parameters()).detach()
 
@@ -164,29 +163,48 @@ class ARS(_ContribARS):
         damper's (-0.82 to -0.86) paid out at half that (-0.41 to -0.48) under the statistics of
         11.5M env steps later, and every episode slackened early (docs/results.md, "ARS on the
         stiff tasks"). The steps count."""
-        env, n_envs, horizon = self.env, self.env.num_envs, self.horizon()
         norm = self.get_vec_normalize_env()
-        scored = RunningMeanStd(shape=self.observation_space.shape)
+        scored = RunningMeanStd(shape=self.observation_space.shape) if norm is not None else None
+        n_envs = self.env.num_envs
+
+        def act(obs):
+            with th.no_grad():
+                return self.policy(th.as_tensor(obs, dtype=th.float32)).numpy()
+
         for first in range(0, self.warmup_episodes, n_envs):
-            rows = min(n_envs, self.warmup_episodes - first)
             sequence = np.random.SeedSequence(self.seed, spawn_key=(WARMUP_STREAM, first))
-            env.seed([int(x) for x in sequence.generate_state(n_envs, np.uint64)])
-            obs, running = env.reset(), np.zeros(n_envs, dtype=bool)
-            running[:rows] = True
-            length = np.zeros(n_envs, dtype=np.int64)
-            while running.any():
-                if norm is not None:
-                    scored.update(norm.get_original_obs()[running])
-                with th.no_grad():
-                    out = self.policy(th.as_tensor(obs, dtype=th.float32)).numpy()
-                obs, _, dones, _ = env.step(self._to_action(out))
-                length += running
-                running &= ~dones
-                if horizon is not None:
-                    running &= length < horizon
-                self.num_timesteps += n_envs
+            seeds = [int(x) for x in sequence.generate_state(n_envs, np.uint64)]
+            self._run_batch(seeds, act, min(n_envs, self.warmup_episodes - first), scored)
         if norm is not None:  # the statistics of the steps the warm-up scored
             norm.obs_rms = scored
+
+    def _run_batch(self, seeds, act, rows: int, scored=None, callback=None):
+        """Reset the training env's sub-envs to ``seeds`` and step them with ``act`` (obs ->
+        network output) until each of the first ``rows`` has ended its episode or reached the
+        horizon; the others idle along. Each vector step counts ``n_envs`` env steps and calls
+        ``callback.on_step`` once; ``scored`` (a RunningMeanStd) takes the raw observations the
+        scored rows act on. Returns each sub-env's scored return and length."""
+        env, n_envs, horizon = self.env, self.env.num_envs, self.horizon()
+        norm = self.get_vec_normalize_env()
+        env.seed(list(seeds))
+        obs = env.reset()
+        total = np.zeros(n_envs)
+        length = np.zeros(n_envs, dtype=np.int64)
+        running = np.arange(n_envs) < rows
+        while running.any():
+            out = act(obs)
+            if scored is not None:
+                scored.update(norm.get_original_obs()[running])
+            obs, rewards, dones, _ = env.step(self._to_action(out))
+            total += np.where(running, rewards, 0.0)
+            length += running
+            running &= ~dones
+            if horizon is not None:
+                running &= length < horizon
+            self.num_timesteps += n_envs
+            if callback is not None:
+                callback.on_step()
+        return total, length
 
     def horizon(self) -> int | None:
         """The steps each candidate episode is scored on now: ``horizon_start`` x 2^(env steps /
@@ -206,7 +224,20 @@ class ARS(_ContribARS):
                 f"positive multiple of the {n_envs} sub-envs, which run them in batches; got "
                 f"n_delta={self.n_delta}, n_eval_episodes={self.n_eval_episodes}"
             )
+        if self.obs_stats == FROZEN and not self.warmup_episodes:
+            raise ValueError(
+                "obs_stats 'frozen' needs warmup_episodes >= 1 (the episodes the frozen "
+                "statistics are fitted on), got warmup_episodes=0"
+            )
         super()._setup_model()
+        if self.obs_stats == PRESERVED and self._first_layer().bias is None:
+            raise ValueError(
+                "obs_stats 'preserved' needs a first layer with a bias (policy_kwargs: "
+                "{with_bias: true}): re-expressing the policy in new statistics shifts it"
+            )
+
+    def _first_layer(self) -> th.nn.Linear:
+        return next(m for m in self.policy.action_net if isinstance(m, th.nn.Linear))
 
     def _to_action(self, out: np.ndarray) -> np.ndarray:
         """The network's output as an action: what ``BasePolicy.predict`` does with it (a
@@ -231,9 +262,9 @@ class ARS(_ContribARS):
                 "async_eval is not supported: its workers reset to scenarios of their own, "
                 "which breaks the pairing of the +/- candidates"
             )
-        env, n_envs, episodes = self.env, self.env.num_envs, self.n_eval_episodes
+        n_envs, episodes = self.env.num_envs, self.n_eval_episodes
         jobs = [(c, e) for c in range(self.pop_size) for e in range(episodes)]
-        seeds = [
+        pair_scenarios = [
             pair_seeds(self.seed, self._n_updates, pair, episodes) for pair in range(self.n_delta)
         ]
         policies = []
@@ -245,39 +276,28 @@ class ARS(_ContribARS):
         norm = self.get_vec_normalize_env()
         collect = self.obs_stats == PRESERVED and norm is not None
         self._scored = RunningMeanStd(shape=self.observation_space.shape) if collect else None
-        horizon = self.horizon()
-        if horizon is not None:
-            self.logger.record("train/horizon", horizon)
+        if self.horizon() is not None:
+            self.logger.record("train/horizon", self.horizon())
         self.ep_info_buffer = []  # the logs show the mean over this update's candidates
         callback.on_rollout_start()
         for start in range(0, len(jobs), n_envs):
             batch = jobs[start : start + n_envs]
             candidate = np.array([c for c, _ in batch])
-            env.seed([seeds[c % self.n_delta][e] for c, e in batch])
-            obs = env.reset()
-            total = np.zeros(n_envs)
-            length = np.zeros(n_envs, dtype=np.int64)
-            running = np.ones(n_envs, dtype=bool)
             groups = [
                 (c, th.as_tensor(np.flatnonzero(candidate == c))) for c in np.unique(candidate)
             ]
             order = np.concatenate([rows.numpy() for _, rows in groups])
-            while running.any():
+
+            def act(obs, groups=groups, order=order):
                 obs_t = th.as_tensor(obs, dtype=th.float32)
                 with th.no_grad():
                     out = th.cat([policies[c](obs_t[rows]) for c, rows in groups]).numpy()
                 actions = np.empty_like(out)
                 actions[order] = out
-                if collect:
-                    self._scored.update(norm.get_original_obs()[running])
-                obs, rewards, dones, _ = env.step(self._to_action(actions))
-                total += np.where(running, rewards, 0.0)
-                length += running
-                running &= ~dones
-                if horizon is not None:
-                    running &= length < horizon
-                self.num_timesteps += n_envs
-                callback.on_step()
+                return actions
+
+            seeds = [pair_scenarios[c % self.n_delta][e] for c, e in batch]
+            total, length = self._run_batch(seeds, act, n_envs, self._scored, callback)
             for row, (c, _) in enumerate(batch):
                 returns[c] += total[row] + self.alive_bonus_offset * length[row]
             self._mimic_monitor_wrapper(total, length)

@@ -210,3 +210,7 @@ def test_preserved_statistics_are_refitted_and_the_policy_acts_as_before():
     assert th.equal(model.weights, th.nn.utils.parameters_to_vector(model.policy.parameters()))
     with pytest.raises(ValueError, match="obs_stats must be one of"):
         ARS("LinearPolicy", env, n_delta=2, seed=1, obs_stats="sometimes")
+    with pytest.raises(ValueError, match="'preserved' needs a first layer with a bias"):
+        ARS("LinearPolicy", env, n_delta=2, seed=1, obs_stats="preserved")  # LinearPolicy: none
+    with pytest.raises(ValueError, match="'frozen' needs warmup_episodes >= 1"):
+        ARS("LinearPolicy", env, n_delta=2, seed=1, obs_stats="frozen")

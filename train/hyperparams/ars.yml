@@ -4,7 +4,7 @@
 # observations are normalised (VecNormalize's running mean and std, which ARS applies to every
 # candidate), the reward is not. One update runs 2 n_delta candidates on candidate_episodes
 # episodes each (ARS's n_eval_episodes; n_envs sub-envs run them side by side): 64 x 1 = 64
-# episodes, ~570k env steps on a stiff task (~8,900 control steps an episode), ~17 s on one core.
+# episodes, ~570k env steps on a stiff task (~8,900 control steps an episode).
 # The stiff tether leaves a narrow ridge: with perturbations of std 0.02 or 0.01 (steps 0.02,
 # 0.01; 16 pairs, 2 episodes each) the EvalCallback return fell on both stiff tasks within 12-17M
 # steps (docs/results.md, "ARS on the stiff tasks"); hence 0.003, with 32 pairs of 1 episode. The
