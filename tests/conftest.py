@@ -6,6 +6,8 @@ tests start). A cache that holds the kernels already is left alone."""
 from __future__ import annotations
 
 import os
+import subprocess
+import sys
 import time
 
 import pytest
@@ -32,9 +34,37 @@ def _has_avx512() -> bool:
 # golden cases drifted (relative 1e-13 to 1e-15, e.g. final_spin_rate 5.254648797170845 against
 # ...842), and all 65 held with numpy's dispatch capped at AVX2 and OpenBLAS's Haswell kernels.
 # So on such a CPU the suite runs with those (every AVX-512 CPU has AVX2), set before anything
-# imports numpy; xdist's workers inherit them. A caller's own setting wins.
+# imports numpy; xdist's workers and the tests' subprocesses inherit them. A caller's own
+# setting wins. numpy names its AVX-512 targets by version (2.4: X86_V4, AVX512_ICL; 1.24:
+# AVX512F ... AVX512_ICL) and warns on a name it does not dispatch, so the names are asked of
+# the installed numpy, in a subprocess that has no cap (.ci/lowest runs numpy 1.24: with 2.4's
+# names its AVX-512 kernels stayed on and 31 tests failed there).
+_AVX512_DISPATCH = """
+try:
+    from numpy._core._multiarray_umath import __cpu_dispatch__, __cpu_features__
+except ImportError:  # numpy < 2
+    from numpy.core._multiarray_umath import __cpu_dispatch__, __cpu_features__
+print(" ".join(n for n in __cpu_dispatch__
+               if __cpu_features__.get(n) and (n.startswith("AVX512") or n == "X86_V4")))
+"""
+
+
+def _avx512_targets() -> str:
+    """The AVX-512 dispatch targets of the installed numpy that this CPU runs ('' if none)."""
+    env = {k: v for k, v in os.environ.items() if k != "NPY_DISABLE_CPU_FEATURES"}
+    out = subprocess.run(
+        [sys.executable, "-c", _AVX512_DISPATCH], env=env, capture_output=True, text=True
+    )
+    if out.returncode:
+        raise RuntimeError(f"could not list numpy's CPU dispatch targets: {out.stderr}")
+    return out.stdout.strip()
+
+
+if _has_avx512() and "NPY_DISABLE_CPU_FEATURES" not in os.environ:
+    _targets = _avx512_targets()
+    if _targets:
+        os.environ["NPY_DISABLE_CPU_FEATURES"] = _targets
 if _has_avx512():
-    os.environ.setdefault("NPY_DISABLE_CPU_FEATURES", "X86_V4 AVX512_ICL AVX512_SPR")
     os.environ.setdefault("OPENBLAS_CORETYPE", "Haswell")
 
 
