@@ -111,6 +111,9 @@ class ARS(_ContribARS):
             raise ValueError(f"obs_stats must be one of {list(OBS_STATS)}, got {obs_stats!r}")
         self.obs_stats = obs_stats
         self._scored: RunningMeanStd | None = None  # this update's scored raw observations
+        # frozen / preserved: the moments of every scored raw observation so far (the warm-up's,
+        # then each update's); VecNormalize applies them through _normalizer_stats
+        self._moments: RunningMeanStd | None = None
         super().__init__(*args, **kwargs)
 
     def _setup_learn(self, *args, **kwargs):
@@ -133,15 +136,35 @@ class ARS(_ContribARS):
     def _excluded_save_params(self) -> list[str]:
         return [*super()._excluded_save_params(), "_scored"]
 
+    def _normalizer_stats(self, moments: RunningMeanStd) -> RunningMeanStd:
+        """The statistics VecNormalize applies (``frozen``, ``preserved``): the scored moments,
+        but a field whose variance is below VecNormalize's epsilon, which has not varied yet,
+        kept in raw units (var 1, VecNormalize's own start). Under the zero policy the
+        DeployStiff-v2 observation's fields 15-17 and 30-32 are exactly constant over the first
+        250 steps; with their variance 0, z = (x - mu) / 1e-4 turned the first perturbations'
+        moves of those fields into z of order 100, and no frozen or preserved pilot learnt
+        anything (docs/results.md, "ARS on the stiff tasks")."""
+        norm = self.get_vec_normalize_env()
+        stats = RunningMeanStd(shape=moments.mean.shape)
+        stats.mean = moments.mean.copy()
+        stats.var = np.where(moments.var < norm.epsilon, 1.0, moments.var)
+        stats.count = moments.count
+        return stats
+
     def _refit_stats(self, scored: RunningMeanStd) -> None:
         """Update the observation statistics with this update's scored raw observations and
         re-express the policy's first linear layer in them, so that its actions do not change:
         with z = (x - mu) / s, W z + b = W' z' + b' for W' = W diag(s' / s), b' = b + W (mu' -
         mu) / s (exact but for VecNormalize's clip of |z| at clip_obs)."""
         norm = self.get_vec_normalize_env()
+        if self._moments is None:  # no warm-up: nothing scored before this update
+            self._moments = RunningMeanStd(shape=scored.mean.shape)
+            self._moments.count = 0.0
         old_mean, old_std = norm.obs_rms.mean.copy(), np.sqrt(norm.obs_rms.var + norm.epsilon)
-        norm.obs_rms.combine(scored)
+        self._moments.combine(scored)
+        norm.obs_rms = self._normalizer_stats(self._moments)
         new_mean, new_std = norm.obs_rms.mean, np.sqrt(norm.obs_rms.var + norm.epsilon)
+        self.logger.record("train/raw_unit_fields", int(np.sum(self._moments.var < norm.epsilon)))
         layer = self._first_layer()
         with th.no_grad():
             weight = layer.weight.double()
@@ -176,7 +199,8 @@ class ARS(_ContribARS):
             seeds = [int(x) for x in sequence.generate_state(n_envs, np.uint64)]
             self._run_batch(seeds, act, min(n_envs, self.warmup_episodes - first), scored)
         if norm is not None:  # the statistics of the steps the warm-up scored
-            norm.obs_rms = scored
+            self._moments = scored
+            norm.obs_rms = self._normalizer_stats(scored)
 
     def _run_batch(self, seeds, act, rows: int, scored=None, callback=None):
         """Reset the training env's sub-envs to ``seeds`` and step them with ``act`` (obs ->
