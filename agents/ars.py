@@ -64,6 +64,13 @@ ONLINE, FROZEN, PRESERVED = "online", "frozen", "preserved"
 OBS_STATS = (ONLINE, FROZEN, PRESERVED)
 
 
+def _no_moments(shape) -> RunningMeanStd:
+    """Moments of no observation yet: SB3's RunningMeanStd starts from a prior (count 1e-4,
+    mean 0, var 1), which gives a field that never moved a variance of ~1e-4 / count instead of
+    0 (6e-8 after 1,600 steps: above VecNormalize's epsilon, see ARS._normalizer_stats)."""
+    return RunningMeanStd(epsilon=0.0, shape=shape)
+
+
 def pair_seeds(seed: int, update: int, pair: int, n_envs: int) -> list[int]:
     """Scenario seeds of the sub-envs for pair ``pair`` of update ``update`` (both members)."""
     sequence = np.random.SeedSequence(int(seed), spawn_key=(PAIR_STREAM, int(update), int(pair)))
@@ -158,8 +165,7 @@ class ARS(_ContribARS):
         mu) / s (exact but for VecNormalize's clip of |z| at clip_obs)."""
         norm = self.get_vec_normalize_env()
         if self._moments is None:  # no warm-up: nothing scored before this update
-            self._moments = RunningMeanStd(shape=scored.mean.shape)
-            self._moments.count = 0.0
+            self._moments = _no_moments(scored.mean.shape)
         old_mean, old_std = norm.obs_rms.mean.copy(), np.sqrt(norm.obs_rms.var + norm.epsilon)
         self._moments.combine(scored)
         norm.obs_rms = self._normalizer_stats(self._moments)
@@ -187,7 +193,7 @@ class ARS(_ContribARS):
         11.5M env steps later, and every episode slackened early (docs/results.md, "ARS on the
         stiff tasks"). The steps count."""
         norm = self.get_vec_normalize_env()
-        scored = RunningMeanStd(shape=self.observation_space.shape) if norm is not None else None
+        scored = _no_moments(self.observation_space.shape) if norm is not None else None
         n_envs = self.env.num_envs
 
         def act(obs):
@@ -299,7 +305,7 @@ class ARS(_ContribARS):
         returns = np.zeros(self.pop_size)
         norm = self.get_vec_normalize_env()
         collect = self.obs_stats == PRESERVED and norm is not None
-        self._scored = RunningMeanStd(shape=self.observation_space.shape) if collect else None
+        self._scored = _no_moments(self.observation_space.shape) if collect else None
         if self.horizon() is not None:
             self.logger.record("train/horizon", self.horizon())
         self.ep_info_buffer = []  # the logs show the mean over this update's candidates

@@ -187,7 +187,11 @@ def test_a_warm_up_runs_whole_episodes_of_the_start_policy_and_counts_them():
 def test_preserved_statistics_are_refitted_and_the_policy_acts_as_before():
     from stable_baselines3.common.vec_env import VecNormalize
 
-    env = VecNormalize(TetherSB3VecEnv(ENV_ID, num_envs=4, seed=0, **SHORT), norm_reward=False)
+    # no clip: the re-expression is exact where |z| <= clip_obs (4 episodes' statistics put a
+    # reset's spin0 at z = -11.8)
+    env = VecNormalize(
+        TetherSB3VecEnv(ENV_ID, num_envs=4, seed=0, **SHORT), norm_reward=False, clip_obs=1e6
+    )
     model = ARS(
         "LinearPolicy",
         env,
@@ -214,3 +218,46 @@ def test_preserved_statistics_are_refitted_and_the_policy_acts_as_before():
         ARS("LinearPolicy", env, n_delta=2, seed=1, obs_stats="preserved")  # LinearPolicy: none
     with pytest.raises(ValueError, match="'frozen' needs warmup_episodes >= 1"):
         ARS("LinearPolicy", env, n_delta=2, seed=1, obs_stats="frozen")
+
+
+def test_a_field_that_has_not_varied_keeps_raw_units_and_the_moments_stay_true():
+    """Under the zero policy some fields are exactly constant over the scored steps; dividing by
+    sqrt(0 + epsilon) = 1e-4 would make the first perturbation's move of such a field z ~ 100.
+    VecNormalize applies var 1 there (raw units) while the moments keep the true 0, and the
+    refit that gives the field a spread still re-expresses the policy exactly."""
+    from stable_baselines3.common.vec_env import VecNormalize
+
+    env = VecNormalize(
+        TetherSB3VecEnv(ENV_ID, num_envs=4, seed=0, **SHORT), norm_reward=False, clip_obs=1e6
+    )
+    model = ARS(
+        "LinearPolicy",
+        env,
+        n_delta=2,
+        seed=1,
+        warmup_episodes=4,
+        obs_stats="preserved",
+        policy_kwargs={"with_bias": True},
+    )
+    model._setup_learn(1)  # the warm-up
+    constant = np.flatnonzero(model._moments.var < env.epsilon)
+    assert constant.size > 0  # the zero policy leaves some fields exactly constant
+    np.testing.assert_array_equal(env.obs_rms.var[constant], 1.0)
+    varied = np.setdiff1d(np.arange(env.obs_rms.var.size), constant)
+    np.testing.assert_array_equal(env.obs_rms.var[varied], model._moments.var[varied])
+    # give the policy weight on every field, then a refit in which the constant fields vary
+    with th.no_grad():
+        model._first_layer().weight.normal_(0.0, 0.1)
+    model.weights = th.nn.utils.parameters_to_vector(model.policy.parameters()).detach()
+    raw = env.venv.reset()
+    before = model.policy.predict(env.normalize_obs(raw))[0]
+    scored = RunningMeanStd(shape=raw.shape[1:])
+    scored.update(
+        np.repeat(raw, 16, 0) + np.random.default_rng(0).normal(0.0, 0.01, (64, raw.shape[1]))
+    )
+    count = model._moments.count
+    model._refit_stats(scored)
+    assert model._moments.count == count + scored.count
+    assert np.all(model._moments.var[constant] > 0) and np.all(env.obs_rms.var[constant] < 1e-2)
+    after = model.policy.predict(env.normalize_obs(raw))[0]
+    np.testing.assert_allclose(after, before, atol=1e-4)

@@ -6,6 +6,7 @@ on raw observations (through the run's observation statistics), and a run resume
 from __future__ import annotations
 
 import json
+import pickle
 
 import gymnasium as gym
 import numpy as np
@@ -102,3 +103,13 @@ def test_an_ars_run_resumes_to_its_budget(tmp_path):
     config = yaml.safe_load((run_dir / "config.yml").read_text())["hyperparams"]
     assert config["obs_stats"] == "preserved" and config["warmup_episodes"] == 4
     load_agent(run_dir).predict(raw_observations(2))
+    # the scored moments came through the resume: they hold every scored step, the warm-up's
+    # and each update's, and VecNormalize applies them (a field not varied yet in raw units)
+    from agents.ars import ARS
+
+    model = ARS.load(run_dir / "model.zip")
+    with open(run_dir / "vecnormalize.pkl", "rb") as f:
+        stats = pickle.load(f).obs_rms
+    assert model._moments is not None and model._moments.count == stats.count
+    assert model._moments.count > 4 * 10 * (model._n_updates + 1)
+    np.testing.assert_array_equal(stats.mean, model._moments.mean)
