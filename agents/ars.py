@@ -42,6 +42,12 @@ Three changes to sb3-contrib's class, all in :meth:`ARS.evaluate_candidates`, an
   re-expressed so that its actions do not change, :meth:`ARS._refit_stats`). Under the horizon
   curriculum the scored states move from the episodes' starts to whole episodes, and ``online``
   statistics moved what the weights meant with them (:meth:`ARS.warm_up`).
+* **An MLP that starts at the sine law** (``zero_last_layer``, with ``zero_policy: false``):
+  sb3-contrib's ``zero_policy`` zeroes every weight, which suits the linear policy; an MLP
+  whose hidden layers are zero responds to a perturbation only at second order. With
+  ``zero_last_layer`` the hidden layers keep torch's seeded initialisation (random features of
+  the normalised observation) and the output layer starts at zero, so the first action is the
+  sine law's, as the linear policy's.
 """
 
 from __future__ import annotations
@@ -89,6 +95,7 @@ class ARS(_ContribARS):
         horizon_doubling: int | None = None,
         warmup_episodes: int = 0,
         obs_stats: str | None = None,
+        zero_last_layer: bool = False,
         **kwargs,
     ) -> None:
         if horizon_start is not None:
@@ -117,6 +124,14 @@ class ARS(_ContribARS):
         if obs_stats not in OBS_STATS:
             raise ValueError(f"obs_stats must be one of {list(OBS_STATS)}, got {obs_stats!r}")
         self.obs_stats = obs_stats
+        if not isinstance(zero_last_layer, bool):
+            raise ValueError(f"zero_last_layer must be true or false, got {zero_last_layer!r}")
+        if zero_last_layer and kwargs.get("zero_policy", True):
+            raise ValueError(
+                "zero_last_layer needs zero_policy: false (zero_policy zeroes every layer, and an "
+                "MLP whose hidden layers are zero moves only at second order in the perturbation)"
+            )
+        self.zero_last_layer = zero_last_layer
         self._scored: RunningMeanStd | None = None  # this update's scored raw observations
         # frozen / preserved: the moments of every scored raw observation so far (the warm-up's,
         # then each update's); VecNormalize applies them through _normalizer_stats
@@ -260,6 +275,13 @@ class ARS(_ContribARS):
                 "statistics are fitted on), got warmup_episodes=0"
             )
         super()._setup_model()
+        if self.zero_last_layer:  # the hidden layers keep torch's (seeded) init: random features
+            last = [m for m in self.policy.action_net if isinstance(m, th.nn.Linear)][-1]
+            with th.no_grad():
+                last.weight.zero_()
+                if last.bias is not None:
+                    last.bias.zero_()
+            self.weights = th.nn.utils.parameters_to_vector(self.policy.parameters()).detach()
         if self.obs_stats == PRESERVED and self._first_layer().bias is None:
             raise ValueError(
                 "obs_stats 'preserved' needs a first layer with a bias (policy_kwargs: "

@@ -261,3 +261,35 @@ def test_a_field_that_has_not_varied_keeps_raw_units_and_the_moments_stay_true()
     assert np.all(model._moments.var[constant] > 0) and np.all(env.obs_rms.var[constant] < 1e-2)
     after = model.policy.predict(env.normalize_obs(raw))[0]
     np.testing.assert_allclose(after, before, atol=1e-4)
+
+
+def test_an_mlp_with_a_zero_last_layer_starts_at_the_sine_law_with_live_hidden_features():
+    def mlp(**kwargs):
+        env = TetherSB3VecEnv(ENV_ID, num_envs=4, seed=0, **SHORT)
+        return ARS(
+            "MlpPolicy",
+            env,
+            n_delta=2,
+            seed=5,
+            policy_kwargs={"net_arch": [8], "activation_fn": th.nn.Tanh},
+            **kwargs,
+        )
+
+    model = mlp(zero_policy=False, zero_last_layer=True)
+    first, last = [m for m in model.policy.action_net if isinstance(m, th.nn.Linear)]
+    assert th.count_nonzero(first.weight) == first.weight.numel()  # torch's init, kept
+    assert th.count_nonzero(last.weight) == 0 and th.count_nonzero(last.bias) == 0
+    assert th.equal(model.weights, th.nn.utils.parameters_to_vector(model.policy.parameters()))
+    obs = th.as_tensor(np.random.default_rng(0).normal(size=(5, 39)), dtype=th.float32)
+    np.testing.assert_array_equal(model.policy(obs).detach().numpy(), 0.0)
+    # a perturbation of the output layer alone moves the action at first order
+    with th.no_grad():
+        last.weight.normal_(0.0, 0.003)
+    assert th.abs(model.policy(obs)).max() > 1e-4
+    # the same seed gives the same hidden features
+    again = [m for m in mlp(zero_policy=False, zero_last_layer=True).policy.action_net][0]
+    assert th.equal(again.weight, first.weight)
+    with pytest.raises(ValueError, match="zero_last_layer needs zero_policy: false"):
+        mlp(zero_last_layer=True)
+    with pytest.raises(ValueError, match="zero_last_layer must be true or false"):
+        mlp(zero_policy=False, zero_last_layer=1)
