@@ -192,6 +192,10 @@ def check_algo_keys(algo: str, hyperparams: dict, source: str) -> None:
     )
 
 
+# the keys whose value may be a zoo-style "dict(...)" string (parse_dict_string)
+ZOO_KEYS = ("policy_kwargs", "env_kwargs", "normalize")
+
+
 def load_hyperparams(algo: str, env_id: str, config_file: str | Path | None = None) -> dict:
     """The resolved hyperparameters of ``algo`` on ``env_id`` (from ``config_file`` if given)."""
     if algo not in ALGOS:
@@ -210,7 +214,7 @@ def load_hyperparams(algo: str, env_id: str, config_file: str | Path | None = No
             )
         if not isinstance(table["hyperparams"], dict):
             raise ConfigError(f"{path}: hyperparams must be a mapping")
-        return copy.deepcopy(table["hyperparams"])
+        return _parsed(copy.deepcopy(table["hyperparams"]), path)
     if env_id not in table and DEFAULT_KEY not in table:
         raise ConfigError(
             f"{path} has no entry for {env_id!r} and no {DEFAULT_KEY!r} entry; "
@@ -221,7 +225,13 @@ def load_hyperparams(algo: str, env_id: str, config_file: str | Path | None = No
             raise ConfigError(f"{path}: the {key!r} entry must be a mapping of hyperparameters")
     resolved = copy.deepcopy(table.get(DEFAULT_KEY, {}) or {})
     resolved.update(copy.deepcopy(table.get(env_id, {}) or {}))
-    for key in ("policy_kwargs", "env_kwargs", "normalize"):  # zoo: "dict(...)", "{...}"
+    return _parsed(resolved, path)
+
+
+def _parsed(resolved: dict, path: Path) -> dict:
+    """``resolved`` with its zoo strings parsed (a run's config.yml writes a policy_kwargs that
+    holds a torch class as one) and its schedule strings checked."""
+    for key in ZOO_KEYS:  # zoo: "dict(...)", "{...}"
         if isinstance(resolved.get(key), str):
             try:
                 resolved[key] = parse_dict_string(resolved[key])
@@ -342,9 +352,48 @@ def to_yaml(data: dict) -> str:
 
 def _plain(obj: Any) -> Any:
     if isinstance(obj, dict):
-        return {str(k): _plain(v) for k, v in obj.items()}
+        # YAML has no torch class: a zoo key that holds one is written as the zoo string that
+        # the loader parses back (_parsed)
+        return {
+            str(k): _zoo_string(v) if k in ZOO_KEYS and _holds_module_class(v) else _plain(v)
+            for k, v in obj.items()
+        }
+    if _is_module_class(obj):
+        raise ValueError(f"a torch class ({obj.__name__}) outside {ZOO_KEYS} cannot be written")
     if isinstance(obj, (list, tuple)):
         return [_plain(v) for v in obj]
     if hasattr(obj, "item"):
         return obj.item()
     return obj
+
+
+def _is_module_class(obj: Any) -> bool:
+    import torch.nn as nn
+
+    return isinstance(obj, type) and issubclass(obj, nn.Module)
+
+
+def _holds_module_class(obj: Any) -> bool:
+    if isinstance(obj, dict):
+        return any(_holds_module_class(v) for v in obj.values())
+    if isinstance(obj, (list, tuple)):
+        return any(_holds_module_class(v) for v in obj)
+    return _is_module_class(obj)
+
+
+def _zoo_string(obj: Any) -> str:
+    """The zoo-style literal :func:`parse_dict_string` reads back to ``obj`` (``nn.NAME`` for a
+    torch.nn module class)."""
+    if isinstance(obj, dict):
+        if all(isinstance(k, str) and k.isidentifier() for k in obj):
+            return "dict(" + ", ".join(f"{k}={_zoo_string(v)}" for k, v in obj.items()) + ")"
+        return "{" + ", ".join(f"{k!r}: {_zoo_string(v)}" for k, v in obj.items()) + "}"
+    if isinstance(obj, list):
+        return "[" + ", ".join(_zoo_string(v) for v in obj) + "]"
+    if isinstance(obj, tuple):
+        return "(" + "".join(f"{_zoo_string(v)}, " for v in obj).rstrip(" ") + ")"
+    if _is_module_class(obj):
+        return f"nn.{obj.__name__}"
+    if hasattr(obj, "item"):
+        obj = obj.item()
+    return repr(obj)

@@ -9,7 +9,7 @@ import pytest
 import torch.nn as nn
 import yaml
 
-from train.running.config import load_hyperparams, parse_dict_string, schedule
+from train.running.config import load_hyperparams, parse_dict_string, schedule, to_yaml
 
 
 @pytest.mark.parametrize(
@@ -94,3 +94,25 @@ def test_the_stiff_residual_entry_is_the_shipped_reconfigure_stiff_agents_config
     recorded = yaml.safe_load((shipped / "config.yml").read_text())["hyperparams"]
     for env_id in ("tether_env/ReconfigureStiff-v2", "tether_env/RetrieveStiff-v2"):
         assert load_hyperparams("residual_ppo", env_id) == recorded
+
+
+@pytest.mark.parametrize(
+    "text",
+    [
+        "dict(net_arch=[16], activation_fn=nn.Tanh)",
+        "dict(net_arch=dict(pi=[64, 64], vf=[64]), activation_fn=nn.ReLU, ortho_init=False)",
+        "dict(net_arch=[], activation_fn=nn.ELU, log_std_init=-3.5, pair=(1, 'a'))",
+    ],
+)
+def test_a_config_with_a_torch_class_is_written_as_yaml_that_loads_back(tmp_path, text):
+    """A run's config.yml holds its resolved hyperparams; a policy_kwargs with a torch.nn class
+    (which YAML cannot hold) is written as the zoo string, which the loader parses back."""
+    resolved = {"policy": "MlpPolicy", "policy_kwargs": parse_dict_string(text), "n_envs": 4}
+    env_id = "tether_env/Deploy-v2"
+    table = tmp_path / "table.yml"
+    table.write_text(to_yaml({"default": resolved}))
+    assert load_hyperparams("ppo", env_id, table) == resolved
+    run = tmp_path / "config.yml"  # a run's own config (what --resume and --config RUN read)
+    run.write_text(to_yaml({"env_id": env_id, "algo": "ppo", "hyperparams": resolved}))
+    assert "nn." in run.read_text()
+    assert load_hyperparams("ppo", env_id, run) == resolved
