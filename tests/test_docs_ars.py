@@ -233,3 +233,89 @@ def test_the_commands_the_section_quotes_are_its_records():
     assert command in text
     slack = record_row(record, "the run's policy")[3]
     assert f"({slack} for the `std0.01_pilot`'s best policy" in text
+
+
+REPAIR = "### ARS: why the frozen and preserved statistics"
+
+
+def repair_body() -> str:
+    page = DOCS["results.md"]
+    heading = next(line for line in page.splitlines() if line.startswith(REPAIR))
+    return section(page, heading)
+
+
+def repair_rows(label: str) -> list[list[str]]:
+    return [
+        [cell.strip() for cell in line.strip().strip("|").split("|")]
+        for line in repair_body().splitlines()
+        if line.startswith(f"| {label} |")
+    ]
+
+
+def test_the_constant_fields_are_the_offset_and_the_previous_action():
+    from tether_env.envs.core import observation_layout
+
+    layout = observation_layout(3, 2)
+    assert (layout.index.offset, layout.width("offset")) == (15, 3)
+    assert (layout.index.prev_action, layout.width("prev_action")) == (30, 3)
+    text = flat(repair_body())
+    assert "`offset` (fields 15-17) and `prev_action` (30-32)" in text
+
+
+def test_the_statistics_check_table_is_its_records():
+    check = ars_dir("DeployStiff-v2") / "statistics_check"
+    names = sorted(p.name for p in check.iterdir())
+    assert len(names) == 4
+    for name in names:
+        (cells,) = repair_rows(f"`{name}`")
+        path = check / name
+        curve = json.loads((path / "training.json").read_text())["rollout/ep_rew_mean"]
+        assert cells[3] == f"{curve[0][1]:.1f}" and cells[4] == f"{curve[-1][1]:.1f}"
+        assert curve[-1][0] == 309632  # 0.31M
+        git = json.loads((path / "run.json").read_text())["git"]
+        assert git["commit"].startswith(cells[2]) and git["dirty"] is False
+        hp = yaml.safe_load((path / "config.yml").read_text())["hyperparams"]
+        assert hp["obs_stats"] == cells[1].split(",")[0]
+        assert hp["horizon_start"] == 250 and hp["n_timesteps"] == 300000
+        assert (hp.get("warmup_episodes", 0) == 64) == (
+            "warm-up of 64" in cells[1] or "same" in cells[1]
+        )
+        assert (hp["normalize"].get("clip_obs") == 1e6) == ("clip_obs: 1e6" in cells[1])
+
+
+def test_the_repaired_pilot_table_is_its_evaluations():
+    for task in TASKS:
+        path = ars_dir(task) / "preserved_fix_pilot"
+        history = json.loads((path / "evaluations.json").read_text())
+        assert len(history["timesteps"]) == 10
+        pick = [0, 2, 4, 6, 9]  # every other evaluation, and the last
+        (cells,) = [r for r in repair_rows(task) if r[1].endswith("M")]
+        assert cells[1] == ", ".join(f"{history['timesteps'][i] / 1e6:.1f}M" for i in pick)
+        assert cells[2] == ", ".join(f"{history['mean_return'][i]:.1f}" for i in pick)
+        n = history["episodes"]
+        assert cells[3] == ", ".join(f"{round(history['success_rate'][i] * n)}" for i in pick)
+        for cell, key in zip(cells[4:], ("slack_early", "slack_late", "length"), strict=True):
+            assert cell == ", ".join(str(history[f"fail_{key}"][i]) for i in pick), (task, key)
+        hp = yaml.safe_load((path / "config.yml").read_text())["hyperparams"]
+        assert hp["obs_stats"] == "preserved" and hp["warmup_episodes"] == 64
+        assert hp["n_timesteps"] == 70_000_000  # the raised budget of the resume
+        run = json.loads((path / "run.json").read_text())
+        assert run["git"]["commit"].startswith("cd3fd11")
+        assert f"{run['total_timesteps'] / 1e6:.1f}M" == "30.1M"  # the first segment's end
+        curve = json.loads((path / "training.json").read_text())["rollout/ep_rew_mean"]
+        assert f"{curve[-1][0] / 1e6:.1f}M" == "60.8M"
+    text = flat(repair_body())
+    assert (
+        "resumed at 30.1M with the budget raised to 70M, and was stopped by hand at 60.8M" in text
+    )
+    retrieve = json.loads(
+        (ars_dir("RetrieveStiff-v2") / "preserved_fix_pilot" / "evaluations.json").read_text()
+    )
+    assert retrieve["fail_length"][6] == 31 and max(retrieve["fail_slack_early"][1:]) == 10
+    assert "31 of 32 by 41.6M" in text and "at most 10 slacken early afterwards" in text
+    deploy = json.loads(
+        (ars_dir("DeployStiff-v2") / "preserved_fix_pilot" / "evaluations.json").read_text()
+    )
+    passing = [deploy["episodes"] - e for e in deploy["fail_slack_early"][2:]]
+    assert f"{min(passing)} to {max(passing)} keep passing it" in text
+    assert f"{deploy['mean_return'][4]:.1f} to {deploy['mean_return'][-1]:.1f}" in text

@@ -30,9 +30,11 @@ default:
   # the horizon curriculum: candidates scored on their first 250 steps, doubling every 5M env
   # steps (whole episodes from ~26M), the observation statistics updated online (the
   # horizon_pilot of docs/results.md, "ARS on the stiff tasks", which learnt the start and then
-  # lost it by 23M as the statistics moved; it ran 27.3M of an 80M budget). Neither statistics
-  # fix tried (frozen after a warm-up; preserved) learnt the start at all, so they are options
-  # (agents.ars: obs_stats, warmup_episodes), not the default.
+  # lost it by 23M as the statistics moved; it ran 27.3M of an 80M budget). Preserved
+  # statistics (obs_stats: preserved, warmup_episodes: 64; repaired in the tenth session) keep
+  # the start, but their pilots fail the rest of the episode and score 0 % on the EvalCallback,
+  # where this recipe's best policy scores 39.0 % held out on RetrieveStiff-v2; so they are an
+  # option (agents.ars), not the default (docs/results.md, "ARS: why the frozen and preserved").
   horizon_start: 250
   horizon_doubling: 5000000
   obs_stats: online
