@@ -319,3 +319,30 @@ def test_the_repaired_pilot_table_is_its_evaluations():
     passing = [deploy["episodes"] - e for e in deploy["fail_slack_early"][2:]]
     assert f"{min(passing)} to {max(passing)} keep passing it" in text
     assert f"{deploy['mean_return'][4]:.1f} to {deploy['mean_return'][-1]:.1f}" in text
+
+
+def test_the_triage_pilot_table_is_its_records():
+    for task, name, config_key, value in (
+        ("RetrieveStiff-v2", "preserved_mlp16_pilot", "policy", "MlpPolicy"),
+        ("DeployStiff-v2", "preserved_lr0.01_pilot", "learning_rate", 0.01),
+    ):
+        (cells,) = [r for r in repair_rows(task) if r[1] == f"`{name}`"]
+        path = ars_dir(task) / name
+        hp = yaml.safe_load((path / "config.yml").read_text())["hyperparams"]
+        assert hp[config_key] == value and hp["obs_stats"] == "preserved"
+        assert hp["warmup_episodes"] == 64 and hp["horizon_start"] == 250
+        curve = json.loads((path / "training.json").read_text())["rollout/ep_rew_mean"]
+        assert cells[3] == f"{curve[-1][0] / 1e6:.1f}M"
+        history = json.loads((path / "evaluations.json").read_text())
+        linear = json.loads(
+            (ars_dir(task) / "preserved_fix_pilot" / "evaluations.json").read_text()
+        )
+        for cell, h in ((cells[4], history), (cells[5], linear)):
+            assert h["timesteps"][0] == 5_776_000
+            n = h["episodes"]
+            assert (
+                cell == f"{h['mean_return'][0]:.1f}, {h['fail_slack_early'][0]} of {n} slack early"
+            )
+    mlp = ars_dir("RetrieveStiff-v2") / "preserved_mlp16_pilot" / "config.yml"
+    policy_kwargs = yaml.safe_load(mlp.read_text())["hyperparams"]["policy_kwargs"]
+    assert policy_kwargs == "dict(net_arch=[16], activation_fn=nn.Tanh)"
