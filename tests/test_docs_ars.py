@@ -346,3 +346,43 @@ def test_the_triage_pilot_table_is_its_records():
     mlp = ars_dir("RetrieveStiff-v2") / "preserved_mlp16_pilot" / "config.yml"
     policy_kwargs = yaml.safe_load(mlp.read_text())["hyperparams"]["policy_kwargs"]
     assert policy_kwargs == "dict(net_arch=[16], activation_fn=nn.Tanh)"
+
+
+def test_the_length_stage_table_is_its_reports_and_configs():
+    weights = {"DeployStiff-v2": (1500.0, 700.0), "RetrieveStiff-v2": (3000.0, 1200.0)}
+    for task in TASKS:
+        path = ars_dir(task) / "preserved_fix_length_stage"
+        report = (path / "results.md").read_text()
+        label = "ars (EvalCallback best)"
+        scores = record_row(report, label)
+        failures = record_row(report.split("| policy | failures |")[1], label)
+        (cells,) = [r for r in repair_rows(task) if r[1].endswith("%") and len(r) == 9]
+        assert cells[1] == scores[1].split(" [")[0] and cells[2] == scores[2].split(" ±")[0]
+        assert cells[3:5] == scores[3:5]
+        assert cells[5] == failures[2].split(" (")[0] and cells[6] == failures[3].split(" (")[0]
+        assert cells[7] == f"{failures[5].split(' (')[0]}: {failures[6]}"
+        assert cells[8] == baseline(task, "smooth open loop (1 - cos)")[1].split(" [")[0]
+        hp = yaml.safe_load((path / "config.yml").read_text())["hyperparams"]
+        reward = hp["env_kwargs"]["reward"]
+        assert (reward["final_length"], reward["collapse"]) == weights[task]
+        assert hp["n_timesteps"] == 62_000_000 and hp["obs_stats"] == "preserved"
+        assert json.loads((path / "run.json").read_text())["git"]["commit"].startswith("2e183df")
+        history = json.loads((path / "evaluations.json").read_text())
+        assert history["timesteps"][6] == 41_585_600 and len(history["timesteps"]) == 10
+    text = flat(repair_body())
+    retrieve = json.loads(
+        (
+            ars_dir("RetrieveStiff-v2") / "preserved_fix_length_stage" / "evaluations.json"
+        ).read_text()
+    )
+    assert retrieve["fail_length"][7:] == [30, 30, 30]
+    assert "30 of 32 EvalCallback episodes fail on length at 47.3M, 53.1M and 58.9M" in text
+    deploy = json.loads(
+        (ars_dir("DeployStiff-v2") / "preserved_fix_length_stage" / "evaluations.json").read_text()
+    )
+    assert f"from {deploy['mean_return'][6]:.1f} (41.6M) to {deploy['mean_return'][9]:.1f}" in text
+    damper = record_row(
+        (ars_dir("RetrieveStiff-v2") / "preserved_fix_length_stage" / "results.md").read_text(),
+        "shaping + damper",
+    )
+    assert f"against the damper's {damper[3]}" in text and f"against {damper[4]}" in text
