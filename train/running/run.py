@@ -61,6 +61,28 @@ def build_model(config: dict, env, run_dir: Path):
     )
 
 
+def resume_learning_rate(model, hyperparams: dict, backend: str) -> None:
+    """A resumed model trains at its run's config.yml ``learning_rate``: SB3's ``load`` restores
+    the archive's, so an edit of the config (a lower step for the rest of a run) would otherwise
+    be ignored while the run directory says otherwise. SBX bakes the rate into its optimiser
+    state, so there a config that differs from the archive is refused by name."""
+    if "learning_rate" not in hyperparams:
+        return
+    wanted = schedule(hyperparams["learning_rate"])
+    if backend == SBX:
+        saved = model.learning_rate
+        progress = (1.0, 0.5, 0.0)
+        rate = lambda v, p: float(v(p)) if callable(v) else float(v)  # noqa: E731
+        if any(rate(saved, p) != rate(wanted, p) for p in progress):
+            raise ValueError(
+                f"learning_rate: the run's config.yml has {hyperparams['learning_rate']!r}, its "
+                f"SBX checkpoint {saved!r}; SBX cannot change the rate of a resumed run"
+            )
+        return
+    model.learning_rate = wanted
+    model._setup_lr_schedule()
+
+
 def train(
     spec: RunSpec,
     resume: str | None = None,
@@ -90,6 +112,7 @@ def execute(run: RunConfig, on_evaluation: tuple = ()) -> Path:
         # load() seeded the env (this resume's block of seed children) and the global RNGs with
         # the run seed; this attempt gets global RNG states of its own
         reseed_attempt(model, run.backend, sub_env_seeds(run.seed, 1, run.first_child)[0] % 2**32)
+        resume_learning_rate(model, hp, run.backend)
     else:
         model = build_model(config, env, run.run_dir)
     for line in resume.refused if resume else ():

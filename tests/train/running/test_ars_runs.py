@@ -113,3 +113,31 @@ def test_an_ars_run_resumes_to_its_budget(tmp_path):
     assert model._moments is not None and model._moments.count == stats.count
     assert model._moments.count > 4 * 10 * (model._n_updates + 1)
     np.testing.assert_array_equal(stats.mean, model._moments.mean)
+
+
+def test_a_resume_trains_at_the_learning_rate_of_its_config(tmp_path):
+    """SB3's load restores the archive's learning rate; a resume takes the run's config.yml's,
+    so an edited config (a larger step for the rest of the run) is what the run trains at."""
+    from agents.ars import ARS
+
+    tiny_config(tmp_path / "tiny.yml", n_timesteps=3000, learning_rate=0.003)
+
+    def stop(evaluator):
+        if evaluator.model._n_updates >= 1:
+            raise Interrupted
+
+    with pytest.raises(Interrupted):
+        train(spec(tmp_path / "tiny.yml", tmp_path / "run"), on_evaluation=(stop,))
+    run_dir = tmp_path / "run"
+    config = yaml.safe_load((run_dir / "config.yml").read_text())
+    config["hyperparams"]["learning_rate"] = 0.01
+    (run_dir / "config.yml").write_text(yaml.safe_dump(config))
+    seen = []
+
+    def record(evaluator):
+        seen.append((evaluator.model.learning_rate, evaluator.model.lr_schedule(1.0)))
+
+    resumed = RunSpec(None, None, seed=None, progress_bar=False, report=False, verbose=0)
+    train(resumed, resume=str(run_dir), on_evaluation=(record,))
+    assert seen and all(rate == (0.01, 0.01) for rate in seen)
+    assert ARS.load(run_dir / "model.zip").learning_rate == 0.01
