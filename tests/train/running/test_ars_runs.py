@@ -141,3 +141,17 @@ def test_a_resume_trains_at_the_learning_rate_of_its_config(tmp_path):
     train(resumed, resume=str(run_dir), on_evaluation=(record,))
     assert seen and all(rate == (0.01, 0.01) for rate in seen)
     assert ARS.load(run_dir / "model.zip").learning_rate == 0.01
+
+
+def test_an_sbx_resume_with_another_learning_rate_is_refused_by_name():
+    from types import SimpleNamespace
+
+    from train.running.run import resume_learning_rate
+
+    model = SimpleNamespace(learning_rate=3e-4)
+    resume_learning_rate(model, {"learning_rate": 3e-4}, "sbx")  # the same: nothing to do
+    with pytest.raises(ValueError, match=r"learning_rate: the run's config.yml has 0.001"):
+        resume_learning_rate(model, {"learning_rate": 1e-3}, "sbx")
+    with pytest.raises(ValueError, match="SBX cannot change the rate"):
+        resume_learning_rate(model, {"learning_rate": "lin_3e-4"}, "sbx")  # same start, not end
+    assert model.learning_rate == 3e-4
