@@ -27,7 +27,7 @@ from .callbacks import callbacks, save_stats
 from .config import BACKEND_KEY, SCHEDULE_KEYS, algo_class, schedule, split
 from .envs import freeze_obs_stats, make_train_env
 from .runconfig import DEFAULTS, RunConfig, RunSpec, resolve, resolve_run  # noqa: F401 - API
-from .rundir import MODEL_FILE, append_command, update_metadata
+from .rundir import MODEL_FILE, append_command, git_revision, update_metadata
 from .seeds import sub_env_seeds
 from .threads import single_thread_xla
 
@@ -118,13 +118,14 @@ def execute(run: RunConfig, on_evaluation: tuple = ()) -> Path:
     for line in resume.refused if resume else ():
         print(f"[train] {line}; resuming from {resume.checkpoint.name}", file=sys.stderr)
     meta = write_attempt(run)
+    revision = meta["git"]  # the code this attempt runs, whatever is committed meanwhile
     start = time.time()
     if hp.get("bc_warmstart") and not resume:
         fit = bc.warm_start(model, env, bc.BCConfig(**hp["bc_warmstart"]), run.seed, run.verbose)
         norm = unwrap_vec_normalize(env)
         if norm is not None and hp.get("freeze_obs_stats", True):
             freeze_obs_stats(norm)
-        meta = update_metadata(run.run_dir, config, bc_warmstart=fit)
+        meta = update_metadata(run.run_dir, config, git=revision, bc_warmstart=fit)
     bar = run.progress_bar and sys.stdout.isatty()  # a bar in a terminal, lines in a log
     model.learn(
         run.budget - model.num_timesteps,  # counted on from the checkpoint when resuming
@@ -146,6 +147,7 @@ def execute(run: RunConfig, on_evaluation: tuple = ()) -> Path:
     update_metadata(
         run.run_dir,
         config,
+        git=revision,
         train_wall_s=meta.get("train_wall_s", 0.0) + time.time() - start,
         total_timesteps=int(model.num_timesteps),
     )
@@ -180,6 +182,7 @@ def write_attempt(run: RunConfig) -> dict:
         "checkpoint": str(resume.checkpoint) if resume else None,
         "refused_checkpoints": list(resume.refused) if resume else [],
         "seed_children": [run.first_child, run.first_child + run.n_envs - 1],
+        "git": git_revision(),  # the code of this attempt (a resume may run other code)
     }
     extra = {}
     if resume:
@@ -187,6 +190,7 @@ def write_attempt(run: RunConfig) -> dict:
     return update_metadata(
         run.run_dir,
         run.saved(),
+        git=attempt["git"],
         resumes=run.attempt,
         attempts=[*previous.get("attempts", []), attempt],
         **extra,

@@ -119,8 +119,10 @@ def run_backend(config: dict) -> str:
     return (config.get("hyperparams") or {}).get("backend") or default_backend(config["algo"])
 
 
-def update_metadata(run_dir: Path, config: dict, **extra) -> dict:
-    """Write config.yml and merge ``extra`` into run.json (seed, git revision, versions, ...)."""
+def update_metadata(run_dir: Path, config: dict, git: dict | None = None, **extra) -> dict:
+    """Write config.yml and merge ``extra`` into run.json (seed, git revision, versions, ...).
+    ``git``: the revision of the code that runs (None: the checkout's now). A run passes the one
+    it started with, so that a commit made while it trains is not recorded as its code."""
     backend = run_backend(config)
     meta = merge_run_json(
         run_dir,
@@ -130,7 +132,7 @@ def update_metadata(run_dir: Path, config: dict, **extra) -> dict:
         seed=config["seed"],
         from_scratch=bool(config.get("from_scratch", False)),
         made_by=PROVENANCE.get(config["algo"], config["algo"]),
-        git=git_revision(),
+        git=git if git is not None else git_revision(),
         versions=library_versions(
             *BACKEND_LIBRARIES[backend], *ALGO_LIBRARIES.get(config["algo"], ())
         ),

@@ -155,3 +155,21 @@ def test_an_sbx_resume_with_another_learning_rate_is_refused_by_name():
     with pytest.raises(ValueError, match="SBX cannot change the rate"):
         resume_learning_rate(model, {"learning_rate": "lin_3e-4"}, "sbx")  # same start, not end
     assert model.learning_rate == 3e-4
+
+
+def test_run_json_records_the_code_a_run_started_with(tmp_path, monkeypatch):
+    """A commit made while a run trains is not its code: run.json keeps the revision of the
+    attempt's start (and each attempt records its own)."""
+    import train.running.run as run_module
+    import train.running.rundir as rundir
+
+    revisions = iter(
+        [{"commit": "a" * 40, "dirty": False}] + [{"commit": "b" * 40, "dirty": True}] * 9
+    )
+    monkeypatch.setattr(run_module, "git_revision", lambda: next(revisions))
+    monkeypatch.setattr(rundir, "git_revision", lambda: next(revisions))
+    tiny_config(tmp_path / "tiny.yml", n_timesteps=600)
+    train(spec(tmp_path / "tiny.yml", tmp_path / "run"))
+    meta = json.loads((tmp_path / "run" / "run.json").read_text())
+    assert meta["git"] == {"commit": "a" * 40, "dirty": False}
+    assert [a["git"]["commit"] for a in meta["attempts"]] == ["a" * 40]
