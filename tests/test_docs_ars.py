@@ -289,7 +289,7 @@ def test_the_repaired_pilot_table_is_its_evaluations():
         history = json.loads((path / "evaluations.json").read_text())
         assert len(history["timesteps"]) == 10
         pick = [0, 2, 4, 6, 9]  # every other evaluation, and the last
-        (cells,) = [r for r in repair_rows(task) if r[1].endswith("M")]
+        (cells,) = [r for r in repair_rows(task) if r[1].startswith("5.8M")]
         assert cells[1] == ", ".join(f"{history['timesteps'][i] / 1e6:.1f}M" for i in pick)
         assert cells[2] == ", ".join(f"{history['mean_return'][i]:.1f}" for i in pick)
         n = history["episodes"]
@@ -386,3 +386,33 @@ def test_the_length_stage_table_is_its_reports_and_configs():
         "shaping + damper",
     )
     assert f"against the damper's {damper[3]}" in text and f"against {damper[4]}" in text
+
+
+def test_the_larger_step_table_is_its_evaluations_and_reports():
+    for task in TASKS:
+        path = ars_dir(task) / "preserved_fix_length_stage_lr0.01"
+        history = json.loads((path / "evaluations.json").read_text())
+        hp = yaml.safe_load((path / "config.yml").read_text())["hyperparams"]
+        assert hp["learning_rate"] == 0.01 and hp["delta_std"] == 0.003
+        assert hp["n_timesteps"] == 82_000_000
+        (cells,) = [r for r in repair_rows(task) if r[1].startswith("58.9M, 67.9M")]
+        picks = range(len(history["timesteps"]) - 4, len(history["timesteps"]))
+        assert cells[1] == ", ".join(f"{history['timesteps'][i] / 1e6:.1f}M" for i in picks)
+        assert cells[2] == ", ".join(f"{history['mean_return'][i]:.1f}" for i in picks)
+        for cell, key in zip(cells[3:], ("slack_early", "slack_late", "length"), strict=True):
+            assert cell == ", ".join(str(history[f"fail_{key}"][i]) for i in picks), (task, key)
+        report = (path / "results.md").read_text()
+        assert record_row(report, "ars (final model)")[1].startswith("0.0 %")
+    text = flat(repair_body())
+    early = [
+        record_row(
+            (ars_dir(t) / "preserved_fix_length_stage_lr0.01" / "results.md")
+            .read_text()
+            .split("| policy | failures |")[1],
+            "ars (final model)",
+        )[2].split(" (")[0]
+        for t in ("RetrieveStiff-v2", "DeployStiff-v2")
+    ]
+    assert f"with {early[0]} and\n  {early[1]} episodes slack early" in repair_body() or (
+        f"with {early[0]} and {early[1]} episodes slack early" in text
+    )
