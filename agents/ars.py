@@ -41,7 +41,10 @@ Three changes to sb3-contrib's class, all in :meth:`ARS.evaluate_candidates`, an
   (refitted after each update on the steps it scored, the policy's first linear layer
   re-expressed so that its actions do not change, :meth:`ARS._refit_stats`). Under the horizon
   curriculum the scored states move from the episodes' starts to whole episodes, and ``online``
-  statistics moved what the weights meant with them (:meth:`ARS.warm_up`).
+  statistics moved what the weights meant with them (:meth:`ARS.warm_up`). Under ``frozen``
+  and ``preserved`` a field that has not varied yet keeps raw units
+  (:meth:`ARS._normalizer_stats`): the zero policy leaves ``offset`` and ``prev_action``
+  exactly constant.
 * **An MLP that starts at the sine law** (``zero_last_layer``, with ``zero_policy: false``):
   sb3-contrib's ``zero_policy`` zeroes every weight, which suits the linear policy; an MLP
   whose hidden layers are zero responds to a perturbation only at second order. With
