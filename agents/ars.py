@@ -164,11 +164,12 @@ class ARS(_ContribARS):
     def _normalizer_stats(self, moments: RunningMeanStd) -> RunningMeanStd:
         """The statistics VecNormalize applies (``frozen``, ``preserved``): the scored moments,
         but a field whose variance is below VecNormalize's epsilon, which has not varied yet,
-        kept in raw units (var 1, VecNormalize's own start). Under the zero policy the
-        DeployStiff-v2 observation's fields 15-17 and 30-32 are exactly constant over the first
-        250 steps; with their variance 0, z = (x - mu) / 1e-4 turned the first perturbations'
-        moves of those fields into z of order 100, and no frozen or preserved pilot learnt
-        anything (docs/results.md, "ARS on the stiff tasks")."""
+        kept in raw units (var 1, VecNormalize's own start). Under the zero policy the v2
+        observation's ``offset`` and ``prev_action`` (fields 15-17, 30-32) are exactly 0; with
+        their variance 0, z = (x - mu) / 1e-4 turned the first perturbations' moves of ~1e-3
+        into z of order 10 (VecNormalize's clip), and no frozen or preserved pilot learnt
+        anything (docs/results.md, "ARS: why the frozen and preserved statistics learnt
+        nothing")."""
         norm = self.get_vec_normalize_env()
         stats = RunningMeanStd(shape=moments.mean.shape)
         stats.mean = moments.mean.copy()
@@ -279,7 +280,7 @@ class ARS(_ContribARS):
             )
         super()._setup_model()
         if self.zero_last_layer:  # the hidden layers keep torch's (seeded) init: random features
-            last = [m for m in self.policy.action_net if isinstance(m, th.nn.Linear)][-1]
+            last = self._linear_layers()[-1]
             with th.no_grad():
                 last.weight.zero_()
                 if last.bias is not None:
@@ -291,8 +292,11 @@ class ARS(_ContribARS):
                 "{with_bias: true}): re-expressing the policy in new statistics shifts it"
             )
 
+    def _linear_layers(self) -> list[th.nn.Linear]:
+        return [m for m in self.policy.action_net if isinstance(m, th.nn.Linear)]
+
     def _first_layer(self) -> th.nn.Linear:
-        return next(m for m in self.policy.action_net if isinstance(m, th.nn.Linear))
+        return self._linear_layers()[0]
 
     def _to_action(self, out: np.ndarray) -> np.ndarray:
         """The network's output as an action: what ``BasePolicy.predict`` does with it (a

@@ -60,11 +60,9 @@ def _avx512_targets() -> str:
     return out.stdout.strip()
 
 
-if _has_avx512() and "NPY_DISABLE_CPU_FEATURES" not in os.environ:
-    _targets = _avx512_targets()
-    if _targets:
-        os.environ["NPY_DISABLE_CPU_FEATURES"] = _targets
 if _has_avx512():
+    if "NPY_DISABLE_CPU_FEATURES" not in os.environ and (_targets := _avx512_targets()):
+        os.environ["NPY_DISABLE_CPU_FEATURES"] = _targets
     os.environ.setdefault("OPENBLAS_CORETYPE", "Haswell")
 
 

@@ -16,17 +16,18 @@ HEADING = "### ARS on the stiff tasks"
 TASKS = ("DeployStiff-v2", "RetrieveStiff-v2")
 
 
-def body() -> str:
+def body(start: str = HEADING) -> str:
+    """The results.md section whose heading starts with ``start``."""
     page = DOCS["results.md"]
-    heading = next(line for line in page.splitlines() if line.startswith(HEADING))
+    heading = next(line for line in page.splitlines() if line.startswith(start))
     return section(page, heading)
 
 
-def rows(label: str) -> list[list[str]]:
+def rows(label: str, start: str = HEADING) -> list[list[str]]:
     """The cells of the section's table rows that start with ``| label |``."""
     return [
         [cell.strip() for cell in line.strip().strip("|").split("|")]
-        for line in body().splitlines()
+        for line in body(start).splitlines()
         if line.startswith(f"| {label} |")
     ]
 
@@ -239,17 +240,11 @@ REPAIR = "### ARS: why the frozen and preserved statistics"
 
 
 def repair_body() -> str:
-    page = DOCS["results.md"]
-    heading = next(line for line in page.splitlines() if line.startswith(REPAIR))
-    return section(page, heading)
+    return body(REPAIR)
 
 
 def repair_rows(label: str) -> list[list[str]]:
-    return [
-        [cell.strip() for cell in line.strip().strip("|").split("|")]
-        for line in repair_body().splitlines()
-        if line.startswith(f"| {label} |")
-    ]
+    return rows(label, REPAIR)
 
 
 def test_the_constant_fields_are_the_offset_and_the_previous_action():
@@ -413,6 +408,4 @@ def test_the_larger_step_table_is_its_evaluations_and_reports():
         )[2].split(" (")[0]
         for t in ("RetrieveStiff-v2", "DeployStiff-v2")
     ]
-    assert f"with {early[0]} and\n  {early[1]} episodes slack early" in repair_body() or (
-        f"with {early[0]} and {early[1]} episodes slack early" in text
-    )
+    assert f"with {early[0]} and {early[1]} episodes slack early" in text

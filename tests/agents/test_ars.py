@@ -184,11 +184,12 @@ def test_a_warm_up_runs_whole_episodes_of_the_start_policy_and_counts_them():
         ARS("LinearPolicy", env, n_delta=2, seed=1, warmup_episodes=-1)
 
 
-def test_preserved_statistics_are_refitted_and_the_policy_acts_as_before():
+def preserved_model(**kwargs):
+    """A linear ARS with a bias and preserved statistics on 4 short Deploy-v2 sub-envs, under a
+    VecNormalize without a clip: the re-expression is exact where |z| <= clip_obs (4 episodes'
+    statistics put a reset's spin0 at z = -11.8)."""
     from stable_baselines3.common.vec_env import VecNormalize
 
-    # no clip: the re-expression is exact where |z| <= clip_obs (4 episodes' statistics put a
-    # reset's spin0 at z = -11.8)
     env = VecNormalize(
         TetherSB3VecEnv(ENV_ID, num_envs=4, seed=0, **SHORT), norm_reward=False, clip_obs=1e6
     )
@@ -199,7 +200,13 @@ def test_preserved_statistics_are_refitted_and_the_policy_acts_as_before():
         seed=1,
         obs_stats="preserved",
         policy_kwargs={"with_bias": True},
+        **kwargs,
     )
+    return env, model
+
+
+def test_preserved_statistics_are_refitted_and_the_policy_acts_as_before():
+    env, model = preserved_model()
     model.learn(1)  # one update: the statistics from the scored steps, the policy re-expressed
     assert env.training is False and env.obs_rms.count > 4 * 50  # the 4 scored episodes
     raw = env.venv.reset()
@@ -222,26 +229,21 @@ def test_preserved_statistics_are_refitted_and_the_policy_acts_as_before():
 
 def test_a_field_that_has_not_varied_keeps_raw_units_and_the_moments_stay_true():
     """Under the zero policy some fields are exactly constant over the scored steps; dividing by
-    sqrt(0 + epsilon) = 1e-4 would make the first perturbation's move of such a field z ~ 100.
-    VecNormalize applies var 1 there (raw units) while the moments keep the true 0, and the
-    refit that gives the field a spread still re-expresses the policy exactly."""
-    from stable_baselines3.common.vec_env import VecNormalize
+    sqrt(0 + epsilon) = 1e-4 would make the first perturbation's move of ~1e-3 of such a field
+    z ~ 10. VecNormalize applies var 1 there (raw units) while the moments keep the true 0, and
+    the refit that gives the field a spread still re-expresses the policy exactly."""
+    from tether_env.envs.core import observation_layout
 
-    env = VecNormalize(
-        TetherSB3VecEnv(ENV_ID, num_envs=4, seed=0, **SHORT), norm_reward=False, clip_obs=1e6
-    )
-    model = ARS(
-        "LinearPolicy",
-        env,
-        n_delta=2,
-        seed=1,
-        warmup_episodes=4,
-        obs_stats="preserved",
-        policy_kwargs={"with_bias": True},
-    )
+    env, model = preserved_model(warmup_episodes=4)
     model._setup_learn(1)  # the warm-up
     constant = np.flatnonzero(model._moments.var < env.epsilon)
-    assert constant.size > 0  # the zero policy leaves some fields exactly constant
+    # the zero policy leaves the offset and the previous action exactly 0, and nothing else
+    index = observation_layout(3, 2).index
+    expected = [
+        *range(index.offset, index.offset + 3),
+        *range(index.prev_action, index.prev_action + 3),
+    ]
+    assert constant.tolist() == expected
     np.testing.assert_array_equal(env.obs_rms.var[constant], 1.0)
     varied = np.setdiff1d(np.arange(env.obs_rms.var.size), constant)
     np.testing.assert_array_equal(env.obs_rms.var[varied], model._moments.var[varied])

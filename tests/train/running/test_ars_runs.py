@@ -82,10 +82,10 @@ class Interrupted(Exception):
     pass
 
 
-def test_an_ars_run_resumes_to_its_budget(tmp_path):
-    """The statistics options (a warm-up of 4 episodes, preserved statistics) through a resume:
-    no second warm-up, the statistics still refitted, not updated online."""
-    tiny_config(tmp_path / "tiny.yml", n_timesteps=3000, warmup_episodes=4, obs_stats="preserved")
+def interrupted_run(tmp_path, **changes):
+    """A tiny ARS run (``tiny_config`` with ``changes``, a budget of 3000 steps) stopped after
+    its first update's evaluation, before it saved its model; returns its directory."""
+    tiny_config(tmp_path / "tiny.yml", n_timesteps=3000, **changes)
 
     def stop(evaluator):
         if evaluator.model._n_updates >= 1:
@@ -93,7 +93,13 @@ def test_an_ars_run_resumes_to_its_budget(tmp_path):
 
     with pytest.raises(Interrupted):
         train(spec(tmp_path / "tiny.yml", tmp_path / "run"), on_evaluation=(stop,))
-    run_dir = tmp_path / "run"
+    return tmp_path / "run"
+
+
+def test_an_ars_run_resumes_to_its_budget(tmp_path):
+    """The statistics options (a warm-up of 4 episodes, preserved statistics) through a resume:
+    no second warm-up, the statistics still refitted, not updated online."""
+    run_dir = interrupted_run(tmp_path, warmup_episodes=4, obs_stats="preserved")
     assert not (run_dir / "model.zip").exists()
     resumed = RunSpec(None, None, seed=None, progress_bar=False, report=False, verbose=0)
     train(resumed, resume=str(run_dir))
@@ -120,15 +126,7 @@ def test_a_resume_trains_at_the_learning_rate_of_its_config(tmp_path):
     so an edited config (a larger step for the rest of the run) is what the run trains at."""
     from agents.ars import ARS
 
-    tiny_config(tmp_path / "tiny.yml", n_timesteps=3000, learning_rate=0.003)
-
-    def stop(evaluator):
-        if evaluator.model._n_updates >= 1:
-            raise Interrupted
-
-    with pytest.raises(Interrupted):
-        train(spec(tmp_path / "tiny.yml", tmp_path / "run"), on_evaluation=(stop,))
-    run_dir = tmp_path / "run"
+    run_dir = interrupted_run(tmp_path, learning_rate=0.003)
     config = yaml.safe_load((run_dir / "config.yml").read_text())
     config["hyperparams"]["learning_rate"] = 0.01
     (run_dir / "config.yml").write_text(yaml.safe_dump(config))
