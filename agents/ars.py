@@ -45,6 +45,16 @@ Three changes to sb3-contrib's class, all in :meth:`ARS.evaluate_candidates`, an
   and ``preserved`` a field that has not varied yet keeps raw units
   (:meth:`ARS._normalizer_stats`): the zero policy leaves ``offset`` and ``prev_action``
   exactly constant.
+* **A late stage in a subspace** (``subspace``: ``from``, ``fields``, ``delta_std``,
+  ``learning_rate``; off by default): from env step ``from`` on, each perturbation moves only the
+  first layer's weights on the observation fields ``fields``, in raw units: action j moves by
+  sum_k d_jk x_k, x_k the raw field (the bias takes the shift, W_jk += d_jk s_k, b_j += d_jk
+  mu_k), so a move vanishes where the fields are 0. On the v2 tasks the schedule phase (field
+  18) is 0 at the start and 1 at the end: a move along it leaves the stiff start, which sits on
+  a ridge that perturbations of every weight at once must keep below ~1e-3, alone and moves the
+  final lengths by tens of metres per unit (docs/results.md, "ARS: a late stage along the
+  schedule phase"). The stage has its own ``delta_std`` and ``learning_rate``
+  (:meth:`ARS._subspace_update`).
 * **An MLP that starts at the sine law** (``zero_last_layer``, with ``zero_policy: false``):
   sb3-contrib's ``zero_policy`` zeroes every weight, which suits the linear policy; an MLP
   whose hidden layers are zero responds to a perturbation only at second order. With
@@ -80,6 +90,44 @@ def _no_moments(shape) -> RunningMeanStd:
     return RunningMeanStd(epsilon=0.0, shape=shape)
 
 
+SUBSPACE_KEYS = ("from", "fields", "delta_std", "learning_rate")
+
+
+def check_subspace(subspace: dict | None) -> dict | None:
+    """The ``subspace`` stage's settings checked, as a plain dict (None: no stage)."""
+    if subspace is None:
+        return None
+    if not isinstance(subspace, dict) or set(subspace) != set(SUBSPACE_KEYS):
+        raise ValueError(
+            f"subspace must be a mapping with exactly the keys {list(SUBSPACE_KEYS)}, got "
+            f"{subspace!r}"
+        )
+    start, fields = subspace["from"], subspace["fields"]
+    if isinstance(start, bool) or not isinstance(start, int | np.integer) or start < 0:
+        raise ValueError(f"subspace from (env steps) must be a whole number >= 0, got {start!r}")
+    if (
+        not isinstance(fields, list | tuple)
+        or not fields
+        or any(isinstance(k, bool) or not isinstance(k, int | np.integer) or k < 0 for k in fields)
+        or len(set(fields)) != len(fields)
+    ):
+        raise ValueError(
+            f"subspace fields must be a non-empty list of distinct observation field indices "
+            f">= 0, got {fields!r}"
+        )
+    out = {"from": int(start), "fields": [int(k) for k in fields]}
+    for key in ("delta_std", "learning_rate"):
+        value = subspace[key]
+        if (
+            isinstance(value, bool)
+            or not isinstance(value, int | float)
+            or not (np.isfinite(value) and value > 0)
+        ):
+            raise ValueError(f"subspace {key} must be a finite number > 0, got {value!r}")
+        out[key] = float(value)
+    return out
+
+
 def pair_seeds(seed: int, update: int, pair: int, n_envs: int) -> list[int]:
     """Scenario seeds of the sub-envs for pair ``pair`` of update ``update`` (both members)."""
     sequence = np.random.SeedSequence(int(seed), spawn_key=(PAIR_STREAM, int(update), int(pair)))
@@ -99,6 +147,7 @@ class ARS(_ContribARS):
         warmup_episodes: int = 0,
         obs_stats: str | None = None,
         zero_last_layer: bool = False,
+        subspace: dict | None = None,
         **kwargs,
     ) -> None:
         if horizon_start is not None:
@@ -135,6 +184,7 @@ class ARS(_ContribARS):
                 "MLP whose hidden layers are zero moves only at second order in the perturbation)"
             )
         self.zero_last_layer = zero_last_layer
+        self.subspace = check_subspace(subspace)
         self._scored: RunningMeanStd | None = None  # this update's scored raw observations
         # frozen / preserved: the moments of every scored raw observation so far (the warm-up's,
         # then each update's); VecNormalize applies them through _normalizer_stats
@@ -153,10 +203,77 @@ class ARS(_ContribARS):
         return out
 
     def _do_one_update(self, callback, async_eval) -> None:
-        super()._do_one_update(callback, async_eval)
+        if self.subspace_active():
+            self._subspace_update(callback, async_eval)
+        else:
+            super()._do_one_update(callback, async_eval)
         if self.obs_stats == PRESERVED and self._scored is not None:
             self._refit_stats(self._scored)
         self._scored = None
+
+    def subspace_active(self) -> bool:
+        """Whether this update searches the ``subspace`` stage (from its ``from`` env step on)."""
+        stage = getattr(self, "subspace", None)  # None in archives from before the option
+        return stage is not None and self.num_timesteps >= stage["from"]
+
+    def subspace_basis(self) -> th.Tensor:
+        """The stage's directions in the parameter vector, one column per (action j, field k):
+        W_jk += s_k and b_j += mu_k, so that action j moves by x_k, the raw field, for a unit
+        step (s, mu: the observation statistics VecNormalize applies now; without VecNormalize
+        s = 1 and mu = 0)."""
+        layer = self._first_layer()
+        norm = self.get_vec_normalize_env()
+        n_obs = layer.in_features
+        if norm is not None:
+            mean = norm.obs_rms.mean
+            std = np.sqrt(norm.obs_rms.var + norm.epsilon)
+        else:
+            mean, std = np.zeros(n_obs), np.ones(n_obs)
+        fields = self.subspace["fields"]
+        if max(fields) >= n_obs:
+            raise ValueError(
+                f"subspace fields {fields}: the observation has {n_obs} fields (0-{n_obs - 1})"
+            )
+        columns = []
+        for j in range(layer.out_features):
+            for k in fields:
+                weight = th.zeros_like(layer.weight)
+                bias = th.zeros_like(layer.bias)
+                weight[j, k] = float(std[k])
+                bias[j] = float(mean[k])
+                parts = [
+                    weight if p is layer.weight else bias if p is layer.bias else th.zeros_like(p)
+                    for p in self.policy.parameters()
+                ]
+                columns.append(th.nn.utils.parameters_to_vector(parts))
+        return th.stack(columns, dim=1).to(self.weights.dtype)
+
+    def _subspace_update(self, callback, async_eval) -> None:
+        """ARS's update (Mania et al. 2018, V1-t: the top ``n_top`` pairs by their better
+        member, the step scaled by their returns' std) with the perturbations drawn in the
+        stage's subspace (:meth:`subspace_basis`) at its own ``delta_std`` and
+        ``learning_rate``."""
+        basis = self.subspace_basis()
+        unit = th.normal(0.0, 1.0, size=(self.n_delta, basis.shape[1]), device=self.device)
+        deltas = unit @ basis.T  # (n_delta, n_params)
+        step = self.subspace["delta_std"] * deltas
+        candidates = th.cat([self.weights + step, self.weights - step])
+        with th.no_grad():
+            returns = self.evaluate_candidates(candidates, callback, async_eval)
+        plus, minus = returns[: self.n_delta], returns[self.n_delta :]
+        top = th.argsort(th.maximum(plus, minus), descending=True)[: self.n_top]
+        plus, minus = plus[top], minus[top]
+        return_std = th.cat([plus, minus]).std()
+        step_size = self.subspace["learning_rate"] / (self.n_top * return_std + 1e-6)
+        self.weights = self.weights + step_size * ((plus - minus) @ deltas[top])
+        self.policy.load_from_vector(self.weights.cpu())
+        self.logger.record("train/iterations", self._n_updates, exclude="tensorboard")
+        self.logger.record("train/subspace", 1)
+        self.logger.record("train/delta_std", self.subspace["delta_std"])
+        self.logger.record("train/learning_rate", self.subspace["learning_rate"])
+        self.logger.record("train/step_size", step_size.item())
+        self.logger.record("rollout/return_std", return_std.item())
+        self._n_updates += 1
 
     def _excluded_save_params(self) -> list[str]:
         return [*super()._excluded_save_params(), "_scored"]
@@ -286,6 +403,13 @@ class ARS(_ContribARS):
                 if last.bias is not None:
                     last.bias.zero_()
             self.weights = th.nn.utils.parameters_to_vector(self.policy.parameters()).detach()
+        if self.subspace is not None and (
+            len(self._linear_layers()) != 1 or self._first_layer().bias is None
+        ):
+            raise ValueError(
+                "subspace needs a linear policy with a bias (policy: LinearPolicy, "
+                "policy_kwargs: {with_bias: true}): its moves act through the one layer"
+            )
         if self.obs_stats == PRESERVED and self._first_layer().bias is None:
             raise ValueError(
                 "obs_stats 'preserved' needs a first layer with a bias (policy_kwargs: "

@@ -295,3 +295,73 @@ def test_an_mlp_with_a_zero_last_layer_starts_at_the_sine_law_with_live_hidden_f
         mlp(zero_last_layer=True)
     with pytest.raises(ValueError, match="zero_last_layer must be true or false"):
         mlp(zero_policy=False, zero_last_layer=1)
+
+
+PHASE = 18  # the v2 observation's schedule phase (tether_env.envs.core.OBS_COL.phase)
+STAGE = {"from": 0, "fields": [PHASE, 15], "delta_std": 0.05, "learning_rate": 0.1}
+
+
+def test_a_subspace_direction_moves_one_action_by_the_raw_field():
+    env, model = preserved_model(subspace=dict(STAGE))
+    model.learn(1)  # preserved statistics from the scored steps: mu, s of every field set
+    raw = env.venv.reset()
+    raw[:, PHASE] = np.linspace(0.0, 1.0, len(raw))
+    before = model.policy(th.as_tensor(env.normalize_obs(raw), dtype=th.float32)).detach()
+    basis = model.subspace_basis()
+    assert basis.shape == (model.n_params, 3 * 2)  # (action, field) pairs, action-major
+    column = 1 * 2 + 0  # action 1, the phase
+    model.policy.load_from_vector(model.weights + 0.3 * basis[:, column])
+    after = model.policy(th.as_tensor(env.normalize_obs(raw), dtype=th.float32)).detach()
+    moved = (after - before).numpy()
+    np.testing.assert_allclose(moved[:, 1], 0.3 * raw[:, PHASE], atol=1e-5)
+    np.testing.assert_allclose(moved[:, [0, 2]], 0.0, atol=1e-6)
+    assert abs(moved[0, 1]) < 1e-6  # phase 0: the start does not see the move
+
+
+def test_the_subspace_stage_moves_only_its_weights_from_its_step_on():
+    env, model = preserved_model(subspace=dict(STAGE, **{"from": 10**9}))
+    model.learn(1)
+    assert not model.subspace_active()
+    env, model = preserved_model(subspace=dict(STAGE))
+    model.learn(1)
+    layer = model._first_layer()
+
+    def raw_units():  # the policy as a = w x + b on the raw observation x
+        std = np.sqrt(env.obs_rms.var + env.epsilon)
+        w = layer.weight.detach().double().numpy() / std
+        return w, layer.bias.detach().double().numpy() - w @ env.obs_rms.mean
+
+    w0, b0 = raw_units()
+    model.learn(1, reset_num_timesteps=False)  # one update in the stage, then the refit
+    assert model._n_updates == 2
+    w1, b1 = raw_units()
+    others = [k for k in range(w0.shape[1]) if k not in STAGE["fields"]]
+    assert np.abs(w1[:, STAGE["fields"]] - w0[:, STAGE["fields"]]).max() > 1e-4
+    np.testing.assert_allclose(w1[:, others], w0[:, others], rtol=1e-5, atol=1e-7)
+    np.testing.assert_allclose(b1, b0, rtol=1e-5, atol=1e-6)  # the raw offset stays
+
+
+@pytest.mark.parametrize(
+    ("stage", "message"),
+    [
+        ({"from": 0, "fields": [18]}, "exactly the keys"),
+        (dict(STAGE, fields=[]), "non-empty list of distinct"),
+        (dict(STAGE, fields=[18, 18]), "non-empty list of distinct"),
+        (dict(STAGE, fields=[-1]), "non-empty list of distinct"),
+        (dict(STAGE, **{"from": -5}), "from .env steps. must be a whole number >= 0, got -5"),
+        (dict(STAGE, delta_std=0.0), "delta_std must be a finite number > 0, got 0.0"),
+        (dict(STAGE, learning_rate=float("nan")), "learning_rate must be a finite number > 0"),
+    ],
+)
+def test_a_bad_subspace_is_refused_by_name(stage, message):
+    with pytest.raises(ValueError, match=message):
+        make_model(subspace=stage)
+
+
+def test_a_subspace_needs_a_linear_policy_with_a_bias_and_fields_in_the_observation():
+    env = TetherSB3VecEnv(ENV_ID, num_envs=8, seed=0, **SHORT)
+    with pytest.raises(ValueError, match="subspace needs a linear policy with a bias"):
+        ARS("LinearPolicy", env, n_delta=4, seed=0, subspace=dict(STAGE))
+    model = make_model(subspace=dict(STAGE, fields=[39]))
+    with pytest.raises(ValueError, match=r"subspace fields \[39\]: the observation has 39"):
+        model.subspace_basis()

@@ -83,6 +83,16 @@ def resume_learning_rate(model, hyperparams: dict, backend: str) -> None:
     model._setup_lr_schedule()
 
 
+def resume_stage(model, hyperparams: dict) -> None:
+    """A resumed ARS run searches the ``subspace`` stage of its config.yml (or none if the
+    config has none), as the learning rate: ``load`` restores the archive's, and a stage added
+    to the config for the rest of a run would otherwise be ignored."""
+    from agents.ars import ARS, check_subspace
+
+    if isinstance(model, ARS):
+        model.subspace = check_subspace(hyperparams.get("subspace"))
+
+
 def train(
     spec: RunSpec,
     resume: str | None = None,
@@ -113,6 +123,7 @@ def execute(run: RunConfig, on_evaluation: tuple = ()) -> Path:
         # the run seed; this attempt gets global RNG states of its own
         reseed_attempt(model, run.backend, sub_env_seeds(run.seed, 1, run.first_child)[0] % 2**32)
         resume_learning_rate(model, hp, run.backend)
+        resume_stage(model, hp)
     else:
         model = build_model(config, env, run.run_dir)
     for line in resume.refused if resume else ():
