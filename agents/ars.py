@@ -250,9 +250,10 @@ class ARS(_ContribARS):
 
     def _subspace_update(self, callback, async_eval) -> None:
         """ARS's update (Mania et al. 2018, V1-t: the top ``n_top`` pairs by their better
-        member, the step scaled by their returns' std) with the perturbations drawn in the
-        stage's subspace (:meth:`subspace_basis`) at its own ``delta_std`` and
-        ``learning_rate``."""
+        member) with the perturbations drawn in the stage's subspace (:meth:`subspace_basis`) at
+        its own ``delta_std`` and ``learning_rate``, and the step scaled by the RMS of the top
+        pairs' return differences instead of their returns' std: the step moves the weights by
+        about ``learning_rate`` along the estimated gradient's direction."""
         basis = self.subspace_basis()
         unit = th.normal(0.0, 1.0, size=(self.n_delta, basis.shape[1]), device=self.device)
         deltas = unit @ basis.T  # (n_delta, n_params)
@@ -263,16 +264,24 @@ class ARS(_ContribARS):
         plus, minus = returns[: self.n_delta], returns[self.n_delta :]
         top = th.argsort(th.maximum(plus, minus), descending=True)[: self.n_top]
         plus, minus = plus[top], minus[top]
-        return_std = th.cat([plus, minus]).std()
-        step_size = self.subspace["learning_rate"] / (self.n_top * return_std + 1e-6)
-        self.weights = self.weights + step_size * ((plus - minus) @ deltas[top])
+        # the step's scale: the pairs' return differences (their RMS), not the returns' std as
+        # in ARS; with common scenarios the returns spread with the scenarios (std ~10 on
+        # RetrieveStiff-v2, most of it shared by both members of a pair) while a move of 0.05
+        # along the phase changes a return by ~0.3, so ARS's scale made the step ~30x smaller
+        # than the learning rate: the step is the learning rate times the direction of the
+        # estimated gradient, whatever the return's scale
+        difference = plus - minus
+        scale = th.sqrt(th.mean(difference**2))
+        step_size = self.subspace["learning_rate"] / (self.n_top * scale + 1e-6)
+        self.weights = self.weights + step_size * (difference @ deltas[top])
         self.policy.load_from_vector(self.weights.cpu())
         self.logger.record("train/iterations", self._n_updates, exclude="tensorboard")
         self.logger.record("train/subspace", 1)
         self.logger.record("train/delta_std", self.subspace["delta_std"])
         self.logger.record("train/learning_rate", self.subspace["learning_rate"])
         self.logger.record("train/step_size", step_size.item())
-        self.logger.record("rollout/return_std", return_std.item())
+        self.logger.record("rollout/return_std", th.cat([plus, minus]).std().item())
+        self.logger.record("rollout/difference_rms", scale.item())
         self._n_updates += 1
 
     def _excluded_save_params(self) -> list[str]:

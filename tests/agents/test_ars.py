@@ -365,3 +365,29 @@ def test_a_subspace_needs_a_linear_policy_with_a_bias_and_fields_in_the_observat
     model = make_model(subspace=dict(STAGE, fields=[39]))
     with pytest.raises(ValueError, match=r"subspace fields \[39\]: the observation has 39"):
         model.subspace_basis()
+
+
+def test_the_subspace_step_is_the_learning_rate_along_the_gradient_whatever_the_spread():
+    """Returns linear in the stage's coordinates plus a spread shared by each pair's members
+    (the scenarios): the step has about the learning rate's length and the gradient's
+    direction, however large the spread; ARS's returns' std would shrink it with the spread."""
+    env, model = preserved_model(subspace=dict(STAGE, learning_rate=0.02, delta_std=0.01))
+    model.n_delta, model.n_top, model.pop_size = 64, 32, 128
+    model.learn(1)  # statistics set; a stage update below with fake returns
+    basis = model.subspace_basis()
+    gradient = th.linspace(-1.0, 1.0, basis.shape[1], dtype=basis.dtype)
+    for spread in (0.0, 1e4):
+        shared = th.as_tensor(np.random.default_rng(1).normal(0.0, spread, model.n_delta))
+
+        def fake(candidates, callback, async_eval, shared=shared):
+            coords = th.linalg.lstsq(basis, (candidates - model.weights).T).solution.T
+            return coords @ gradient + shared.repeat(2).to(coords.dtype)
+
+        model.evaluate_candidates = fake
+        before = model.weights.clone()
+        model._subspace_update(None, None)
+        moved = th.linalg.lstsq(basis, (model.weights - before).unsqueeze(1)).solution.squeeze(1)
+        cosine = float(moved @ gradient / (moved.norm() * gradient.norm()))
+        assert cosine > 0.9, (spread, cosine)
+        assert 0.5 * 0.02 < float(moved.norm()) < 2.0 * 0.02, (spread, float(moved.norm()))
+        model.weights = before
