@@ -141,6 +141,27 @@ def test_a_resume_trains_at_the_learning_rate_of_its_config(tmp_path):
     assert ARS.load(run_dir / "model.zip").learning_rate == 0.01
 
 
+def test_a_resume_searches_the_subspace_stage_of_its_config(tmp_path):
+    """A stage added to an interrupted run's config.yml is what the rest of the run searches
+    (the archive has none), and it goes into the saved model."""
+    from agents.ars import ARS
+
+    run_dir = interrupted_run(tmp_path, obs_stats="preserved", warmup_episodes=4)
+    config = yaml.safe_load((run_dir / "config.yml").read_text())
+    stage = {"from": 0, "fields": [18], "delta_std": 0.05, "learning_rate": 0.05}
+    config["hyperparams"]["subspace"] = stage
+    (run_dir / "config.yml").write_text(yaml.safe_dump(config))
+    seen = []
+    resumed = RunSpec(None, None, seed=None, progress_bar=False, report=False, verbose=0)
+    train(
+        resumed,
+        resume=str(run_dir),
+        on_evaluation=(lambda ev: seen.append((ev.model.subspace, ev.model.subspace_active())),),
+    )
+    assert seen and all(got == (stage, True) for got in seen)
+    assert ARS.load(run_dir / "model.zip").subspace == stage
+
+
 def test_an_sbx_resume_with_another_learning_rate_is_refused_by_name():
     from types import SimpleNamespace
 
