@@ -91,17 +91,27 @@ def _no_moments(shape) -> RunningMeanStd:
 
 
 SUBSPACE_KEYS = ("from", "fields", "delta_std", "learning_rate")
+# the stage's step rules: the learning rate along the estimated gradient's direction (``rms``),
+# or Adam on the estimated gradient in the stage's coordinates (``adam``)
+SUBSPACE_STEPS = ("rms", "adam")
+ADAM_BETAS, ADAM_EPS = (0.9, 0.999), 1e-8
 
 
 def check_subspace(subspace: dict | None) -> dict | None:
     """The ``subspace`` stage's settings checked, as a plain dict (None: no stage)."""
     if subspace is None:
         return None
-    if not isinstance(subspace, dict) or set(subspace) != set(SUBSPACE_KEYS):
+    if not isinstance(subspace, dict) or not set(SUBSPACE_KEYS) <= set(subspace) <= {
+        *SUBSPACE_KEYS,
+        "step",
+    }:
         raise ValueError(
-            f"subspace must be a mapping with exactly the keys {list(SUBSPACE_KEYS)}, got "
-            f"{subspace!r}"
+            f"subspace must be a mapping with exactly the keys {list(SUBSPACE_KEYS)} (and "
+            f"optionally step), got {subspace!r}"
         )
+    step = subspace.get("step", "rms")
+    if step not in SUBSPACE_STEPS:
+        raise ValueError(f"subspace step must be one of {list(SUBSPACE_STEPS)}, got {step!r}")
     start, fields = subspace["from"], subspace["fields"]
     if isinstance(start, bool) or not isinstance(start, int | np.integer) or start < 0:
         raise ValueError(f"subspace from (env steps) must be a whole number >= 0, got {start!r}")
@@ -125,6 +135,8 @@ def check_subspace(subspace: dict | None) -> dict | None:
         ):
             raise ValueError(f"subspace {key} must be a finite number > 0, got {value!r}")
         out[key] = float(value)
+    if "step" in subspace:
+        out["step"] = step
     return out
 
 
@@ -251,9 +263,22 @@ class ARS(_ContribARS):
     def _subspace_update(self, callback, async_eval) -> None:
         """ARS's update (Mania et al. 2018, V1-t: the top ``n_top`` pairs by their better
         member) with the perturbations drawn in the stage's subspace (:meth:`subspace_basis`) at
-        its own ``delta_std`` and ``learning_rate``, and the step scaled by the RMS of the top
-        pairs' return differences instead of their returns' std: the step moves the weights by
-        about ``learning_rate`` along the estimated gradient's direction."""
+        its own ``delta_std`` and ``learning_rate``. The step (``step``):
+
+        * ``rms`` (the default): scaled by the RMS of the top pairs' return differences instead
+          of their returns' std, so it moves the weights by about ``learning_rate`` along the
+          estimated gradient's direction. Under common scenarios the returns spread with the
+          scenarios (std ~10 on RetrieveStiff-v2, most of it shared by both members of a pair)
+          while a move of 0.05 along the phase changes a return by ~0.3: ARS's scale made the
+          step ~30x smaller than the learning rate.
+        * ``adam``: Adam (Kingma and Ba 2015; betas 0.9, 0.999) on the estimated gradient
+          g_c = sum_i (R+_i - R-_i) u_ic / n_top in the stage's coordinates c (one per action and
+          field, the raw-unit weights, whose meaning the statistics' refits do not change). The
+          final-length terms are |error| per tether, steep within the tolerance and flat
+          outside: a tether at its target flips the sign of its gradient at every step, and
+          the direction-normalised step then spends itself across that kink instead of along
+          the tether still off target; Adam's momentum and per-coordinate scale keep moving the
+          coordinates whose gradient keeps its sign."""
         basis = self.subspace_basis()
         unit = th.normal(0.0, 1.0, size=(self.n_delta, basis.shape[1]), device=self.device)
         deltas = unit @ basis.T  # (n_delta, n_params)
@@ -264,25 +289,40 @@ class ARS(_ContribARS):
         plus, minus = returns[: self.n_delta], returns[self.n_delta :]
         top = th.argsort(th.maximum(plus, minus), descending=True)[: self.n_top]
         plus, minus = plus[top], minus[top]
-        # the step's scale: the pairs' return differences (their RMS), not the returns' std as
-        # in ARS; with common scenarios the returns spread with the scenarios (std ~10 on
-        # RetrieveStiff-v2, most of it shared by both members of a pair) while a move of 0.05
-        # along the phase changes a return by ~0.3, so ARS's scale made the step ~30x smaller
-        # than the learning rate: the step is the learning rate times the direction of the
-        # estimated gradient, whatever the return's scale
         difference = plus - minus
         scale = th.sqrt(th.mean(difference**2))
-        step_size = self.subspace["learning_rate"] / (self.n_top * scale + 1e-6)
-        self.weights = self.weights + step_size * (difference @ deltas[top])
+        rate = self.subspace["learning_rate"]
+        if self.subspace.get("step", "rms") == "adam":
+            gradient = (difference.double() @ unit[top].double()).numpy() / self.n_top
+            move = self._adam_move(gradient, rate)
+            self.weights = self.weights + basis @ th.as_tensor(move, dtype=basis.dtype)
+            self.logger.record("train/step_size", float(np.linalg.norm(move)))
+        else:
+            step_size = rate / (self.n_top * scale + 1e-6)
+            self.weights = self.weights + step_size * (difference @ deltas[top])
+            self.logger.record("train/step_size", step_size.item())
         self.policy.load_from_vector(self.weights.cpu())
         self.logger.record("train/iterations", self._n_updates, exclude="tensorboard")
         self.logger.record("train/subspace", 1)
         self.logger.record("train/delta_std", self.subspace["delta_std"])
-        self.logger.record("train/learning_rate", self.subspace["learning_rate"])
-        self.logger.record("train/step_size", step_size.item())
+        self.logger.record("train/learning_rate", rate)
         self.logger.record("rollout/return_std", th.cat([plus, minus]).std().item())
         self.logger.record("rollout/difference_rms", scale.item())
         self._n_updates += 1
+
+    def _adam_move(self, gradient: np.ndarray, rate: float) -> np.ndarray:
+        """Adam's ascent step for ``gradient`` in the stage's coordinates; its moments
+        (``_adam``: first, second, count) go through saves and resumes."""
+        state = getattr(self, "_adam", None)
+        if state is None or state[0].shape != gradient.shape:
+            state = (np.zeros_like(gradient), np.zeros_like(gradient), 0)
+        first, second, count = state
+        (beta1, beta2), count = ADAM_BETAS, count + 1
+        first = beta1 * first + (1 - beta1) * gradient
+        second = beta2 * second + (1 - beta2) * gradient**2
+        self._adam = (first, second, count)
+        unbiased = first / (1 - beta1**count), second / (1 - beta2**count)
+        return rate * unbiased[0] / (np.sqrt(unbiased[1]) + ADAM_EPS)
 
     def _excluded_save_params(self) -> list[str]:
         return [*super()._excluded_save_params(), "_scored"]

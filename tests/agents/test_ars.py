@@ -351,6 +351,8 @@ def test_the_subspace_stage_moves_only_its_weights_from_its_step_on():
         (dict(STAGE, **{"from": -5}), "from .env steps. must be a whole number >= 0, got -5"),
         (dict(STAGE, delta_std=0.0), "delta_std must be a finite number > 0, got 0.0"),
         (dict(STAGE, learning_rate=float("nan")), "learning_rate must be a finite number > 0"),
+        (dict(STAGE, step="sgd"), r"step must be one of \['rms', 'adam'\], got 'sgd'"),
+        (dict(STAGE, steps="adam"), "exactly the keys"),
     ],
 )
 def test_a_bad_subspace_is_refused_by_name(stage, message):
@@ -391,3 +393,37 @@ def test_the_subspace_step_is_the_learning_rate_along_the_gradient_whatever_the_
         assert cosine > 0.9, (spread, cosine)
         assert 0.5 * 0.02 < float(moved.norm()) < 2.0 * 0.02, (spread, float(moved.norm()))
         model.weights = before
+
+
+def test_the_adam_step_keeps_moving_a_coordinate_whose_gradient_keeps_its_sign():
+    """Fake returns |c_0| + 3 c_1 in the stage's coordinates (coordinate 0 at its kink, as a
+    tether at its target length): Adam's first step moves each coordinate by the learning
+    rate along the sign of its gradient, and after it coordinate 0 stays near its kink while
+    coordinate 1 keeps going."""
+    env, model = preserved_model(
+        subspace=dict(STAGE, learning_rate=0.02, delta_std=0.01, step="adam")
+    )
+    model.n_delta, model.n_top, model.pop_size = 64, 32, 128
+    model.learn(1)  # statistics set
+    basis = model.subspace_basis()
+    origin = model.weights.clone()
+
+    def coordinates(weights):
+        return th.linalg.lstsq(basis, (weights - origin).T).solution.T
+
+    def fake(candidates, callback, async_eval):
+        c = coordinates(candidates)
+        return -c[:, 0].abs() * 30.0 + 3.0 * c[:, 1]
+
+    model.evaluate_candidates = fake
+    model._adam = None
+    model._subspace_update(None, None)
+    first = coordinates(model.weights.unsqueeze(0))[0].numpy()
+    np.testing.assert_allclose(first[1], 0.02, rtol=0.05)
+    assert abs(first[0]) <= 0.021  # a first step of at most the rate
+    for _ in range(20):
+        model._subspace_update(None, None)
+    moved = coordinates(model.weights.unsqueeze(0))[0].numpy()
+    assert moved[1] > 10 * 0.02  # kept its sign: ~the rate per update
+    assert abs(moved[0]) < 0.1  # held near its kink
+    assert model._adam[2] == 21
