@@ -15,6 +15,14 @@ linear policy sits on? Two measurements behind the ARS runs (``--algo ars``, :mo
   moves by about s per unit of standardised input; each candidate runs the same ``--episodes``
   held-out scenarios. A last block moves every parameter by N(0, 1) at once, as ARS perturbs, so
   that s there is ARS's ``delta_std``.
+* ``--phase-solve RUN_DIR`` (the late stage's subspace, ``subspace`` in :mod:`agents.ars`). The
+  linear policy of an ARS run has its raw-unit weight on the schedule phase moved by ``--step``
+  H for one action at a time (action j moves by H x phase, the bias taking the shift, as the
+  stage's directions do): on ``--fit-episodes`` training-range scenarios that measures M, the
+  response of the mean final-length error of each tether to each action's phase weight, and
+  the move d solving M d = -e (e the policy's mean errors there) is then applied and scored on
+  the held-out scenarios beside the run's policy. It says whether the stage's subspace holds
+  the final lengths near the policy, and how far; the solve is a measurement, not an agent.
 
 The table prints to stdout; ``--out FILE.md`` writes it with the command line. Records:
 ``docs/figures/<task>/ars/``.
@@ -216,15 +224,28 @@ def parser() -> ArgumentParser:
     mode = p.add_mutually_exclusive_group(required=True)
     mode.add_argument("--fit-damper", type=float, metavar="NOISE", help="action noise std, >= 0")
     mode.add_argument("--ridge", metavar="RUN_DIR", help="an ARS run directory")
-    p.add_argument("--best", action="store_true", help="--ridge: the EvalCallback best model")
+    mode.add_argument("--phase-solve", metavar="RUN_DIR", help="an ARS run directory")
     p.add_argument(
-        "--model", help="--ridge: this model file of the run directory (None: model.zip)"
+        "--best", action="store_true", help="--ridge, --phase-solve: the EvalCallback best model"
+    )
+    p.add_argument(
+        "--model",
+        help="--ridge, --phase-solve: this model file of the run directory (None: model.zip)",
     )
     p.add_argument(
         "--stats",
-        help="--ridge: these observation statistics of the run directory (None: the model's)",
+        help="--ridge, --phase-solve: these observation statistics of the run directory (None: "
+        "the model's)",
     )
-    p.add_argument("--fit-episodes", type=int, default=32, help="--fit-damper: damper runs")
+    p.add_argument(
+        "--fit-episodes",
+        type=int,
+        default=32,
+        help="--fit-damper: damper runs; --phase-solve: the scenarios M is measured on",
+    )
+    p.add_argument(
+        "--step", type=float, default=0.2, help="--phase-solve: H, the move of each phase weight"
+    )
     p.add_argument("--episodes", type=int, default=32, help="held-out episodes per row")
     p.add_argument("--scales", type=float, nargs="+", default=[0.003, 0.03], help="--ridge: s")
     p.add_argument(
@@ -251,13 +272,21 @@ def main(argv: list[str] | None = None) -> int:
                 raise ValueError(f"{flag} must be >= {bound}, got {getattr(args, name)}")
         if any(not (np.isfinite(s) and s > 0) for s in args.scales):
             raise ValueError(f"--scales must be finite and > 0, got {args.scales}")
-        if args.ridge is None and (args.model or args.stats or args.best):
-            raise ValueError("--best, --model and --stats go with --ridge")
+        if not (np.isfinite(args.step) and args.step > 0):
+            raise ValueError(f"--step must be finite and > 0, got {args.step}")
+        run_dir = args.ridge or args.phase_solve
+        if run_dir is None and (args.model or args.stats or args.best):
+            raise ValueError("--best, --model and --stats go with --ridge or --phase-solve")
         actor = None
-        if args.ridge is not None:
-            actor = run_actor(args.ridge, args.best, args.model, args.stats)
+        if run_dir is not None:
+            actor = run_actor(run_dir, args.best, args.model, args.stats)
         columns = block_columns(args.env)
-    lines = fit_table(args) if actor is None else ridge_table(args, actor, columns)
+    if actor is None:
+        lines = fit_table(args)
+    elif args.ridge is not None:
+        lines = ridge_table(args, actor, columns)
+    else:
+        lines = phase_solve_table(args, actor)
     text = "\n".join(lines) + "\n"
     print(text, end="")
     if args.out:
@@ -297,6 +326,68 @@ def which(args) -> str:
         model = args.model or ("best_model.zip" if args.best else "model.zip")
         return f"{model} (statistics: {args.stats or 'its own'})"
     return "best" if args.best else "final"
+
+
+def phase_moved(actor: LinearActor, field: int, moves) -> LinearActor:
+    """``actor`` with action j's raw-unit weight on ``field`` moved by ``moves[j]`` (W_jk +=
+    m_j s_k, b_j += m_j mu_k: action j moves by m_j x_k, the stage's directions)."""
+    std = np.sqrt(actor.var + actor.epsilon)
+    weight, bias = actor.weight.copy(), actor.bias.copy()
+    for j, move in enumerate(moves):
+        weight[j, field] += move * std[field]
+        bias[j] += move * actor.mean[field]
+    return LinearActor(actor.mean, actor.var, weight, bias, actor.clip_obs, actor.epsilon)
+
+
+def length_errors(env_id: str, policy, episodes: int, seed: int) -> tuple[np.ndarray, dict]:
+    """Each episode's signed final-length error per tether [m], and the summary."""
+    rows, _ = run_episodes(env_id, policy, episodes, seed, trace=False, chunk_size=episodes)
+    return np.array([r["length_error_m"] for r in rows]), summarize(rows)
+
+
+def phase_solve_table(args, actor: LinearActor) -> list[str]:
+    field = layout_of(args.env)["phase"].start
+    n = actor.weight.shape[0]
+    errors, _ = length_errors(args.env, actor, args.fit_episodes, FIT_SEED)
+    base = errors.mean(axis=0)
+    response = np.zeros((n, n))
+    for j in range(n):
+        move = np.zeros(n)
+        move[j] = args.step
+        moved, _ = length_errors(
+            args.env, phase_moved(actor, field, move), args.fit_episodes, FIT_SEED
+        )
+        response[:, j] = (moved.mean(axis=0) - base) / args.step
+    solve = np.linalg.solve(response, -base)
+    fmt = lambda v: "(" + ", ".join(f"{x:+.2f}" for x in v) + ")"  # noqa: E731
+    lines = [
+        f"{args.env}: the {which(args)} linear policy of {args.phase_solve}; M measured on "
+        f"{args.fit_episodes} training-range scenarios (seeds {FIT_SEED}+) with phase-weight "
+        f"moves of {args.step:g}, scored on {args.episodes} held-out episodes (seeds "
+        f"{args.seed}+)",
+        "",
+        f"mean final-length error per tether on the fit scenarios [m]: {fmt(base)}",
+        "",
+        "| M [m per unit of phase weight] | action 1 | action 2 | action 3 |",
+        "|---|---:|---:|---:|",
+        *(
+            f"| tether {i + 1} | " + " | ".join(f"{x:+.2f}" for x in response[i]) + " |"
+            for i in range(n)
+        ),
+        "",
+        f"the solve: d = {fmt(solve)} (condition number of M {np.linalg.cond(response):.1f})",
+        "",
+        "| policy | success | mean return | slack fraction | failures | mean first action | "
+        "mean final-length error per tether [m] |",
+        "|---|---|---|---|---|---|---|",
+    ]
+    for name, policy in (
+        ("the run's policy", actor),
+        ("moved by d", phase_moved(actor, field, solve)),
+    ):
+        held, summary = length_errors(args.env, policy, args.episodes, args.seed)
+        lines.append(f"{row(name, summary)} {fmt(held.mean(axis=0))} |")
+    return lines
 
 
 def ridge_table(args, actor: LinearActor, columns: dict[str, list[int]]) -> list[str]:

@@ -113,6 +113,7 @@ def test_the_fit_is_the_least_squares_fit_of_the_damper_on_its_states():
         (["--env", SOFT, "--ridge", "x", "--scales", "0"], "--scales must be finite and > 0"),
         (["--env", SOFT, "--fit-damper", "0", "--stats", "s.pkl"], "go with --ridge"),
         (["--env", SOFT, "--ridge", "x", "--directions", "-1"], "--directions must be >= 0"),
+        (["--env", SOFT, "--phase-solve", "x", "--step", "0"], "--step must be finite and > 0"),
     ],
 )
 def test_bad_input_is_refused_in_one_line(args, message, capsys):
@@ -141,3 +142,31 @@ def test_a_ridge_table_of_a_checkpoint_under_other_statistics(ars_run, tmp_path,
         + ", ".join(f"{a:+.3f}" for a in lp.summarize(episodes)["mean_first_actions"][0])
         + ")"
     )
+
+
+def test_a_phase_move_moves_one_action_by_the_raw_phase(ars_run):
+    run_dir, _, env = ars_run
+    actor = lp.run_actor(run_dir)
+    field = lp.layout_of(SOFT)["phase"].start
+    raw = env.venv.reset()
+    raw[:, field] = np.linspace(0.0, 1.0, len(raw))
+    moved = lp.phase_moved(actor, field, [0.0, 0.02, -0.01])
+    change = moved.predict(raw)[0] - actor.predict(raw)[0]
+    np.testing.assert_allclose(change[:, 0], 0.0, atol=1e-6)
+    np.testing.assert_allclose(change[:, 1], 0.02 * raw[:, field], atol=1e-6)
+    np.testing.assert_allclose(change[:, 2], -0.01 * raw[:, field], atol=1e-6)
+
+
+def test_a_phase_solve_table_measures_the_response_and_scores_the_solve(ars_run, tmp_path):
+    run_dir, _, _ = ars_run
+    out = tmp_path / "solve.md"
+    args = ["--env", SOFT, "--phase-solve", str(run_dir), "--fit-episodes", "2", "--episodes"]
+    assert lp.main([*args, "2", "--step", "0.5", "--out", str(out)]) == 0
+    text = out.read_text()
+    assert "M measured on 2 training-range scenarios" in text and "moves of 0.5" in text
+    matrix = [line for line in text.splitlines() if line.startswith("| tether ")]
+    assert len(matrix) == 3
+    response = np.array([[float(x) for x in line.split("|")[2:5]] for line in matrix])
+    assert np.isfinite(response).all() and np.abs(response).max() > 0  # the moves act
+    rows = [line for line in text.splitlines() if line.startswith(("| the run's", "| moved by d"))]
+    assert len(rows) == 2 and all(line.count("|") == 8 for line in rows)
