@@ -38,3 +38,15 @@ default:
   horizon_start: 250
   horizon_doubling: 5000000
   obs_stats: online
+
+# RetrieveStiff-v2 (issue 22 item 3, docs/results.md, "ARS: a late stage along the schedule
+# phase"): the preserved statistics keep the start as the horizon grows, and from 30M env steps
+# (whole episodes from ~26M) the late stage searches only the weights on the schedule phase
+# (field 18: 0 at the start, 1 at the end) in raw units, which shift the late reel rates and the
+# final lengths and leave the start alone. Seed 286705, drawn at random: 76.5 % on 200 held-out
+# episodes (the smooth law 70.0 %, the damper 86.5 %), in 58 min beside another training.
+tether_env/RetrieveStiff-v2:
+  n_timesteps: 50000000
+  obs_stats: preserved
+  warmup_episodes: 64
+  subspace: {from: 30000000, fields: [18], delta_std: 0.05, learning_rate: 0.05}

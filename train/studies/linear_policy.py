@@ -19,9 +19,10 @@ linear policy sits on? Two measurements behind the ARS runs (``--algo ars``, :mo
   linear policy of an ARS run has its raw-unit weight on the schedule phase moved by ``--step``
   H for one action at a time (action j moves by H x phase, the bias taking the shift, as the
   stage's directions do): on ``--fit-episodes`` training-range scenarios that measures M, the
-  response of the mean final-length error of each tether to each action's phase weight, and
-  the move d solving M d = -e (e the policy's mean errors there) is then applied and scored on
-  the held-out scenarios beside the run's policy. It says whether the stage's subspace holds
+  response of the mean final-length error of each tether to each action's phase weight. The
+  move d solving M d = -e in least squares (e the policy's mean errors there) is applied,
+  ``--iterations`` times (Newton's method, M measured again at each), and the result is scored
+  on the held-out scenarios beside the run's policy. It says whether the stage's subspace holds
   the final lengths near the policy, and how far; the solve is a measurement, not an agent.
 
 The table prints to stdout; ``--out FILE.md`` writes it with the command line. Records:
@@ -246,6 +247,12 @@ def parser() -> ArgumentParser:
     p.add_argument(
         "--step", type=float, default=0.2, help="--phase-solve: H, the move of each phase weight"
     )
+    p.add_argument(
+        "--iterations",
+        type=int,
+        default=2,
+        help="--phase-solve: Newton steps (M measured again at each)",
+    )
     p.add_argument("--episodes", type=int, default=32, help="held-out episodes per row")
     p.add_argument("--scales", type=float, nargs="+", default=[0.003, 0.03], help="--ridge: s")
     p.add_argument(
@@ -265,7 +272,7 @@ def main(argv: list[str] | None = None) -> int:
         noise = args.fit_damper
         if noise is not None and not (np.isfinite(noise) and noise >= 0):
             raise ValueError(f"--fit-damper must be a finite std >= 0, got {noise}")
-        for name in ("episodes", "fit_episodes", "directions"):
+        for name in ("episodes", "fit_episodes", "directions", "iterations"):
             if getattr(args, name) < (0 if name == "directions" else 1):
                 flag = "--" + name.replace("_", "-")
                 bound = 0 if name == "directions" else 1
@@ -345,46 +352,59 @@ def length_errors(env_id: str, policy, episodes: int, seed: int) -> tuple[np.nda
     return np.array([r["length_error_m"] for r in rows]), summarize(rows)
 
 
-def phase_solve_table(args, actor: LinearActor) -> list[str]:
-    field = layout_of(args.env)["phase"].start
+def phase_response(env_id: str, actor: LinearActor, field: int, step: float, episodes: int):
+    """(mean final-length error per tether, M) of ``actor`` on ``episodes`` training-range
+    scenarios: M[i, j] the change of tether i's mean error per unit of action j's phase weight,
+    by a forward difference of ``step``."""
     n = actor.weight.shape[0]
-    errors, _ = length_errors(args.env, actor, args.fit_episodes, FIT_SEED)
-    base = errors.mean(axis=0)
+    base = length_errors(env_id, actor, episodes, FIT_SEED)[0].mean(axis=0)
     response = np.zeros((n, n))
     for j in range(n):
         move = np.zeros(n)
-        move[j] = args.step
-        moved, _ = length_errors(
-            args.env, phase_moved(actor, field, move), args.fit_episodes, FIT_SEED
-        )
-        response[:, j] = (moved.mean(axis=0) - base) / args.step
-    solve = np.linalg.solve(response, -base)
+        move[j] = step
+        moved = length_errors(env_id, phase_moved(actor, field, move), episodes, FIT_SEED)[0]
+        response[:, j] = (moved.mean(axis=0) - base) / step
+    return base, response
+
+
+def phase_solve_table(args, actor: LinearActor) -> list[str]:
+    field = layout_of(args.env)["phase"].start
     fmt = lambda v: "(" + ", ".join(f"{x:+.2f}" for x in v) + ")"  # noqa: E731
     lines = [
         f"{args.env}: the {which(args)} linear policy of {args.phase_solve}; M measured on "
         f"{args.fit_episodes} training-range scenarios (seeds {FIT_SEED}+) with phase-weight "
-        f"moves of {args.step:g}, scored on {args.episodes} held-out episodes (seeds "
-        f"{args.seed}+)",
+        f"moves of {args.step:g}, {args.iterations} Newton step(s), scored on {args.episodes} "
+        f"held-out episodes (seeds {args.seed}+)",
         "",
-        f"mean final-length error per tether on the fit scenarios [m]: {fmt(base)}",
-        "",
-        "| M [m per unit of phase weight] | action 1 | action 2 | action 3 |",
-        "|---|---:|---:|---:|",
-        *(
-            f"| tether {i + 1} | " + " | ".join(f"{x:+.2f}" for x in response[i]) + " |"
-            for i in range(n)
-        ),
-        "",
-        f"the solve: d = {fmt(solve)} (condition number of M {np.linalg.cond(response):.1f})",
+    ]
+    total = np.zeros(actor.weight.shape[0])
+    solved = actor
+    for k in range(args.iterations):
+        base, response = phase_response(args.env, solved, field, args.step, args.fit_episodes)
+        move = np.linalg.lstsq(response, -base, rcond=None)[0]  # M may be singular
+        total += move
+        solved = phase_moved(actor, field, total)
+        lines += [
+            f"Newton step {k + 1}: mean final-length error per tether on the fit scenarios "
+            f"{fmt(base)} m; the move d = {fmt(move)} (condition number of M "
+            f"{np.linalg.cond(response):.1f})",
+            "",
+            "| M [m per unit of phase weight] | action 1 | action 2 | action 3 |",
+            "|---|---:|---:|---:|",
+            *(
+                f"| tether {i + 1} | " + " | ".join(f"{x:+.2f}" for x in response[i]) + " |"
+                for i in range(len(response))
+            ),
+            "",
+        ]
+    lines += [
+        f"the total move of the phase weights: {fmt(total)}",
         "",
         "| policy | success | mean return | slack fraction | failures | mean first action | "
         "mean final-length error per tether [m] |",
         "|---|---|---|---|---|---|---|",
     ]
-    for name, policy in (
-        ("the run's policy", actor),
-        ("moved by d", phase_moved(actor, field, solve)),
-    ):
+    for name, policy in (("the run's policy", actor), ("moved by the solve", solved)):
         held, summary = length_errors(args.env, policy, args.episodes, args.seed)
         lines.append(f"{row(name, summary)} {fmt(held.mean(axis=0))} |")
     return lines

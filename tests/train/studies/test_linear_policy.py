@@ -114,6 +114,7 @@ def test_the_fit_is_the_least_squares_fit_of_the_damper_on_its_states():
         (["--env", SOFT, "--fit-damper", "0", "--stats", "s.pkl"], "go with --ridge"),
         (["--env", SOFT, "--ridge", "x", "--directions", "-1"], "--directions must be >= 0"),
         (["--env", SOFT, "--phase-solve", "x", "--step", "0"], "--step must be finite and > 0"),
+        (["--env", SOFT, "--phase-solve", "x", "--iterations", "0"], "--iterations must be >= 1"),
     ],
 )
 def test_bad_input_is_refused_in_one_line(args, message, capsys):
@@ -161,12 +162,12 @@ def test_a_phase_solve_table_measures_the_response_and_scores_the_solve(ars_run,
     run_dir, _, _ = ars_run
     out = tmp_path / "solve.md"
     args = ["--env", SOFT, "--phase-solve", str(run_dir), "--fit-episodes", "2", "--episodes"]
-    assert lp.main([*args, "2", "--step", "0.5", "--out", str(out)]) == 0
+    assert lp.main([*args, "2", "--step", "0.5", "--iterations", "2", "--out", str(out)]) == 0
     text = out.read_text()
-    assert "M measured on 2 training-range scenarios" in text and "moves of 0.5" in text
-    matrix = [line for line in text.splitlines() if line.startswith("| tether ")]
-    assert len(matrix) == 3
+    assert "M measured on 2 training-range scenarios" in text and "moves of 0.5, 2 Newton" in text
+    matrix = [line for line in text.splitlines() if line.startswith("| tether ")][:3]
+    assert text.count("| tether 1 |") == 2  # M measured again at the second step
     response = np.array([[float(x) for x in line.split("|")[2:5]] for line in matrix])
     assert np.isfinite(response).all() and np.abs(response).max() > 0  # the moves act
-    rows = [line for line in text.splitlines() if line.startswith(("| the run's", "| moved by d"))]
+    rows = [line for line in text.splitlines() if line.startswith(("| the run's", "| moved by"))]
     assert len(rows) == 2 and all(line.count("|") == 8 for line in rows)
