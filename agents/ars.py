@@ -278,7 +278,9 @@ class ARS(_ContribARS):
           outside: a tether at its target flips the sign of its gradient at every step, and
           the direction-normalised step then spends itself across that kink instead of along
           the tether still off target; Adam's momentum and per-coordinate scale keep moving the
-          coordinates whose gradient keeps its sign."""
+          coordinates whose gradient keeps its sign. (On RetrieveStiff-v2's seed 11 neither step
+          reached the third tether: its way runs along a valley that no coordinate follows;
+          docs/results.md.)"""
         basis = self.subspace_basis()
         unit = th.normal(0.0, 1.0, size=(self.n_delta, basis.shape[1]), device=self.device)
         deltas = unit @ basis.T  # (n_delta, n_params)
