@@ -409,3 +409,122 @@ def test_the_larger_step_table_is_its_evaluations_and_reports():
         for t in ("RetrieveStiff-v2", "DeployStiff-v2")
     ]
     assert f"with {early[0]} and {early[1]} episodes slack early" in text
+
+
+PHASE = "### ARS: a late stage along the schedule phase"
+STIFF_R = "RetrieveStiff-v2"
+
+
+def phase_body() -> str:
+    return flat(body(PHASE))
+
+
+def phase_rows(label: str) -> list[list[str]]:
+    return rows(label, PHASE)
+
+
+def test_the_phase_solve_table_is_its_record():
+    path = ars_dir(STIFF_R) / "phase_stage_seed11_adam"
+    record = (path / "phase_solve_62M.md").read_text()
+    command = record.splitlines()[0].strip("`").split(" --out ")[0]
+    assert "--iterations 3" in command and "--episodes 100" in command
+    assert (path / "model_62032832_steps.zip").is_file()
+    for label, ours in (("the run's policy", "the run's policy"), ("moved by the solve", None)):
+        mine = record_row(record, label)
+        (cells,) = phase_rows(ours or "moved by the solve (3 Newton steps)")
+        assert cells[1:4] == mine[1:4]  # success, return, slack fraction
+        assert cells[4] == mine[4].replace("_", " ")  # the failures
+        assert cells[5] == mine[6]  # the mean length errors (the first actions left out)
+    total = re.search(r"the total move of the phase weights: (\([^)]*\))", record).group(1)
+    assert f"moves the three phase weights by {total}" in phase_body()
+
+
+def test_the_seed_11_stage_table_is_its_evaluations_and_configs():
+    table = [
+        [c.strip() for c in line.strip().strip("|").split("|")]
+        for line in body(PHASE).splitlines()
+        if line.startswith("| `phase_stage_seed11")
+    ]
+    assert len(table) == 5
+    for cells in table:
+        path = ars_dir(STIFF_R) / cells[0].strip("`")
+        history = json.loads((path / "evaluations.json").read_text())
+        shown = dict(
+            (float(m.group(1)), (m.group(2), int(m.group(3))))
+            for m in re.finditer(r"([\d.]+)M: (-?[\d.]+) \((\d+)\)", cells[4])
+        )
+        assert shown, cells
+        for i, t in enumerate(history["timesteps"]):
+            if round(t / 1e6, 1) in shown:
+                ret, length = shown[round(t / 1e6, 1)]
+                assert f"{history['mean_return'][i]:.1f}" == ret, (cells[0], t)
+                assert history["fail_length"][i] == length, (cells[0], t)
+        hp = yaml.safe_load((path / "config.yml").read_text())["hyperparams"]
+        stage = hp["subspace"]
+        assert stage["fields"] == [18] and stage["delta_std"] == 0.05
+        assert f"step {stage['learning_rate']:g}" in cells[3]
+        assert ("adam" in cells[3]) == (stage.get("step") == "adam")
+        reward = hp["env_kwargs"].get("reward", {})
+        assert ("3000" in cells[3]) == (reward.get("final_length") == 3000.0)
+        assert ("tolerance weight 0" in cells[3]) == (reward.get("tolerance") == 0.0)
+
+
+def test_the_fresh_seed_rows_are_their_evaluations_and_reports():
+    table = [
+        [c.strip() for c in line.strip().strip("|").split("|")]
+        for line in body(PHASE).splitlines()
+        if re.match(r"\| \d{4,} \|", line)
+    ]
+    assert len(table) >= 2
+    picks = ("5.8M", "11.5M", "23.1M", "28.8M", "34.6M", "46.1M")
+    for cells in table:
+        path = ars_dir(STIFF_R) / f"phase_stage_seed{cells[0]}"
+        history = json.loads((path / "evaluations.json").read_text())
+        index = {f"{t / 1e6:.1f}M": i for i, t in enumerate(history["timesteps"])}
+        success = [
+            f"{100 * history['success_rate'][index[p]]:.0f} %" if p in index else "-" for p in picks
+        ]
+        assert cells[1] == ", ".join(success), cells[0]
+        report = (path / "results.md").read_text()
+        final = record_row(report, "ars (final model)")[1].split(" [")[0]
+        best = record_row(report, "ars (EvalCallback best)")[1].split(" [")[0]
+        assert cells[3].startswith(f"{final} / {best}"), cells[0]
+        hp = yaml.safe_load((path / "config.yml").read_text())["hyperparams"]
+        recipe = yaml.safe_load(
+            (FIGURES.parent.parent / "train" / "hyperparams" / "ars.yml").read_text()
+        )
+        entry = {**recipe["default"], **recipe[f"tether_env/{STIFF_R}"], "backend": "sb3"}
+        assert hp == entry, cells[0]
+
+
+def test_the_held_out_paragraph_is_its_paired_record():
+    path = ars_dir(STIFF_R) / "phase_stage_seed286705" / "heldout"
+    paired = json.loads((path / "paired.json").read_text())["paired"]
+    summaries = json.loads((path / "results.json").read_text())["summaries"]
+    text = phase_body()
+    agent = summaries[paired["a"]]
+    low, high = (100 * x for x in agent["success_ci95"])
+    assert f"{100 * agent['success_rate']:.1f} % [{low:.1f}, {high:.1f}] on 200 held-out" in text
+    smooth, damper = summaries[paired["b"]], summaries["shaping + damper"]
+    assert f"the smooth law {100 * smooth['success_rate']:.1f} %" in text
+    assert f"the damper {100 * damper['success_rate']:.1f} %" in text
+    assert f"fails in {paired['only_a']} and the reverse in {paired['only_b']}" in text
+    assert f"exact McNemar p = {paired['p_value']:.2f}" in text
+    shipped = json.loads(
+        (FIGURES.parent.parent / "agents/pretrained" / STIFF_R / "ars" / "results.json").read_text()
+    )
+    assert shipped["summary"]["success_rate"] == agent["success_rate"]
+
+
+def test_the_thousand_paired_episodes_are_their_record():
+    path = ars_dir(STIFF_R) / "phase_stage_seed286705" / "heldout_1000"
+    paired = json.loads((path / "paired.json").read_text())
+    assert paired["episodes"] == 1000 and "--episodes 1000" in paired["command"]
+    p = paired["paired"]
+    text = phase_body()
+    assert f"scores {100 * p['success_a']:.1f} %" in text
+    assert f"against the smooth law's {100 * p['success_b']:.1f} %" in text
+    assert f"{p['only_a']} episodes where only the agent succeeds, {p['only_b']} where" in text
+    assert f"exact McNemar p = {p['p_value']:.3f}" in text
+    ci = record_row((path / "results.md").read_text(), "ars (from scratch, shipped)")[1]
+    assert f"{100 * p['success_a']:.1f} % [" in ci and ci in text

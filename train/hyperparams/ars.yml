@@ -43,8 +43,9 @@ default:
 # phase"): the preserved statistics keep the start as the horizon grows, and from 30M env steps
 # (whole episodes from ~26M) the late stage searches only the weights on the schedule phase
 # (field 18: 0 at the start, 1 at the end) in raw units, which shift the late reel rates and the
-# final lengths and leave the start alone. Seed 286705, drawn at random: 76.5 % on 200 held-out
-# episodes (the smooth law 70.0 %, the damper 86.5 %), in 58 min beside another training.
+# final lengths and leave the start alone. Seed 286705, drawn at random: 74.5 % on 1000 paired
+# held-out episodes against the smooth law's 70.3 % (exact McNemar p = 0.037; the damper 86.5 %
+# on 200), in 58 min beside another training.
 tether_env/RetrieveStiff-v2:
   n_timesteps: 50000000
   obs_stats: preserved
