@@ -528,3 +528,8 @@ def test_the_thousand_paired_episodes_are_their_record():
     assert f"exact McNemar p = {p['p_value']:.3f}" in text
     ci = record_row((path / "results.md").read_text(), "ars (from scratch, shipped)")[1]
     assert f"{100 * p['success_a']:.1f} % [" in ci and ci in text
+    readme = flat((FIGURES.parent.parent / "README.md").read_text())
+    assert (
+        f"{100 * p['success_a']:.1f} % on 1000 paired held-out episodes against the smooth "
+        f"law's {100 * p['success_b']:.1f} % (exact McNemar p = {p['p_value']:.3f}" in readme
+    )
