@@ -332,6 +332,9 @@ def test_every_yaml_entry_takes_a_learn_step(name, algo, env_id, tmp_path):
     if hasattr(model, "learning_starts"):
         model.learning_starts = 0
     model.learn(1, callback=cbs)
+    if model._n_updates == 0 and getattr(model, "warmup_episodes", 0):
+        # an ARS warm-up's steps count in the budget (docs/training.md): one step more
+        model.learn(1, callback=cbs, reset_num_timesteps=False)
     assert model.num_timesteps >= 1 and model._n_updates >= 1
     env.close()
 
