@@ -46,15 +46,16 @@ Three changes to sb3-contrib's class, all in :meth:`ARS.evaluate_candidates`, an
   (:meth:`ARS._normalizer_stats`): the zero policy leaves ``offset`` and ``prev_action``
   exactly constant.
 * **A late stage in a subspace** (``subspace``: ``from``, ``fields``, ``delta_std``,
-  ``learning_rate``; off by default): from env step ``from`` on, each perturbation moves only the
-  first layer's weights on the observation fields ``fields``, in raw units: action j moves by
-  sum_k d_jk x_k, x_k the raw field (the bias takes the shift, W_jk += d_jk s_k, b_j += d_jk
-  mu_k), so a move vanishes where the fields are 0. On the v2 tasks the schedule phase (field
-  18) is 0 at the start and 1 at the end: a move along it leaves the stiff start, which sits on
-  a ridge that perturbations of every weight at once must keep below ~1e-3, alone and moves the
-  final lengths by tens of metres per unit (docs/results.md, "ARS: a late stage along the
-  schedule phase"). The stage has its own ``delta_std`` and ``learning_rate``
-  (:meth:`ARS._subspace_update`).
+  ``learning_rate``, optionally ``step``; off by default): from env step ``from`` on, each
+  perturbation moves only the first layer's weights on the observation fields ``fields``, in
+  raw units: action j moves by sum_k d_jk x_k, x_k the raw field (the bias takes the shift,
+  W_jk += d_jk s_k, b_j += d_jk mu_k), so a move vanishes where the fields are 0. On the v2
+  tasks the schedule phase (field 18) is 0 at the start and 1 at the end: a move along it
+  leaves alone the stiff start, which sits on a ridge that perturbations of every weight at
+  once must keep below ~1e-3, and moves the final lengths by metres per unit
+  (docs/results.md, "ARS: a late stage along the schedule phase"). The stage has its own
+  ``delta_std``, ``learning_rate`` and ``step`` (``rms`` or ``adam``,
+  :meth:`ARS._subspace_update`).
 * **An MLP that starts at the sine law** (``zero_last_layer``, with ``zero_policy: false``):
   sb3-contrib's ``zero_policy`` zeroes every weight, which suits the linear policy; an MLP
   whose hidden layers are zero responds to a perturbation only at second order. With

@@ -533,3 +533,41 @@ def test_the_thousand_paired_episodes_are_their_record():
         f"{100 * p['success_a']:.1f} % on 1000 paired held-out episodes against the smooth "
         f"law's {100 * p['success_b']:.1f} % (exact McNemar p = {p['p_value']:.3f}" in readme
     )
+
+
+def test_the_readme_retrieve_stiff_ars_claims_are_their_records():
+    readme_text = (FIGURES.parent.parent / "README.md").read_text()
+    readme = flat(readme_text)
+    runs = ars_dir(STIFF_R)
+    summaries = json.loads(
+        (runs / "phase_stage_seed286705" / "heldout" / "results.json").read_text()
+    )["summaries"]
+    agent = next(v for k, v in summaries.items() if k.startswith("ars"))
+    smooth, damper = summaries["smooth open loop (1 - cos)"], summaries["shaping + damper"]
+    assert (
+        f"on its own 200, {100 * agent['success_rate']:.1f} % against "
+        f"{100 * smooth['success_rate']:.1f} %, and the damper {100 * damper['success_rate']:.1f} %"
+        in readme
+    )
+    shipped = json.loads(
+        (FIGURES.parent.parent / "agents/pretrained" / STIFF_R / "ars" / "results.json").read_text()
+    )["summary"]
+    assert f"| {100 * shipped['success_rate']:.1f} % (`ars`, from scratch) |" not in readme_text
+    assert f"; {100 * shipped['success_rate']:.1f} % (`ars`, from scratch) |" in readme_text
+    report = (runs / "phase_stage_seed504350" / "results.md").read_text()
+    final = record_row(report, "ars (final model)")[1].split(" [")[0]
+    best = record_row(report, "ars (EvalCallback best)")[1].split(" [")[0]
+    assert f"504350, ends at {final} (its best policy {best})" in readme
+    solve = (runs / "phase_stage_seed11_adam" / "phase_solve_62M.md").read_text()
+    solved = record_row(solve, "moved by the solve")[1].split(".")[0]
+    assert f"a policy at {solved} % lies three phase weights away" in readme
+
+
+def test_the_fresh_seed_wall_times_are_their_run_records():
+    for line in body(PHASE).splitlines():
+        if re.match(r"\| \d{4,} \|", line):
+            cells = [c.strip() for c in line.strip().strip("|").split("|")]
+            run = json.loads(
+                (ars_dir(STIFF_R) / f"phase_stage_seed{cells[0]}" / "run.json").read_text()
+            )
+            assert cells[4].startswith(f"{run['train_wall_s'] / 60:.0f} min"), cells[0]
