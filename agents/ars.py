@@ -56,6 +56,15 @@ Three changes to sb3-contrib's class, all in :meth:`ARS.evaluate_candidates`, an
   (docs/results.md, "ARS: a late stage along the schedule phase"). The stage has its own
   ``delta_std``, ``learning_rate`` and ``step`` (``rms`` or ``adam``,
   :meth:`ARS._subspace_update`).
+* **Weights tied across the tethers** (``tied_groups``; off by default): a list of groups of
+  observation fields, one field per action (tether j's own strain, length, offset, ...). Every
+  perturbation then moves all actions alike: action j by the same multiple of its own tether's
+  field of each group, of each field in no group (phase, spin, tau, ...) and of the bias. The
+  search runs in 9 + 12 + 1 = 22 dimensions on the v2 tasks instead of 120, and a policy cannot
+  treat one tether unlike the others (on RetrieveStiff-v2 the untied stage stalled on tether
+  3's length alone). The tie holds in raw units (:meth:`ARS.tied_basis`), so the preserved
+  statistics' refits keep it. A tied linear policy fitted to the damper scores what the untied
+  fit does (docs/results.md, "ARS with the tethers' weights tied").
 * **An MLP that starts at the sine law** (``zero_last_layer``, with ``zero_policy: false``):
   sb3-contrib's ``zero_policy`` zeroes every weight, which suits the linear policy; an MLP
   whose hidden layers are zero responds to a perturbation only at second order. With
@@ -141,6 +150,32 @@ def check_subspace(subspace: dict | None) -> dict | None:
     return out
 
 
+def check_tied_groups(groups) -> list[list[int]] | None:
+    """The ``tied_groups`` setting checked, as lists of ints (None: no tie). Each group lists
+    distinct observation field indices >= 0, one per action, and no field is in two groups; the
+    group's length against the action dimension is checked when the model is set up."""
+    if groups is None:
+        return None
+
+    def whole(k):
+        return not isinstance(k, bool) and isinstance(k, int | np.integer) and k >= 0
+
+    if (
+        not isinstance(groups, list | tuple)
+        or not groups
+        or any(not isinstance(g, list | tuple) or not g or not all(map(whole, g)) for g in groups)
+    ):
+        raise ValueError(
+            "tied_groups must be a non-empty list of lists of observation field indices >= 0 "
+            f"(one field per action in each), got {groups!r}"
+        )
+    fields = [int(k) for g in groups for k in g]
+    if len(set(fields)) != len(fields):
+        twice = sorted({k for k in fields if fields.count(k) > 1})
+        raise ValueError(f"tied_groups: fields {twice} appear more than once in {groups!r}")
+    return [[int(k) for k in g] for g in groups]
+
+
 def pair_seeds(seed: int, update: int, pair: int, n_envs: int) -> list[int]:
     """Scenario seeds of the sub-envs for pair ``pair`` of update ``update`` (both members)."""
     sequence = np.random.SeedSequence(int(seed), spawn_key=(PAIR_STREAM, int(update), int(pair)))
@@ -161,6 +196,7 @@ class ARS(_ContribARS):
         obs_stats: str | None = None,
         zero_last_layer: bool = False,
         subspace: dict | None = None,
+        tied_groups: list | None = None,
         **kwargs,
     ) -> None:
         if horizon_start is not None:
@@ -198,6 +234,7 @@ class ARS(_ContribARS):
             )
         self.zero_last_layer = zero_last_layer
         self.subspace = check_subspace(subspace)
+        self.tied_groups = check_tied_groups(tied_groups)
         self._scored: RunningMeanStd | None = None  # this update's scored raw observations
         # frozen / preserved: the moments of every scored raw observation so far (the warm-up's,
         # then each update's); VecNormalize applies them through _normalizer_stats
@@ -218,6 +255,8 @@ class ARS(_ContribARS):
     def _do_one_update(self, callback, async_eval) -> None:
         if self.subspace_active():
             self._subspace_update(callback, async_eval)
+        elif self.tied():
+            self._tied_update(callback, async_eval)
         else:
             super()._do_one_update(callback, async_eval)
         if self.obs_stats == PRESERVED and self._scored is not None:
@@ -229,37 +268,118 @@ class ARS(_ContribARS):
         stage = getattr(self, "subspace", None)  # None in archives from before the option
         return stage is not None and self.num_timesteps >= stage["from"]
 
-    def subspace_basis(self) -> th.Tensor:
-        """The stage's directions in the parameter vector, one column per (action j, field k):
-        W_jk += s_k and b_j += mu_k, so that action j moves by x_k, the raw field, for a unit
-        step (s, mu: the observation statistics VecNormalize applies now; without VecNormalize
-        s = 1 and mu = 0)."""
-        layer = self._first_layer()
+    def tied(self) -> bool:
+        """Whether the search ties the actions' weights (``tied_groups``)."""
+        return getattr(self, "tied_groups", None) is not None  # None in older archives
+
+    def _statistics(self) -> tuple[np.ndarray, np.ndarray]:
+        """The mean and std VecNormalize applies now (0 and 1 without VecNormalize)."""
         norm = self.get_vec_normalize_env()
-        n_obs = layer.in_features
-        if norm is not None:
-            mean = norm.obs_rms.mean
-            std = np.sqrt(norm.obs_rms.var + norm.epsilon)
-        else:
-            mean, std = np.zeros(n_obs), np.ones(n_obs)
+        n_obs = self._first_layer().in_features
+        if norm is None:
+            return np.zeros(n_obs), np.ones(n_obs)
+        return norm.obs_rms.mean, np.sqrt(norm.obs_rms.var + norm.epsilon)
+
+    def _raw_column(self, entries, scale: float = 1.0, center: float = 0.0) -> th.Tensor:
+        """The parameter vector of a move that adds (x_k - center) / scale to action j for each
+        (j, k) of ``entries``, x_k the raw field k (W_jk += s_k / scale, b_j += (mu_k - center) /
+        scale; ``k`` None: the constant 1, b_j += 1)."""
+        layer = self._first_layer()
+        mean, std = self._statistics()
+        weight, bias = th.zeros_like(layer.weight), th.zeros_like(layer.bias)
+        for j, k in entries:
+            if k is None:
+                bias[j] += 1.0
+                continue
+            weight[j, k] += float(std[k] / scale)
+            bias[j] += float((mean[k] - center) / scale)
+        parts = [
+            weight if p is layer.weight else bias if p is layer.bias else th.zeros_like(p)
+            for p in self.policy.parameters()
+        ]
+        return th.nn.utils.parameters_to_vector(parts)
+
+    def subspace_basis(self) -> th.Tensor:
+        """The stage's directions in the parameter vector: for each field k of the stage, one
+        column per action j (W_jk += s_k and b_j += mu_k, so that action j moves by x_k, the raw
+        field, for a unit step; s, mu: the statistics VecNormalize applies now), or under
+        ``tied_groups`` one column moving every action by x_k."""
+        layer = self._first_layer()
+        n_obs, actions = layer.in_features, range(layer.out_features)
         fields = self.subspace["fields"]
         if max(fields) >= n_obs:
             raise ValueError(
                 f"subspace fields {fields}: the observation has {n_obs} fields (0-{n_obs - 1})"
             )
-        columns = []
-        for j in range(layer.out_features):
-            for k in fields:
-                weight = th.zeros_like(layer.weight)
-                bias = th.zeros_like(layer.bias)
-                weight[j, k] = float(std[k])
-                bias[j] = float(mean[k])
-                parts = [
-                    weight if p is layer.weight else bias if p is layer.bias else th.zeros_like(p)
-                    for p in self.policy.parameters()
-                ]
-                columns.append(th.nn.utils.parameters_to_vector(parts))
+        if self.tied():
+            columns = [self._raw_column([(j, k) for j in actions]) for k in fields]
+        else:
+            columns = [self._raw_column([(j, k)]) for j in actions for k in fields]
         return th.stack(columns, dim=1).to(self.weights.dtype)
+
+    def tied_basis(self) -> th.Tensor:
+        """The tied search's directions in the parameter vector (``tied_groups``), one column
+        each, every one moving all actions alike in raw units:
+
+        * per group, action j by (x_{g_j} - m) / sigma, g_j the group's field of action j, m and
+          sigma the group's pooled mean and std (its fields' moments under the statistics
+          VecNormalize applies now);
+        * per field k in no group, every action by (x_k - mu_k) / s_k, the standardised field;
+        * the bias, every action by 1.
+
+        A unit step moves each action by about 1 per unit of standardised input, as ARS's
+        N(0, 1) per weight does. The raw-unit tie is what the preserved statistics' refits keep
+        (they re-express the policy without changing its actions), so the policy stays tied
+        while the statistics move."""
+        layer = self._first_layer()
+        mean, std = self._statistics()
+        actions = range(layer.out_features)
+        columns = []
+        for group in self.tied_groups:
+            centre = float(np.mean(mean[group]))
+            spread = float(np.sqrt(np.mean(std[group] ** 2 + (mean[group] - centre) ** 2)))
+            columns.append(self._raw_column(list(zip(actions, group, strict=True)), spread, centre))
+        grouped = {k for group in self.tied_groups for k in group}
+        for k in range(layer.in_features):
+            if k not in grouped:
+                columns.append(
+                    self._raw_column([(j, k) for j in actions], float(std[k]), float(mean[k]))
+                )
+        columns.append(self._raw_column([(j, None) for j in actions]))
+        return th.stack(columns, dim=1).to(self.weights.dtype)
+
+    def _pairs_in(self, basis: th.Tensor, delta_std: float, callback, async_eval):
+        """Run ``n_delta`` +/- pairs of perturbations drawn in the span of ``basis``'s columns
+        (unit N(0, 1) coordinates, times ``delta_std``); returns the top ``n_top`` pairs' unit
+        coordinates, parameter directions and + and - returns (ARS's V1-t selection: the pairs
+        ranked by their better member)."""
+        unit = th.normal(0.0, 1.0, size=(self.n_delta, basis.shape[1]), device=self.device)
+        deltas = unit @ basis.T  # (n_delta, n_params)
+        step = delta_std * deltas
+        candidates = th.cat([self.weights + step, self.weights - step])
+        with th.no_grad():
+            returns = self.evaluate_candidates(candidates, callback, async_eval)
+        plus, minus = returns[: self.n_delta], returns[self.n_delta :]
+        top = th.argsort(th.maximum(plus, minus), descending=True)[: self.n_top]
+        return unit[top], deltas[top], plus[top], minus[top]
+
+    def _tied_update(self, callback, async_eval) -> None:
+        """ARS's own update (sb3-contrib's: ``delta_std``, ``learning_rate`` and the step scaled
+        by the std of the top pairs' returns) with the perturbations drawn in the tied search's
+        span (:meth:`tied_basis`) instead of over every parameter."""
+        delta_std = self.delta_std_schedule(self._current_progress_remaining)
+        rate = self.lr_schedule(self._current_progress_remaining)
+        _, deltas, plus, minus = self._pairs_in(self.tied_basis(), delta_std, callback, async_eval)
+        return_std = th.cat([plus, minus]).std()
+        step_size = rate / (self.n_top * return_std + 1e-6)
+        self.weights = self.weights + step_size * ((plus - minus) @ deltas)
+        self.policy.load_from_vector(self.weights.cpu())
+        self.logger.record("train/iterations", self._n_updates, exclude="tensorboard")
+        self.logger.record("train/delta_std", delta_std)
+        self.logger.record("train/learning_rate", rate)
+        self.logger.record("train/step_size", step_size.item())
+        self.logger.record("rollout/return_std", return_std.item())
+        self._n_updates += 1
 
     def _subspace_update(self, callback, async_eval) -> None:
         """ARS's update (Mania et al. 2018, V1-t: the top ``n_top`` pairs by their better
@@ -283,26 +403,20 @@ class ARS(_ContribARS):
           reached the third tether: its way runs along a valley that no coordinate follows;
           docs/results.md.)"""
         basis = self.subspace_basis()
-        unit = th.normal(0.0, 1.0, size=(self.n_delta, basis.shape[1]), device=self.device)
-        deltas = unit @ basis.T  # (n_delta, n_params)
-        step = self.subspace["delta_std"] * deltas
-        candidates = th.cat([self.weights + step, self.weights - step])
-        with th.no_grad():
-            returns = self.evaluate_candidates(candidates, callback, async_eval)
-        plus, minus = returns[: self.n_delta], returns[self.n_delta :]
-        top = th.argsort(th.maximum(plus, minus), descending=True)[: self.n_top]
-        plus, minus = plus[top], minus[top]
+        unit, deltas, plus, minus = self._pairs_in(
+            basis, self.subspace["delta_std"], callback, async_eval
+        )
         difference = plus - minus
         scale = th.sqrt(th.mean(difference**2))
         rate = self.subspace["learning_rate"]
         if self.subspace.get("step", "rms") == "adam":
-            gradient = (difference.double() @ unit[top].double()).numpy() / self.n_top
+            gradient = (difference.double() @ unit.double()).numpy() / self.n_top
             move = self._adam_move(gradient, rate)
             self.weights = self.weights + basis @ th.as_tensor(move, dtype=basis.dtype)
             self.logger.record("train/step_size", float(np.linalg.norm(move)))
         else:
             step_size = rate / (self.n_top * scale + 1e-6)
-            self.weights = self.weights + step_size * (difference @ deltas[top])
+            self.weights = self.weights + step_size * (difference @ deltas)
             self.logger.record("train/step_size", step_size.item())
         self.policy.load_from_vector(self.weights.cpu())
         self.logger.record("train/iterations", self._n_updates, exclude="tensorboard")
@@ -462,6 +576,26 @@ class ARS(_ContribARS):
                 "subspace needs a linear policy with a bias (policy: LinearPolicy, "
                 "policy_kwargs: {with_bias: true}): its moves act through the one layer"
             )
+        if self.tied():
+            layer = self._first_layer() if len(self._linear_layers()) == 1 else None
+            if layer is None or layer.bias is None:
+                raise ValueError(
+                    "tied_groups needs a linear policy with a bias (policy: LinearPolicy, "
+                    "policy_kwargs: {with_bias: true}): its ties act through the one layer"
+                )
+            for group in self.tied_groups:
+                if len(group) != layer.out_features or max(group) >= layer.in_features:
+                    raise ValueError(
+                        f"tied_groups: group {group} must list one observation field (0-"
+                        f"{layer.in_features - 1}) per action, {layer.out_features} in all"
+                    )
+            if self.subspace is not None:
+                grouped = {k for group in self.tied_groups for k in group}
+                if grouped & set(self.subspace["fields"]):
+                    raise ValueError(
+                        f"subspace fields {self.subspace['fields']} under tied_groups must be "
+                        "fields in no group (a tied stage moves every action by the same field)"
+                    )
         if self.obs_stats == PRESERVED and self._first_layer().bias is None:
             raise ValueError(
                 "obs_stats 'preserved' needs a first layer with a bias (policy_kwargs: "
