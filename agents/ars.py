@@ -150,12 +150,31 @@ def check_subspace(subspace: dict | None) -> dict | None:
     return out
 
 
-def check_tied_groups(groups) -> list[list[int]] | None:
-    """The ``tied_groups`` setting checked, as lists of ints (None: no tie). Each group lists
+TETHERS = "tethers"  # tied_groups: the observation's per-tether fields (tether_groups)
+
+
+def tether_groups(task) -> list[list[int]]:
+    """The observation fields with one entry per tether (strains, lengths, reel rates, offsets,
+    the previous action, ...), as ``tied_groups``: entry j of each is tether j's, and action j
+    reels tether j. Needs the 3-number action (one reel rate per tether)."""
+    from tether_env.envs.core import observation_layout
+
+    if task.action_dim != 3:
+        raise ValueError(
+            f"tied_groups {TETHERS!r} needs one action per tether (action_dim 3), got "
+            f"action_dim={task.action_dim} (the value-slope mode's two numbers per tether)"
+        )
+    layout = observation_layout(task.action_dim, task.version, task.family)
+    return [list(range(layout[f].start, layout[f].stop)) for f in layout if layout.width(f) == 3]
+
+
+def check_tied_groups(groups) -> list[list[int]] | str | None:
+    """The ``tied_groups`` setting checked: None (no tie), ``"tethers"`` (:func:`tether_groups`
+    of the env's task, resolved when the model is set up) or lists of ints. Each group lists
     distinct observation field indices >= 0, one per action, and no field is in two groups; the
     group's length against the action dimension is checked when the model is set up."""
-    if groups is None:
-        return None
+    if groups is None or groups == TETHERS:
+        return groups
 
     def whole(k):
         return not isinstance(k, bool) and isinstance(k, int | np.integer) and k >= 0
@@ -166,8 +185,8 @@ def check_tied_groups(groups) -> list[list[int]] | None:
         or any(not isinstance(g, list | tuple) or not g or not all(map(whole, g)) for g in groups)
     ):
         raise ValueError(
-            "tied_groups must be a non-empty list of lists of observation field indices >= 0 "
-            f"(one field per action in each), got {groups!r}"
+            f"tied_groups must be {TETHERS!r} or a non-empty list of lists of observation field "
+            f"indices >= 0 (one field per action in each), got {groups!r}"
         )
     fields = [int(k) for g in groups for k in g]
     if len(set(fields)) != len(fields):
@@ -576,6 +595,8 @@ class ARS(_ContribARS):
                 "subspace needs a linear policy with a bias (policy: LinearPolicy, "
                 "policy_kwargs: {with_bias: true}): its moves act through the one layer"
             )
+        if self.tied_groups == TETHERS:
+            self.tied_groups = tether_groups(self._task())
         if self.tied():
             layer = self._first_layer() if len(self._linear_layers()) == 1 else None
             if layer is None or layer.bias is None:
@@ -601,6 +622,17 @@ class ARS(_ContribARS):
                 "obs_stats 'preserved' needs a first layer with a bias (policy_kwargs: "
                 "{with_bias: true}): re-expressing the policy in new statistics shifts it"
             )
+
+    def _task(self):
+        """The task of the training env (under its VecNormalize and other vec wrappers)."""
+        env = self.env
+        while not hasattr(env, "task") and hasattr(env, "venv"):
+            env = env.venv
+        if not hasattr(env, "task"):
+            raise ValueError(
+                f"tied_groups {TETHERS!r} needs a tether_env training env, got {type(env).__name__}"
+            )
+        return env.task
 
     def _linear_layers(self) -> list[th.nn.Linear]:
         return [m for m in self.policy.action_net if isinstance(m, th.nn.Linear)]

@@ -520,3 +520,21 @@ def test_bad_tied_groups_are_refused_by_name(groups, kwargs, message):
     settings = {"policy_kwargs": {"with_bias": True}, **kwargs}
     with pytest.raises(ValueError, match=message):
         ARS("LinearPolicy", env, n_delta=4, seed=0, tied_groups=groups, **settings)
+
+
+def test_tied_groups_tethers_are_the_per_tether_fields_and_survive_a_save(tmp_path):
+    env, model = preserved_model(tied_groups="tethers")
+    assert model.tied_groups == TIED
+    model.learn(1)
+    model.save(tmp_path / "tied.zip")
+    loaded = ARS.load(tmp_path / "tied.zip", env=env)
+    assert loaded.tied_groups == TIED and loaded.tied()
+    loaded.learn(1, reset_num_timesteps=False)  # a resumed update is a tied one
+    assert_tied(*raw_policy(env, loaded))
+    from dataclasses import replace
+
+    from agents.ars import tether_groups
+
+    slope = replace(env.venv.task, action_mode="value_slope")
+    with pytest.raises(ValueError, match="needs one action per tether .action_dim 3., got"):
+        tether_groups(slope)

@@ -139,8 +139,18 @@ def block_direction(actor: LinearActor, cols: list[int], rng) -> np.ndarray:
     return direction / np.sqrt(len(cols))
 
 
-def fit_damper(env_id: str, noise: float, episodes: int, seed: int = FIT_SEED) -> LinearActor:
-    """The least-squares linear fit of the damper's actions on the states of its noisy runs."""
+def fit_damper(
+    env_id: str,
+    noise: float,
+    episodes: int,
+    seed: int = FIT_SEED,
+    groups: list[list[int]] | None = None,
+) -> LinearActor:
+    """The least-squares linear fit of the damper's actions on the states of its noisy runs;
+    with ``groups`` (``agents.ars.tether_groups``) tied as ARS's ``tied_groups`` ties it: action
+    j = sum_k c_k (x_{g_k j} - m_k) / sigma_k + sum_c d_c z_c + e, one c_k per group (its pooled
+    mean m_k and std sigma_k), one d_c per field in no group (z_c standardised), one bias e,
+    the rows of the three tethers stacked."""
     from agents.baselines import ShapingDamperPolicy
     from tether_env.envs.sb3 import TetherSB3VecEnv
 
@@ -161,9 +171,36 @@ def fit_damper(env_id: str, noise: float, episodes: int, seed: int = FIT_SEED) -
     x, y = np.concatenate(states).astype(np.float64), np.concatenate(actions)
     mean, var = x.mean(axis=0), x.var(axis=0)
     actor = LinearActor(mean, var, np.zeros((y.shape[1], x.shape[1])), np.zeros(y.shape[1]))
-    z = np.hstack([actor.features(x), np.ones((len(x), 1))])
-    coef, *_ = np.linalg.lstsq(z, y, rcond=None)
-    actor.weight, actor.bias = coef[:-1].T.copy(), coef[-1].copy()
+    z = actor.features(x)
+    if groups is None:
+        coef, *_ = np.linalg.lstsq(np.hstack([z, np.ones((len(x), 1))]), y, rcond=None)
+        actor.weight, actor.bias = coef[:-1].T.copy(), coef[-1].copy()
+        return actor
+    std = np.sqrt(var + actor.epsilon)
+    centre = np.array([mean[g].mean() for g in groups])
+    spread = np.array(
+        [
+            np.sqrt(np.mean(std[g] ** 2 + (mean[g] - c) ** 2))
+            for g, c in zip(groups, centre, strict=True)
+        ]
+    )
+    grouped = {k for g in groups for k in g}
+    common = [k for k in range(x.shape[1]) if k not in grouped]
+    n_actions = y.shape[1]
+
+    def rows(j):  # action j's features: its own field of each group, the common fields, 1
+        own = (x[:, [g[j] for g in groups]] - centre) / spread
+        return np.hstack([own, z[:, common], np.ones((len(x), 1))])
+
+    stacked = np.vstack([rows(j) for j in range(n_actions)])
+    coef, *_ = np.linalg.lstsq(stacked, y.T.reshape(-1), rcond=None)
+    own, shared, bias = coef[: len(groups)], coef[len(groups) : -1], coef[-1]
+    for j in range(n_actions):  # the tied raw function in the actor's standardised units
+        actor.weight[j, common] = shared
+        actor.bias[j] = bias
+        for k, g in enumerate(groups):
+            actor.weight[j, g[j]] = own[k] * std[g[j]] / spread[k]
+            actor.bias[j] += own[k] * (mean[g[j]] - centre[k]) / spread[k]
     return actor
 
 
@@ -253,6 +290,11 @@ def parser() -> ArgumentParser:
         default=2,
         help="--phase-solve: Newton steps (M measured again at each)",
     )
+    p.add_argument(
+        "--tied",
+        action="store_true",
+        help="--fit-damper: also fit the policy with its weights tied across the tethers",
+    )
     p.add_argument("--episodes", type=int, default=32, help="held-out episodes per row")
     p.add_argument("--scales", type=float, nargs="+", default=[0.003, 0.03], help="--ridge: s")
     p.add_argument(
@@ -282,6 +324,8 @@ def main(argv: list[str] | None = None) -> int:
         if not (np.isfinite(args.step) and args.step > 0):
             raise ValueError(f"--step must be finite and > 0, got {args.step}")
         run_dir = args.ridge or args.phase_solve
+        if args.tied and noise is None:
+            raise ValueError("--tied goes with --fit-damper")
         if run_dir is None and (args.model or args.stats or args.best):
             raise ValueError("--best, --model and --stats go with --ridge or --phase-solve")
         actor = None
@@ -311,19 +355,31 @@ HEADER = [
 
 
 def fit_table(args) -> list[str]:
+    from agents.ars import tether_groups
     from agents.baselines import ShapingDamperPolicy
 
     actor = fit_damper(args.env, args.fit_damper, args.fit_episodes)
     env = gym.make(args.env)
     damper = ShapingDamperPolicy(env)
+    groups = tether_groups(env.unwrapped.task) if args.tied else None
     env.close()
+    tied = []
+    if groups is not None:
+        fit = fit_damper(args.env, args.fit_damper, args.fit_episodes, groups=groups)
+        n = len(groups) + actor.weight.shape[1] - sum(map(len, groups)) + 1
+        name = f"tied linear fit ({n} parameters; ARS's tied_groups: tethers)"
+        tied = [row(name, score(args.env, fit, args.episodes, args.seed))]
     return [
         f"{args.env}: {args.episodes} held-out episodes (seeds {args.seed}+); the linear fit of "
         f"the damper on {args.fit_episodes} of its runs with action noise std {args.fit_damper:g}",
         "",
         *HEADER,
         row("shaping + damper", score(args.env, damper, args.episodes, args.seed)),
-        row("linear fit of the damper", score(args.env, actor, args.episodes, args.seed)),
+        row(
+            f"linear fit of the damper ({actor.weight.size + len(actor.bias)} parameters)",
+            score(args.env, actor, args.episodes, args.seed),
+        ),
+        *tied,
     ]
 
 

@@ -103,6 +103,53 @@ def test_the_fit_is_the_least_squares_fit_of_the_damper_on_its_states():
     assert np.abs(z.T @ residual).max() < 1e-6 * len(x)
 
 
+def test_the_tied_fit_is_tied_and_the_least_squares_fit_in_its_own_features():
+    from agents.ars import tether_groups
+
+    task = TetherSB3VecEnv(SOFT, num_envs=1, seed=0).task
+    groups = tether_groups(task)
+    actor = lp.fit_damper(SOFT, 0.05, 2, groups=groups)
+    full = lp.fit_damper(SOFT, 0.05, 2)
+    std = np.sqrt(actor.var + actor.epsilon)
+    w = actor.weight / std  # raw units: a = w x + b
+    b = actor.bias - w @ actor.mean
+    for g in groups:
+        np.testing.assert_allclose([w[j, k] for j, k in enumerate(g)], w[0, g[0]], rtol=1e-9)
+        for j in range(3):
+            assert not np.any(w[j, [k for i, k in enumerate(g) if i != j]])
+    common = [k for k in range(w.shape[1]) if all(k not in g for g in groups)]
+    np.testing.assert_allclose(w[:, common], np.repeat(w[:1, common], 3, 0), rtol=1e-9)
+    np.testing.assert_allclose(b, b[0], rtol=1e-9)
+    # the tied class is smaller: its residual on the fit's states is not below the full fit's,
+    # and the residual of the stacked tethers is orthogonal to each tied feature
+    env = TetherSB3VecEnv(SOFT, num_envs=2, seed=lp.FIT_SEED)
+    env.seed([lp.FIT_SEED, lp.FIT_SEED + 1])
+    from agents.baselines import ShapingDamperPolicy
+
+    damper = ShapingDamperPolicy(env)
+    rng = np.random.default_rng(lp.FIT_SEED)
+    obs, done, xs, ys = env.reset(), np.zeros(2, dtype=bool), [], []
+    while not done.all():
+        action, _ = damper.predict(obs)
+        xs.append(obs[~done])
+        ys.append(action[~done])
+        noisy = np.clip(action + rng.normal(0.0, 0.05, action.shape), -1.0, 1.0)
+        obs, _, dones, _ = env.step(noisy.astype(np.float32))
+        done |= dones
+    x, y = np.concatenate(xs).astype(float), np.concatenate(ys)
+    residual = y - (actor.features(x) @ actor.weight.T + actor.bias)
+    residual_full = y - (full.features(x) @ full.weight.T + full.bias)
+    assert (residual**2).sum() >= (residual_full**2).sum() * (1 - 1e-9)
+    features = (
+        [np.stack([x[:, g[j]] for j in range(3)], axis=1) for g in groups]
+        + [np.repeat(x[:, [c]], 3, axis=1) for c in common]
+        + [np.ones_like(y)]
+    )
+    scale = len(x) * max(1.0, np.abs(x).max())
+    for f in features:  # sum over tethers and states of feature x residual
+        assert abs((f * residual).sum()) < 1e-6 * scale * np.abs(f).max()
+
+
 @pytest.mark.parametrize(
     ("args", "message"),
     [
@@ -112,6 +159,7 @@ def test_the_fit_is_the_least_squares_fit_of_the_damper_on_its_states():
         (["--env", SOFT, "--ridge", "/nonexistent"], "has no model.zip"),
         (["--env", SOFT, "--ridge", "x", "--scales", "0"], "--scales must be finite and > 0"),
         (["--env", SOFT, "--fit-damper", "0", "--stats", "s.pkl"], "go with --ridge"),
+        (["--env", SOFT, "--ridge", "x", "--tied"], "--tied goes with --fit-damper"),
         (["--env", SOFT, "--ridge", "x", "--directions", "-1"], "--directions must be >= 0"),
         (["--env", SOFT, "--phase-solve", "x", "--step", "0"], "--step must be finite and > 0"),
         (["--env", SOFT, "--phase-solve", "x", "--iterations", "0"], "--iterations must be >= 1"),
