@@ -533,7 +533,7 @@ def test_tied_groups_tethers_are_the_per_tether_fields_and_survive_a_save(tmp_pa
     assert_tied(*raw_policy(env, loaded))
     from dataclasses import replace
 
-    from agents.ars import tether_groups
+    from agents.ars_directions import tether_groups
 
     slope = replace(env.venv.task, action_mode="value_slope")
     with pytest.raises(ValueError, match="needs one action per tether .action_dim 3., got"):

@@ -87,7 +87,8 @@ def resume_stage(model, hyperparams: dict) -> None:
     """A resumed ARS run searches the ``subspace`` stage of its config.yml (or none if the
     config has none), as the learning rate: ``load`` restores the archive's, and a stage added
     to the config for the rest of a run would otherwise be ignored."""
-    from agents.ars import ARS, check_subspace
+    from agents.ars import ARS
+    from agents.ars_directions import check_subspace
 
     if isinstance(model, ARS):
         model.subspace = check_subspace(hyperparams.get("subspace"))

@@ -355,7 +355,7 @@ HEADER = [
 
 
 def fit_table(args) -> list[str]:
-    from agents.ars import tether_groups
+    from agents.ars_directions import tether_groups
     from agents.baselines import ShapingDamperPolicy
 
     actor = fit_damper(args.env, args.fit_damper, args.fit_episodes)

@@ -104,7 +104,7 @@ def test_the_fit_is_the_least_squares_fit_of_the_damper_on_its_states():
 
 
 def test_the_tied_fit_is_tied_and_the_least_squares_fit_in_its_own_features():
-    from agents.ars import tether_groups
+    from agents.ars_directions import tether_groups
 
     task = TetherSB3VecEnv(SOFT, num_envs=1, seed=0).task
     groups = tether_groups(task)
