@@ -494,6 +494,7 @@ def test_the_fresh_seed_rows_are_their_evaluations_and_reports():
             (FIGURES.parent.parent / "train" / "hyperparams" / "ars.yml").read_text()
         )
         entry = {**recipe["default"], **recipe[f"tether_env/{STIFF_R}"], "backend": "sb3"}
+        assert entry.pop("tied_groups") == "tethers"  # the entry since the twelfth session
         assert hp == entry, cells[0]
 
 
@@ -510,10 +511,10 @@ def test_the_held_out_paragraph_is_its_paired_record():
     assert f"the damper {100 * damper['success_rate']:.1f} %" in text
     assert f"fails in {paired['only_a']} and the reverse in {paired['only_b']}" in text
     assert f"exact McNemar p = {paired['p_value']:.2f}" in text
-    shipped = json.loads(
-        (FIGURES.parent.parent / "agents/pretrained" / STIFF_R / "ars" / "results.json").read_text()
-    )
+    # the agent shipped until the twelfth session: its record kept beside the run's
+    shipped = json.loads((path.parent / "shipped_results.json").read_text())
     assert shipped["summary"]["success_rate"] == agent["success_rate"]
+    assert "It was shipped as `agents/pretrained/RetrieveStiff-v2/ars` until the twelfth" in text
 
 
 def test_the_thousand_paired_episodes_are_their_record():
@@ -552,8 +553,8 @@ def test_the_readme_retrieve_stiff_ars_claims_are_their_records():
     shipped = json.loads(
         (FIGURES.parent.parent / "agents/pretrained" / STIFF_R / "ars" / "results.json").read_text()
     )["summary"]
-    assert f"| {100 * shipped['success_rate']:.1f} % (`ars`, from scratch) |" not in readme_text
-    assert f"; {100 * shipped['success_rate']:.1f} % (`ars`, from scratch) |" in readme_text
+    # the shipped ars is the tied recipe's since the twelfth session (test_docs_ars_tied.py)
+    assert f"| {100 * shipped['success_rate']:.1f} % (`ars`, from scratch); " in readme_text
     report = (runs / "phase_stage_seed504350" / "results.md").read_text()
     final = record_row(report, "ars (final model)")[1].split(" [")[0]
     best = record_row(report, "ars (EvalCallback best)")[1].split(" [")[0]

@@ -151,3 +151,97 @@ def test_the_tied_held_out_paragraph_is_its_paired_record_and_the_shipped_agent(
         (ars_dir(STIFF_D) / "tied_seed11" / "results.md").read_text(), "ars (final model)"
     )
     assert f"seed 11 scores {seed11[1].split(' [')[0]} on 100" in readme
+
+
+STIFF_R = "RetrieveStiff-v2"
+RETRIEVE_SEEDS = ("866665", "671225")
+
+
+def test_the_retrieve_stiff_tied_rows_are_their_evaluations_reports_configs_and_wall_times():
+    recipe = yaml.safe_load((FIGURES.parent.parent / "train/hyperparams/ars.yml").read_text())
+    entry = {**recipe["default"], **recipe[f"tether_env/{STIFF_D}"], "backend": "sb3"}
+    picks = ("5.8M", "11.5M", "17.3M", "23.1M", "28.8M", "34.6M", "46.1M")
+    table = [cells for seed in RETRIEVE_SEEDS for cells in tied_rows(seed)]
+    assert [cells[0] for cells in table] == list(RETRIEVE_SEEDS)
+    for cells in table:
+        path = ars_dir(STIFF_R) / f"tied_seed{cells[0]}"
+        history = json.loads((path / "evaluations.json").read_text())
+        index = {f"{t / 1e6:.1f}M": i for i, t in enumerate(history["timesteps"])}
+        success = [f"{100 * history['success_rate'][index[p]]:.0f} %" for p in picks]
+        assert cells[1] == ", ".join(success), cells[0]
+        last = index["46.1M"]
+        counts = {
+            name: history[f"fail_{key}"][last]
+            for name, key in (
+                ("early", "slack_early"),
+                ("later", "slack_late"),
+                ("length", "length"),
+            )
+        }
+        failures = ", ".join(f"{name} {n}" for name, n in counts.items() if n) or "none"
+        assert cells[2] == failures, cells[0]
+        report = (path / "results.md").read_text()
+        final = record_row(report, "ars (final model)")[1].split(" [")[0]
+        best = record_row(report, "ars (EvalCallback best)")[1].split(" [")[0]
+        assert cells[3] == f"{final} / {best}", cells[0]
+        run = json.loads((path / "run.json").read_text())
+        assert cells[4] == f"{run['train_wall_s'] / 60:.0f} min", cells[0]
+        hp = yaml.safe_load((path / "config.yml").read_text())["hyperparams"]
+        assert hp == entry, cells[0]  # the DeployStiff-v2 entry's recipe, tied_groups: tethers
+
+
+def test_the_retrieve_stiff_held_out_paragraph_is_its_paired_record_and_the_shipped_agent():
+    from tests.docs_claims import p_value
+
+    path = ars_dir(STIFF_R) / "tied_seed866665" / "heldout"
+    paired = json.loads((path / "paired.json").read_text())["paired"]
+    summaries = json.loads((path / "results.json").read_text())["summaries"]
+    text = flat(tied_body())
+    agent, damper = summaries[paired["a"]], summaries[paired["b"]]
+    assert paired["b"] == "shaping + damper" and paired["n"] == 200
+    smooth = summaries["smooth open loop (1 - cos)"]
+    low, high = (100 * x for x in agent["success_ci95"])
+    assert (
+        f"Its final model scores {100 * agent['success_rate']:.1f} % [{low:.1f}, {high:.1f}] "
+        f"against the damper's {100 * damper['success_rate']:.1f} % and the smooth law's "
+        f"{100 * smooth['success_rate']:.1f} %" in text
+    )
+    old = json.loads(
+        (ars_dir(STIFF_R) / "phase_stage_seed286705" / "shipped_results.json").read_text()
+    )
+    assert f"(the untied `ars`: {100 * old['summary']['success_rate']:.1f} %)" in text
+    assert old["summary"]["success_rate"] < agent["success_rate"]  # the rule to replace it
+    assert (
+        f"Only the agent succeeds in {paired['only_a']} episodes and only the damper in "
+        f"{paired['only_b']}: exact McNemar p = {p_value(paired['p_value'])}" in text
+    )
+    taxonomy = agent["failure_taxonomy"]
+    assert taxonomy["counts"]["slack_early"] == taxonomy["failures"]
+    damper_early = damper["failure_taxonomy"]["counts"]["slack_early"]
+    assert f"Its {taxonomy['failures']} failures are all slack" in text
+    assert f"against the damper's {damper_early}" in text
+    shipped_dir = FIGURES.parent.parent / "agents/pretrained" / STIFF_R / "ars"
+    shipped = json.loads((shipped_dir / "results.json").read_text())
+    assert shipped["summary"]["success_rate"] == agent["success_rate"]
+    assert "--seed 866665" in (shipped_dir / "command.txt").read_text()
+    readme_text = (FIGURES.parent.parent / "README.md").read_text()
+    readme = flat(readme_text)
+    assert f"| {100 * agent['success_rate']:.1f} % (`ars`, from scratch); " in readme_text
+    reports = [
+        record_row(
+            (ars_dir(STIFF_R) / f"tied_seed{s}" / "results.md").read_text(), "ars (final model)"
+        )[1].split(" [")[0]
+        for s in RETRIEVE_SEEDS
+    ]
+    held = record_row(
+        (ars_dir(STIFF_R) / "tied_seed866665" / "results.md").read_text(), "shaping + damper"
+    )[1].split(" [")[0]
+    assert (
+        f"two random seeds score {reports[0]} and {reports[1]} on 100 held-out episodes "
+        f"(the damper {held})" in readme
+    )
+    assert (
+        f"the shipped `ars` (seed 866665) {100 * agent['success_rate']:.1f} % against the damper's "
+        f"{100 * damper['success_rate']:.1f} % on 200 (exact McNemar p = "
+        f"{p_value(paired['p_value'])})" in readme
+    )

@@ -398,9 +398,10 @@ def test_the_retrieve_stiff_residual_claims_are_its_paired_record():
     assert paired["n"] == 1000 and 0 < gap < 2  # within item 4's 0.02, below the damper
     readme = flat(README)
     cell = re.escape(
-        f"| {pct(record['success_rate'])} (`residual_ppo`, a correction on the damper)"
+        f"; {pct(record['success_rate'])} (`residual_ppo`, a correction on the damper) |"
     )
-    assert re.search(cell + r"(; [^|]*)? \|", README)  # the cell starts with it
+    # the cell: the from-scratch ars (the best since the twelfth session), then the residual
+    assert re.search(r"\| [\d.]+ % \(`ars`, from scratch\)" + cell, README)
     assert f"{gap:.1f} points below the damper on {paired['n']} paired episodes" in readme
     assert f"(p = {p_value(paired['p_value'])})" in readme
     page = flat(DOCS["results.md"])

@@ -45,12 +45,16 @@ default:
 # (field 18: 0 at the start, 1 at the end) in raw units, which shift the late reel rates and the
 # final lengths and leave the start alone. Seed 286705, drawn at random: 74.5 % on 1000 paired
 # held-out episodes against the smooth law's 70.3 % (exact McNemar p = 0.037; the damper 86.5 %
-# on 200), in 58 min beside another training.
+# on 200), in 58 min beside another training; untied, seed 504350 ended at 0 %. With the
+# actions' weights tied across the tethers (tied_groups: tethers, the twelfth session) two
+# random seeds, 866665 and 671225, score 93.0 % and 97.0 % on 100 held-out episodes (the damper:
+# 86.0 %; docs/results.md, "ARS with the tethers' weights tied").
 tether_env/RetrieveStiff-v2:
   n_timesteps: 50000000
   obs_stats: preserved
   warmup_episodes: 64
   subspace: {from: 30000000, fields: [18], delta_std: 0.05, learning_rate: 0.05}
+  tied_groups: tethers
 
 # DeployStiff-v2 (issue 22 item 3, docs/results.md, "ARS with the tethers' weights tied"): the
 # RetrieveStiff-v2 recipe with every perturbation moving the three tethers' actions alike

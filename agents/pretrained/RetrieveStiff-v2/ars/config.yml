@@ -1,6 +1,6 @@
 env_id: tether_env/RetrieveStiff-v2
 algo: ars
-seed: 286705
+seed: 866665
 from_scratch: true
 hyperparams:
   n_envs: 64
@@ -32,4 +32,5 @@ hyperparams:
     - 18
     delta_std: 0.05
     learning_rate: 0.05
+  tied_groups: tethers
   backend: sb3
