@@ -24,6 +24,40 @@ def tied_rows(label: str) -> list[list[str]]:
     return rows(label, TIED)
 
 
+def recipe_entry(task: str) -> dict:
+    """``ars.yml``'s entry for ``task`` over its default, as a run's config.yml records it."""
+    recipe = yaml.safe_load((FIGURES.parent.parent / "train/hyperparams/ars.yml").read_text())
+    return {**recipe["default"], **recipe[f"tether_env/{task}"], "backend": "sb3"}
+
+
+def check_seed_row(task: str, cells: list[str], picks: tuple[str, ...], commit: str):
+    """A seed row's EvalCallback successes at ``picks`` (cell 1), held-out final / best (cell 3)
+    and wall time (cell 4) against the run's records; the run's evaluations, index by step
+    label and hyperparameters returned for the row's other cells."""
+    path = ars_dir(task) / f"tied_seed{cells[0]}"
+    history = json.loads((path / "evaluations.json").read_text())
+    index = {f"{t / 1e6:.1f}M": i for i, t in enumerate(history["timesteps"])}
+    success = [f"{100 * history['success_rate'][index[p]]:.0f} %" for p in picks]
+    assert cells[1] == ", ".join(success), cells[0]
+    report = (path / "results.md").read_text()
+    final = record_row(report, "ars (final model)")[1].split(" [")[0]
+    best = record_row(report, "ars (EvalCallback best)")[1].split(" [")[0]
+    assert cells[3] == f"{final} / {best}", cells[0]
+    run = json.loads((path / "run.json").read_text())
+    assert cells[4] == f"{run['train_wall_s'] / 60:.0f} min", cells[0]
+    assert run["git"]["commit"].startswith(commit) and run["from_scratch"], cells[0]
+    assert f"run at {commit}" in flat(tied_body())
+    hp = yaml.safe_load((path / "config.yml").read_text())["hyperparams"]
+    return history, index, hp
+
+
+def held_out(task: str, seed: str):
+    """The paired record of a seed's 200 held-out episodes: (paired, summaries)."""
+    path = ars_dir(task) / f"tied_seed{seed}" / "heldout"
+    paired = json.loads((path / "paired.json").read_text())["paired"]
+    return paired, json.loads((path / "results.json").read_text())["summaries"]
+
+
 def test_the_tied_fit_table_is_its_records():
     for task in TASKS:
         (cells,) = tied_rows(task)
@@ -36,37 +70,23 @@ def test_the_tied_fit_table_is_its_records():
 
 
 def test_the_tied_seed_table_is_its_evaluations_reports_configs_and_wall_times():
-    from agents.ars import tether_groups
+    from agents.ars_directions import tether_groups
     from tether_env.envs.sb3 import TetherSB3VecEnv
 
-    recipe = yaml.safe_load((FIGURES.parent.parent / "train/hyperparams/ars.yml").read_text())
-    entry = {**recipe["default"], **recipe[f"tether_env/{STIFF_D}"], "backend": "sb3"}
+    entry = recipe_entry(STIFF_D)
     assert entry.pop("tied_groups") == "tethers"
     groups = tether_groups(TetherSB3VecEnv(f"tether_env/{STIFF_D}", num_envs=1, seed=0).task)
     picks = ("5.8M", "11.5M", "17.3M", "23.1M", "28.8M", "46.1M")
-    seeds = [cells[0] for cells in (tied_rows("11") + tied_rows("694842"))]
-    assert seeds == ["11", "694842"]
-    for cells in tied_rows("11") + tied_rows("694842"):
-        path = ars_dir(STIFF_D) / f"tied_seed{cells[0]}"
-        history = json.loads((path / "evaluations.json").read_text())
-        index = {f"{t / 1e6:.1f}M": i for i, t in enumerate(history["timesteps"])}
-        success = [f"{100 * history['success_rate'][index[p]]:.0f} %" for p in picks]
-        assert cells[1] == ", ".join(success), cells[0]
+    table = tied_rows("11") + tied_rows("694842")
+    assert [cells[0] for cells in table] == ["11", "694842"]
+    for cells in table:
+        history, index, hp = check_seed_row(STIFF_D, cells, picks, "481abc3")
         returns = [f"{history['mean_return'][index[p]]:.1f}" for p in ("28.8M", "46.1M")]
         assert cells[2] == ", ".join(returns), cells[0]
-        report = (path / "results.md").read_text()
-        final = record_row(report, "ars (final model)")[1].split(" [")[0]
-        best = record_row(report, "ars (EvalCallback best)")[1].split(" [")[0]
-        assert cells[3] == f"{final} / {best}", cells[0]
-        run = json.loads((path / "run.json").read_text())
-        assert cells[4] == f"{run['train_wall_s'] / 60:.0f} min", cells[0]
-        assert run["git"]["commit"].startswith("481abc3") and run["from_scratch"]
-        hp = yaml.safe_load((path / "config.yml").read_text())["hyperparams"]
         assert hp.pop("tied_groups") == groups  # the explicit list is what tethers resolves to
         assert hp == entry, cells[0]
-        used = yaml.safe_load((path / "tied.yml").read_text())["default"]
-        assert used["tied_groups"] == groups
-    assert "run at 481abc3" in flat(tied_body())
+        used = yaml.safe_load((ars_dir(STIFF_D) / f"tied_seed{cells[0]}" / "tied.yml").read_text())
+        assert used["default"]["tied_groups"] == groups
 
 
 def test_the_tied_prose_is_its_records():
@@ -102,9 +122,7 @@ def test_the_tied_prose_is_its_records():
 def test_the_tied_held_out_paragraph_is_its_paired_record_and_the_shipped_agent():
     from tests.docs_claims import p_value
 
-    path = ars_dir(STIFF_D) / "tied_seed694842" / "heldout"
-    paired = json.loads((path / "paired.json").read_text())["paired"]
-    summaries = json.loads((path / "results.json").read_text())["summaries"]
+    paired, summaries = held_out(STIFF_D, "694842")
     text = flat(tied_body())
     agent, smooth = summaries[paired["a"]], summaries[paired["b"]]
     damper = summaries["shaping + damper"]
@@ -158,44 +176,25 @@ RETRIEVE_SEEDS = ("866665", "671225")
 
 
 def test_the_retrieve_stiff_tied_rows_are_their_evaluations_reports_configs_and_wall_times():
-    recipe = yaml.safe_load((FIGURES.parent.parent / "train/hyperparams/ars.yml").read_text())
-    entry = {**recipe["default"], **recipe[f"tether_env/{STIFF_D}"], "backend": "sb3"}
+    entry = recipe_entry(STIFF_R)
+    assert entry == recipe_entry(STIFF_D)  # one recipe for both stiff tasks
     picks = ("5.8M", "11.5M", "17.3M", "23.1M", "28.8M", "34.6M", "46.1M")
     table = [cells for seed in RETRIEVE_SEEDS for cells in tied_rows(seed)]
     assert [cells[0] for cells in table] == list(RETRIEVE_SEEDS)
     for cells in table:
-        path = ars_dir(STIFF_R) / f"tied_seed{cells[0]}"
-        history = json.loads((path / "evaluations.json").read_text())
-        index = {f"{t / 1e6:.1f}M": i for i, t in enumerate(history["timesteps"])}
-        success = [f"{100 * history['success_rate'][index[p]]:.0f} %" for p in picks]
-        assert cells[1] == ", ".join(success), cells[0]
+        history, index, hp = check_seed_row(STIFF_R, cells, picks, "07a5069")
         last = index["46.1M"]
-        counts = {
-            name: history[f"fail_{key}"][last]
-            for name, key in (
-                ("early", "slack_early"),
-                ("later", "slack_late"),
-                ("length", "length"),
-            )
-        }
+        kinds = (("early", "slack_early"), ("later", "slack_late"), ("length", "length"))
+        counts = {name: history[f"fail_{key}"][last] for name, key in kinds}
         failures = ", ".join(f"{name} {n}" for name, n in counts.items() if n) or "none"
         assert cells[2] == failures, cells[0]
-        report = (path / "results.md").read_text()
-        final = record_row(report, "ars (final model)")[1].split(" [")[0]
-        best = record_row(report, "ars (EvalCallback best)")[1].split(" [")[0]
-        assert cells[3] == f"{final} / {best}", cells[0]
-        run = json.loads((path / "run.json").read_text())
-        assert cells[4] == f"{run['train_wall_s'] / 60:.0f} min", cells[0]
-        hp = yaml.safe_load((path / "config.yml").read_text())["hyperparams"]
-        assert hp == entry, cells[0]  # the DeployStiff-v2 entry's recipe, tied_groups: tethers
+        assert hp == entry, cells[0]  # tied_groups: tethers, as the entry
 
 
 def test_the_retrieve_stiff_held_out_paragraph_is_its_paired_record_and_the_shipped_agent():
     from tests.docs_claims import p_value
 
-    path = ars_dir(STIFF_R) / "tied_seed866665" / "heldout"
-    paired = json.loads((path / "paired.json").read_text())["paired"]
-    summaries = json.loads((path / "results.json").read_text())["summaries"]
+    paired, summaries = held_out(STIFF_R, "866665")
     text = flat(tied_body())
     agent, damper = summaries[paired["a"]], summaries[paired["b"]]
     assert paired["b"] == "shaping + damper" and paired["n"] == 200

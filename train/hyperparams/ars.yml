@@ -59,8 +59,8 @@ tether_env/RetrieveStiff-v2:
 # DeployStiff-v2 (issue 22 item 3, docs/results.md, "ARS with the tethers' weights tied"): the
 # RetrieveStiff-v2 recipe with every perturbation moving the three tethers' actions alike
 # (tied_groups: tethers; agents.ars), a search in 22 dimensions instead of 120. Untied, no
-# DeployStiff-v2 run had a success on its EvalCallback; tied, both seeds run (11 and 694842,
-# drawn at random) reached 100 % of 32 whole episodes by 28.8M env steps.
+# DeployStiff-v2 run had a success on its EvalCallback; tied, both seeds run (11, the pilots', and
+# 694842, drawn at random) reached 100 % of 32 whole episodes by 28.8M env steps.
 tether_env/DeployStiff-v2:
   n_timesteps: 50000000
   obs_stats: preserved

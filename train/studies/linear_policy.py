@@ -7,7 +7,8 @@ linear policy sits on? Two measurements behind the ARS runs (``--algo ars``, :mo
   observation, with a bias, is fitted to the damper's noise-free actions on those states by least
   squares, and the fit and the damper then run, clipped to the action range, on held-out
   scenarios. This is behaviour cloning, a diagnostic of the policy class: it says whether the
-  linear policies ARS searches hold a solution, and it is not an agent.
+  linear policies ARS searches hold a solution, and it is not an agent. ``--tied`` also fits
+  the policy with its weights tied across the tethers (ARS's ``tied_groups: tethers``).
 * ``--ridge RUN_DIR`` (the ridge). The linear policy of an ARS run (its final model, or ``--best``
   its EvalCallback best), with the run's observation statistics frozen, is perturbed along random
   directions confined to one block of observation fields at a time (and the bias), w + s d, with
@@ -139,18 +140,10 @@ def block_direction(actor: LinearActor, cols: list[int], rng) -> np.ndarray:
     return direction / np.sqrt(len(cols))
 
 
-def fit_damper(
-    env_id: str,
-    noise: float,
-    episodes: int,
-    seed: int = FIT_SEED,
-    groups: list[list[int]] | None = None,
-) -> LinearActor:
-    """The least-squares linear fit of the damper's actions on the states of its noisy runs;
-    with ``groups`` (``agents.ars.tether_groups``) tied as ARS's ``tied_groups`` ties it: action
-    j = sum_k c_k (x_{g_k j} - m_k) / sigma_k + sum_c d_c z_c + e, one c_k per group (its pooled
-    mean m_k and std sigma_k), one d_c per field in no group (z_c standardised), one bias e,
-    the rows of the three tethers stacked."""
+def damper_states(env_id: str, noise: float, episodes: int, seed: int = FIT_SEED):
+    """(states, actions): the damper's noise-free actions on the states of its ``episodes``
+    runs from seeds ``seed``, ``seed + 1``, ... with white noise of std ``noise`` added to the
+    actions it takes."""
     from agents.baselines import ShapingDamperPolicy
     from tether_env.envs.sb3 import TetherSB3VecEnv
 
@@ -168,7 +161,22 @@ def fit_damper(
         obs, _, dones, _ = env.step(noisy.astype(np.float32))
         done |= dones
     env.close()
-    x, y = np.concatenate(states).astype(np.float64), np.concatenate(actions)
+    return np.concatenate(states).astype(np.float64), np.concatenate(actions)
+
+
+def fit_damper(
+    env_id: str,
+    noise: float,
+    episodes: int,
+    seed: int = FIT_SEED,
+    groups: list[list[int]] | None = None,
+) -> LinearActor:
+    """The least-squares linear fit of the damper's actions on the states of its noisy runs
+    (:func:`damper_states`); with ``groups`` (``agents.ars_directions.tether_groups``) tied as
+    ARS's ``tied_groups`` ties it: action j = sum_k c_k (x_{g_k j} - m_k) / sigma_k + sum_c d_c
+    z_c + e, one c_k per group (its pooled mean m_k and std sigma_k), one d_c per field in no
+    group (z_c standardised), one bias e, the rows of the three tethers stacked."""
+    x, y = damper_states(env_id, noise, episodes, seed)
     mean, var = x.mean(axis=0), x.var(axis=0)
     actor = LinearActor(mean, var, np.zeros((y.shape[1], x.shape[1])), np.zeros(y.shape[1]))
     z = actor.features(x)

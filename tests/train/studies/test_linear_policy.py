@@ -77,9 +77,9 @@ def test_a_block_direction_moves_only_that_block(ars_run):
     assert not bias[: a_dim * o_dim].any() and np.count_nonzero(bias[a_dim * o_dim :]) == a_dim
 
 
-def test_the_fit_is_the_least_squares_fit_of_the_damper_on_its_states():
-    actor = lp.fit_damper(SOFT, 0.05, 2)
-    # refit by the normal equations on fresh copies of the same states: the same coefficients
+def damper_runs():
+    """The fits' states, collected here on their own (the oracle's copy): the damper's actions on
+    2 runs of it from the fit seeds with action noise 0.05."""
     from agents.baselines import ShapingDamperPolicy
 
     env = TetherSB3VecEnv(SOFT, num_envs=2, seed=lp.FIT_SEED)
@@ -95,6 +95,13 @@ def test_the_fit_is_the_least_squares_fit_of_the_damper_on_its_states():
         obs, _, dones, _ = env.step(noisy.astype(np.float32))
         done |= dones
     x, y = np.concatenate(xs).astype(float), np.concatenate(ys)
+    return x, y
+
+
+def test_the_fit_is_the_least_squares_fit_of_the_damper_on_its_states():
+    actor = lp.fit_damper(SOFT, 0.05, 2)
+    # refit by the normal equations on fresh copies of the same states: the same coefficients
+    x, y = damper_runs()
     np.testing.assert_allclose(actor.mean, x.mean(0))
     np.testing.assert_allclose(actor.var, x.var(0))
     z = np.hstack([actor.features(x), np.ones((len(x), 1))])
@@ -122,21 +129,7 @@ def test_the_tied_fit_is_tied_and_the_least_squares_fit_in_its_own_features():
     np.testing.assert_allclose(b, b[0], rtol=1e-9)
     # the tied class is smaller: its residual on the fit's states is not below the full fit's,
     # and the residual of the stacked tethers is orthogonal to each tied feature
-    env = TetherSB3VecEnv(SOFT, num_envs=2, seed=lp.FIT_SEED)
-    env.seed([lp.FIT_SEED, lp.FIT_SEED + 1])
-    from agents.baselines import ShapingDamperPolicy
-
-    damper = ShapingDamperPolicy(env)
-    rng = np.random.default_rng(lp.FIT_SEED)
-    obs, done, xs, ys = env.reset(), np.zeros(2, dtype=bool), [], []
-    while not done.all():
-        action, _ = damper.predict(obs)
-        xs.append(obs[~done])
-        ys.append(action[~done])
-        noisy = np.clip(action + rng.normal(0.0, 0.05, action.shape), -1.0, 1.0)
-        obs, _, dones, _ = env.step(noisy.astype(np.float32))
-        done |= dones
-    x, y = np.concatenate(xs).astype(float), np.concatenate(ys)
+    x, y = damper_runs()
     residual = y - (actor.features(x) @ actor.weight.T + actor.bias)
     residual_full = y - (full.features(x) @ full.weight.T + full.bias)
     assert (residual**2).sum() >= (residual_full**2).sum() * (1 - 1e-9)
